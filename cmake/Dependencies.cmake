@@ -1,0 +1,25 @@
+# Every third-party dependency comes from a Debian package (see scripts/setup.sh).
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+# SuiteSparse ships no CMake config on Debian 12: headers in /usr/include/suitesparse.
+find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(AMD_LIBRARY amd REQUIRED)
+find_library(LDL_LIBRARY ldl REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(fmpc_suitesparse INTERFACE)
+target_include_directories(fmpc_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(fmpc_suitesparse INTERFACE ${LDL_LIBRARY} ${AMD_LIBRARY} ${CHOLMOD_LIBRARY}
+                                                 ${SUITESPARSECONFIG_LIBRARY})
+
+if(FMPC_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(FMPC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
