@@ -1,0 +1,637 @@
+// Goldfarb-Idnani dual active-set method (Math. Programming 27 (1983) 1-33).
+//
+// Notation of the paper: every constraint is written nᵀx ≥ b' (inequality) or nᵀx = b'
+// (equality); the working set A has normals N (n x q, linearly independent). With H = LLᵀ and
+// the QR factorization L⁻¹N = Q [R; 0], the method keeps J = L⁻ᵀQ = [J1 J2] and R. Then
+//   z = J2 J2ᵀ n⁺  is the primal step direction for a new constraint n⁺ (GI eq. 4.3),
+//   r = R⁻¹ J1ᵀ n⁺ the negative of the dual step direction (GI eq. 4.4),
+// with d = Jᵀn⁺ = [d1; d2], z = J2 d2, r = R⁻¹ d1. Adding n⁺ rotates d2 onto its first entry by
+// Givens rotations applied to the columns of J2 (GI section 4.2); dropping a constraint
+// deletes a column of R and restores its triangular form by Givens rotations applied to the
+// rows of R and the matching columns of J (GI section 4.3).
+//
+// All loops below work on storage allocated in setup(); nothing in solve() allocates.
+
+#include "fmpc/miqp/active_set.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace fmpc::miqp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string dims(Eigen::Index r, Eigen::Index c) {
+  return std::to_string(r) + "x" + std::to_string(c);
+}
+
+[[noreturn]] void fail(std::string_view where, const std::string& what) {
+  throw std::invalid_argument(std::string(where) + ": " + what);
+}
+
+template <typename Derived>
+void require_finite(std::string_view where, std::string_view field,
+                    const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (!std::isfinite(m(i, j))) {
+        fail(where, "expected finite entries in " + std::string(field) + ", got " +
+                        std::to_string(m(i, j)) + " at (" + std::to_string(i) + ", " +
+                        std::to_string(j) + ")");
+      }
+    }
+  }
+}
+
+void require_symmetric(std::string_view where, std::string_view field,
+                       const Eigen::Ref<const Eigen::MatrixXd>& H) {
+  const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
+  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < H.rows(); ++i) {
+      const double asym = std::abs(H(i, j) - H(j, i));
+      if (asym > 1e-10 * scale) {
+        fail(where, "expected symmetric " + std::string(field) + ", got |" + std::string(field) +
+                        "(" + std::to_string(i) + "," + std::to_string(j) + ") - " +
+                        std::string(field) + "(" + std::to_string(j) + "," + std::to_string(i) +
+                        ")| = " + std::to_string(asym));
+      }
+    }
+  }
+}
+
+// Throws unless the Cholesky factorization exists with pivots clearly above round-off.
+void require_positive_definite(std::string_view where, std::string_view field,
+                               const Eigen::LLT<Eigen::MatrixXd>& llt, double scale) {
+  if (llt.info() != Eigen::Success) {
+    fail(where, "expected " + std::string(field) +
+                    " positive definite, got a failed Cholesky factorization");
+  }
+  const Eigen::Index n = llt.matrixLLT().rows();
+  if (n == 0) return;
+  const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
+  if (!(min_pivot * min_pivot > 1e-14 * std::max(1.0, scale))) {
+    fail(where, "expected " + std::string(field) +
+                    " positive definite, got smallest squared Cholesky pivot " +
+                    std::to_string(min_pivot * min_pivot));
+  }
+}
+
+// Givens rotation (c, s) with c·a + s·b = h, -s·a + c·b = 0.
+inline void givens(double a, double b, double& c, double& s, double& h) {
+  h = std::hypot(a, b);
+  if (h == 0.0) {
+    c = 1.0;
+    s = 0.0;
+    return;
+  }
+  c = a / h;
+  s = b / h;
+}
+
+// Columns (i, k) of M replaced by (c·M_i + s·M_k, -s·M_i + c·M_k).
+inline void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index k, double c, double s) {
+  double* a = M.col(i).data();
+  double* b = M.col(k).data();
+  for (Eigen::Index t = 0; t < M.rows(); ++t) {
+    const double ai = a[t];
+    const double bk = b[t];
+    a[t] = c * ai + s * bk;
+    b[t] = -s * ai + c * bk;
+  }
+}
+
+}  // namespace
+
+void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                        const Eigen::Ref<const Eigen::VectorXd>& g,
+                        const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                        const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                        const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                        const Eigen::Ref<const Eigen::VectorXd>& b_in,
+                        const ActiveSetSettings& settings) {
+  constexpr std::string_view where = "ActiveSetQp::setup";
+  if (H.rows() != H.cols()) fail(where, "expected H square, got " + dims(H.rows(), H.cols()));
+  const Eigen::Index n = H.rows();
+  if (n == 0) fail(where, "expected at least one variable, got H of size 0x0");
+  if (g.size() != n) {
+    fail(where, "expected g of size " + std::to_string(n) + ", got " + std::to_string(g.size()));
+  }
+  const bool eq_empty = A_eq.rows() == 0 && b_eq.size() == 0;
+  if (!eq_empty && (A_eq.cols() != n || A_eq.rows() != b_eq.size())) {
+    fail(where, "expected A_eq of size " + dims(b_eq.size(), n) + " (rows = size of b_eq), got " +
+                    dims(A_eq.rows(), A_eq.cols()));
+  }
+  const bool in_empty = A_in.rows() == 0 && b_in.size() == 0;
+  if (!in_empty && (A_in.cols() != n || A_in.rows() != b_in.size())) {
+    fail(where, "expected A_in of size " + dims(b_in.size(), n) + " (rows = size of b_in), got " +
+                    dims(A_in.rows(), A_in.cols()));
+  }
+  if (!(settings.feasibility_tol > 0.0) || !std::isfinite(settings.feasibility_tol)) {
+    fail(where,
+         "expected settings.feasibility_tol > 0, got " + std::to_string(settings.feasibility_tol));
+  }
+  if (!(settings.dependence_tol > 0.0) || !(settings.dependence_tol < 1.0)) {
+    fail(where, "expected settings.dependence_tol in (0, 1), got " +
+                    std::to_string(settings.dependence_tol));
+  }
+  if (settings.max_iterations < 0) {
+    fail(where,
+         "expected settings.max_iterations >= 0, got " + std::to_string(settings.max_iterations));
+  }
+  require_finite(where, "H", H);
+  require_finite(where, "g", g);
+  require_finite(where, "A_eq", A_eq);
+  require_finite(where, "b_eq", b_eq);
+  require_finite(where, "A_in", A_in);
+  require_finite(where, "b_in", b_in);
+  require_symmetric(where, "H", H);
+
+  settings_ = settings;
+  n_ = static_cast<int>(n);
+  m_eq_ = static_cast<int>(b_eq.size());
+  m_in_ = static_cast<int>(b_in.size());
+  max_iterations_ =
+      settings.max_iterations > 0 ? settings.max_iterations : 10 * (n_ + m_eq_ + m_in_) + 20;
+
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  factor_H(H, "H");
+
+  g_ = g;
+  N_eq_.resize(n, m_eq_);
+  if (m_eq_ > 0) N_eq_ = A_eq.transpose();
+  b_eq_ = b_eq;
+  N_in_.resize(n, m_in_);
+  if (m_in_ > 0) N_in_ = -A_in.transpose();
+  b_in_ = b_in;
+  norm_eq_ = N_eq_.colwise().norm().transpose();
+  norm_in_ = N_in_.colwise().norm().transpose();
+
+  J_.resize(n, n);
+  R_.setZero(n, n);
+  active_.assign(static_cast<std::size_t>(n), 0);
+  in_active_.assign(static_cast<std::size_t>(m_in_), 0);
+  eq_in_set_.assign(static_cast<std::size_t>(m_eq_), 0);
+  x_.setZero(n);
+  u_.setZero(n + 1);
+  d_.setZero(n);
+  z_.setZero(n);
+  r_.setZero(n + 1);
+  s_.setZero(m_in_);
+  w_.setZero(n);
+  v_.setZero(n);
+  Hx_.setZero(n);
+  q_ = 0;
+
+  result_.status = Status::numerical_error;
+  result_.x.setZero(n);
+  result_.y_eq.setZero(m_eq_);
+  result_.z_in.setZero(m_in_);
+  result_.active_set.inequalities.clear();
+  result_.active_set.inequalities.reserve(static_cast<std::size_t>(std::min(n_, m_in_)) + 1);
+  result_.iterations = 0;
+  result_.objective = 0.0;
+  is_setup_ = true;
+  hot_valid_ = false;
+}
+
+void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::string_view field) {
+  H_ = H;
+  llt_.compute(H_);
+  require_positive_definite("ActiveSetQp::setup", field, llt_, H_.cwiseAbs().maxCoeff());
+  J0_.setIdentity(n_, n_);
+  llt_.matrixU().solveInPlace(J0_);  // Lᵀ J0 = I  =>  J0 = L⁻ᵀ
+}
+
+void ActiveSetQp::update_g(const Eigen::Ref<const Eigen::VectorXd>& g) {
+  if (g.size() != n_) {
+    fail("ActiveSetQp::update_g",
+         "expected g of size " + std::to_string(n_) + ", got " + std::to_string(g.size()));
+  }
+  require_finite("ActiveSetQp::update_g", "g", g);
+  g_ = g;
+}
+
+void ActiveSetQp::update_b_in(const Eigen::Ref<const Eigen::VectorXd>& b_in) {
+  if (b_in.size() != m_in_) {
+    fail("ActiveSetQp::update_b_in",
+         "expected b_in of size " + std::to_string(m_in_) + ", got " + std::to_string(b_in.size()));
+  }
+  require_finite("ActiveSetQp::update_b_in", "b_in", b_in);
+  b_in_ = b_in;
+}
+
+void ActiveSetQp::update_b_eq(const Eigen::Ref<const Eigen::VectorXd>& b_eq) {
+  if (b_eq.size() != m_eq_) {
+    fail("ActiveSetQp::update_b_eq",
+         "expected b_eq of size " + std::to_string(m_eq_) + ", got " + std::to_string(b_eq.size()));
+  }
+  require_finite("ActiveSetQp::update_b_eq", "b_eq", b_eq);
+  b_eq_ = b_eq;
+}
+
+void ActiveSetQp::update_H(const Eigen::Ref<const Eigen::MatrixXd>& H) {
+  constexpr std::string_view where = "ActiveSetQp::update_H";
+  if (H.rows() != n_ || H.cols() != n_) {
+    fail(where, "expected H of size " + dims(n_, n_) + ", got " + dims(H.rows(), H.cols()));
+  }
+  require_finite(where, "H", H);
+  require_symmetric(where, "H", H);
+  // Validate on a copy so that a refused H leaves the solver usable with the old one.
+  Eigen::LLT<Eigen::MatrixXd> trial(H);
+  require_positive_definite(where, "H", trial, H.cwiseAbs().maxCoeff());
+  factor_H(H, "H");
+  hot_valid_ = false;
+}
+
+double ActiveSetQp::normal_dot(int id, const Eigen::VectorXd& v) const {
+  return id < m_eq_ ? N_eq_.col(id).dot(v) : N_in_.col(id - m_eq_).dot(v);
+}
+
+double ActiveSetQp::rhs(int id) const { return id < m_eq_ ? b_eq_[id] : -b_in_[id - m_eq_]; }
+
+void ActiveSetQp::compute_d(int id) {
+  if (id < m_eq_) {
+    d_.noalias() = J_.transpose() * N_eq_.col(id);
+  } else {
+    d_.noalias() = J_.transpose() * N_in_.col(id - m_eq_);
+  }
+}
+
+// GI section 4.2: with d = Jᵀn, rotate d(q..n-1) onto d(q) by Givens rotations on the columns
+// of J2, then append d(0..q) as the new column of R. Returns false (and leaves the working set
+// unchanged; J2 rotated within its own span) when n depends linearly on the working set.
+bool ActiveSetQp::add_to_factorization(int id) {
+  const double dnorm = d_.norm();
+  for (int j = n_ - 1; j > q_; --j) {
+    double c, s, h;
+    givens(d_[j - 1], d_[j], c, s, h);
+    if (s == 0.0) continue;
+    d_[j - 1] = h;
+    d_[j] = 0.0;
+    rotate_columns(J_, j - 1, j, c, s);
+  }
+  if (q_ >= n_ || !(std::abs(d_[q_]) > settings_.dependence_tol * dnorm)) return false;
+  R_.col(q_).head(q_ + 1) = d_.head(q_ + 1);
+  active_[static_cast<std::size_t>(q_)] = id;
+  ++q_;
+  return true;
+}
+
+// GI section 4.3: remove column `position` of R (and the constraint and its multiplier), then
+// restore the triangular form by rotating rows (j, j+1) of R and columns (j, j+1) of J.
+void ActiveSetQp::drop_from_factorization(int position) {
+  const int id = active_[static_cast<std::size_t>(position)];
+  if (id >= m_eq_) in_active_[static_cast<std::size_t>(id - m_eq_)] = 0;
+  for (int k = position; k < q_ - 1; ++k) {
+    R_.col(k).head(q_) = R_.col(k + 1).head(q_);
+    active_[static_cast<std::size_t>(k)] = active_[static_cast<std::size_t>(k + 1)];
+    u_[k] = u_[k + 1];
+  }
+  R_.col(q_ - 1).head(q_).setZero();
+  --q_;
+  for (int j = position; j < q_; ++j) {
+    double c, s, h;
+    givens(R_(j, j), R_(j + 1, j), c, s, h);
+    if (s == 0.0) continue;
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    for (int k = j + 1; k < q_; ++k) {
+      const double a = R_(j, k);
+      const double b = R_(j + 1, k);
+      R_(j, k) = c * a + s * b;
+      R_(j + 1, k) = -s * a + c * b;
+    }
+    rotate_columns(J_, j, j + 1, c, s);
+  }
+}
+
+void ActiveSetQp::reset_working_set() {
+  J_ = J0_;
+  q_ = 0;
+  std::fill(in_active_.begin(), in_active_.end(), 0);
+  std::fill(eq_in_set_.begin(), eq_in_set_.end(), 0);
+}
+
+// Equalities first, then the warm inequalities; linearly dependent ones are skipped (a skipped
+// equality is checked for consistency at the end).
+void ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
+  reset_working_set();
+  for (int i = 0; i < m_eq_; ++i) {
+    compute_d(i);
+    eq_in_set_[static_cast<std::size_t>(i)] = add_to_factorization(i) ? 1 : 0;
+  }
+  for (const int i : warm_inequalities) {
+    if (q_ >= n_) break;
+    if (in_active_[static_cast<std::size_t>(i)]) continue;
+    compute_d(m_eq_ + i);
+    if (add_to_factorization(m_eq_ + i)) {
+      in_active_[static_cast<std::size_t>(i)] = 1;
+      ++iterations_;
+    }
+  }
+}
+
+// Minimizer of the QP restricted to the working set held as equalities, and its multipliers:
+//   x = -J2 J2ᵀ g + J1 R⁻ᵀ b_A,   u = R⁻¹ (R⁻ᵀ b_A + J1ᵀ g)   (Hx + g = N u).
+void ActiveSetQp::subproblem_point() {
+  const int q = q_;
+  // v = R⁻ᵀ b_A (forward substitution with Rᵀ).
+  for (int i = 0; i < q; ++i) {
+    double t = rhs(active_[static_cast<std::size_t>(i)]);
+    for (int k = 0; k < i; ++k) t -= R_(k, i) * v_[k];
+    v_[i] = t / R_(i, i);
+  }
+  // w = Jᵀ g (both parts needed).
+  w_.noalias() = J_.transpose() * g_;
+  // u = R⁻¹ (v + w1) (back substitution).
+  for (int i = q - 1; i >= 0; --i) {
+    double t = v_[i] + w_[i];
+    for (int k = i + 1; k < q; ++k) t -= R_(i, k) * u_[k];
+    u_[i] = t / R_(i, i);
+  }
+  // x = J1 v - J2 w2.
+  w_.head(q) = -v_.head(q);
+  x_.noalias() = -J_ * w_;
+}
+
+// From the current working set, drop inequalities with negative multipliers (most negative
+// first) until the pair (x, A) is dual feasible, the starting point the GI iterations need.
+bool ActiveSetQp::hot_start_point() {
+  for (;;) {
+    subproblem_point();
+    int worst = -1;
+    double worst_u = 0.0;
+    double scale = 0.0;
+    for (int k = 0; k < q_; ++k) scale = std::max(scale, std::abs(u_[k]));
+    const double tol = -1e-14 * (1.0 + scale);
+    for (int k = 0; k < q_; ++k) {
+      if (active_[static_cast<std::size_t>(k)] >= m_eq_ && u_[k] < tol && u_[k] < worst_u) {
+        worst_u = u_[k];
+        worst = k;
+      }
+    }
+    if (worst < 0) return true;
+    drop_from_factorization(worst);
+    if (++iterations_ > max_iterations_) return false;
+  }
+}
+
+const ActiveSetResult& ActiveSetQp::solve() { return solve(std::span<const int>{}); }
+
+const ActiveSetResult& ActiveSetQp::solve(const ActiveSet& warm) {
+  return solve(std::span<const int>(warm.inequalities));
+}
+
+const ActiveSetResult& ActiveSetQp::solve(std::span<const int> warm_inequalities) {
+  if (!is_setup_) fail("ActiveSetQp::solve", "expected setup() before solve(), got no setup");
+  for (const int i : warm_inequalities) {
+    if (i < 0 || i >= m_in_) {
+      fail("ActiveSetQp::solve", "expected warm inequality indices in [0, " +
+                                     std::to_string(m_in_) + "), got " + std::to_string(i));
+    }
+  }
+  iterations_ = 0;
+  build_working_set(warm_inequalities);
+  if (!hot_start_point()) return finish(Status::max_iterations);
+  return dual_iterations();
+}
+
+const ActiveSetResult& ActiveSetQp::solve_hot() {
+  if (!is_setup_) fail("ActiveSetQp::solve_hot", "expected setup() before solve(), got no setup");
+  if (!hot_valid_) return solve();
+  iterations_ = 0;
+  if (!hot_start_point()) return finish(Status::max_iterations);
+  return dual_iterations();
+}
+
+// GI algorithm, steps 1-3: pick the most violated inequality p, then take dual (and primal)
+// steps, dropping blocking constraints, until p enters the working set; stop when none is
+// violated, or declare infeasibility when p is a combination of working-set normals whose
+// multipliers can all grow (no r_j > 0).
+const ActiveSetResult& ActiveSetQp::dual_iterations() {
+  const double ftol = settings_.feasibility_tol;
+  const double dtol = settings_.dependence_tol;
+  for (;;) {
+    // Step 1: slacks s = N_inᵀ x - b' = b_in - A_in x; choose the largest scaled violation.
+    s_.noalias() = N_in_.transpose() * x_;
+    int p = -1;
+    double worst = 0.0;
+    for (int i = 0; i < m_in_; ++i) {
+      if (in_active_[static_cast<std::size_t>(i)]) continue;
+      const double si = s_[i] + b_in_[i];
+      if (si < -ftol * (norm_in_[i] + std::abs(b_in_[i]))) {
+        const double scaled = norm_in_[i] > 0.0 ? si / norm_in_[i] : si;
+        if (scaled < worst) {
+          worst = scaled;
+          p = i;
+        }
+      }
+    }
+    if (p < 0) return finish(Status::solved);
+
+    const int idp = m_eq_ + p;
+    double u_p = 0.0;
+    double s_p = s_[p] + b_in_[p];
+    for (;;) {
+      // Step 2(a): directions z = J2 d2 (primal) and r = R⁻¹ d1 (dual).
+      compute_d(idp);
+      const int k2 = n_ - q_;
+      const double dnorm = d_.norm();
+      double d2sq = 0.0;
+      if (k2 > 0) {
+        d2sq = d_.tail(k2).squaredNorm();
+        z_.noalias() = J_.rightCols(k2) * d_.tail(k2);
+      } else {
+        z_.setZero();
+      }
+      for (int i = q_ - 1; i >= 0; --i) {
+        double t = d_[i];
+        for (int k = i + 1; k < q_; ++k) t -= R_(i, k) * r_[k];
+        r_[i] = t / R_(i, i);
+      }
+      // Step 2(b): partial step t1 (largest dual step keeping inequality multipliers ≥ 0) and
+      // full step t2 (makes p active); z = 0 when n_p depends on the working set.
+      double t1 = kInf;
+      int l = -1;
+      for (int k = 0; k < q_; ++k) {
+        if (active_[static_cast<std::size_t>(k)] < m_eq_ || !(r_[k] > 0.0)) continue;
+        const double ratio = std::max(u_[k], 0.0) / r_[k];
+        if (ratio < t1) {
+          t1 = ratio;
+          l = k;
+        }
+      }
+      const bool has_primal_step = std::sqrt(d2sq) > dtol * dnorm;
+      const double t2 = has_primal_step ? -s_p / d2sq : kInf;
+      if (!has_primal_step && l < 0) return finish(Status::primal_infeasible);  // step 2(c)
+
+      if (!has_primal_step) {
+        // Dual step only: move the multipliers and drop the blocking constraint.
+        u_.head(q_) -= t1 * r_.head(q_);
+        u_p += t1;
+        drop_from_factorization(l);
+        if (++iterations_ > max_iterations_) return finish(Status::max_iterations);
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      x_ += t * z_;
+      u_.head(q_) -= t * r_.head(q_);
+      u_p += t;
+      if (t2 <= t1) {
+        // Full step: p joins the working set (d still equals Jᵀn_p).
+        if (!add_to_factorization(idp)) return finish(Status::numerical_error);
+        u_[q_ - 1] = u_p;
+        in_active_[static_cast<std::size_t>(p)] = 1;
+        if (++iterations_ > max_iterations_) return finish(Status::max_iterations);
+        break;
+      }
+      // Partial step: constraint l leaves; p stays violated (by less).
+      drop_from_factorization(l);
+      if (++iterations_ > max_iterations_) return finish(Status::max_iterations);
+      s_p = normal_dot(idp, x_) - rhs(idp);
+    }
+  }
+}
+
+const ActiveSetResult& ActiveSetQp::finish(Status status) {
+  hot_valid_ = true;  // J and R stay consistent with active_ whatever the outcome
+  if (status == Status::solved) {
+    // An equality skipped as linearly dependent must hold at x (else the equalities conflict).
+    for (int i = 0; i < m_eq_; ++i) {
+      if (eq_in_set_[static_cast<std::size_t>(i)]) continue;
+      const double res = N_eq_.col(i).dot(x_) - b_eq_[i];
+      if (std::abs(res) > settings_.feasibility_tol * (norm_eq_[i] + std::abs(b_eq_[i])) * 10.0) {
+        status = Status::primal_infeasible;
+        break;
+      }
+    }
+    if (!x_.allFinite()) status = Status::numerical_error;
+  }
+  result_.status = status;
+  result_.x = x_;
+  result_.y_eq.setZero();
+  result_.z_in.setZero();
+  result_.active_set.inequalities.clear();
+  for (int k = 0; k < q_; ++k) {
+    const int id = active_[static_cast<std::size_t>(k)];
+    if (id < m_eq_) {
+      result_.y_eq[id] = -u_[k];  // Hx + g = a u  =>  Hx + g + aᵀ(-u) = 0
+    } else {
+      result_.z_in[id - m_eq_] = std::max(u_[k], 0.0);  // n = -a  =>  Hx + g + aᵀu = 0
+      result_.active_set.inequalities.push_back(id - m_eq_);
+    }
+  }
+  std::sort(result_.active_set.inequalities.begin(), result_.active_set.inequalities.end());
+  result_.iterations = iterations_;
+  Hx_.noalias() = H_ * x_;
+  result_.objective = 0.5 * x_.dot(Hx_) + g_.dot(x_);
+  if (status == Status::numerical_error) hot_valid_ = false;
+  return result_;
+}
+
+Result solve_active_set(const Problem& problem, const ActiveSetSettings& settings) {
+  constexpr std::string_view where = "solve_active_set";
+  const auto t_start = std::chrono::steady_clock::now();
+  problem.validate();
+  const int n = problem.num_vars();
+  const int m = problem.num_rows();
+  // Row classification: zero-cone rows are equalities, nonnegative rows inequalities.
+  std::vector<int> eq_rows, in_rows;
+  int row = 0;
+  for (std::size_t k = 0; k < problem.cones.size(); ++k) {
+    const Cone& cone = problem.cones[k];
+    if (cone.type == ConeType::second_order) {
+      fail(where, "expected only zero and nonnegative cones, got a second_order cone (block " +
+                      std::to_string(k) + ", dimension " + std::to_string(cone.dim) + ")");
+    }
+    for (int i = 0; i < cone.dim; ++i, ++row) {
+      (cone.type == ConeType::zero ? eq_rows : in_rows).push_back(row);
+    }
+  }
+  const Eigen::MatrixXd P = Eigen::MatrixXd(problem.P);
+  {
+    Eigen::LLT<Eigen::MatrixXd> llt(P);
+    require_positive_definite(where, "P", llt, n > 0 ? P.cwiseAbs().maxCoeff() : 1.0);
+  }
+  std::vector<int> ub_vars, lb_vars;
+  const bool has_bounds = problem.lb.size() == n && problem.ub.size() == n;
+  if (has_bounds) {
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(problem.ub[i])) ub_vars.push_back(i);
+      if (std::isfinite(problem.lb[i])) lb_vars.push_back(i);
+    }
+  }
+  const Eigen::MatrixXd A = Eigen::MatrixXd(problem.A);
+  const int m_eq = static_cast<int>(eq_rows.size());
+  const int m_rows_in = static_cast<int>(in_rows.size());
+  const int m_in = m_rows_in + static_cast<int>(ub_vars.size() + lb_vars.size());
+  Eigen::MatrixXd A_eq(m_eq, n), A_in = Eigen::MatrixXd::Zero(m_in, n);
+  Eigen::VectorXd b_eq(m_eq), b_in(m_in);
+  for (int i = 0; i < m_eq; ++i) {
+    A_eq.row(i) = A.row(eq_rows[i]);
+    b_eq[i] = problem.b[eq_rows[i]];
+  }
+  for (int i = 0; i < m_rows_in; ++i) {
+    A_in.row(i) = A.row(in_rows[i]);
+    b_in[i] = problem.b[in_rows[i]];
+  }
+  int k = m_rows_in;
+  for (const int i : ub_vars) {
+    A_in(k, i) = 1.0;
+    b_in[k++] = problem.ub[i];
+  }
+  for (const int i : lb_vars) {
+    A_in(k, i) = -1.0;
+    b_in[k++] = -problem.lb[i];
+  }
+
+  ActiveSetQp qp;
+  qp.setup(P, problem.q, A_eq, b_eq, A_in, b_in, settings);
+  const auto t_setup = std::chrono::steady_clock::now();
+  const ActiveSetResult& r = qp.solve();
+  const auto t_solve = std::chrono::steady_clock::now();
+
+  Result out;
+  out.status = r.status;
+  out.x = r.x;
+  out.y = Eigen::VectorXd::Zero(n);
+  out.z = Eigen::VectorXd::Zero(m);
+  for (int i = 0; i < m_eq; ++i) out.z[eq_rows[i]] = r.y_eq[i];
+  for (int i = 0; i < m_rows_in; ++i) out.z[in_rows[i]] = r.z_in[i];
+  double bound_dual = 0.0;  // bound terms of the dual objective
+  k = m_rows_in;
+  for (const int i : ub_vars) {
+    out.y[i] += r.z_in[k];
+    bound_dual -= problem.ub[i] * r.z_in[k++];
+  }
+  for (const int i : lb_vars) {
+    out.y[i] -= r.z_in[k];
+    bound_dual += problem.lb[i] * r.z_in[k++];
+  }
+  const Eigen::VectorXd Ax = A * r.x;
+  out.s = problem.b - Ax;
+  // Primal residual: distance of b - Ax from the cones, and of x from the bounds.
+  double primal = 0.0;
+  for (const int i : eq_rows) primal = std::max(primal, std::abs(out.s[i]));
+  for (const int i : in_rows) primal = std::max(primal, -out.s[i]);
+  for (const int i : ub_vars) primal = std::max(primal, r.x[i] - problem.ub[i]);
+  for (const int i : lb_vars) primal = std::max(primal, problem.lb[i] - r.x[i]);
+  const Eigen::VectorXd Px = P * r.x;
+  const Eigen::VectorXd stationarity = Px + problem.q + problem.A.transpose() * out.z + out.y;
+  out.info.iterations = r.iterations;
+  out.info.objective = r.objective + problem.r;
+  out.info.dual_objective = -0.5 * r.x.dot(Px) - problem.b.dot(out.z) + bound_dual + problem.r;
+  out.info.primal_residual = primal;
+  out.info.dual_residual = n > 0 ? stationarity.cwiseAbs().maxCoeff() : 0.0;
+  out.info.duality_gap = std::abs(out.info.objective - out.info.dual_objective);
+  out.info.setup_time_s = std::chrono::duration<double>(t_setup - t_start).count();
+  out.info.solve_time_s = std::chrono::duration<double>(t_solve - t_setup).count();
+  return out;
+}
+
+}  // namespace fmpc::miqp
