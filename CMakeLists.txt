@@ -22,7 +22,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 include(cmake/Dependencies.cmake)
 include(cmake/ProjectOptions.cmake)
 
-add_subdirectory(miqp)
+# A folder's library is added once the folder has sources.
+foreach(folder miqp dynamics reachability)
+  file(GLOB _srcs ${CMAKE_SOURCE_DIR}/${folder}/src/*.cpp)
+  if(_srcs)
+    add_subdirectory(${folder})
+  endif()
+endforeach()
 add_subdirectory(experiments)
 
 if(FMPC_BUILD_TESTS OR FMPC_FUZZ)

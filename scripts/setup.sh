@@ -9,6 +9,8 @@ PACKAGES=(
   libeigen3-dev libsuitesparse-dev coinor-libipopt-dev zlib1g-dev
   libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libsundials-dev libcgal-dev libgmp-dev libmpfr-dev
+  python3-matplotlib python3-numpy
 )
 
 missing=()

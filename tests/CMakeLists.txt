@@ -2,14 +2,18 @@
 if(FMPC_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB_RECURSE FMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/miqp/*_test.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp)
+       ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reachability/*_test.cpp)
   foreach(src ${FMPC_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     get_filename_component(dir ${src} DIRECTORY)
     get_filename_component(folder ${dir} NAME)
     set(target test_${folder}_${name})
     add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE fmpc_experiments fmpc_miqp GTest::gtest GTest::gtest_main PkgConfig::IPOPT)
+    target_link_libraries(${target} PRIVATE fmpc_experiments GTest::gtest GTest::gtest_main PkgConfig::IPOPT)
+    if(folder STREQUAL "dynamics" OR folder STREQUAL "reachability")
+      target_link_libraries(${target} PRIVATE fmpc_${folder})
+    endif()
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE FMPC_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
                                                  FMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

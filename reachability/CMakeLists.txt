@@ -1,0 +1,6 @@
+file(GLOB FMPC_REACHABILITY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(fmpc_reachability ${FMPC_REACHABILITY_SOURCES})
+add_library(fmpc::reachability ALIAS fmpc_reachability)
+target_include_directories(fmpc_reachability PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fmpc_reachability PUBLIC fmpc_miqp fmpc_dynamics Eigen3::Eigen PRIVATE CGAL::CGAL)
+fmpc_project_target(fmpc_reachability)
