@@ -1,0 +1,650 @@
+/// @file ipm.cpp
+/// Primal-dual interior point for QPs with second-order cones on the homogeneous embedding of
+/// Clarabel (Goulart & Chen 2024, "Clarabel: An interior-point solver for conic programs with
+/// quadratic objectives", sec. 2-4), Mehrotra predictor-corrector with NT scaling (CVXOPT, ECOS).
+/// The derivation is written out in docs/miqp_ipm.md.
+
+#include "fmpc/miqp/ipm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "cones.hpp"
+#include "equilibration.hpp"
+#include "kkt.hpp"
+
+namespace fmpc::miqp {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::ConeBlock;
+using detail::ConeSet;
+using detail::Equilibration;
+using detail::KktSystem;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kStepFraction = 0.99;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
+  std::ostringstream os;
+  os << field << ": expected " << expected << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+void validate_settings(const IpmSettings& s) {
+  auto nonneg = [](const char* name, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v))
+      fail(std::string("IpmSettings::") + name, "a finite value >= 0", v);
+  };
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      fail(std::string("IpmSettings::") + name, "a finite value > 0", v);
+  };
+  nonneg("eps_abs", s.eps_abs);
+  nonneg("eps_rel", s.eps_rel);
+  if (s.eps_abs == 0.0 && s.eps_rel == 0.0)
+    fail("IpmSettings::eps_abs", "eps_abs or eps_rel > 0", 0);
+  positive("eps_infeasible", s.eps_infeasible);
+  nonneg("reduced_eps_abs", s.reduced_eps_abs);
+  nonneg("reduced_eps_rel", s.reduced_eps_rel);
+  if (s.max_iterations < 0) fail("IpmSettings::max_iterations", "a value >= 0", s.max_iterations);
+  if (std::isnan(s.time_limit_s)) fail("IpmSettings::time_limit_s", "a number", s.time_limit_s);
+  if (s.equilibrate_iterations < 0) {
+    fail("IpmSettings::equilibrate_iterations", "a value >= 0", s.equilibrate_iterations);
+  }
+  nonneg("static_regularization", s.static_regularization);
+  positive("dynamic_regularization_eps", s.dynamic_regularization_eps);
+  positive("dynamic_regularization_delta", s.dynamic_regularization_delta);
+  if (s.max_refinement_steps < 0) {
+    fail("IpmSettings::max_refinement_steps", "a value >= 0", s.max_refinement_steps);
+  }
+  nonneg("refinement_reltol", s.refinement_reltol);
+  if (s.dense_threshold < 0)
+    fail("IpmSettings::dense_threshold", "a value >= 0", s.dense_threshold);
+}
+
+void check_finite(const char* field, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) fail(field, "finite entries", v[i]);
+  }
+}
+
+// y = M x for a CSC matrix (no allocation).
+void csc_mul(const SparseMatrix& M, const double* x, double* y) {
+  const int rows = static_cast<int>(M.rows());
+  std::fill(y, y + rows, 0.0);
+  const int* cp = M.outerIndexPtr();
+  const int* ri = M.innerIndexPtr();
+  const double* v = M.valuePtr();
+  for (int j = 0; j < M.outerSize(); ++j) {
+    const double xj = x[j];
+    if (xj == 0.0) continue;
+    for (int p = cp[j]; p < cp[j + 1]; ++p) y[ri[p]] += v[p] * xj;
+  }
+}
+
+// y = Mᵀ x for a CSC matrix (no allocation).
+void csc_mul_t(const SparseMatrix& M, const double* x, double* y) {
+  const int* cp = M.outerIndexPtr();
+  const int* ri = M.innerIndexPtr();
+  const double* v = M.valuePtr();
+  for (int j = 0; j < M.outerSize(); ++j) {
+    double acc = 0.0;
+    for (int p = cp[j]; p < cp[j + 1]; ++p) acc += v[p] * x[ri[p]];
+    y[j] = acc;
+  }
+}
+
+// max_i |v_i / d_i|
+double scaled_inf_norm(const Eigen::VectorXd& v, const Eigen::VectorXd& d) {
+  double r = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) r = std::max(r, std::abs(v[i] / d[i]));
+  return r;
+}
+
+}  // namespace
+
+struct Ipm::Impl {
+  IpmSettings settings;
+  Result result;
+  bool ready = false;
+
+  // Sizes: n variables, m original rows, M = m + bound rows, N = n + M.
+  int n = 0, m = 0, M = 0, N = 0;
+  std::vector<int> ub_var, lb_var;  // variables with finite bounds, in row order
+  double r = 0.0;
+
+  // Scaled, bound-augmented data.
+  SparseMatrix P, A;
+  Eigen::VectorXd q, b;
+  Equilibration eq;
+  ConeSet cones;
+  KktSystem kkt;
+  bool has_quadratic = false;
+
+  // Iterate and workspace (scaled space).
+  Eigen::VectorXd x, z, s;
+  double tau = 1.0, kappa = 1.0;
+  Eigen::VectorXd Px, Ax, Atz, rx, rz;
+  double rtau = 0.0;
+  Eigen::VectorXd rhs, sol1, sol2;
+  Eigen::VectorXd dx, dz, ds;
+  double dtau = 0.0, dkappa = 0.0;
+  Eigen::VectorXd dz_aff_w, ds_aff_winv, dvec, wlds, t1, t2, zaug, saug;
+
+  // Per-iteration metrics on the unscaled problem.
+  struct Metrics {
+    double pres = 0, dres = 0, pobj = 0, dobj = 0, gap = 0;
+    double pres_ref = 0, dres_ref = 0;
+    double xPx = 0, qx = 0, bz = 0;
+  } met;
+  double normb = 0, normq = 0;
+  double setup_time = 0;
+
+  void build(const Problem& problem);
+  void compute_residuals();
+  bool converged(double eps_abs, double eps_rel) const;
+  bool primal_infeasible() const;
+  bool dual_infeasible() const;
+  void initial_point();
+  double solve_direction(double f, double dkap, double denom);
+  double step_to_boundary(double amax) const;
+  void finish(Status status, int iters, int refine, int dyn, Clock::time_point t0);
+  void run();
+};
+
+void Ipm::Impl::build(const Problem& problem) {
+  n = problem.num_vars();
+  m = problem.num_rows();
+  r = problem.r;
+  ub_var.clear();
+  lb_var.clear();
+  if (problem.ub.size() == n) {
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(problem.ub[i])) ub_var.push_back(i);
+    }
+  }
+  if (problem.lb.size() == n) {
+    for (int i = 0; i < n; ++i) {
+      if (std::isfinite(problem.lb[i])) lb_var.push_back(i);
+    }
+  }
+  const int nub = static_cast<int>(ub_var.size());
+  const int nlb = static_cast<int>(lb_var.size());
+  M = m + nub + nlb;
+  N = n + M;
+
+  // Bounds as nonnegative rows: x_i + s = ub_i and -x_i + s = -lb_i.
+  std::vector<Triplet> trip;
+  trip.reserve(static_cast<size_t>(problem.A.nonZeros()) + nub + nlb);
+  for (int j = 0; j < problem.A.outerSize(); ++j) {
+    for (SparseMatrix::InnerIterator it(problem.A, j); it; ++it) {
+      trip.emplace_back(static_cast<int>(it.row()), j, it.value());
+    }
+  }
+  b.resize(M);
+  b.head(m) = problem.b;
+  for (int t = 0; t < nub; ++t) {
+    trip.emplace_back(m + t, ub_var[t], 1.0);
+    b[m + t] = problem.ub[ub_var[t]];
+  }
+  for (int t = 0; t < nlb; ++t) {
+    trip.emplace_back(m + nub + t, lb_var[t], -1.0);
+    b[m + nub + t] = -problem.lb[lb_var[t]];
+  }
+  A.resize(M, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  A.makeCompressed();
+  P = problem.P;
+  P.makeCompressed();
+  q = problem.q;
+  has_quadratic = P.nonZeros() > 0;
+
+  std::vector<Cone> cone_list = problem.cones;
+  if (nub + nlb > 0) cone_list.push_back({ConeType::nonnegative, nub + nlb});
+  cones.init(cone_list);
+
+  const int iters = settings.equilibrate ? settings.equilibrate_iterations : 0;
+  eq = detail::ruiz_equilibrate(P, q, A, b, cones.blocks(), iters);
+  P.makeCompressed();
+  A.makeCompressed();
+
+  const bool dense = settings.kkt == KktBackend::dense ||
+                     (settings.kkt == KktBackend::automatic && N <= settings.dense_threshold);
+  kkt.setup(P, A, cones, dense, settings.static_regularization, settings.dynamic_regularization_eps,
+            settings.dynamic_regularization_delta, settings.max_refinement_steps,
+            settings.refinement_reltol);
+
+  x.setZero(n);
+  z.setZero(M);
+  s.setZero(M);
+  Px.setZero(n);
+  Atz.setZero(n);
+  rx.setZero(n);
+  dx.setZero(n);
+  Ax.setZero(M);
+  rz.setZero(M);
+  dz.setZero(M);
+  ds.setZero(M);
+  dz_aff_w.setZero(M);
+  ds_aff_winv.setZero(M);
+  dvec.setZero(M);
+  wlds.setZero(M);
+  t1.setZero(M);
+  t2.setZero(M);
+  zaug.setZero(M);
+  saug.setZero(M);
+  rhs.setZero(N);
+  sol1.setZero(N);
+  sol2.setZero(N);
+  result = Result{};
+  result.x.setZero(n);
+  result.y.setZero(n);
+  result.z.setZero(m);
+  result.s.setZero(m);
+}
+
+void Ipm::Impl::compute_residuals() {
+  csc_mul(P, x.data(), Px.data());
+  csc_mul(A, x.data(), Ax.data());
+  csc_mul_t(A, z.data(), Atz.data());
+  met.xPx = x.dot(Px);
+  met.qx = q.dot(x);
+  met.bz = b.dot(z);
+  rx = Px + Atz + tau * q;
+  rz = Ax + s - tau * b;
+  rtau = kappa + met.qx + met.bz + met.xPx / tau;
+
+  // Unscaled (x = D x̃/τ, s = E⁻¹ s̃/τ, z = E z̃/(cτ)) residuals and reference norms.
+  const double c = eq.c;
+  met.pres = scaled_inf_norm(rz, eq.E) / tau;
+  met.dres = scaled_inf_norm(rx, eq.D) / (c * tau);
+  double nAx = 0, ns = 0;
+  for (int i = 0; i < M; ++i) {
+    nAx = std::max(nAx, std::abs(Ax[i] / eq.E[i]));
+    ns = std::max(ns, std::abs(s[i] / eq.E[i]));
+  }
+  met.pres_ref = std::max({normb, nAx / tau, ns / tau});
+  met.dres_ref = std::max(
+      {normq, scaled_inf_norm(Px, eq.D) / (c * tau), scaled_inf_norm(Atz, eq.D) / (c * tau)});
+  met.pobj = (0.5 * met.xPx / (tau * tau) + met.qx / tau) / c;
+  met.dobj = (-0.5 * met.xPx / (tau * tau) - met.bz / tau) / c;
+  met.gap = std::abs(met.pobj - met.dobj);
+}
+
+bool Ipm::Impl::converged(double eps_abs, double eps_rel) const {
+  if (!(kappa <= tau)) return false;
+  return met.pres <= eps_abs + eps_rel * met.pres_ref &&
+         met.dres <= eps_abs + eps_rel * met.dres_ref &&
+         met.gap <= eps_abs + eps_rel * std::min(std::abs(met.pobj), std::abs(met.dobj));
+}
+
+bool Ipm::Impl::primal_infeasible() const {
+  // Certificate direction z = E z̃: Aᵀz = D⁻¹ Ãᵀ z̃, bᵀz = b̃ᵀ z̃, normalized by ‖z‖∞.
+  if (!(kappa > tau)) return false;
+  const double zn = (eq.E.array() * z.array()).abs().maxCoeff();
+  if (!(zn > 0.0)) return false;
+  const double btz = met.bz / zn;
+  if (!(btz < -settings.eps_infeasible)) return false;
+  return scaled_inf_norm(Atz, eq.D) / zn <= settings.eps_infeasible * std::abs(btz);
+}
+
+bool Ipm::Impl::dual_infeasible() const {
+  // Certificate direction x = D x̃: Px = D⁻¹ P̃ x̃ / c, Ax + s = E⁻¹(Ã x̃ + s̃), qᵀx = q̃ᵀx̃ / c.
+  if (!(kappa > tau) || n == 0) return false;
+  const double xn = (eq.D.array() * x.array()).abs().maxCoeff();
+  if (!(xn > 0.0)) return false;
+  const double qtx = met.qx / (eq.c * xn);
+  if (!(qtx < -settings.eps_infeasible)) return false;
+  const double tol = settings.eps_infeasible * std::abs(qtx);
+  if (scaled_inf_norm(Px, eq.D) / (eq.c * xn) > tol) return false;
+  double axs = 0.0;
+  for (int i = 0; i < M; ++i) axs = std::max(axs, std::abs((Ax[i] + s[i]) / eq.E[i]));
+  return axs / xn <= tol;
+}
+
+void Ipm::Impl::initial_point() {
+  // Clarabel's symmetric initialization: one solve with H = I, then shift into the interior.
+  kkt.set_identity_scaling(cones);
+  kkt.factor();
+  if (has_quadratic) {
+    rhs.head(n) = -q;
+    rhs.tail(M) = b;
+    kkt.solve(rhs.data(), sol1.data());
+    x = sol1.head(n);
+    z = sol1.tail(M);
+    s = -z;
+  } else {
+    rhs.head(n).setZero();
+    rhs.tail(M) = b;
+    kkt.solve(rhs.data(), sol1.data());
+    x = sol1.head(n);
+    s = -sol1.tail(M);
+    rhs.head(n) = -q;
+    rhs.tail(M).setZero();
+    kkt.solve(rhs.data(), sol1.data());
+    z = sol1.tail(M);
+  }
+  for (const ConeBlock& blk : cones.blocks()) {
+    if (blk.type == ConeType::zero) s.segment(blk.offset, blk.dim).setZero();
+  }
+  const double threshold = std::sqrt(std::numeric_limits<double>::epsilon());
+  cones.shift_to_interior(s.data(), threshold);
+  cones.shift_to_interior(z.data(), threshold);
+  if (!x.allFinite() || !z.allFinite() || !s.allFinite()) {
+    x.setZero();
+    z.setZero();
+    s.setZero();
+    cones.add_identity(s.data(), 1.0);
+    cones.add_identity(z.data(), 1.0);
+  }
+  tau = 1.0;
+  kappa = 1.0;
+}
+
+/// One Newton direction of the embedding (Clarabel sec. 4): with sol1 = K⁻¹[-q; b] and
+/// wlds = W(λ \ d_s) already set, solves K [x2; z2] = [-f rx; -f rz + wlds] and recovers
+/// Δτ from the τ-row; Δs = -W(λ\d_s + WΔz), Δκ = -(d_κ + κΔτ)/τ. Returns Δτ.
+double Ipm::Impl::solve_direction(double f, double dkap, double denom) {
+  rhs.head(n) = -f * rx;
+  rhs.tail(M) = -f * rz + wlds;
+  kkt.solve(rhs.data(), sol2.data());
+  // τ-row: (q + 2Pξ)ᵀΔx + bᵀΔz - ξᵀPξ Δτ + Δκ = -f rτ, ξ = x/τ.
+  const double num = -f * rtau + dkap / tau - q.dot(sol2.head(n)) -
+                     2.0 * Px.dot(sol2.head(n)) / tau - b.dot(sol2.tail(M));
+  dtau = num / denom;
+  dx = sol2.head(n) + dtau * sol1.head(n);
+  dz = sol2.tail(M) + dtau * sol1.tail(M);
+  cones.mul_w(dz.data(), t1.data());
+  cones.mul_w(t1.data(), t2.data());
+  ds = -wlds - t2;
+  dkappa = -(dkap + kappa * dtau) / tau;
+  return dtau;
+}
+
+double Ipm::Impl::step_to_boundary(double amax) const {
+  double a = amax;
+  a = cones.step_length(s.data(), ds.data(), a);
+  a = cones.step_length(z.data(), dz.data(), a);
+  if (dtau < 0.0) a = std::min(a, -tau / dtau);
+  if (dkappa < 0.0) a = std::min(a, -kappa / dkappa);
+  return std::max(a, 0.0);
+}
+
+void Ipm::Impl::finish(Status status, int iters, int refine, int dyn, Clock::time_point t0) {
+  Result& res = result;
+  res.status = status;
+  const double c = eq.c;
+  double kx = 1.0 / tau, ks = 1.0 / tau, kz = 1.0 / (c * tau);
+  if (status == Status::primal_infeasible) {
+    // z normalized so that bᵀz (bound terms included) = -1; x, s scaled alike.
+    kz = -1.0 / met.bz;
+    kx = ks = std::abs(kz);
+  } else if (status == Status::dual_infeasible) {
+    // x normalized so that qᵀx = -1.
+    kx = -c / met.qx;
+    ks = kx;
+    kz = kx / c;
+  }
+  for (int j = 0; j < n; ++j) res.x[j] = eq.D[j] * x[j] * kx;
+  for (int i = 0; i < M; ++i) {
+    zaug[i] = eq.E[i] * z[i] * kz;
+    saug[i] = s[i] / eq.E[i] * ks;
+  }
+  res.z = zaug.head(m);
+  res.s = saug.head(m);
+  res.y.setZero();
+  const int nub = static_cast<int>(ub_var.size());
+  for (int t = 0; t < nub; ++t) res.y[ub_var[t]] += zaug[m + t];
+  for (int t = 0; t < static_cast<int>(lb_var.size()); ++t) res.y[lb_var[t]] -= zaug[m + nub + t];
+
+  SolveInfo& info = res.info;
+  info.iterations = iters;
+  info.primal_residual = met.pres;
+  info.dual_residual = met.dres;
+  info.duality_gap = met.gap;
+  if (status == Status::primal_infeasible) {
+    info.objective = kInf;
+    info.dual_objective = kInf;
+  } else if (status == Status::dual_infeasible) {
+    info.objective = -kInf;
+    info.dual_objective = -kInf;
+  } else {
+    info.objective = met.pobj + r;
+    info.dual_objective = met.dobj + r;
+  }
+  info.setup_time_s = setup_time;
+  info.solve_time_s = seconds_since(t0);
+  info.refinement_steps = refine;
+  info.static_regularization = settings.static_regularization;
+  info.dynamic_regularizations = dyn;
+}
+
+void Ipm::Impl::run() {
+  const Clock::time_point t0 = Clock::now();
+  const IpmSettings& st = settings;
+  normb = scaled_inf_norm(b, eq.E);
+  normq = scaled_inf_norm(q, eq.D) / eq.c;
+  const int nu = cones.degree();
+  int refine = 0, dyn = 0, small_steps = 0;
+
+  initial_point();
+  dyn += kkt.last_dynamic_regularizations();
+
+  auto reduced_or = [&](Status fallback) {
+    return converged(st.reduced_eps_abs, st.reduced_eps_rel) ? Status::almost_solved : fallback;
+  };
+
+  for (int iter = 0;; ++iter) {
+    compute_residuals();
+    if (!std::isfinite(rtau) || !std::isfinite(met.pres) || !std::isfinite(met.dres) ||
+        !std::isfinite(met.gap) || !(tau > 0.0)) {
+      finish(Status::numerical_error, iter, refine, dyn, t0);
+      return;
+    }
+    const double mu = (cones.complementarity(s.data(), z.data()) + tau * kappa) / (nu + 1);
+    if (st.verbose) {
+      std::printf(
+          "%3d  pobj % .8e  dobj % .8e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  k/t %.1e\n", iter,
+          met.pobj + r, met.dobj + r, met.pres, met.dres, met.gap, mu, kappa / tau);
+    }
+    if (converged(st.eps_abs, st.eps_rel)) {
+      finish(Status::solved, iter, refine, dyn, t0);
+      return;
+    }
+    if (primal_infeasible()) {
+      finish(Status::primal_infeasible, iter, refine, dyn, t0);
+      return;
+    }
+    if (dual_infeasible()) {
+      finish(Status::dual_infeasible, iter, refine, dyn, t0);
+      return;
+    }
+    if (iter >= st.max_iterations) {
+      finish(reduced_or(Status::max_iterations), iter, refine, dyn, t0);
+      return;
+    }
+    if (st.time_limit_s > 0.0 && seconds_since(t0) >= st.time_limit_s) {
+      finish(Status::time_limit, iter, refine, dyn, t0);
+      return;
+    }
+    if (small_steps >= 5) {
+      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
+      return;
+    }
+
+    // NT scaling, KKT factorization and the constant solve sol1 = K⁻¹ [-q; b].
+    if (!cones.update_scaling(s.data(), z.data())) {
+      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
+      return;
+    }
+    kkt.update_scaling(cones);
+    if (!kkt.factor()) {
+      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
+      return;
+    }
+    dyn += kkt.last_dynamic_regularizations();
+    rhs.head(n) = -q;
+    rhs.tail(M) = b;
+    refine += kkt.solve(rhs.data(), sol1.data());
+
+    // Denominator of the τ-row after eliminating (Δx, Δz): always negative in exact arithmetic,
+    // -(‖x1 - ξ‖²_P + z1ᵀHz1 + κ/τ); fall back to that form when rounding flips its sign.
+    double denom = q.dot(sol1.head(n)) + 2.0 * Px.dot(sol1.head(n)) / tau + b.dot(sol1.tail(M)) -
+                   met.xPx / (tau * tau) - kappa / tau;
+    if (!(denom < 0.0)) {
+      dx = sol1.head(n) - x / tau;
+      double quad = 0.0;
+      {
+        const int* cp = P.outerIndexPtr();
+        const int* ri = P.innerIndexPtr();
+        const double* v = P.valuePtr();
+        for (int j = 0; j < n; ++j) {
+          for (int p = cp[j]; p < cp[j + 1]; ++p) quad += dx[ri[p]] * v[p] * dx[j];
+        }
+      }
+      cones.mul_w(sol1.tail(M).data(), t2.data());
+      denom = -(std::max(quad, 0.0) + t2.squaredNorm() + kappa / tau);
+      if (!(denom < 0.0)) denom = -kappa / tau - 1e-300;
+    }
+
+    // Predictor (affine) step: d_s = λ∘λ, so W(λ\d_s) = Wλ = s; d_κ = κτ.
+    wlds = s;
+    for (const ConeBlock& blk : cones.blocks()) {
+      if (blk.type == ConeType::zero) wlds.segment(blk.offset, blk.dim).setZero();
+    }
+    solve_direction(1.0, kappa * tau, denom);
+    const double alpha_aff = std::min(1.0, step_to_boundary(1.0));
+    const double sigma = std::pow(1.0 - alpha_aff, 3);
+    const double dtau_aff = dtau, dkappa_aff = dkappa;
+
+    // Corrector: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) - σμe (Mehrotra; the Jordan product gives
+    // the second-order correction for the cones, CVXOPT eq. 5.8), d_κ = κτ + Δκ_aff Δτ_aff - σμ.
+    cones.mul_winv(ds.data(), ds_aff_winv.data());
+    cones.mul_w(dz.data(), dz_aff_w.data());
+    cones.circ(ds_aff_winv.data(), dz_aff_w.data(), dvec.data());
+    cones.circ(cones.lambda(), cones.lambda(), t1.data());
+    dvec += t1;
+    cones.add_identity(dvec.data(), -sigma * mu);
+    cones.lambda_inv_circ(dvec.data(), t1.data());
+    cones.mul_w(t1.data(), wlds.data());
+    const double dkap = kappa * tau + dkappa_aff * dtau_aff - sigma * mu;
+    solve_direction(1.0 - sigma, dkap, denom);
+
+    const double alpha = std::min(1.0, kStepFraction * step_to_boundary(1.0 / kStepFraction));
+    if (!std::isfinite(alpha) || !dx.allFinite() || !dz.allFinite() || !ds.allFinite() ||
+        !std::isfinite(dtau) || !std::isfinite(dkappa)) {
+      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
+      return;
+    }
+    small_steps = (alpha < 1e-3) ? small_steps + 1 : 0;
+    x += alpha * dx;
+    z += alpha * dz;
+    s += alpha * ds;
+    tau += alpha * dtau;
+    kappa += alpha * dkappa;
+  }
+}
+
+Ipm::Ipm() : impl_(std::make_unique<Impl>()) {}
+Ipm::~Ipm() = default;
+Ipm::Ipm(Ipm&&) noexcept = default;
+Ipm& Ipm::operator=(Ipm&&) noexcept = default;
+
+void Ipm::setup(const Problem& problem, const IpmSettings& settings) {
+  const Clock::time_point t0 = Clock::now();
+  validate_settings(settings);
+  problem.validate();
+  check_finite("Problem::q", problem.q);
+  check_finite("Problem::b", problem.b);
+  if (!std::isfinite(problem.r)) fail("Problem::r", "a finite value", problem.r);
+  auto fresh = std::make_unique<Impl>();
+  fresh->settings = settings;
+  fresh->build(problem);
+  fresh->ready = true;
+  fresh->setup_time = seconds_since(t0);
+  fresh->result.info.setup_time_s = fresh->setup_time;
+  impl_ = std::move(fresh);
+}
+
+void Ipm::update_q(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  Impl& d = *impl_;
+  if (!d.ready) throw std::invalid_argument("Ipm::update_q: expected setup() first, got none");
+  if (q.size() != d.n) fail("q", "size " + std::to_string(d.n), static_cast<double>(q.size()));
+  check_finite("q", q);
+  d.q = d.eq.c * d.eq.D.cwiseProduct(q);
+}
+
+void Ipm::update_b(const Eigen::Ref<const Eigen::VectorXd>& b) {
+  Impl& d = *impl_;
+  if (!d.ready) throw std::invalid_argument("Ipm::update_b: expected setup() first, got none");
+  if (b.size() != d.m) fail("b", "size " + std::to_string(d.m), static_cast<double>(b.size()));
+  check_finite("b", b);
+  d.b.head(d.m) = d.eq.E.head(d.m).cwiseProduct(b);
+}
+
+void Ipm::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
+                        const Eigen::Ref<const Eigen::VectorXd>& ub) {
+  Impl& d = *impl_;
+  if (!d.ready) throw std::invalid_argument("Ipm::update_bounds: expected setup() first, got none");
+  const int nub = static_cast<int>(d.ub_var.size());
+  const int nlb = static_cast<int>(d.lb_var.size());
+  auto check_pattern = [&](const char* field, const Eigen::Ref<const Eigen::VectorXd>& v,
+                           const std::vector<int>& finite_vars) {
+    if (v.size() == 0) {
+      if (!finite_vars.empty()) fail(field, "size " + std::to_string(d.n), 0);
+      return;
+    }
+    if (v.size() != d.n) fail(field, "size " + std::to_string(d.n), static_cast<double>(v.size()));
+    size_t t = 0;
+    for (int i = 0; i < d.n; ++i) {
+      if (std::isnan(v[i])) fail(field, "no NaN", v[i]);
+      const bool fin = std::isfinite(v[i]);
+      const bool was = t < finite_vars.size() && finite_vars[t] == i;
+      if (fin != was) {
+        fail(std::string(field) + "[" + std::to_string(i) + "]",
+             was ? "a finite bound (as at setup)" : "an infinite bound (as at setup)", v[i]);
+      }
+      if (was) ++t;
+    }
+  };
+  check_pattern("ub", ub, d.ub_var);
+  check_pattern("lb", lb, d.lb_var);
+  if (lb.size() == d.n && ub.size() == d.n) {
+    for (int i = 0; i < d.n; ++i) {
+      if (lb[i] > ub[i]) fail("lb[" + std::to_string(i) + "]", "<= ub", lb[i]);
+    }
+  }
+  for (int t = 0; t < nub; ++t) d.b[d.m + t] = d.eq.E[d.m + t] * ub[d.ub_var[t]];
+  for (int t = 0; t < nlb; ++t) d.b[d.m + nub + t] = -d.eq.E[d.m + nub + t] * lb[d.lb_var[t]];
+}
+
+const Result& Ipm::solve() {
+  Impl& d = *impl_;
+  if (!d.ready) throw std::invalid_argument("Ipm::solve: expected setup() first, got none");
+  d.run();
+  return d.result;
+}
+
+const Result& Ipm::result() const { return impl_->result; }
+
+const IpmSettings& Ipm::settings() const { return impl_->settings; }
+
+Result solve_ipm(const Problem& problem, const IpmSettings& settings) {
+  Ipm ipm;
+  ipm.setup(problem, settings);
+  return ipm.solve();
+}
+
+}  // namespace fmpc::miqp

@@ -1,0 +1,394 @@
+#include "kkt.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+extern "C" {
+#include <amd.h>
+#include <ldl.h>
+}
+
+namespace fmpc::miqp::detail {
+
+namespace {
+
+/// Dynamic regularization (Clarabel, sec. 5.2): a pivot that is tiny or has the wrong sign for
+/// the quasi-definite structure is replaced by sign·delta.
+inline bool regularize_pivot(double& d, double sign, double eps, double delta) {
+  if (sign * d <= eps) {
+    d = sign * delta;
+    return true;
+  }
+  return false;
+}
+
+double inf_norm(const double* v, int n) {
+  double r = 0.0;
+  for (int i = 0; i < n; ++i) r = std::max(r, std::abs(v[i]));
+  return r;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Dense LDLᵀ
+// ---------------------------------------------------------------------------------------------
+
+void DenseLdl::setup(int dim) {
+  n_ = dim;
+  L_.setZero(dim, dim);
+  d_.setZero(dim);
+  w_.setZero(dim);
+}
+
+int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
+                     const std::vector<double>& val, const std::vector<double>& sign,
+                     double reg_eps, double reg_delta) {
+  const int n = n_;
+  double* L = L_.data();
+  L_.setZero();
+  for (int j = 0; j < n; ++j) {
+    for (int p = colptr[j]; p < colptr[j + 1]; ++p) {
+      L[static_cast<size_t>(rowidx[p]) * n + j] = val[p];  // upper (i, j) -> lower (j, i)
+    }
+  }
+  int bumped = 0;
+  double* w = w_.data();
+  double* d = d_.data();
+  // Left-looking column LDLᵀ: column j of L from the columns k < j.
+  for (int j = 0; j < n; ++j) {
+    double* colj = L + static_cast<size_t>(j) * n;
+    double dj = colj[j];
+    for (int k = 0; k < j; ++k) {
+      const double ljk = L[static_cast<size_t>(k) * n + j];
+      w[k] = ljk * d[k];
+      dj -= ljk * w[k];
+    }
+    for (int k = 0; k < j; ++k) {
+      const double wk = w[k];
+      if (wk == 0.0) continue;
+      const double* colk = L + static_cast<size_t>(k) * n;
+      for (int i = j + 1; i < n; ++i) colj[i] -= colk[i] * wk;
+    }
+    if (!std::isfinite(dj)) return -1;
+    if (regularize_pivot(dj, sign[j], reg_eps, reg_delta)) ++bumped;
+    d[j] = dj;
+    const double inv = 1.0 / dj;
+    for (int i = j + 1; i < n; ++i) colj[i] *= inv;
+  }
+  return bumped;
+}
+
+void DenseLdl::solve(double* x) const {
+  const int n = n_;
+  const double* L = L_.data();
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j];
+    if (xj == 0.0) continue;
+    const double* col = L + static_cast<size_t>(j) * n;
+    for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
+  }
+  for (int j = 0; j < n; ++j) x[j] /= d_[j];
+  for (int j = n - 1; j >= 0; --j) {
+    const double* col = L + static_cast<size_t>(j) * n;
+    double acc = x[j];
+    for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
+    x[j] = acc;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sparse LDLᵀ
+// ---------------------------------------------------------------------------------------------
+
+bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector<int>& rowidx) {
+  n_ = dim;
+  const int n = dim;
+  const int nnz = colptr[n];
+  perm_.assign(n, 0);
+  pinv_.assign(n, 0);
+  if (n > 0) {
+    double control[AMD_CONTROL];
+    double info[AMD_INFO];
+    amd_defaults(control);
+    const int status = amd_order(n, colptr.data(), rowidx.data(), perm_.data(), control, info);
+    if (status != AMD_OK && status != AMD_OK_BUT_JUMBLED) return false;
+  }
+  for (int k = 0; k < n; ++k) pinv_[perm_[k]] = k;
+  // Permuted upper triangle C = K(perm, perm) and the map from K's entries to C's.
+  cp_.assign(n + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    for (int p = colptr[j]; p < colptr[j + 1]; ++p) {
+      const int a = pinv_[rowidx[p]], b = pinv_[j];
+      cp_[std::max(a, b) + 1]++;
+    }
+  }
+  for (int j = 0; j < n; ++j) cp_[j + 1] += cp_[j];
+  ci_.assign(nnz, 0);
+  map_.assign(nnz, 0);
+  std::vector<int> next(cp_.begin(), cp_.end() - 1);
+  for (int j = 0; j < n; ++j) {
+    for (int p = colptr[j]; p < colptr[j + 1]; ++p) {
+      const int a = pinv_[rowidx[p]], b = pinv_[j];
+      const int col = std::max(a, b);
+      const int pos = next[col]++;
+      ci_[pos] = std::min(a, b);
+      map_[p] = pos;
+    }
+  }
+  cx_.assign(nnz, 0.0);
+  lp_.assign(n + 1, 0);
+  parent_.assign(n, 0);
+  lnz_.assign(n, 0);
+  flag_.assign(n, 0);
+  pattern_.assign(n, 0);
+  ldl_symbolic(n, cp_.data(), ci_.data(), lp_.data(), parent_.data(), lnz_.data(), flag_.data(),
+               nullptr, nullptr);
+  li_.assign(lp_[n], 0);
+  lx_.assign(lp_[n], 0.0);
+  d_.assign(n, 0.0);
+  y_.assign(n, 0.0);
+  psign_.assign(n, 1.0);
+  work_.assign(n, 0.0);
+  return true;
+}
+
+int SparseLdl::factor(const std::vector<double>& val, const std::vector<double>& sign,
+                      double reg_eps, double reg_delta) {
+  const int n = n_;
+  for (size_t p = 0; p < map_.size(); ++p) cx_[map_[p]] = val[p];
+  for (int k = 0; k < n; ++k) psign_[k] = sign[perm_[k]];
+  int bumped = 0;
+  // Up-looking LDLᵀ (row k of L by a sparse triangular solve along the elimination tree), the
+  // algorithm of Davis' LDL (ldl_numeric) with the pivot regularized before it is used.
+  for (int k = 0; k < n; ++k) {
+    y_[k] = 0.0;
+    int top = n;
+    flag_[k] = k;
+    lnz_[k] = 0;
+    for (int p = cp_[k]; p < cp_[k + 1]; ++p) {
+      int i = ci_[p];
+      y_[i] += cx_[p];
+      int len = 0;
+      for (; flag_[i] != k; i = parent_[i]) {
+        pattern_[len++] = i;
+        flag_[i] = k;
+      }
+      while (len > 0) pattern_[--top] = pattern_[--len];
+    }
+    double dk = y_[k];
+    y_[k] = 0.0;
+    for (; top < n; ++top) {
+      const int i = pattern_[top];
+      const double yi = y_[i];
+      y_[i] = 0.0;
+      const int p2 = lp_[i] + lnz_[i];
+      for (int p = lp_[i]; p < p2; ++p) y_[li_[p]] -= lx_[p] * yi;
+      const double lki = yi / d_[i];
+      dk -= lki * yi;
+      li_[p2] = k;
+      lx_[p2] = lki;
+      ++lnz_[i];
+    }
+    if (!std::isfinite(dk)) return -1;
+    if (regularize_pivot(dk, psign_[k], reg_eps, reg_delta)) ++bumped;
+    d_[k] = dk;
+  }
+  return bumped;
+}
+
+void SparseLdl::solve(double* x) const {
+  const int n = n_;
+  double* w = work_.data();
+  for (int k = 0; k < n; ++k) w[k] = x[perm_[k]];
+  for (int j = 0; j < n; ++j) {
+    const double wj = w[j];
+    if (wj == 0.0) continue;
+    for (int p = lp_[j]; p < lp_[j] + lnz_[j]; ++p) w[li_[p]] -= lx_[p] * wj;
+  }
+  for (int j = 0; j < n; ++j) w[j] /= d_[j];
+  for (int j = n - 1; j >= 0; --j) {
+    double acc = w[j];
+    for (int p = lp_[j]; p < lp_[j] + lnz_[j]; ++p) acc -= lx_[p] * w[li_[p]];
+    w[j] = acc;
+  }
+  for (int k = 0; k < n; ++k) x[perm_[k]] = w[k];
+}
+
+// ---------------------------------------------------------------------------------------------
+// KKT system
+// ---------------------------------------------------------------------------------------------
+
+void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones,
+                      bool dense, double static_reg, double reg_eps, double reg_delta,
+                      int max_refine, double refine_reltol) {
+  n_ = static_cast<int>(P.cols());
+  m_ = static_cast<int>(A.rows());
+  N_ = n_ + m_;
+  dense_ = dense;
+  static_reg_ = static_reg;
+  reg_eps_ = reg_eps;
+  reg_delta_ = reg_delta;
+  max_refine_ = max_refine;
+  refine_reltol_ = refine_reltol;
+  cones_layout_ = &cones;
+
+  const SparseMatrix At = A.transpose();  // column i = row i of A
+  colptr_.assign(N_ + 1, 0);
+  rowidx_.clear();
+  val_.clear();
+  // Columns of x: strict upper part of P, then the diagonal (always present, last).
+  for (int j = 0; j < n_; ++j) {
+    double diag = 0.0;
+    for (SparseMatrix::InnerIterator it(P, j); it; ++it) {
+      if (it.row() < j) {
+        rowidx_.push_back(it.row());
+        val_.push_back(it.value());
+      } else if (it.row() == j) {
+        diag = it.value();
+      }
+    }
+    rowidx_.push_back(j);
+    val_.push_back(diag);
+    colptr_[j + 1] = static_cast<int>(rowidx_.size());
+  }
+  // Columns of z: Aᵀ entries, then the upper part of the (2,2) block, diagonal last.
+  std::vector<int> soc_start(m_, -1);  // row -> offset of its SOC block, -1 otherwise
+  for (const ConeBlock& blk : cones.blocks()) {
+    if (blk.type != ConeType::second_order) continue;
+    for (int i = 0; i < blk.dim; ++i) soc_start[blk.offset + i] = blk.offset;
+  }
+  for (int i = 0; i < m_; ++i) {
+    for (SparseMatrix::InnerIterator it(At, i); it; ++it) {
+      rowidx_.push_back(it.row());
+      val_.push_back(it.value());
+    }
+    const int first = (soc_start[i] >= 0) ? soc_start[i] : i;
+    for (int r = first; r <= i; ++r) {
+      rowidx_.push_back(n_ + r);
+      val_.push_back(0.0);
+    }
+    colptr_[n_ + i + 1] = static_cast<int>(rowidx_.size());
+  }
+  regval_ = val_;
+  sign_.assign(N_, 1.0);
+  for (int i = n_; i < N_; ++i) sign_[i] = -1.0;
+  r_.assign(N_, 0.0);
+  dx_.assign(N_, 0.0);
+  tmp_.assign(N_, 0.0);
+  if (dense_) {
+    dense_ldl_.setup(N_);
+  } else if (!sparse_ldl_.setup(N_, colptr_, rowidx_)) {
+    // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
+    dense_ = true;
+    dense_ldl_.setup(N_);
+  }
+}
+
+void KktSystem::update_scaling(const ConeSet& cones) {
+  const auto& blocks = cones.blocks();
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const ConeBlock& blk = blocks[b];
+    for (int k = 0; k < blk.dim; ++k) {
+      const int row = blk.offset + k;
+      const int end = colptr_[n_ + row + 1];
+      switch (blk.type) {
+        case ConeType::zero:
+          val_[end - 1] = 0.0;
+          break;
+        case ConeType::nonnegative:
+          val_[end - 1] = -cones.h_diag(row);
+          break;
+        case ConeType::second_order: {
+          const int base = end - (k + 1);
+          for (int l = 0; l <= k; ++l) {
+            val_[base + l] = -cones.h_soc(static_cast<int>(b), l, k);
+          }
+          break;
+        }
+      }
+    }
+  }
+}
+
+void KktSystem::set_identity_scaling(const ConeSet& cones) {
+  for (const ConeBlock& blk : cones.blocks()) {
+    for (int k = 0; k < blk.dim; ++k) {
+      const int end = colptr_[n_ + blk.offset + k + 1];
+      const int count = (blk.type == ConeType::second_order) ? k + 1 : 1;
+      for (int p = end - count; p < end - 1; ++p) val_[p] = 0.0;
+      val_[end - 1] = (blk.type == ConeType::zero) ? 0.0 : -1.0;
+    }
+  }
+}
+
+bool KktSystem::factor() {
+  std::copy(val_.begin(), val_.end(), regval_.begin());
+  for (int j = 0; j < N_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
+  const int bumped = dense_
+                         ? dense_ldl_.factor(colptr_, rowidx_, regval_, sign_, reg_eps_, reg_delta_)
+                         : sparse_ldl_.factor(regval_, sign_, reg_eps_, reg_delta_);
+  if (bumped < 0) return false;
+  last_dyn_ = bumped;
+  return true;
+}
+
+void KktSystem::multiply(const double* x, double* y) const {
+  std::fill(y, y + N_, 0.0);
+  for (int j = 0; j < N_; ++j) {
+    const double xj = x[j];
+    double acc = 0.0;
+    for (int p = colptr_[j]; p < colptr_[j + 1]; ++p) {
+      const int i = rowidx_[p];
+      const double v = val_[p];
+      if (i == j) {
+        acc += v * xj;
+      } else {
+        y[i] += v * xj;
+        acc += v * x[i];
+      }
+    }
+    y[j] += acc;
+  }
+}
+
+int KktSystem::solve(const double* rhs, double* sol) {
+  std::copy(rhs, rhs + N_, sol);
+  if (dense_) {
+    dense_ldl_.solve(sol);
+  } else {
+    sparse_ldl_.solve(sol);
+  }
+  const double normb = inf_norm(rhs, N_);
+  const double tol = 1e-12 + refine_reltol_ * normb;
+  multiply(sol, r_.data());
+  for (int i = 0; i < N_; ++i) r_[i] = rhs[i] - r_[i];
+  double err = inf_norm(r_.data(), N_);
+  int steps = 0;
+  // Iterative refinement against the unregularized K (stop when the error stops halving).
+  for (int k = 0; k < max_refine_ && err > tol && std::isfinite(err); ++k) {
+    std::copy(r_.begin(), r_.end(), dx_.begin());
+    if (dense_) {
+      dense_ldl_.solve(dx_.data());
+    } else {
+      sparse_ldl_.solve(dx_.data());
+    }
+    for (int i = 0; i < N_; ++i) tmp_[i] = sol[i] + dx_[i];
+    multiply(tmp_.data(), dx_.data());
+    double new_err = 0.0;
+    for (int i = 0; i < N_; ++i) {
+      dx_[i] = rhs[i] - dx_[i];
+      new_err = std::max(new_err, std::abs(dx_[i]));
+    }
+    if (!(new_err < err)) break;
+    std::copy(tmp_.begin(), tmp_.end(), sol);
+    std::swap(r_, dx_);
+    ++steps;
+    const double ratio = err / new_err;
+    err = new_err;
+    if (ratio < 2.0) break;
+  }
+  return steps;
+}
+
+}  // namespace fmpc::miqp::detail

@@ -1,0 +1,105 @@
+#pragma once
+/// @file kkt.hpp
+/// Private: the quasi-definite KKT system of the interior point,
+///
+///   K = [ P + δI      Aᵀ        ]
+///       [ A       -(WᵀW + δI)   ]
+///
+/// stored once as the upper triangle in CSC with a fixed pattern (SOC blocks of WᵀW dense),
+/// factored as LDLᵀ with signed static + dynamic regularization, solved with iterative
+/// refinement against the unregularized K (Clarabel, Goulart & Chen 2024, sec. 5.2-5.3).
+/// Back ends: a dense LDLᵀ without pivoting (no allocation after setup) and a sparse up-looking
+/// LDLᵀ over an AMD ordering and the elimination tree of SuiteSparse LDL (ldl_symbolic).
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "cones.hpp"
+#include "fmpc/miqp/problem.hpp"
+
+namespace fmpc::miqp::detail {
+
+/// Dense LDLᵀ of a quasi-definite matrix, no pivoting.
+class DenseLdl {
+ public:
+  void setup(int dim);
+  /// Factors the symmetric matrix given by its upper-triangle CSC (values already regularized
+  /// statically). Returns the number of dynamically regularized pivots, or -1 on NaN/Inf.
+  int factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
+             const std::vector<double>& val, const std::vector<double>& sign, double reg_eps,
+             double reg_delta);
+  /// Solves L D Lᵀ x = b in place.
+  void solve(double* x) const;
+
+ private:
+  int n_ = 0;
+  Eigen::MatrixXd L_;  ///< strictly lower part holds L
+  Eigen::VectorXd d_;
+  Eigen::VectorXd w_;
+};
+
+/// Sparse LDLᵀ: AMD ordering, elimination tree from ldl_symbolic, own numeric factorization.
+class SparseLdl {
+ public:
+  /// Analyses the pattern (upper triangle CSC, natural order). Returns false if AMD fails.
+  bool setup(int dim, const std::vector<int>& colptr, const std::vector<int>& rowidx);
+  /// Same contract as DenseLdl::factor.
+  int factor(const std::vector<double>& val, const std::vector<double>& sign, double reg_eps,
+             double reg_delta);
+  void solve(double* x) const;
+  long factor_nnz() const { return static_cast<long>(li_.size()); }
+
+ private:
+  int n_ = 0;
+  std::vector<int> perm_, pinv_;
+  std::vector<int> cp_, ci_;  ///< permuted upper triangle pattern
+  std::vector<int> map_;      ///< entry of K (natural CSC order) -> position in cp_/ci_
+  std::vector<double> cx_;    ///< permuted values
+  std::vector<int> lp_, parent_, lnz_, flag_, pattern_, li_;
+  std::vector<double> lx_, d_, y_;
+  std::vector<double> psign_;
+  mutable std::vector<double> work_;
+};
+
+/// The KKT system of one Ipm workspace.
+class KktSystem {
+ public:
+  /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows.
+  void setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones, bool dense,
+             double static_reg, double reg_eps, double reg_delta, int max_refine,
+             double refine_reltol);
+  /// Writes -WᵀW of the current scaling into the (2,2) block.
+  void update_scaling(const ConeSet& cones);
+  /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
+  void set_identity_scaling(const ConeSet& cones);
+  /// Factors K with regularization. False on breakdown (NaN / Inf pivots).
+  bool factor();
+  /// sol = K⁻¹ rhs with iterative refinement against the unregularized K; returns the number of
+  /// refinement steps. rhs and sol have size n + m and must not alias.
+  int solve(const double* rhs, double* sol);
+  int dim() const { return N_; }
+  bool dense() const { return dense_; }
+  int last_dynamic_regularizations() const { return last_dyn_; }
+  double static_regularization() const { return static_reg_; }
+
+ private:
+  /// y = K0 x with K0 the unregularized matrix.
+  void multiply(const double* x, double* y) const;
+
+  int n_ = 0, m_ = 0, N_ = 0;
+  bool dense_ = true;
+  double static_reg_ = 0.0, reg_eps_ = 0.0, reg_delta_ = 0.0;
+  int max_refine_ = 0;
+  double refine_reltol_ = 0.0;
+  std::vector<int> colptr_, rowidx_;
+  std::vector<double> val_;     ///< unregularized values
+  std::vector<double> regval_;  ///< values handed to the factorization (diagonal += sign δ)
+  std::vector<double> sign_;    ///< +1 for x rows, -1 for z rows
+  std::vector<double> r_, dx_, tmp_;
+  int last_dyn_ = 0;
+  DenseLdl dense_ldl_;
+  SparseLdl sparse_ldl_;
+  const ConeSet* cones_layout_ = nullptr;
+};
+
+}  // namespace fmpc::miqp::detail
