@@ -2,5 +2,10 @@ file(GLOB FMPC_REACHABILITY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_library(fmpc_reachability ${FMPC_REACHABILITY_SOURCES})
 add_library(fmpc::reachability ALIAS fmpc_reachability)
 target_include_directories(fmpc_reachability PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fmpc_reachability PUBLIC fmpc_miqp fmpc_dynamics Eigen3::Eigen PRIVATE CGAL::CGAL)
+target_link_libraries(fmpc_reachability PUBLIC fmpc_miqp Eigen3::Eigen PRIVATE CGAL::CGAL)
+# dynamics/ is added only once it has sources (top-level CMakeLists.txt); the geometry here is
+# self-contained, so the link is made only when the target exists.
+if(TARGET fmpc_dynamics)
+  target_link_libraries(fmpc_reachability PUBLIC fmpc_dynamics)
+endif()
 fmpc_project_target(fmpc_reachability)
