@@ -78,6 +78,10 @@ void Problem::validate() const {
   for (int v : integer_vars)
     if (v < 0 || v >= n)
       refuse("integer_vars", "indices in [0, " + std::to_string(n) + ")", std::to_string(v));
+  for (const auto& g : sos1_groups)
+    for (int v : g)
+      if (v < 0 || v >= n)
+        refuse("sos1_groups", "indices in [0, " + std::to_string(n) + ")", std::to_string(v));
   if (!var_names.empty() && static_cast<Eigen::Index>(var_names.size()) != n)
     refuse("var_names", "size 0 or " + std::to_string(n), std::to_string(var_names.size()));
   if (!row_names.empty() && static_cast<Eigen::Index>(row_names.size()) != m)

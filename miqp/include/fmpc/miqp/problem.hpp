@@ -52,7 +52,10 @@ struct Problem {
   std::vector<Cone> cones;  ///< dims sum to m
   Eigen::VectorXd lb, ub;   ///< empty (no bounds) or size n; ±infinity allowed
 
-  std::vector<int> integer_vars;       ///< indices of integer variables (branch-and-bound)
+  std::vector<int> integer_vars;  ///< indices of integer variables (branch-and-bound)
+  /// Optional SOS1 groups for the branch-and-bound: integer variables of which at most one is
+  /// nonzero (binaries that sum to one), in a meaningful order (branching splits the order).
+  std::vector<std::vector<int>> sos1_groups;
   std::vector<std::string> var_names;  ///< optional, size n when given
   std::vector<std::string> row_names;  ///< optional, size m when given
   std::string name;                    ///< optional problem name
