@@ -1,0 +1,104 @@
+#pragma once
+/// @file branch_and_bound.hpp
+/// Branch-and-bound for mixed-integer QPs / SOCPs over the interior point (docs/miqp_bnb.md).
+///
+/// The problem is the convex core's Problem (problem.hpp) with integer_vars (and optional SOS1
+/// groups). One Ipm workspace is set up once; every node only changes variable bounds. The
+/// search is best-bound with depth-first dives, branching on the most fractional variable, on
+/// pseudocosts (initialized by strong branching until reliable) or on SOS1 groups.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fmpc/miqp/ipm.hpp"
+#include "fmpc/miqp/problem.hpp"
+#include "fmpc/miqp/status.hpp"
+
+namespace fmpc::miqp {
+
+enum class Branching {
+  most_fractional,  ///< the integer variable farthest from an integer
+  pseudocost,       ///< product score of up/down pseudocosts, strong branching until reliable
+};
+constexpr std::string_view to_string(Branching b) {
+  switch (b) {
+    case Branching::most_fractional:
+      return "most_fractional";
+    case Branching::pseudocost:
+      return "pseudocost";
+  }
+  return "unknown";
+}
+
+struct BnbSettings {
+  double rel_gap = 1e-6;  ///< (upper - lower) / max(1, |upper - r|) at which to stop
+  double abs_gap = 1e-9;  ///< upper - lower at which to stop
+  double integrality_tol = 1e-6;
+  long node_limit = 1000000;
+  double time_limit_s = 0.0;  ///< 0: none
+  Branching branching = Branching::pseudocost;
+  bool sos1_branching = true;  ///< branch on SOS1 groups (given or detected) first
+  bool detect_sos1 = true;     ///< rows Σ y_i = 1 over binaries become SOS1 groups
+  int reliability = 4;         ///< strong-branching samples before a pseudocost is trusted
+  int strong_branching_candidates = 8;
+  int dive_depth = 8;    ///< depth-first steps after each best-bound pick
+  bool presolve = true;  ///< bound propagation and big-M tightening
+  bool rounding_heuristic = true;
+  bool verbose = false;
+  IpmSettings ipm;  ///< relaxation settings (tolerances default to 1e-9)
+  BnbSettings() {
+    ipm.eps_abs = 1e-9;
+    ipm.eps_rel = 1e-9;
+  }
+};
+
+/// What presolve changed, for the report.
+struct PresolveReport {
+  int bounds_tightened = 0;        ///< variable bounds changed by propagation
+  int coefficients_tightened = 0;  ///< big-M coefficients of binaries reduced
+  int sos1_groups_detected = 0;
+  bool infeasible = false;       ///< propagation proved the problem infeasible
+  std::vector<std::string> log;  ///< one line per change (capped)
+};
+
+struct BnbResult {
+  MipStatus status = MipStatus::numerical_error;
+  Eigen::VectorXd x;        ///< incumbent (empty when none)
+  double objective = 0.0;   ///< incumbent objective (incl. r), +inf when none
+  double best_bound = 0.0;  ///< proven lower bound
+  double gap = 0.0;         ///< relative gap as in rel_gap
+  long nodes = 0;           ///< nodes processed
+  long relaxations = 0;     ///< interior-point solves (incl. strong branching, heuristics)
+  double solve_time_s = 0.0;
+  int incumbent_updates = 0;
+  PresolveReport presolve;
+};
+
+/// Branch-and-bound solver. setup() validates and presolves; solve() searches.
+class BranchAndBound {
+ public:
+  BranchAndBound();
+  ~BranchAndBound();
+  BranchAndBound(BranchAndBound&&) noexcept;
+  BranchAndBound& operator=(BranchAndBound&&) noexcept;
+
+  /// Throws std::invalid_argument on invalid data (Problem::validate) or settings.
+  void setup(const Problem& problem, const BnbSettings& settings = {});
+  /// Tries x (e.g. the previous MPC solution) as the first incumbent: its integer entries are
+  /// rounded and fixed, the continuous part re-optimized. Returns whether it was feasible.
+  bool set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x);
+  const BnbResult& solve();
+  const BnbResult& result() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Convenience: setup + (optional incumbent) + solve.
+BnbResult solve_bnb(const Problem& problem, const BnbSettings& settings = {},
+                    const Eigen::VectorXd* incumbent = nullptr);
+
+}  // namespace fmpc::miqp

@@ -1,0 +1,771 @@
+/// @file branch_and_bound.cpp
+/// Branch-and-bound over one interior-point workspace whose nodes differ only in variable
+/// bounds (the ECOS_BB design). See docs/miqp_bnb.md for the search, the presolve and the
+/// pseudocost rules.
+
+#include "fmpc/miqp/branch_and_bound.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <queue>
+#include <sstream>
+#include <stdexcept>
+
+namespace fmpc::miqp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Integer variables without a finite bound get this one so the relaxation's row pattern is
+/// fixed at setup (nodes only move bounds). Reported by presolve when used.
+constexpr double kIntegerBoundCap = 1e7;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
+  std::ostringstream os;
+  os << field << ": expected " << expected << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+/// One open node: bounds of the integer variables (in the order of Impl::ints) and the lower
+/// bound inherited from its parent's relaxation.
+struct Node {
+  long id = 0;
+  int depth = 0;
+  double bound = -kInf;
+  std::vector<double> lb, ub;
+  // Pseudocost bookkeeping: the branching that created this node.
+  int branch_int = -1;    // index into ints, -1 for SOS1 / root
+  int direction = 0;      // -1 down, +1 up
+  double fraction = 0.0;  // distance the branching moved the variable
+};
+
+struct NodeOrder {
+  bool operator()(const Node& a, const Node& b) const {
+    if (a.bound != b.bound) return a.bound > b.bound;  // smallest bound first
+    return a.id > b.id;                                // then oldest: deterministic
+  }
+};
+
+struct Relaxation {
+  enum class Kind { solved, infeasible, unbounded, failed } kind = Kind::failed;
+  double objective = kInf;
+  Eigen::VectorXd x;
+};
+
+}  // namespace
+
+struct BranchAndBound::Impl {
+  Problem prob;  // presolved copy
+  BnbSettings set;
+  Ipm ipm;
+  bool ready = false;
+  int n = 0;
+  std::vector<int> ints;               // integer variable indices
+  std::vector<int> int_pos;            // variable -> position in ints, -1 if continuous
+  Eigen::VectorXd lb, ub;              // full bounds of the relaxation at the root
+  std::vector<std::vector<int>> sos1;  // groups as positions in ints
+
+  std::vector<double> pc_sum[2];
+  std::vector<int> pc_count[2];
+
+  Eigen::VectorXd inc_x;
+  double inc_obj = kInf;
+  BnbResult res;
+  Clock::time_point t0;
+  bool time_up = false;
+
+  // ------------------------------------------------------------------ presolve
+  void presolve();
+  void detect_sos1();
+
+  // ------------------------------------------------------------------ relaxations
+  Relaxation solve_node(const std::vector<double>& nlb, const std::vector<double>& nub);
+  std::optional<std::pair<double, Eigen::VectorXd>> evaluate_assignment(
+      const Eigen::VectorXd& x_int_full);
+  void try_incumbent(const Eigen::VectorXd& x);
+  bool out_of_time() {
+    if (set.time_limit_s > 0.0 && seconds_since(t0) >= set.time_limit_s) time_up = true;
+    return time_up;
+  }
+  double gap_of(double lower) const {
+    if (!std::isfinite(inc_obj)) return kInf;
+    return (inc_obj - lower) / std::max(1.0, std::abs(inc_obj - prob.r));
+  }
+  bool gap_closed(double lower) const {
+    if (!std::isfinite(inc_obj)) return false;
+    return inc_obj - lower <= set.abs_gap || gap_of(lower) <= set.rel_gap;
+  }
+  /// A node whose bound cannot beat the incumbent by more than the gap tolerances is pruned.
+  bool prunable(double bound) const { return gap_closed(bound); }
+  double fractionality(double v) const { return std::abs(v - std::round(v)); }
+  int choose_sos1(const Eigen::VectorXd& x, const Node& node) const;
+  int choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj);
+  double pseudocost(int k, int dir) const;
+  void record_pseudocost(const Node& child, double parent_obj, double child_obj);
+};
+
+// ==================================================================== presolve
+
+void BranchAndBound::Impl::presolve() {
+  PresolveReport& rep = res.presolve;
+  const int m = prob.num_rows();
+  // Row-wise copy of the linear rows (zero and nonnegative cones) for propagation.
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = prob.A;
+  std::vector<int> kind(m, -1);  // 0 zero, 1 nonnegative, -1 conic
+  int row = 0;
+  for (const Cone& c : prob.cones) {
+    for (int i = 0; i < c.dim; ++i)
+      kind[row + i] = c.type == ConeType::zero ? 0 : (c.type == ConeType::nonnegative ? 1 : -1);
+    row += c.dim;
+  }
+  // Which bounds may be tightened: integer variables always, continuous ones only where the
+  // original bound is finite (so the relaxation's row pattern stays what the user gave).
+  const Eigen::VectorXd lb0 = lb, ub0 = ub;
+  auto may_tighten = [&](int j, bool upper) {
+    return int_pos[j] >= 0 || std::isfinite(upper ? ub0[j] : lb0[j]);
+  };
+  auto log = [&rep](const std::string& s) {
+    if (rep.log.size() < 200) rep.log.push_back(s);
+  };
+
+  // Bound propagation: for a row aᵀx ≤ β, a_j x_j ≤ β - min activity of the other terms.
+  auto propagate_row = [&](int i, double sign) -> bool {  // returns change
+    const double beta = sign * prob.b[i];
+    double minact = 0.0;
+    int ninf = 0, inf_j = -1;
+    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+      const double a = sign * it.value();
+      const double bnd = a > 0 ? lb[it.col()] : ub[it.col()];
+      if (!std::isfinite(bnd)) {
+        ++ninf;
+        inf_j = static_cast<int>(it.col());
+      } else {
+        minact += a * bnd;
+      }
+    }
+    if (ninf > 1) return false;
+    bool changed = false;
+    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+      const int j = static_cast<int>(it.col());
+      const double a = sign * it.value();
+      if (std::abs(a) < 1e-12) continue;
+      double rest;
+      if (ninf == 1) {
+        if (j != inf_j) continue;
+        rest = minact;
+      } else {
+        const double bnd = a > 0 ? lb[j] : ub[j];
+        rest = minact - a * bnd;
+      }
+      const double limit = (beta - rest) / a;
+      if (!std::isfinite(limit)) continue;
+      if (a > 0) {
+        double nu = limit;
+        if (int_pos[j] >= 0) nu = std::floor(nu + 1e-9);
+        if (nu < ub[j] - 1e-7 * std::max(1.0, std::abs(ub[j])) && may_tighten(j, true)) {
+          ub[j] = nu;
+          changed = true;
+          ++rep.bounds_tightened;
+        }
+      } else {
+        double nl = limit;
+        if (int_pos[j] >= 0) nl = std::ceil(nl - 1e-9);
+        if (nl > lb[j] + 1e-7 * std::max(1.0, std::abs(lb[j])) && may_tighten(j, false)) {
+          lb[j] = nl;
+          changed = true;
+          ++rep.bounds_tightened;
+        }
+      }
+      if (lb[j] > ub[j] + 1e-9 * std::max(1.0, std::abs(ub[j]))) rep.infeasible = true;
+    }
+    return changed;
+  };
+  for (int pass = 0; pass < 20 && !rep.infeasible; ++pass) {
+    bool changed = false;
+    for (int i = 0; i < m && !rep.infeasible; ++i) {
+      if (kind[i] < 0) continue;
+      changed |= propagate_row(i, 1.0);
+      if (kind[i] == 0) changed |= propagate_row(i, -1.0);
+    }
+    if (!changed) break;
+  }
+  if (rep.infeasible) {
+    log("bound propagation: a variable's bounds crossed: infeasible");
+    return;
+  }
+  for (int j = 0; j < n; ++j) {
+    if (lb[j] > ub[j]) lb[j] = ub[j];  // within round-off
+    if (lb[j] != lb0[j] || ub[j] != ub0[j]) {
+      std::ostringstream os;
+      os << "x" << j << " bounds [" << lb0[j] << ", " << ub0[j] << "] -> [" << lb[j] << ", "
+         << ub[j] << "]";
+      log(os.str());
+    }
+  }
+
+  // Big-M (coefficient) tightening on inequality rows aᵀx + a_k y ≤ β with y binary and U the
+  // largest activity of the other terms: if a_k < 0 and U > β, a_k may rise to β - U (at y = 1
+  // the row then reads aᵀx ≤ U, still redundant); if a_k > 0 and U < β, a_k and β both drop by
+  // β - U (same row at y = 1, still redundant at y = 0).
+  bool modified = false;
+  for (int i = 0; i < m; ++i) {
+    if (kind[i] != 1) continue;
+    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+      const int k = static_cast<int>(it.col());
+      if (int_pos[k] < 0 || lb[k] != 0.0 || ub[k] != 1.0) continue;
+      const double ak = it.value();
+      double U = 0.0;
+      bool finite = true;
+      for (decltype(R)::InnerIterator jt(R, i); jt; ++jt) {
+        if (jt.col() == k) continue;
+        const double a = jt.value();
+        const double bnd = a > 0 ? ub[jt.col()] : lb[jt.col()];
+        if (!std::isfinite(bnd)) {
+          finite = false;
+          break;
+        }
+        U += a * bnd;
+      }
+      if (!finite) continue;
+      const double beta = prob.b[i];
+      const double slack = 1e-9 * std::max(1.0, std::abs(beta));
+      if (ak < 0 && U > beta + slack && ak < beta - U - slack) {
+        std::ostringstream os;
+        os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << beta - U;
+        log(os.str());
+        it.valueRef() = beta - U;
+        modified = true;
+        ++rep.coefficients_tightened;
+      } else if (ak > 0 && U < beta - slack && ak > beta - U + slack) {
+        std::ostringstream os;
+        os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << ak - (beta - U)
+           << ", rhs " << beta << " -> " << U;
+        log(os.str());
+        it.valueRef() = ak - (beta - U);
+        prob.b[i] = U;
+        modified = true;
+        ++rep.coefficients_tightened;
+      }
+    }
+  }
+  if (modified) {
+    prob.A = R;  // back to CSC
+    prob.A.makeCompressed();
+  }
+}
+
+void BranchAndBound::Impl::detect_sos1() {
+  for (const auto& g : prob.sos1_groups) {
+    std::vector<int> grp;
+    for (int v : g)
+      if (int_pos[v] >= 0) grp.push_back(int_pos[v]);
+    if (grp.size() >= 2) sos1.push_back(grp);
+  }
+  if (!set.detect_sos1) return;
+  // Rows Σ c·y_i = c over binaries (zero cone, one coefficient value) are SOS1 groups.
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = prob.A;
+  int row = 0;
+  for (const Cone& c : prob.cones) {
+    if (c.type == ConeType::zero) {
+      for (int i = row; i < row + c.dim; ++i) {
+        std::vector<int> grp;
+        double coef = 0.0;
+        bool ok = true;
+        for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+          const int j = static_cast<int>(it.col());
+          if (int_pos[j] < 0 || lb[j] < 0.0 || ub[j] > 1.0) ok = false;
+          if (coef == 0.0) coef = it.value();
+          if (it.value() != coef) ok = false;
+          grp.push_back(int_pos[j]);
+        }
+        if (!ok || grp.size() < 2 || coef == 0.0 || prob.b[i] != coef) continue;
+        std::sort(grp.begin(), grp.end());
+        if (std::find(sos1.begin(), sos1.end(), grp) == sos1.end()) {
+          sos1.push_back(grp);
+          ++res.presolve.sos1_groups_detected;
+        }
+      }
+    }
+    row += c.dim;
+  }
+}
+
+// ==================================================================== relaxations
+
+Relaxation BranchAndBound::Impl::solve_node(const std::vector<double>& nlb,
+                                            const std::vector<double>& nub) {
+  Eigen::VectorXd l = lb, u = ub;
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    l[ints[k]] = nlb[k];
+    u[ints[k]] = nub[k];
+  }
+  Relaxation out;
+  ipm.update_bounds(l, u);
+  const Result& r = ipm.solve();
+  ++res.relaxations;
+  switch (r.status) {
+    case Status::solved:
+    case Status::almost_solved:
+      out.kind = Relaxation::Kind::solved;
+      out.objective = r.info.objective;
+      out.x = r.x;
+      break;
+    case Status::primal_infeasible:
+      out.kind = Relaxation::Kind::infeasible;
+      break;
+    case Status::dual_infeasible:
+      out.kind = Relaxation::Kind::unbounded;
+      break;
+    default: {
+      // Second chance without equilibration and with more iterations: a fresh workspace.
+      IpmSettings s = set.ipm;
+      s.equilibrate = !s.equilibrate;
+      s.max_iterations = std::max(2 * s.max_iterations, 400);
+      Problem p = prob;
+      p.lb = l;
+      p.ub = u;
+      p.integer_vars.clear();
+      const Result r2 = solve_ipm(p, s);
+      ++res.relaxations;
+      if (has_solution(r2.status)) {
+        out.kind = Relaxation::Kind::solved;
+        out.objective = r2.info.objective;
+        out.x = r2.x;
+      } else if (r2.status == Status::primal_infeasible) {
+        out.kind = Relaxation::Kind::infeasible;
+      } else if (r2.status == Status::dual_infeasible) {
+        out.kind = Relaxation::Kind::unbounded;
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate_assignment(
+    const Eigen::VectorXd& x_in) {
+  // Fix the integers at their rounded values and optimize the continuous part of the problem
+  // with them substituted out (an exact, interior-rich problem instead of lb = ub rows).
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(n);
+  for (int j : ints) {
+    const double v = std::round(x_in[j]);
+    if (v < lb[j] - 1e-9 || v > ub[j] + 1e-9) return std::nullopt;
+    xi[j] = v;
+  }
+  std::vector<int> cont;
+  for (int j = 0; j < n; ++j)
+    if (int_pos[j] < 0) cont.push_back(j);
+  Eigen::VectorXd x = xi;
+  if (!cont.empty()) {
+    const int nc = static_cast<int>(cont.size());
+    SparseMatrix S(n, nc);  // selection of the continuous columns
+    std::vector<Triplet> t;
+    for (int c = 0; c < nc; ++c) t.emplace_back(cont[c], c, 1.0);
+    S.setFromTriplets(t.begin(), t.end());
+    Problem p;
+    p.P = S.transpose() * prob.P * S;
+    const Eigen::VectorXd Pxi = prob.P * xi;
+    p.q = S.transpose() * (prob.q + Pxi);
+    p.r = prob.r + prob.q.dot(xi) + 0.5 * xi.dot(Pxi);
+    p.A = prob.A * S;
+    p.b = prob.b - prob.A * xi;
+    p.cones = prob.cones;
+    p.lb = S.transpose() * lb;
+    p.ub = S.transpose() * ub;
+    IpmSettings s = set.ipm;
+    s.time_limit_s = 0.0;
+    const Result r = solve_ipm(p, s);
+    ++res.relaxations;
+    if (!has_solution(r.status)) return std::nullopt;
+    for (int c = 0; c < nc; ++c) x[cont[c]] = r.x[c];
+  }
+  const Problem::Violation v = prob.constraint_violation(x);
+  if (v.scaled > 1e-6) return std::nullopt;
+  return std::make_pair(prob.objective(x), x);
+}
+
+void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
+  const auto e = evaluate_assignment(x);
+  if (!e || e->first >= inc_obj) return;
+  inc_obj = e->first;
+  inc_x = e->second;
+  ++res.incumbent_updates;
+  if (set.verbose)
+    std::cerr << "bnb: incumbent " << inc_obj << " after " << res.nodes << " nodes\n";
+}
+
+// ==================================================================== branching
+
+int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node) const {
+  int best = -1;
+  double best_score = 0.0;
+  for (std::size_t g = 0; g < sos1.size(); ++g) {
+    int free_members = 0, nonzero = 0;
+    double maxv = 0.0, total = 0.0;
+    for (int k : sos1[g]) {
+      if (node.ub[k] > 0.5) ++free_members;
+      const double v = std::max(0.0, x[ints[k]]);
+      if (v > set.integrality_tol) ++nonzero;
+      maxv = std::max(maxv, v);
+      total += v;
+    }
+    if (free_members < 2 || nonzero < 2) continue;
+    const double score = total - maxv;  // mass outside the largest member
+    if (score > best_score + 1e-12) {
+      best_score = score;
+      best = static_cast<int>(g);
+    }
+  }
+  return best;
+}
+
+double BranchAndBound::Impl::pseudocost(int k, int dir) const {
+  const int d = dir > 0 ? 1 : 0;
+  if (pc_count[d][k] > 0) return pc_sum[d][k] / pc_count[d][k];
+  // Uninitialized: the average over initialized variables, or 1.
+  double s = 0.0;
+  int c = 0;
+  for (std::size_t i = 0; i < ints.size(); ++i)
+    if (pc_count[d][i] > 0) {
+      s += pc_sum[d][i] / pc_count[d][i];
+      ++c;
+    }
+  return c > 0 ? s / c : 1.0;
+}
+
+void BranchAndBound::Impl::record_pseudocost(const Node& child, double parent_obj,
+                                             double child_obj) {
+  if (child.branch_int < 0 || child.fraction <= 0.0 || !std::isfinite(child_obj)) return;
+  const int d = child.direction > 0 ? 1 : 0;
+  pc_sum[d][child.branch_int] += std::max(0.0, child_obj - parent_obj) / child.fraction;
+  ++pc_count[d][child.branch_int];
+}
+
+int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj) {
+  std::vector<std::pair<double, int>> cand;  // (fractionality, k)
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    const double f = fractionality(x[ints[k]]);
+    if (f > set.integrality_tol && node.lb[k] < node.ub[k])
+      cand.emplace_back(f, static_cast<int>(k));
+  }
+  if (cand.empty()) return -1;
+  std::stable_sort(cand.begin(), cand.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (set.branching == Branching::most_fractional) return cand.front().second;
+
+  // Reliability branching: strong-branch the most fractional unreliable candidates.
+  int strong = 0;
+  for (const auto& [f, k] : cand) {
+    if (strong >= set.strong_branching_candidates || out_of_time()) break;
+    if (pc_count[0][k] >= set.reliability && pc_count[1][k] >= set.reliability) continue;
+    ++strong;
+    const double v = x[ints[k]];
+    for (int dir : {-1, 1}) {
+      std::vector<double> l = node.lb, u = node.ub;
+      if (dir < 0)
+        u[k] = std::floor(v);
+      else
+        l[k] = std::ceil(v);
+      const Relaxation r = solve_node(l, u);
+      if (r.kind != Relaxation::Kind::solved) continue;
+      Node probe;
+      probe.branch_int = k;
+      probe.direction = dir;
+      probe.fraction = dir < 0 ? v - std::floor(v) : std::ceil(v) - v;
+      record_pseudocost(probe, node_obj, r.objective);
+    }
+  }
+  int best = cand.front().second;
+  double best_score = -1.0;
+  for (const auto& [f, k] : cand) {
+    const double v = x[ints[k]];
+    const double down = pseudocost(k, -1) * (v - std::floor(v));
+    const double up = pseudocost(k, 1) * (std::ceil(v) - v);
+    const double score = std::max(down, 1e-6) * std::max(up, 1e-6);
+    if (score > best_score * (1.0 + 1e-12)) {
+      best_score = score;
+      best = k;
+    }
+  }
+  return best;
+}
+
+// ==================================================================== public API
+
+BranchAndBound::BranchAndBound() : impl_(std::make_unique<Impl>()) {}
+BranchAndBound::~BranchAndBound() = default;
+BranchAndBound::BranchAndBound(BranchAndBound&&) noexcept = default;
+BranchAndBound& BranchAndBound::operator=(BranchAndBound&&) noexcept = default;
+
+void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) {
+  problem.validate();
+  if (!(settings.rel_gap >= 0.0)) refuse("BnbSettings::rel_gap", "a value >= 0", settings.rel_gap);
+  if (!(settings.abs_gap >= 0.0)) refuse("BnbSettings::abs_gap", "a value >= 0", settings.abs_gap);
+  if (!(settings.integrality_tol > 0.0 && settings.integrality_tol < 0.5))
+    refuse("BnbSettings::integrality_tol", "a value in (0, 0.5)", settings.integrality_tol);
+  if (settings.node_limit < 1) refuse("BnbSettings::node_limit", "at least 1", settings.node_limit);
+  if (std::isnan(settings.time_limit_s)) refuse("BnbSettings::time_limit_s", "a number", NAN);
+  if (settings.dive_depth < 0)
+    refuse("BnbSettings::dive_depth", "a value >= 0", settings.dive_depth);
+
+  auto d = std::make_unique<Impl>();
+  d->t0 = Clock::now();
+  d->set = settings;
+  d->prob = problem;
+  d->n = problem.num_vars();
+  const int n = d->n;
+  d->lb = problem.lb.size() == n ? problem.lb : Eigen::VectorXd::Constant(n, -kInf);
+  d->ub = problem.ub.size() == n ? problem.ub : Eigen::VectorXd::Constant(n, kInf);
+  d->int_pos.assign(n, -1);
+  std::vector<int> ints = problem.integer_vars;
+  std::sort(ints.begin(), ints.end());
+  ints.erase(std::unique(ints.begin(), ints.end()), ints.end());
+  d->ints = ints;
+  for (std::size_t k = 0; k < ints.size(); ++k) d->int_pos[ints[k]] = static_cast<int>(k);
+  for (int j : ints) {  // integers live on integer bounds
+    d->lb[j] = std::ceil(d->lb[j] - 1e-9);
+    d->ub[j] = std::floor(d->ub[j] + 1e-9);
+  }
+  if (settings.presolve) d->presolve();
+  for (int j : ints) {
+    if (!std::isfinite(d->lb[j])) d->lb[j] = -kIntegerBoundCap;
+    if (!std::isfinite(d->ub[j])) d->ub[j] = kIntegerBoundCap;
+  }
+  d->detect_sos1();
+  for (int dir = 0; dir < 2; ++dir) {
+    d->pc_sum[dir].assign(ints.size(), 0.0);
+    d->pc_count[dir].assign(ints.size(), 0);
+  }
+  if (!d->res.presolve.infeasible) {
+    Problem relax = d->prob;
+    relax.lb = d->lb;
+    relax.ub = d->ub;
+    relax.integer_vars.clear();
+    relax.sos1_groups.clear();
+    IpmSettings s = settings.ipm;
+    if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
+    d->ipm.setup(relax, s);
+  }
+  d->ready = true;
+  d->res.solve_time_s = seconds_since(d->t0);
+  impl_ = std::move(d);
+}
+
+bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  Impl& d = *impl_;
+  if (!d.ready)
+    throw std::invalid_argument("BranchAndBound::set_incumbent: expected setup() first, got none");
+  if (x.size() != d.n) refuse("x", "size " + std::to_string(d.n), static_cast<double>(x.size()));
+  if (!x.allFinite()) refuse("x", "finite entries", NAN);
+  if (d.res.presolve.infeasible) return false;
+  const double before = d.inc_obj;
+  d.try_incumbent(x);
+  return d.inc_obj < before;
+}
+
+const BnbResult& BranchAndBound::result() const { return impl_->res; }
+
+const BnbResult& BranchAndBound::solve() {
+  Impl& d = *impl_;
+  if (!d.ready)
+    throw std::invalid_argument("BranchAndBound::solve: expected setup() first, got none");
+  const auto t_start = Clock::now();
+  d.t0 = t_start;
+  d.time_up = false;
+  BnbResult& res = d.res;
+  res.nodes = 0;
+  auto finish = [&](MipStatus st, double lower) -> const BnbResult& {
+    res.status = st;
+    res.x = d.inc_x;
+    res.objective = d.inc_obj;
+    res.best_bound = std::isfinite(d.inc_obj) ? std::min(lower, d.inc_obj) : lower;
+    res.gap = std::isfinite(d.inc_obj) ? std::max(0.0, d.gap_of(res.best_bound)) : kInf;
+    res.solve_time_s = seconds_since(t_start);
+    return res;
+  };
+  if (res.presolve.infeasible) return finish(MipStatus::infeasible, kInf);
+
+  const std::size_t ni = d.ints.size();
+  std::priority_queue<Node, std::vector<Node>, NodeOrder> open;
+  long next_id = 0;
+  Node root;
+  root.id = next_id++;
+  root.lb.resize(ni);
+  root.ub.resize(ni);
+  for (std::size_t k = 0; k < ni; ++k) {
+    root.lb[k] = d.lb[d.ints[k]];
+    root.ub[k] = d.ub[d.ints[k]];
+  }
+  double pruned_min = kInf;  // smallest bound among nodes pruned by the gap (not infeasible)
+  bool unresolved = false;   // a node whose relaxation failed and could not be branched
+  bool first = true;
+  std::optional<Node> dive;  // the child processed next without going back to the queue
+  int dive_left = 0;
+  open.push(root);
+
+  while (!open.empty() || dive) {
+    if (d.out_of_time()) break;
+    if (res.nodes >= d.set.node_limit) break;
+    Node node;
+    if (dive) {
+      node = std::move(*dive);
+      dive.reset();
+    } else {
+      node = open.top();
+      open.pop();
+      dive_left = d.set.dive_depth;
+    }
+    if (d.prunable(node.bound)) {
+      pruned_min = std::min(pruned_min, node.bound);
+      continue;
+    }
+    ++res.nodes;
+    const Relaxation rel = d.solve_node(node.lb, node.ub);
+    if (rel.kind == Relaxation::Kind::unbounded) {
+      // Integer bounds are finite: an unbounded relaxation means an unbounded continuous ray.
+      return finish(MipStatus::unbounded, -kInf);
+    }
+    if (rel.kind == Relaxation::Kind::infeasible) {
+      if (first) return finish(MipStatus::infeasible, kInf);
+      continue;
+    }
+    double node_obj = rel.objective;
+    Eigen::VectorXd x = rel.x;
+    if (rel.kind == Relaxation::Kind::failed) {
+      // No bound from this node: split the first unfixed integer at its midpoint.
+      node_obj = node.bound;
+      int k = -1;
+      for (std::size_t i = 0; i < ni; ++i)
+        if (node.lb[i] < node.ub[i]) {
+          k = static_cast<int>(i);
+          break;
+        }
+      if (k < 0) {
+        unresolved = true;
+        continue;
+      }
+      x = Eigen::VectorXd::Zero(d.n);
+      x[d.ints[k]] = 0.5 * (node.lb[k] + node.ub[k]) + 0.25;
+      if (std::floor(x[d.ints[k]]) == x[d.ints[k]]) x[d.ints[k]] += 0.5;
+    } else {
+      d.record_pseudocost(node, node.bound, node_obj);
+      node_obj = std::max(node_obj, node.bound);
+      if (d.prunable(node_obj)) {
+        pruned_min = std::min(pruned_min, node_obj);
+        continue;
+      }
+    }
+    if (first && rel.kind == Relaxation::Kind::solved && d.set.rounding_heuristic) {
+      // Rounding heuristic at the root: nearest integers, SOS1 groups to their largest member.
+      Eigen::VectorXd xr = x;
+      for (const auto& g : d.sos1) {
+        int arg = g.front();
+        for (int k : g)
+          if (x[d.ints[k]] > x[d.ints[arg]]) arg = k;
+        for (int k : g) xr[d.ints[k]] = k == arg ? 1.0 : 0.0;
+      }
+      d.try_incumbent(xr);
+    }
+    first = false;
+
+    // Integral? Then it is a candidate incumbent.
+    bool integral = rel.kind == Relaxation::Kind::solved;
+    if (integral)
+      for (std::size_t k = 0; k < ni; ++k)
+        if (d.fractionality(x[d.ints[k]]) > d.set.integrality_tol) {
+          integral = false;
+          break;
+        }
+    if (integral) {
+      d.try_incumbent(x);
+      continue;
+    }
+
+    // Branch: SOS1 groups first, then single variables.
+    Node down, up;
+    down.depth = up.depth = node.depth + 1;
+    down.bound = up.bound = node_obj;
+    down.lb = up.lb = node.lb;
+    down.ub = up.ub = node.ub;
+    bool prefer_up = false;
+    const int g = d.set.sos1_branching ? d.choose_sos1(x, node) : -1;
+    if (g >= 0) {
+      // Split the group's order where the cumulative value passes half of the total.
+      const auto& grp = d.sos1[g];
+      double total = 0.0;
+      for (int k : grp) total += std::max(0.0, x[d.ints[k]]);
+      double cum = 0.0;
+      std::size_t split = 0;  // members [0, split] on the "left"
+      for (std::size_t i = 0; i + 1 < grp.size(); ++i) {
+        cum += std::max(0.0, x[d.ints[grp[i]]]);
+        split = i;
+        if (cum >= 0.5 * total) break;
+      }
+      for (std::size_t i = 0; i < grp.size(); ++i) {
+        if (i > split)
+          down.ub[grp[i]] = 0.0;  // left child: only [0, split] may be nonzero
+        else
+          up.ub[grp[i]] = 0.0;  // right child: only (split, end) may be nonzero
+      }
+      prefer_up = cum < 0.5 * total;
+    } else {
+      const int k = d.choose_variable(x, node, node_obj);
+      if (k < 0) {  // every fractional variable is fixed: numerical trouble
+        unresolved = true;
+        continue;
+      }
+      const double v = x[d.ints[k]];
+      down.ub[k] = std::floor(v);
+      up.lb[k] = std::ceil(v);
+      down.branch_int = up.branch_int = k;
+      down.direction = -1;
+      up.direction = 1;
+      down.fraction = v - std::floor(v);
+      up.fraction = std::ceil(v) - v;
+      prefer_up = v - std::floor(v) >= 0.5;
+    }
+    down.id = next_id++;
+    up.id = next_id++;
+    Node& first_child = prefer_up ? up : down;
+    Node& second_child = prefer_up ? down : up;
+    open.push(second_child);
+    if (dive_left > 0) {
+      --dive_left;
+      dive = std::move(first_child);
+    } else {
+      open.push(first_child);
+    }
+  }
+
+  double lower = open.empty() ? kInf : open.top().bound;
+  if (dive) lower = std::min(lower, dive->bound);
+  const bool exhausted = open.empty() && !dive;
+  lower = std::min(lower, pruned_min);
+  if (exhausted || d.gap_closed(lower)) {
+    if (unresolved) return finish(MipStatus::numerical_error, std::min(lower, d.inc_obj));
+    if (!std::isfinite(d.inc_obj)) return finish(MipStatus::infeasible, kInf);
+    return finish(MipStatus::optimal, lower);
+  }
+  if (d.time_up)
+    return finish(std::isfinite(d.inc_obj) ? MipStatus::time_limit_with_solution
+                                           : MipStatus::time_limit_no_solution,
+                  lower);
+  return finish(MipStatus::node_limit, lower);
+}
+
+BnbResult solve_bnb(const Problem& problem, const BnbSettings& settings,
+                    const Eigen::VectorXd* incumbent) {
+  BranchAndBound b;
+  b.setup(problem, settings);
+  if (incumbent != nullptr) b.set_incumbent(*incumbent);
+  return b.solve();
+}
+
+}  // namespace fmpc::miqp
