@@ -285,9 +285,12 @@ void Ipm::Impl::compute_residuals() {
 
 bool Ipm::Impl::converged(double eps_abs, double eps_rel) const {
   if (!(kappa <= tau)) return false;
+  // The gap is measured relative to the smaller objective magnitude, with and without the
+  // constant r: a large r that cancels the variable part must not loosen the test.
+  const double obj_scale = std::min(
+      {std::abs(met.pobj), std::abs(met.dobj), std::abs(met.pobj + r), std::abs(met.dobj + r)});
   return met.pres <= eps_abs + eps_rel * met.pres_ref &&
-         met.dres <= eps_abs + eps_rel * met.dres_ref &&
-         met.gap <= eps_abs + eps_rel * std::min(std::abs(met.pobj), std::abs(met.dobj));
+         met.dres <= eps_abs + eps_rel * met.dres_ref && met.gap <= eps_abs + eps_rel * obj_scale;
 }
 
 bool Ipm::Impl::primal_infeasible() const {
@@ -439,6 +442,11 @@ void Ipm::Impl::run() {
   const int nu = cones.degree();
   int refine = 0, dyn = 0, small_steps = 0;
 
+  if (st.verbose) {
+    std::printf("ipm: n %d, rows %d (bounds %d), %s KKT dim %d, nnz(K) %ld, nnz(L) %ld\n", n, M,
+                M - m, kkt.dense() ? "dense" : "sparse", kkt.dim(), kkt.nnz_kkt(),
+                kkt.nnz_factor());
+  }
   initial_point();
   dyn += kkt.last_dynamic_regularizations();
 
@@ -541,6 +549,10 @@ void Ipm::Impl::run() {
     cones.mul_w(t1.data(), wlds.data());
     const double dkap = kappa * tau + dkappa_aff * dtau_aff - sigma * mu;
     solve_direction(1.0 - sigma, dkap, denom);
+    if (st.verbose) {
+      std::printf("     alpha_aff %.3e sigma %.3e kkt_err %.2e\n", alpha_aff, sigma,
+                  kkt.last_residual());
+    }
 
     const double alpha = std::min(1.0, kStepFraction * step_to_boundary(1.0 / kStepFraction));
     if (!std::isfinite(alpha) || !dx.allFinite() || !dz.allFinite() || !ds.allFinite() ||

@@ -22,6 +22,9 @@ inline bool regularize_pivot(double& d, double sign, double eps, double delta) {
   return false;
 }
 
+/// Refinement stops when a step improves the residual by less than this factor.
+constexpr double kStopRatio = 2.0;
+
 double inf_norm(const double* v, int n) {
   double r = 0.0;
   for (int i = 0; i < n; ++i) r = std::max(r, std::abs(v[i]));
@@ -386,8 +389,9 @@ int KktSystem::solve(const double* rhs, double* sol) {
     ++steps;
     const double ratio = err / new_err;
     err = new_err;
-    if (ratio < 2.0) break;
+    if (ratio < kStopRatio) break;
   }
+  last_err_ = err / (1.0 + normb);
   return steps;
 }
 

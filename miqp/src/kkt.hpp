@@ -78,8 +78,15 @@ class KktSystem {
   /// refinement steps. rhs and sol have size n + m and must not alias.
   int solve(const double* rhs, double* sol);
   int dim() const { return N_; }
+  long nnz_kkt() const { return static_cast<long>(rowidx_.size()); }
+  /// Entries of L (sparse path) or of its dense lower triangle.
+  long nnz_factor() const {
+    return dense_ ? static_cast<long>(N_) * (N_ - 1) / 2 : sparse_ldl_.factor_nnz();
+  }
   bool dense() const { return dense_; }
   int last_dynamic_regularizations() const { return last_dyn_; }
+  /// ∞-norm of the residual of the last solve after refinement, relative to 1 + ‖rhs‖∞.
+  double last_residual() const { return last_err_; }
   double static_regularization() const { return static_reg_; }
 
  private:
@@ -97,6 +104,7 @@ class KktSystem {
   std::vector<double> sign_;    ///< +1 for x rows, -1 for z rows
   std::vector<double> r_, dx_, tmp_;
   int last_dyn_ = 0;
+  double last_err_ = 0.0;
   DenseLdl dense_ldl_;
   SparseLdl sparse_ldl_;
   const ConeSet* cones_layout_ = nullptr;
