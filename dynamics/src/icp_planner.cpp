@@ -143,8 +143,15 @@ const StepDurations& IcpPlanner::step_durations(std::size_t i) const {
 void IcpPlanner::set_step_durations(std::size_t i, const StepDurations& durations) {
   step_durations(i);
   check_durations("durations", durations);
+  const StepDurations old = durations_[i];
   durations_[i] = durations;
-  replan();
+  try {
+    replan();
+  } catch (...) {
+    durations_[i] = old;  // keep the last valid plan
+    replan();
+    throw;
+  }
 }
 
 void IcpPlanner::set_final_transfer_durations(const Eigen::Vector2d& d) {
@@ -178,8 +185,14 @@ void IcpPlanner::set_timing_vector(const Eigen::Ref<const Eigen::VectorXd>& timi
     d[i] = {timing[k], timing[k + 1], timing[k + 2], timing[k + 3]};
     check_durations("timing[step " + std::to_string(i) + "]", d[i]);
   }
-  durations_ = std::move(d);
-  replan();
+  std::swap(durations_, d);
+  try {
+    replan();
+  } catch (...) {
+    std::swap(durations_, d);  // keep the last valid plan
+    replan();
+    throw;
+  }
 }
 
 double IcpPlanner::transfer_start(std::size_t i) const {
@@ -200,6 +213,10 @@ Eigen::Vector2d IcpPlanner::touchdown_dcm(std::size_t i) const {
 void IcpPlanner::replan() {
   const double w = settings_.omega;
   const std::size_t n = durations_.size();
+  // The first transfer carries the ICP from rest onto the first stance foot; without it the
+  // reference would jump.
+  const double first = n > 0 ? durations_[0].transfer() : final_durations_.sum();
+  if (!(first > 0.0)) fail("first transfer time", "a positive duration", first);
   transfer_start_.assign(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i)
     transfer_start_[i + 1] = transfer_start_[i] + durations_[i].transfer() + durations_[i].swing();

@@ -161,4 +161,8 @@ TEST(IcpPlanner, DurationsAreSettableAndTheReferenceStaysSmooth) {
   fd::StepDurations d = p.step_durations(1);
   d.end_swing = -0.1;
   EXPECT_THROW(p.set_step_durations(1, d), std::invalid_argument);
+  fd::StepDurations d0 = p.step_durations(0);
+  d0.initial_transfer = d0.end_transfer = 0.0;
+  EXPECT_THROW(p.set_step_durations(0, d0), std::invalid_argument);
+  EXPECT_NEAR((p.timing_vector() - tv).norm(), 0.0, 0.0);  // the failed update left no trace
 }
