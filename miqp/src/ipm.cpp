@@ -31,6 +31,8 @@ using detail::KktSystem;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kStepFraction = 0.99;
+constexpr int kStallWindow = 25;          ///< iterations without halving the distance to tolerance
+constexpr double kRetryRegFactor = 1e-4;  ///< static regularization of the second attempt, relative
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -118,6 +120,7 @@ double scaled_inf_norm(const Eigen::VectorXd& v, const Eigen::VectorXd& d) {
 struct Ipm::Impl {
   IpmSettings settings;
   Result result;
+  Result backup;  ///< first attempt's result while a retry runs (preallocated)
   bool ready = false;
 
   // Sizes: n variables, m original rows, M = m + bound rows, N = n + M.
@@ -155,6 +158,7 @@ struct Ipm::Impl {
   void build(const Problem& problem);
   void compute_residuals();
   bool converged(double eps_abs, double eps_rel) const;
+  double convergence_ratio() const;
   bool primal_infeasible() const;
   bool dual_infeasible() const;
   void initial_point();
@@ -253,6 +257,7 @@ void Ipm::Impl::build(const Problem& problem) {
   result.y.setZero(n);
   result.z.setZero(m);
   result.s.setZero(m);
+  backup = result;
 }
 
 void Ipm::Impl::compute_residuals() {
@@ -291,6 +296,16 @@ bool Ipm::Impl::converged(double eps_abs, double eps_rel) const {
       {std::abs(met.pobj), std::abs(met.dobj), std::abs(met.pobj + r), std::abs(met.dobj + r)});
   return met.pres <= eps_abs + eps_rel * met.pres_ref &&
          met.dres <= eps_abs + eps_rel * met.dres_ref && met.gap <= eps_abs + eps_rel * obj_scale;
+}
+
+/// max over the three termination tests of residual / tolerance (≤ 1: converged).
+double Ipm::Impl::convergence_ratio() const {
+  const double obj_scale = std::min(
+      {std::abs(met.pobj), std::abs(met.dobj), std::abs(met.pobj + r), std::abs(met.dobj + r)});
+  const IpmSettings& st = settings;
+  return std::max({met.pres / (st.eps_abs + st.eps_rel * met.pres_ref),
+                   met.dres / (st.eps_abs + st.eps_rel * met.dres_ref),
+                   met.gap / (st.eps_abs + st.eps_rel * obj_scale)});
 }
 
 bool Ipm::Impl::primal_infeasible() const {
@@ -447,125 +462,176 @@ void Ipm::Impl::run() {
                 M - m, kkt.dense() ? "dense" : "sparse", kkt.dim(), kkt.nnz_kkt(),
                 kkt.nnz_factor());
   }
-  initial_point();
-  dyn += kkt.last_dynamic_regularizations();
-
+  const Clock::time_point deadline = st.time_limit_s > 0.0
+                                         ? t0 + std::chrono::duration_cast<Clock::duration>(
+                                                    std::chrono::duration<double>(st.time_limit_s))
+                                         : Clock::time_point{};
   auto reduced_or = [&](Status fallback) {
     return converged(st.reduced_eps_abs, st.reduced_eps_rel) ? Status::almost_solved : fallback;
   };
+  auto stop_numerical = [&](const char* why, int iter) {
+    if (st.verbose) std::printf("ipm: stopping at iteration %d: %s\n", iter, why);
+    finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
+  };
 
-  for (int iter = 0;; ++iter) {
-    compute_residuals();
-    if (!std::isfinite(rtau) || !std::isfinite(met.pres) || !std::isfinite(met.dres) ||
-        !std::isfinite(met.gap) || !(tau > 0.0)) {
-      finish(Status::numerical_error, iter, refine, dyn, t0);
-      return;
-    }
-    const double mu = (cones.complementarity(s.data(), z.data()) + tau * kappa) / (nu + 1);
-    if (st.verbose) {
-      std::printf(
-          "%3d  pobj % .8e  dobj % .8e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  k/t %.1e\n", iter,
-          met.pobj + r, met.dobj + r, met.pres, met.dres, met.gap, mu, kappa / tau);
-    }
-    if (converged(st.eps_abs, st.eps_rel)) {
-      finish(Status::solved, iter, refine, dyn, t0);
-      return;
-    }
-    if (primal_infeasible()) {
-      finish(Status::primal_infeasible, iter, refine, dyn, t0);
-      return;
-    }
-    if (dual_infeasible()) {
-      finish(Status::dual_infeasible, iter, refine, dyn, t0);
-      return;
-    }
-    if (iter >= st.max_iterations) {
-      finish(reduced_or(Status::max_iterations), iter, refine, dyn, t0);
-      return;
-    }
-    if (st.time_limit_s > 0.0 && seconds_since(t0) >= st.time_limit_s) {
-      finish(Status::time_limit, iter, refine, dyn, t0);
-      return;
-    }
-    if (small_steps >= 5) {
-      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
-      return;
-    }
-
-    // NT scaling, KKT factorization and the constant solve sol1 = K⁻¹ [-q; b].
-    if (!cones.update_scaling(s.data(), z.data())) {
-      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
-      return;
-    }
-    kkt.update_scaling(cones);
-    if (!kkt.factor()) {
-      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
-      return;
-    }
+  // One run of the iterations from the initial point with static regularization δ. Returns true
+  // when it ended by a stall or a numerical failure, which a retry with a smaller δ may cure:
+  // a fixed δ = 1e-8 perturbs the nearly singular KKT systems of degenerate problems (many
+  // active, nearly dependent rows, e.g. LISWET) by more than refinement repairs, while smaller
+  // δ lets the pivots of LP-like problems grow. The iteration counter runs on across attempts.
+  int iter = 0;
+  auto attempt = [&](double delta) -> bool {
+    kkt.set_static_regularization(delta);
+    initial_point();
     dyn += kkt.last_dynamic_regularizations();
-    rhs.head(n) = -q;
-    rhs.tail(M) = b;
-    refine += kkt.solve(rhs.data(), sol1.data());
-
-    // Denominator of the τ-row after eliminating (Δx, Δz): always negative in exact arithmetic,
-    // -(‖x1 - ξ‖²_P + z1ᵀHz1 + κ/τ); fall back to that form when rounding flips its sign.
-    double denom = q.dot(sol1.head(n)) + 2.0 * Px.dot(sol1.head(n)) / tau + b.dot(sol1.tail(M)) -
-                   met.xPx / (tau * tau) - kappa / tau;
-    if (!(denom < 0.0)) {
-      dx = sol1.head(n) - x / tau;
-      double quad = 0.0;
-      {
-        const int* cp = P.outerIndexPtr();
-        const int* ri = P.innerIndexPtr();
-        const double* v = P.valuePtr();
-        for (int j = 0; j < n; ++j) {
-          for (int p = cp[j]; p < cp[j + 1]; ++p) quad += dx[ri[p]] * v[p] * dx[j];
-        }
+    small_steps = 0;
+    double best_ratio = kInf;
+    int best_iter = iter;
+    for (;; ++iter) {
+      compute_residuals();
+      if (!std::isfinite(rtau) || !std::isfinite(met.pres) || !std::isfinite(met.dres) ||
+          !std::isfinite(met.gap) || !(tau > 0.0)) {
+        stop_numerical("non-finite iterate", iter);
+        return true;
       }
-      cones.mul_w(sol1.tail(M).data(), t2.data());
-      denom = -(std::max(quad, 0.0) + t2.squaredNorm() + kappa / tau);
-      if (!(denom < 0.0)) denom = -kappa / tau - 1e-300;
-    }
+      const double mu = (cones.complementarity(s.data(), z.data()) + tau * kappa) / (nu + 1);
+      if (st.verbose) {
+        std::printf(
+            "%3d  pobj % .8e  dobj % .8e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  k/t %.1e\n",
+            iter, met.pobj + r, met.dobj + r, met.pres, met.dres, met.gap, mu, kappa / tau);
+      }
+      if (converged(st.eps_abs, st.eps_rel)) {
+        finish(Status::solved, iter, refine, dyn, t0);
+        return false;
+      }
+      if (primal_infeasible()) {
+        finish(Status::primal_infeasible, iter, refine, dyn, t0);
+        return false;
+      }
+      if (dual_infeasible()) {
+        finish(Status::dual_infeasible, iter, refine, dyn, t0);
+        return false;
+      }
+      if (iter >= st.max_iterations) {
+        finish(reduced_or(Status::max_iterations), iter, refine, dyn, t0);
+        return false;
+      }
+      if (st.time_limit_s > 0.0 && seconds_since(t0) >= st.time_limit_s) {
+        finish(Status::time_limit, iter, refine, dyn, t0);
+        return false;
+      }
+      // Stall: the distance to the tolerances has not halved in kStallWindow iterations.
+      const double ratio = convergence_ratio();
+      if (ratio < 0.5 * best_ratio) {
+        best_ratio = ratio;
+        best_iter = iter;
+      } else if (iter - best_iter >= kStallWindow) {
+        stop_numerical("stalled", iter);
+        return true;
+      }
+      if (small_steps >= 5) {
+        stop_numerical("no progress (small steps)", iter);
+        return true;
+      }
 
-    // Predictor (affine) step: d_s = λ∘λ, so W(λ\d_s) = Wλ = s; d_κ = κτ.
-    wlds = s;
-    for (const ConeBlock& blk : cones.blocks()) {
-      if (blk.type == ConeType::zero) wlds.segment(blk.offset, blk.dim).setZero();
-    }
-    solve_direction(1.0, kappa * tau, denom);
-    const double alpha_aff = std::min(1.0, step_to_boundary(1.0));
-    const double sigma = std::pow(1.0 - alpha_aff, 3);
-    const double dtau_aff = dtau, dkappa_aff = dkappa;
+      // NT scaling, KKT factorization and the constant solve sol1 = K⁻¹ [-q; b].
+      if (!cones.update_scaling(s.data(), z.data())) {
+        stop_numerical("iterate left the cone interior", iter);
+        return true;
+      }
+      kkt.update_scaling(cones);
+      const KktSystem::FactorStatus fs = kkt.factor(deadline);
+      if (fs == KktSystem::FactorStatus::deadline) {
+        finish(Status::time_limit, iter, refine, dyn, t0);
+        return false;
+      }
+      if (fs != KktSystem::FactorStatus::ok) {
+        stop_numerical("KKT factorization broke down", iter);
+        return true;
+      }
+      dyn += kkt.last_dynamic_regularizations();
+      rhs.head(n) = -q;
+      rhs.tail(M) = b;
+      refine += kkt.solve(rhs.data(), sol1.data());
 
-    // Corrector: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) - σμe (Mehrotra; the Jordan product gives
-    // the second-order correction for the cones, CVXOPT eq. 5.8), d_κ = κτ + Δκ_aff Δτ_aff - σμ.
-    cones.mul_winv(ds.data(), ds_aff_winv.data());
-    cones.mul_w(dz.data(), dz_aff_w.data());
-    cones.circ(ds_aff_winv.data(), dz_aff_w.data(), dvec.data());
-    cones.circ(cones.lambda(), cones.lambda(), t1.data());
-    dvec += t1;
-    cones.add_identity(dvec.data(), -sigma * mu);
-    cones.lambda_inv_circ(dvec.data(), t1.data());
-    cones.mul_w(t1.data(), wlds.data());
-    const double dkap = kappa * tau + dkappa_aff * dtau_aff - sigma * mu;
-    solve_direction(1.0 - sigma, dkap, denom);
-    if (st.verbose) {
-      std::printf("     alpha_aff %.3e sigma %.3e kkt_err %.2e\n", alpha_aff, sigma,
-                  kkt.last_residual());
-    }
+      // Denominator of the τ-row after eliminating (Δx, Δz): always negative in exact arithmetic,
+      // -(‖x1 - ξ‖²_P + z1ᵀHz1 + κ/τ); fall back to that form when rounding flips its sign.
+      double denom = q.dot(sol1.head(n)) + 2.0 * Px.dot(sol1.head(n)) / tau + b.dot(sol1.tail(M)) -
+                     met.xPx / (tau * tau) - kappa / tau;
+      if (!(denom < 0.0)) {
+        dx = sol1.head(n) - x / tau;
+        double quad = 0.0;
+        {
+          const int* cp = P.outerIndexPtr();
+          const int* ri = P.innerIndexPtr();
+          const double* v = P.valuePtr();
+          for (int j = 0; j < n; ++j) {
+            for (int p = cp[j]; p < cp[j + 1]; ++p) quad += dx[ri[p]] * v[p] * dx[j];
+          }
+        }
+        cones.mul_w(sol1.tail(M).data(), t2.data());
+        denom = -(std::max(quad, 0.0) + t2.squaredNorm() + kappa / tau);
+        if (!(denom < 0.0)) denom = -kappa / tau - 1e-300;
+      }
 
-    const double alpha = std::min(1.0, kStepFraction * step_to_boundary(1.0 / kStepFraction));
-    if (!std::isfinite(alpha) || !dx.allFinite() || !dz.allFinite() || !ds.allFinite() ||
-        !std::isfinite(dtau) || !std::isfinite(dkappa)) {
-      finish(reduced_or(Status::numerical_error), iter, refine, dyn, t0);
-      return;
+      // Predictor (affine) step: d_s = λ∘λ, so W(λ\d_s) = Wλ = s; d_κ = κτ.
+      wlds = s;
+      for (const ConeBlock& blk : cones.blocks()) {
+        if (blk.type == ConeType::zero) wlds.segment(blk.offset, blk.dim).setZero();
+      }
+      solve_direction(1.0, kappa * tau, denom);
+      const double alpha_aff = std::min(1.0, step_to_boundary(1.0));
+      const double sigma = std::pow(1.0 - alpha_aff, 3);
+      const double dtau_aff = dtau, dkappa_aff = dkappa;
+
+      // Corrector: d_s = λ∘λ + (W⁻¹Δs_aff)∘(WΔz_aff) - σμe (Mehrotra; the Jordan product gives
+      // the second-order correction for the cones, CVXOPT eq. 5.8), d_κ = κτ + Δκ_aff Δτ_aff - σμ.
+      cones.mul_winv(ds.data(), ds_aff_winv.data());
+      cones.mul_w(dz.data(), dz_aff_w.data());
+      cones.circ(ds_aff_winv.data(), dz_aff_w.data(), dvec.data());
+      cones.circ(cones.lambda(), cones.lambda(), t1.data());
+      dvec += t1;
+      cones.add_identity(dvec.data(), -sigma * mu);
+      cones.lambda_inv_circ(dvec.data(), t1.data());
+      cones.mul_w(t1.data(), wlds.data());
+      const double dkap = kappa * tau + dkappa_aff * dtau_aff - sigma * mu;
+      solve_direction(1.0 - sigma, dkap, denom);
+      if (st.verbose) {
+        std::printf("     alpha_aff %.3e sigma %.3e kkt_err %.2e\n", alpha_aff, sigma,
+                    kkt.last_residual());
+      }
+
+      const double alpha = std::min(1.0, kStepFraction * step_to_boundary(1.0 / kStepFraction));
+      if (!std::isfinite(alpha) || !dx.allFinite() || !dz.allFinite() || !ds.allFinite() ||
+          !std::isfinite(dtau) || !std::isfinite(dkappa)) {
+        stop_numerical("non-finite search direction", iter);
+        return true;
+      }
+      small_steps = (alpha < 1e-3) ? small_steps + 1 : 0;
+      x += alpha * dx;
+      z += alpha * dz;
+      s += alpha * ds;
+      tau += alpha * dtau;
+      kappa += alpha * dkappa;
     }
-    small_steps = (alpha < 1e-3) ? small_steps + 1 : 0;
-    x += alpha * dx;
-    z += alpha * dz;
-    s += alpha * ds;
-    tau += alpha * dtau;
-    kappa += alpha * dkappa;
+  };
+
+  const bool retry = attempt(st.static_regularization);
+  if (retry && result.status != Status::solved && iter < st.max_iterations &&
+      (st.time_limit_s <= 0.0 || seconds_since(t0) < st.time_limit_s)) {
+    backup = result;
+    if (st.verbose)
+      std::printf("ipm: retrying with static regularization %.1e\n",
+                  st.static_regularization * kRetryRegFactor);
+    attempt(st.static_regularization * kRetryRegFactor);
+    auto rank = [](Status s) {
+      return s == Status::solved ? 0 : (s == Status::almost_solved ? 1 : 2);
+    };
+    if (rank(result.status) > rank(backup.status)) {
+      const int total = result.info.iterations;
+      result = backup;
+      result.info.iterations = total;
+    }
   }
 }
 

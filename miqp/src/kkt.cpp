@@ -157,7 +157,9 @@ bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector
 }
 
 int SparseLdl::factor(const std::vector<double>& val, const std::vector<double>& sign,
-                      double reg_eps, double reg_delta) {
+                      double reg_eps, double reg_delta,
+                      std::chrono::steady_clock::time_point deadline) {
+  const bool timed = deadline != std::chrono::steady_clock::time_point{};
   const int n = n_;
   for (size_t p = 0; p < map_.size(); ++p) cx_[map_[p]] = val[p];
   for (int k = 0; k < n; ++k) psign_[k] = sign[perm_[k]];
@@ -165,6 +167,7 @@ int SparseLdl::factor(const std::vector<double>& val, const std::vector<double>&
   // Up-looking LDLᵀ (row k of L by a sparse triangular solve along the elimination tree), the
   // algorithm of Davis' LDL (ldl_numeric) with the pivot regularized before it is used.
   for (int k = 0; k < n; ++k) {
+    if (timed && (k & 255) == 255 && std::chrono::steady_clock::now() > deadline) return -2;
     y_[k] = 0.0;
     int top = n;
     flag_[k] = k;
@@ -325,15 +328,16 @@ void KktSystem::set_identity_scaling(const ConeSet& cones) {
   }
 }
 
-bool KktSystem::factor() {
+KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point deadline) {
   std::copy(val_.begin(), val_.end(), regval_.begin());
   for (int j = 0; j < N_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
   const int bumped = dense_
                          ? dense_ldl_.factor(colptr_, rowidx_, regval_, sign_, reg_eps_, reg_delta_)
-                         : sparse_ldl_.factor(regval_, sign_, reg_eps_, reg_delta_);
-  if (bumped < 0) return false;
+                         : sparse_ldl_.factor(regval_, sign_, reg_eps_, reg_delta_, deadline);
+  if (bumped == -2) return FactorStatus::deadline;
+  if (bumped < 0) return FactorStatus::breakdown;
   last_dyn_ = bumped;
-  return true;
+  return FactorStatus::ok;
 }
 
 void KktSystem::multiply(const double* x, double* y) const {

@@ -12,6 +12,7 @@
 /// LDLᵀ over an AMD ordering and the elimination tree of SuiteSparse LDL (ldl_symbolic).
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <vector>
 
 #include "cones.hpp"
@@ -43,9 +44,10 @@ class SparseLdl {
  public:
   /// Analyses the pattern (upper triangle CSC, natural order). Returns false if AMD fails.
   bool setup(int dim, const std::vector<int>& colptr, const std::vector<int>& rowidx);
-  /// Same contract as DenseLdl::factor.
+  /// Same contract as DenseLdl::factor; returns -2 when `deadline` passes during the factorization
+  /// (checked every few hundred columns; a default-constructed deadline means none).
   int factor(const std::vector<double>& val, const std::vector<double>& sign, double reg_eps,
-             double reg_delta);
+             double reg_delta, std::chrono::steady_clock::time_point deadline);
   void solve(double* x) const;
   long factor_nnz() const { return static_cast<long>(li_.size()); }
 
@@ -72,8 +74,13 @@ class KktSystem {
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
   void set_identity_scaling(const ConeSet& cones);
-  /// Factors K with regularization. False on breakdown (NaN / Inf pivots).
-  bool factor();
+  /// Outcome of a factorization.
+  enum class FactorStatus { ok, breakdown, deadline };
+  /// Factors K with regularization; breakdown on NaN / Inf pivots, deadline when the time limit
+  /// passed during a sparse factorization (default-constructed deadline: none).
+  FactorStatus factor(std::chrono::steady_clock::time_point deadline = {});
+  /// Changes the static regularization δ used by the next factor().
+  void set_static_regularization(double delta) { static_reg_ = delta; }
   /// sol = K⁻¹ rhs with iterative refinement against the unregularized K; returns the number of
   /// refinement steps. rhs and sol have size n + m and must not alias.
   int solve(const double* rhs, double* sol);
