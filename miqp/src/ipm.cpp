@@ -657,16 +657,20 @@ void Ipm::setup(const Problem& problem, const IpmSettings& settings) {
 }
 
 void Ipm::update_q(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  if (!impl_ || !impl_->ready) {
+    throw std::invalid_argument("Ipm::update_q: expected setup() first, got none");
+  }
   Impl& d = *impl_;
-  if (!d.ready) throw std::invalid_argument("Ipm::update_q: expected setup() first, got none");
   if (q.size() != d.n) fail("q", "size " + std::to_string(d.n), static_cast<double>(q.size()));
   check_finite("q", q);
   d.q = d.eq.c * d.eq.D.cwiseProduct(q);
 }
 
 void Ipm::update_b(const Eigen::Ref<const Eigen::VectorXd>& b) {
+  if (!impl_ || !impl_->ready) {
+    throw std::invalid_argument("Ipm::update_b: expected setup() first, got none");
+  }
   Impl& d = *impl_;
-  if (!d.ready) throw std::invalid_argument("Ipm::update_b: expected setup() first, got none");
   if (b.size() != d.m) fail("b", "size " + std::to_string(d.m), static_cast<double>(b.size()));
   check_finite("b", b);
   d.b.head(d.m) = d.eq.E.head(d.m).cwiseProduct(b);
@@ -674,8 +678,10 @@ void Ipm::update_b(const Eigen::Ref<const Eigen::VectorXd>& b) {
 
 void Ipm::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
                         const Eigen::Ref<const Eigen::VectorXd>& ub) {
+  if (!impl_ || !impl_->ready) {
+    throw std::invalid_argument("Ipm::update_bounds: expected setup() first, got none");
+  }
   Impl& d = *impl_;
-  if (!d.ready) throw std::invalid_argument("Ipm::update_bounds: expected setup() first, got none");
   const int nub = static_cast<int>(d.ub_var.size());
   const int nlb = static_cast<int>(d.lb_var.size());
   auto check_pattern = [&](const char* field, const Eigen::Ref<const Eigen::VectorXd>& v,
@@ -709,8 +715,10 @@ void Ipm::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
 }
 
 const Result& Ipm::solve() {
+  if (!impl_ || !impl_->ready) {
+    throw std::invalid_argument("Ipm::solve: expected setup() first, got none");
+  }
   Impl& d = *impl_;
-  if (!d.ready) throw std::invalid_argument("Ipm::solve: expected setup() first, got none");
   d.run();
   return d.result;
 }
