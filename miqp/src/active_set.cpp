@@ -158,7 +158,6 @@ void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
   max_iterations_ =
       settings.max_iterations > 0 ? settings.max_iterations : 10 * (n_ + m_eq_ + m_in_) + 20;
 
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
   factor_H(H, "H");
 
   g_ = g;
