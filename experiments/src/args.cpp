@@ -82,4 +82,9 @@ std::string Args::describe() const {
   return os.str();
 }
 
+bool wants_help(const std::vector<std::string>& args) {
+  return std::any_of(args.begin(), args.end(),
+                     [](const std::string& a) { return a == "--help" || a == "-h"; });
+}
+
 }  // namespace fmpc::experiments

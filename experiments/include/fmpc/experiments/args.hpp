@@ -43,4 +43,7 @@ class Args {
   std::vector<std::string> positional_;
 };
 
+/// True when the arguments ask for help (--help or -h anywhere).
+bool wants_help(const std::vector<std::string>& args);
+
 }  // namespace fmpc::experiments

@@ -1,0 +1,156 @@
+/// @file cmd_bench.cpp
+/// `fmpc bench KIND`.
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "fmpc/experiments/args.hpp"
+#include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/convex_solvers.hpp"
+#include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/qp_bench.hpp"
+
+namespace fmpc::experiments {
+namespace {
+
+using json = nlohmann::json;
+
+// ---------------------------------------------------------------------------------- bench
+const char* kBenchQpUsage =
+    "usage: fmpc bench qp --suite DIR [options]\n"
+    "Solves every QPS/CBF problem in DIR with our interior point (and the peers asked for),\n"
+    "checks each against DIR/reference.csv when present, and prints per-problem rows and a\n"
+    "summary: solved when |obj - ref| <= 1e-6 max(1, |ref|) and x violates no constraint by more\n"
+    "than 1e-6 (1 + |rhs|); shifted geometric mean of time with shift 10 s, failures charged at\n"
+    "the time limit.\n";
+
+Args bench_qp_args() {
+  Args a;
+  a.option("suite", true, "folder of problem files (required)")
+      .option("time-limit", true, "seconds per problem and solver (default 60)")
+      .option("peer", true, "peer solver run side by side: ipopt (repeatable as a comma list)")
+      .option("solver", true, "our solvers, comma list: ipm (default), active-set")
+      .option("tol", true, "solver tolerance (default 1e-8)")
+      .option("filter", true, "only problems whose name contains this")
+      .option("json", true, "write the report as JSON to this file")
+      .option("help", false, "show this help");
+  return a;
+}
+
+std::vector<ConvexSolver> parse_solver_list(const std::string& list, const std::string& option) {
+  std::vector<ConvexSolver> out;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto s = parse_convex_solver(item);
+    if (!s) throw UsageError("--" + option + ": unknown solver '" + item + "'");
+    out.push_back(*s);
+  }
+  return out;
+}
+
+int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args = bench_qp_args();
+  if (wants_help(argv)) {
+    out << kBenchQpUsage << "options:\n" << args.describe();
+    return 0;
+  }
+  args.parse(argv);
+  if (!args.positional().empty())
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  if (!args.has("suite")) throw UsageError("--suite DIR is required");
+  QpBenchOptions o;
+  o.suite_dir = args.get("suite", "");
+  o.time_limit_s = args.get_double("time-limit", 60.0);
+  if (!(o.time_limit_s > 0.0)) throw UsageError("--time-limit: expected seconds > 0");
+  o.tol = args.get_double("tol", 1e-8);
+  o.filter = args.get("filter", "");
+  o.solvers = parse_solver_list(args.get("solver", "ipm"), "solver");
+  if (args.has("peer")) {
+    for (ConvexSolver p : parse_solver_list(args.get("peer", ""), "peer")) o.solvers.push_back(p);
+  }
+  QpBenchReport report;
+  try {
+    report = run_qp_bench(o, err);
+  } catch (const std::exception& e) {
+    err << "fmpc bench qp: " << e.what() << "\n";
+    return 2;
+  }
+
+  out << std::left << std::setw(12) << "problem" << std::setw(12) << "solver" << std::setw(19)
+      << "status" << std::right << std::setw(18) << "objective" << std::setw(18) << "reference"
+      << std::setw(11) << "time_s" << std::setw(7) << "iters"
+      << "  ok\n";
+  for (const BenchRow& r : report.rows) {
+    out << std::left << std::setw(12) << r.name << std::setw(12) << r.solver << std::setw(19)
+        << r.status << std::right << std::setprecision(9) << std::setw(18) << r.objective
+        << std::setw(18);
+    if (r.has_reference)
+      out << r.reference;
+    else
+      out << "-";
+    out << std::setprecision(4) << std::setw(11) << r.time_s << std::setw(7) << r.iterations << "  "
+        << (r.success ? "yes" : "no") << "\n";
+  }
+  out << "\nsummary (time limit " << o.time_limit_s << " s, shifted geometric mean shift 10 s)\n";
+  for (const auto& [solver, s] : report.summary)
+    out << "  " << std::left << std::setw(12) << solver << std::right << "solved " << s.solved
+        << "/" << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
+        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s\n";
+
+  if (args.has("json")) {
+    json j;
+    j["summary"] = json::object();
+    for (const auto& [solver, s] : report.summary)
+      j["summary"][solver] = {{"solved", s.solved},
+                              {"total", s.total},
+                              {"success_rate", s.success_rate},
+                              {"shifted_geomean_s", s.shifted_geomean_s}};
+    j["problems"] = json::array();
+    for (const BenchRow& r : report.rows) {
+      json row = {{"name", r.name},
+                  {"solver", r.solver},
+                  {"status", r.status},
+                  {"objective", json_number(r.objective)},
+                  {"reference", r.has_reference ? json_number(r.reference) : json(nullptr)},
+                  {"time_s", r.time_s},
+                  {"iterations", r.iterations},
+                  {"violation", json_number(r.violation)},
+                  {"success", r.success}};
+      if (!r.error.empty()) row["error"] = r.error;
+      j["problems"].push_back(row);
+    }
+    j["settings"] = {{"suite", o.suite_dir}, {"time_limit_s", o.time_limit_s}, {"tol", o.tol}};
+    std::ofstream f(args.get("json", ""));
+    if (!f) {
+      err << "fmpc bench qp: cannot write " << args.get("json", "") << "\n";
+      return 2;
+    }
+    f << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+const char* kBenchUsage =
+    "usage: fmpc bench KIND [options]\n"
+    "kinds:\n"
+    "  qp      a folder of QP/SOCP files (Maros-Meszaros) against peers\n"
+    "Each kind has --help. The real-time QP benchmark is the Google Benchmark program\n"
+    "build/bin/bench_realtime_qp.\n";
+
+}  // namespace
+
+int cmd_bench(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  if (argv.empty() || argv[0] == "--help" || argv[0] == "-h") {
+    out << kBenchUsage;
+    return argv.empty() ? 2 : 0;
+  }
+  const std::vector<std::string> rest(argv.begin() + 1, argv.end());
+  if (argv[0] == "qp") return cmd_bench_qp(rest, out, err);
+  throw UsageError("unknown benchmark '" + argv[0] + "'");
+}
+
+}  // namespace fmpc::experiments
