@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "fmpc/miqp/ipm.hpp"
+#include "fmpc/miqp/ipopt_adapter.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -141,6 +142,19 @@ TEST(IpmQp, RandomStrictlyConvexQpsSatisfyKktOnBothBackends) {
     EXPECT_LE((dense.x - sparse.x).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + dense.x.norm()));
     EXPECT_NEAR(dense.info.objective, sparse.info.objective,
                 1e-7 * (1.0 + std::abs(dense.info.objective)));
+  }
+}
+
+TEST(IpmQp, RandomQpObjectivesAgreeWithIpopt) {
+  for (unsigned seed = 31; seed <= 36; ++seed) {
+    const Problem p = random_qp(seed, 15, 3, 20, 0.4).to_sparse();
+    const Result ours = solve_ipm(p);
+    const Result peer = solve_ipopt(p);
+    ASSERT_EQ(ours.status, Status::solved) << "seed " << seed;
+    ASSERT_EQ(peer.status, Status::solved) << "seed " << seed;
+    EXPECT_NEAR(ours.info.objective, peer.info.objective,
+                1e-6 * (1.0 + std::abs(peer.info.objective)))
+        << "seed " << seed;
   }
 }
 
