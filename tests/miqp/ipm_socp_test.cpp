@@ -8,6 +8,7 @@
 
 #include "../../miqp/src/cones.hpp"
 #include "fmpc/miqp/ipm.hpp"
+#include "fmpc/miqp/ipopt_adapter.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -163,6 +164,19 @@ TEST(IpmSocp, RandomSocpsSatisfyKktOnBothBackends) {
     expect_socp_kkt(d, a, 1e-7);
     expect_socp_kkt(d, b, 1e-7);
     EXPECT_LE((a.x - b.x).lpNorm<Eigen::Infinity>(), 1e-6 * (1.0 + a.x.norm()));
+  }
+}
+
+TEST(IpmSocp, RandomSocpObjectivesAgreeWithIpopt) {
+  for (unsigned seed = 21; seed <= 25; ++seed) {
+    const Problem p = random_socp(seed, 8).to_sparse();
+    const Result ours = solve_ipm(p);
+    const Result peer = solve_ipopt(p);
+    ASSERT_EQ(ours.status, Status::solved) << "seed " << seed;
+    ASSERT_TRUE(has_solution(peer.status)) << "seed " << seed;
+    EXPECT_NEAR(ours.info.objective, peer.info.objective,
+                1e-6 * (1.0 + std::abs(peer.info.objective)))
+        << "seed " << seed;
   }
 }
 
