@@ -231,6 +231,9 @@ void ActiveSetQp::update_b_eq(const Eigen::Ref<const Eigen::VectorXd>& b_eq) {
   }
   require_finite("ActiveSetQp::update_b_eq", "b_eq", b_eq);
   b_eq_ = b_eq;
+  // A skipped (linearly dependent) equality was found consistent for the old b_eq only: the
+  // next hot start rebuilds the working set to check it again.
+  if (std::find(eq_in_set_.begin(), eq_in_set_.end(), 0) != eq_in_set_.end()) hot_valid_ = false;
 }
 
 void ActiveSetQp::update_H(const Eigen::Ref<const Eigen::MatrixXd>& H) {
@@ -316,13 +319,36 @@ void ActiveSetQp::reset_working_set() {
   std::fill(eq_in_set_.begin(), eq_in_set_.end(), 0);
 }
 
-// Equalities first, then the warm inequalities; linearly dependent ones are skipped (a skipped
-// equality is checked for consistency at the end).
-void ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
+// Equalities first, then the warm inequalities; linearly dependent ones are skipped. A skipped
+// equality a_e = N_A r (r = R⁻¹d₁, d₁ is untouched by the rotations of d₂) must have
+// b_e = rᵀb'_A; otherwise the equalities conflict and (e, r) is an infeasibility certificate.
+// Returns false in that case.
+bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
   reset_working_set();
   for (int i = 0; i < m_eq_; ++i) {
     compute_d(i);
-    eq_in_set_[static_cast<std::size_t>(i)] = add_to_factorization(i) ? 1 : 0;
+    if (add_to_factorization(i)) {
+      eq_in_set_[static_cast<std::size_t>(i)] = 1;
+      continue;
+    }
+    eq_in_set_[static_cast<std::size_t>(i)] = 0;
+    double residual = b_eq_[i];
+    double scale = norm_eq_[i] + std::abs(b_eq_[i]);
+    for (int k = q_ - 1; k >= 0; --k) {
+      double t = d_[k];
+      for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
+      r_[k] = t / R_(k, k);
+    }
+    for (int k = 0; k < q_; ++k) {
+      const double term = r_[k] * rhs(active_[static_cast<std::size_t>(k)]);
+      residual -= term;
+      scale += std::abs(term);
+    }
+    if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
+      cert_id_ = i;
+      cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
+      return false;
+    }
   }
   for (const int i : warm_inequalities) {
     if (q_ >= n_) break;
@@ -333,6 +359,7 @@ void ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
       ++iterations_;
     }
   }
+  return true;
 }
 
 // Minimizer of the QP restricted to the working set held as equalities, and its multipliers:
@@ -395,7 +422,11 @@ const ActiveSetResult& ActiveSetQp::solve(std::span<const int> warm_inequalities
     }
   }
   iterations_ = 0;
-  build_working_set(warm_inequalities);
+  cert_id_ = -1;
+  if (!build_working_set(warm_inequalities)) {
+    subproblem_point();
+    return finish(Status::primal_infeasible);
+  }
   if (!hot_start_point()) return finish(Status::max_iterations);
   return dual_iterations();
 }
@@ -404,6 +435,7 @@ const ActiveSetResult& ActiveSetQp::solve_hot() {
   if (!is_setup_) fail("ActiveSetQp::solve_hot", "expected setup() before solve(), got no setup");
   if (!hot_valid_) return solve();
   iterations_ = 0;
+  cert_id_ = -1;
   if (!hot_start_point()) return finish(Status::max_iterations);
   return dual_iterations();
 }
@@ -467,7 +499,12 @@ const ActiveSetResult& ActiveSetQp::dual_iterations() {
       }
       const bool has_primal_step = std::sqrt(d2sq) > dtol * dnorm;
       const double t2 = has_primal_step ? -s_p / d2sq : kInf;
-      if (!has_primal_step && l < 0) return finish(Status::primal_infeasible);  // step 2(c)
+      if (!has_primal_step && l < 0) {
+        // Step 2(c): n_p = N_A r with r_j ≤ 0 on every active inequality.
+        cert_id_ = idp;
+        cert_sign_ = 1.0;
+        return finish(Status::primal_infeasible);
+      }
 
       if (!has_primal_step) {
         // Dual step only: move the multipliers and drop the blocking constraint.
@@ -526,11 +563,37 @@ const ActiveSetResult& ActiveSetQp::finish(Status status) {
     }
   }
   std::sort(result_.active_set.inequalities.begin(), result_.active_set.inequalities.end());
+  if (status == Status::primal_infeasible && cert_id_ >= 0) write_certificate();
   result_.iterations = iterations_;
   Hx_.noalias() = H_ * x_;
   result_.objective = 0.5 * x_.dot(Hx_) + g_.dot(x_);
   if (status == Status::numerical_error) hot_valid_ = false;
   return result_;
+}
+
+// Infeasibility certificate in GI form: λ_c = σ for the conflicting constraint c and λ_A = -σr
+// for the working set give Σ λ_i n_i = σ(n_c - N_A r) = 0 and Σ λ_i b'_i > 0 (λ ≥ 0 on
+// inequalities, since r_j ≤ 0 there). With n = -a, b' = -b for inequalities this reads
+// A_inᵀz + A_eqᵀy = 0, z ≥ 0, b_inᵀz + b_eqᵀy < 0 for z = λ_in, y = -λ_eq; scaled to max 1.
+void ActiveSetQp::write_certificate() {
+  result_.y_eq.setZero();
+  result_.z_in.setZero();
+  auto put = [&](int id, double lambda) {
+    if (id < m_eq_) {
+      result_.y_eq[id] = -lambda;
+    } else {
+      result_.z_in[id - m_eq_] = std::max(lambda, 0.0);
+    }
+  };
+  put(cert_id_, cert_sign_);
+  for (int k = 0; k < q_; ++k) put(active_[static_cast<std::size_t>(k)], -cert_sign_ * r_[k]);
+  double scale = 0.0;
+  if (m_eq_ > 0) scale = result_.y_eq.cwiseAbs().maxCoeff();
+  if (m_in_ > 0) scale = std::max(scale, result_.z_in.cwiseAbs().maxCoeff());
+  if (scale > 0.0) {
+    result_.y_eq /= scale;
+    result_.z_in /= scale;
+  }
 }
 
 Result solve_active_set(const Problem& problem, const ActiveSetSettings& settings) {

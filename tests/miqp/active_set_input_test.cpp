@@ -248,7 +248,32 @@ TEST(ActiveSetAdapter, InfeasibleProblemIsReported) {
   d.A << 1, 1, -1, -1;
   d.b = Eigen::Vector2d(-1.0, -1.0);  // x1 + x2 ≤ -1 and x1 + x2 ≥ 1
   d.cones = {{ConeType::nonnegative, 2}};
-  EXPECT_EQ(solve_active_set(d.to_sparse()).status, Status::primal_infeasible);
+  const Problem p = d.to_sparse();
+  const Result r = solve_active_set(p);
+  EXPECT_EQ(r.status, Status::primal_infeasible);
+  // Certificate (result.hpp): Aᵀz + y = 0, z ≥ 0, bᵀz < 0.
+  EXPECT_LE((d.A.transpose() * r.z + r.y).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GE(r.z.minCoeff(), 0.0);
+  EXPECT_LT(d.b.dot(r.z), -1e-6);
+}
+
+TEST(ActiveSetAdapter, InfeasibleRowAgainstBoundsGivesCertificate) {
+  // x1 + x2 ≥ 3 with x ≤ 1 componentwise and x ≥ -1.
+  DenseProblem d;
+  d.P = Eigen::MatrixXd::Identity(2, 2);
+  d.q = Eigen::VectorXd::Zero(2);
+  d.A = Eigen::RowVector2d(-1.0, -1.0);
+  d.b = Eigen::VectorXd::Constant(1, -3.0);
+  d.cones = {{ConeType::nonnegative, 1}};
+  d.lb = Eigen::Vector2d(-1.0, -1.0);
+  d.ub = Eigen::Vector2d(1.0, 1.0);
+  const Result r = solve_active_set(d.to_sparse());
+  ASSERT_EQ(r.status, Status::primal_infeasible);
+  EXPECT_LE((d.A.transpose() * r.z + r.y).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GE(r.z.minCoeff(), 0.0);
+  double bound_terms = 0.0;  // support function of the box at y
+  for (int i = 0; i < 2; ++i) bound_terms += r.y[i] > 0 ? d.ub[i] * r.y[i] : d.lb[i] * r.y[i];
+  EXPECT_LT(d.b.dot(r.z) + bound_terms, -1e-6);
 }
 
 }  // namespace

@@ -75,6 +75,16 @@ void expect_kkt(const Qp& p, const ActiveSetResult& r, double tol) {
   EXPECT_LE(k.complementarity, tol);
 }
 
+// Farkas certificate of infeasibility: A_eqᵀy + A_inᵀz = 0, z ≥ 0, b_eqᵀy + b_inᵀz < 0.
+void expect_certificate(const Qp& p, const ActiveSetResult& r) {
+  const Eigen::VectorXd combo = p.A_eq.transpose() * r.y_eq + p.A_in.transpose() * r.z_in;
+  EXPECT_LE(combo.cwiseAbs().maxCoeff(), 1e-9);
+  if (p.b_in.size()) {
+    EXPECT_GE(r.z_in.minCoeff(), 0.0);
+  }
+  EXPECT_LT(p.b_eq.dot(r.y_eq) + p.b_in.dot(r.z_in), -1e-6);
+}
+
 const ActiveSetResult& solve_cold(ActiveSetQp& qp, const Qp& p, const ActiveSetSettings& s = {}) {
   qp.setup(p.H, p.g, p.A_eq, p.b_eq, p.A_in, p.b_in, s);
   return qp.solve();
@@ -260,7 +270,9 @@ TEST(ActiveSetKkt, ContradictoryInequalitiesArePrimalInfeasible) {
     p.A_in.row(7) = -p.A_in.row(2);
     p.b_in[7] = -p.b_in[2] - 1.0;
     ActiveSetQp qp;
-    EXPECT_EQ(solve_cold(qp, p).status, Status::primal_infeasible);
+    const ActiveSetResult& r = solve_cold(qp, p);
+    EXPECT_EQ(r.status, Status::primal_infeasible);
+    expect_certificate(p, r);
   }
 }
 
@@ -275,7 +287,11 @@ TEST(ActiveSetKkt, InfeasibleCombinationOfThreeRowsIsDetected) {
   p.A_in << 1, 0, 0, 1, -1, -1;
   p.b_in = Eigen::Vector3d(0.0, 0.0, -1.0);
   ActiveSetQp qp;
-  EXPECT_EQ(solve_cold(qp, p).status, Status::primal_infeasible);
+  const ActiveSetResult& r = solve_cold(qp, p);
+  EXPECT_EQ(r.status, Status::primal_infeasible);
+  expect_certificate(p, r);
+  EXPECT_NEAR(r.z_in[0], r.z_in[2], 1e-12);  // the only certificate direction is (1, 1, 1)
+  EXPECT_NEAR(r.z_in[1], r.z_in[2], 1e-12);
 }
 
 TEST(ActiveSetKkt, InconsistentEqualitiesArePrimalInfeasible) {
@@ -286,12 +302,19 @@ TEST(ActiveSetKkt, InconsistentEqualitiesArePrimalInfeasible) {
   p.A_eq.row(2) = p.A_eq.row(0) + 2.0 * p.A_eq.row(1);
   p.b_eq[2] = p.b_eq[0] + 2.0 * p.b_eq[1] + 0.5;
   ActiveSetQp qp;
-  EXPECT_EQ(solve_cold(qp, p).status, Status::primal_infeasible);
+  const ActiveSetResult& bad = solve_cold(qp, p);
+  EXPECT_EQ(bad.status, Status::primal_infeasible);
+  expect_certificate(p, bad);
   // Consistent dependent equalities are redundant, not infeasible.
   p.b_eq[2] -= 0.5;
   const ActiveSetResult& r = solve_cold(qp, p);
   ASSERT_EQ(r.status, Status::solved);
   expect_kkt(p, r, 1e-9);
+  // After update_b_eq makes them inconsistent again, a hot start must notice it.
+  p.b_eq[2] += 0.5;
+  qp.update_b_eq(p.b_eq);
+  EXPECT_EQ(qp.solve_hot().status, Status::primal_infeasible);
+  expect_certificate(p, qp.result());
 }
 
 TEST(ActiveSetKkt, DuplicateAndDependentRowsGiveTheSameOptimum) {

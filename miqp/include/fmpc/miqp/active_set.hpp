@@ -41,7 +41,8 @@ struct ActiveSet {
 };
 
 /// Outcome of ActiveSetQp::solve(). Stationarity reads Hx + g + A_eqᵀ y_eq + A_inᵀ z_in = 0
-/// with z_in ≥ 0 and z_in zero off the active set.
+/// with z_in ≥ 0 and z_in zero off the active set. For primal_infeasible, (y_eq, z_in) is a
+/// certificate: A_eqᵀ y_eq + A_inᵀ z_in = 0, z_in ≥ 0, b_eqᵀ y_eq + b_inᵀ z_in < 0 (max entry 1).
 struct ActiveSetResult {
   Status status = Status::numerical_error;
   Eigen::VectorXd x;       ///< n
@@ -103,7 +104,8 @@ class ActiveSetQp {
   void compute_d(int id);
   double normal_dot(int id, const Eigen::VectorXd& v) const;
   double rhs(int id) const;
-  void build_working_set(std::span<const int> warm_inequalities);
+  bool build_working_set(std::span<const int> warm_inequalities);
+  void write_certificate();
   bool equality_start();
   bool hot_start_point();
   void subproblem_point();
@@ -143,6 +145,8 @@ class ActiveSetQp {
   // Workspace.
   Eigen::VectorXd x_, u_, d_, z_, r_, s_, w_, v_, Hx_;
   int iterations_ = 0;
+  int cert_id_ = -1;  // constraint whose conflict proved infeasibility (-1: none)
+  double cert_sign_ = 1.0;
 
   ActiveSetResult result_;
 };
