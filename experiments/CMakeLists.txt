@@ -2,7 +2,11 @@ file(GLOB FMPC_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 list(FILTER FMPC_EXPERIMENTS_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(fmpc_experiments ${FMPC_EXPERIMENTS_SOURCES})
 target_include_directories(fmpc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
+                                              nlohmann_json::nlohmann_json yaml-cpp)
+# `fmpc plan-icp` runs scripts/plot_icp.py from the source tree.
+set_property(SOURCE src/cmd_plan_icp.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)
 
 add_executable(fmpc src/main.cpp)

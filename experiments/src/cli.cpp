@@ -22,6 +22,7 @@ const std::vector<Command>& commands() {
       {"demo", "solve embedded example problems with every solver", cmd_demo},
       {"solve", "solve a QPS/MPS or CBF file", cmd_solve},
       {"bench", "benchmarks (qp)", cmd_bench},
+      {"plan-icp", "ICP/CMP/CoM reference of a footstep plan (CSV, PNG, SVG)", cmd_plan_icp},
   };
   return cmds;
 }
