@@ -176,7 +176,9 @@ RobotFile parse_robot(const std::string& text, const std::string& file) {
     rf.toe_point = foot.vector2("toe_point");
     const bool inside = rf.toe_point.x() >= sole_x[0] && rf.toe_point.x() <= sole_x[1] &&
                         rf.toe_point.y() >= sole_y[0] && rf.toe_point.y() <= sole_y[1];
-    if (!inside)
+    // (A reversed sole is reported by validate() below, at the sole's own line.)
+    const bool ordered = sole_x[0] < sole_x[1] && sole_y[0] < sole_y[1];
+    if (ordered && !inside)
       foot.fail(cfoot["toe_point"], foot.path("toe_point"),
                 "expected a point on the sole, got " + vec(rf.toe_point));
   } else {
