@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config git
   clang clang-format libclang-rt-14-dev
-  libeigen3-dev libsuitesparse-dev coinor-libipopt-dev zlib1g-dev
+  libeigen3-dev libsuitesparse-dev coinor-libipopt-dev coinor-libbonmin-dev zlib1g-dev
   libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsundials-dev libcgal-dev libgmp-dev libmpfr-dev

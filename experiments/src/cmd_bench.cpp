@@ -11,6 +11,7 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/convex_solvers.hpp"
 #include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/mip_bench.hpp"
 #include "fmpc/experiments/qp_bench.hpp"
 
 namespace fmpc::experiments {
@@ -134,10 +135,97 @@ int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::o
   return 0;
 }
 
+// ---------------------------------------------------------------------------------- miqp
+const char* kBenchMiqpUsage =
+    "usage: fmpc bench miqp --suite DIR [options]\n"
+    "Solves every mixed-integer CBF file in DIR with our branch-and-bound (and Bonmin with\n"
+    "--peer bonmin), each checked against DIR/reference.csv (CBLIB columns; the certified\n"
+    "objective where present, else the reference one): solved when proven optimal (1e-6\n"
+    "relative gap), x integral and feasible (1e-6 scaled) and |obj - ref| <= match_tolerance\n"
+    "max(1, |ref|). Shifted geometric mean of time with shift 1 s, failures charged at the\n"
+    "time limit.\n";
+
+int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args;
+  args.option("suite", true, "folder of CBF files with reference.csv (required)")
+      .option("max-vars", true, "only instances with at most this many variables")
+      .option("trusted", false, "only rows marked trusted in reference.csv")
+      .option("time-limit", true, "seconds per instance and solver (default 60)")
+      .option("peer", true, "peer solver run side by side: bonmin")
+      .option("filter", true, "only instances whose name contains this")
+      .option("json", true, "write the report as JSON to this file")
+      .option("help", false, "show this help");
+  if (wants_help(argv)) {
+    out << kBenchMiqpUsage << "options:\n" << args.describe();
+    return 0;
+  }
+  args.parse(argv);
+  if (!args.positional().empty())
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  if (!args.has("suite")) throw UsageError("--suite DIR is required");
+  MipBenchOptions o;
+  o.suite_dir = args.get("suite", "");
+  o.max_vars = args.get_int("max-vars", -1);
+  if (args.has("max-vars") && o.max_vars < 1) throw UsageError("--max-vars: expected N >= 1");
+  o.trusted_only = args.has("trusted");
+  o.time_limit_s = args.get_double("time-limit", 60.0);
+  if (!(o.time_limit_s > 0.0)) throw UsageError("--time-limit: expected seconds > 0");
+  o.filter = args.get("filter", "");
+  if (args.has("peer")) {
+    std::stringstream ss(args.get("peer", ""));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto s = parse_mip_solver(item);
+      if (!s || *s == MipSolver::bnb)
+        throw UsageError("--peer: expected bonmin, got '" + item + "'");
+      o.solvers.push_back(*s);
+    }
+  }
+  MipBenchReport report;
+  try {
+    report = run_mip_bench(o, err);
+  } catch (const std::exception& e) {
+    err << "fmpc bench miqp: " << e.what() << "\n";
+    return 2;
+  }
+  out << std::left << std::setw(34) << "problem" << std::setw(8) << "solver" << std::setw(26)
+      << "status" << std::right << std::setw(18) << "objective" << std::setw(18) << "reference"
+      << std::setw(11) << "time_s" << std::setw(9) << "nodes" << std::setw(10) << "gap"
+      << "  ok\n";
+  for (const MipBenchRow& r : report.rows) {
+    out << std::left << std::setw(34) << r.name << std::setw(8) << r.solver << std::setw(26)
+        << r.status << std::right << std::setprecision(9) << std::setw(18) << r.objective
+        << std::setw(18);
+    if (r.has_reference)
+      out << r.reference;
+    else
+      out << "-";
+    out << std::setprecision(4) << std::setw(11) << r.time_s << std::setw(9) << r.nodes
+        << std::setw(10) << r.gap << "  " << (r.success ? "yes" : "no") << "\n";
+  }
+  out << "\nsummary (time limit " << o.time_limit_s
+      << " s, shifted geometric mean shift 1 s, failures at the limit)\n";
+  for (const auto& [solver, s] : report.summary)
+    out << "  " << std::left << std::setw(8) << solver << std::right << "solved " << s.solved << "/"
+        << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
+        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
+        << s.median_time_s << " s\n";
+  if (args.has("json")) {
+    std::ofstream f(args.get("json", ""));
+    if (!f) {
+      err << "fmpc bench miqp: cannot write " << args.get("json", "") << "\n";
+      return 2;
+    }
+    f << mip_report_json(report, o).dump(2) << "\n";
+  }
+  return 0;
+}
+
 const char* kBenchUsage =
     "usage: fmpc bench KIND [options]\n"
     "kinds:\n"
     "  qp      a folder of QP/SOCP files (Maros-Meszaros) against peers\n"
+    "  miqp    a folder of mixed-integer CBF files (CBLIB, footstep-miqcp) against Bonmin\n"
     "Each kind has --help. The real-time QP benchmark is the Google Benchmark program\n"
     "build/bin/bench_realtime_qp.\n";
 
@@ -150,6 +238,7 @@ int cmd_bench(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   }
   const std::vector<std::string> rest(argv.begin() + 1, argv.end());
   if (argv[0] == "qp") return cmd_bench_qp(rest, out, err);
+  if (argv[0] == "miqp") return cmd_bench_miqp(rest, out, err);
   throw UsageError("unknown benchmark '" + argv[0] + "'");
 }
 

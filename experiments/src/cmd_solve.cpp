@@ -1,5 +1,6 @@
 /// @file cmd_solve.cpp
 /// `fmpc solve FILE`.
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -10,7 +11,10 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/convex_solvers.hpp"
 #include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/mip_bench.hpp"
 #include "fmpc/experiments/qp_bench.hpp"
+#include "fmpc/miqp/bonmin_adapter.hpp"
+#include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/miqp/text_input.hpp"
 
 namespace fmpc::experiments {
@@ -21,11 +25,13 @@ using json = nlohmann::json;
 // ---------------------------------------------------------------------------------- solve
 Args solve_args() {
   Args a;
-  a.option("solver", true, "ipm (default), active-set or ipopt")
+  a.option("solver", true,
+           "ipm (default), active-set or ipopt; bnb (default with integers) or bonmin")
       .option("tol", true, "relative and absolute tolerance (default 1e-8)")
       .option("time-limit", true, "wall-clock limit in seconds (default: none)")
       .option("json", false, "print one JSON object instead of text")
-      .option("solution", true, "write the primal solution x as a JSON array to this file")
+      .option("solution", true,
+              "write the primal solution x (the incumbent with integers) as a JSON array")
       .option("relax", false, "solve the continuous relaxation of a problem with integers")
       .option("verbose", false, "print the solver's iteration log")
       .option("help", false, "show this help");
@@ -34,8 +40,80 @@ Args solve_args() {
 
 const char* kSolveUsage =
     "usage: fmpc solve FILE [options]\n"
-    "Reads a QPS/MPS or CBF file (optionally .gz) and solves it.\n"
+    "Reads a QPS/MPS or CBF file (optionally .gz) and solves it. A problem with integer\n"
+    "variables is solved by our branch-and-bound (--solver bnb, the default) or Bonmin (--solver\n"
+    "bonmin); --json then adds nodes, gap and best_bound. --relax solves the continuous\n"
+    "relaxation with a convex solver instead.\n"
     "Exit code 0 when the solver ran (whatever its status), 2 for unreadable or invalid input.\n";
+
+/// Writes x as a JSON array; false when the file cannot be written.
+bool write_solution(const std::string& path, const Eigen::VectorXd& x) {
+  std::ofstream sol(path);
+  if (!sol) return false;
+  json arr = json::array();
+  for (Eigen::Index i = 0; i < x.size(); ++i) arr.push_back(json_number(x[i]));
+  sol << arr.dump() << "\n";
+  return static_cast<bool>(sol);
+}
+
+int solve_mip(const miqp::Problem& problem, const std::string& file, MipSolver solver,
+              const ConvexSolveOptions& opts, const Args& args, std::ostream& out,
+              std::ostream& err) {
+  miqp::BnbResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    if (solver == MipSolver::bnb) {
+      miqp::BnbSettings s;
+      s.time_limit_s = opts.time_limit_s;
+      s.verbose = opts.verbose;
+      r = miqp::solve_bnb(problem, s);
+    } else {
+      miqp::BonminSettings s;
+      s.time_limit_s = opts.time_limit_s;
+      s.verbose = opts.verbose;
+      r = miqp::solve_bonmin(problem, s);
+    }
+  } catch (const std::invalid_argument& e) {
+    err << "fmpc solve: " << to_string(solver) << " refused the problem: " << e.what() << "\n";
+    return 2;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const bool have_x = r.x.size() == problem.num_vars();
+  const double objective = have_x ? problem.objective(r.x) : NAN;
+  if (args.has("solution") && !write_solution(args.get("solution", ""), r.x)) {
+    err << "fmpc solve: cannot write " << args.get("solution", "") << "\n";
+    return 2;
+  }
+  const std::string name = problem.name.empty() ? problem_name(file) : problem.name;
+  if (args.has("json")) {
+    json j;
+    j["problem"] = name;
+    j["solver"] = std::string(to_string(solver));
+    j["status"] = std::string(miqp::to_string(r.status));
+    j["objective"] = json_number(objective);
+    j["best_bound"] = json_number(r.best_bound);
+    j["gap"] = json_number(r.gap);
+    j["nodes"] = r.nodes;
+    j["relaxations"] = r.relaxations;
+    j["solve_time_s"] = wall;
+    j["violation"] = have_x ? json_number(problem.constraint_violation(r.x).scaled) : json(nullptr);
+    j["num_vars"] = problem.num_vars();
+    j["num_rows"] = problem.num_rows();
+    j["num_integers"] = static_cast<int>(problem.integer_vars.size());
+    out << j.dump() << "\n";
+  } else {
+    out << "problem     " << name << " (" << problem.num_vars() << " variables, "
+        << problem.integer_vars.size() << " integer, " << problem.num_rows() << " rows)\n"
+        << "solver      " << to_string(solver) << "\n"
+        << "status      " << miqp::to_string(r.status) << "\n"
+        << std::setprecision(12) << "objective   " << objective << "\n"
+        << "best bound  " << r.best_bound << "\n"
+        << std::setprecision(4) << "gap         " << r.gap << "\n"
+        << "nodes       " << r.nodes << "\n"
+        << "time        " << wall << " s\n";
+  }
+  return 0;
+}
 
 }  // namespace
 
@@ -49,10 +127,15 @@ int cmd_solve(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (args.positional().size() != 1)
     throw UsageError("expected exactly one FILE, got " + std::to_string(args.positional().size()));
   const std::string file = args.positional()[0];
-  const auto solver = parse_convex_solver(args.get("solver", "ipm"));
-  if (!solver)
-    throw UsageError("--solver: expected ipm, active-set or ipopt, got '" + args.get("solver", "") +
-                     "'");
+  const std::string solver_name = args.get("solver", "");
+  const auto mip_solver = parse_mip_solver(solver_name);
+  const auto solver = parse_convex_solver(solver_name.empty() ? "ipm" : solver_name);
+  if (!solver && !mip_solver)
+    throw UsageError("--solver: expected ipm, active-set, ipopt, bnb or bonmin, got '" +
+                     solver_name + "'");
+  if (mip_solver && args.has("relax"))
+    throw UsageError("--relax: expected a convex solver (ipm, active-set, ipopt), got --solver " +
+                     solver_name);
   ConvexSolveOptions opts;
   opts.tol = args.get_double("tol", 1e-8);
   if (!(opts.tol > 0.0))
@@ -69,10 +152,14 @@ int cmd_solve(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     err << "fmpc solve: " << e.what() << "\n";
     return 2;
   }
-  if (!problem.integer_vars.empty() && !args.has("relax")) {
+  const bool has_integers = !problem.integer_vars.empty();
+  if (mip_solver || (has_integers && !args.has("relax") && solver_name.empty()))
+    return solve_mip(problem, file, mip_solver.value_or(MipSolver::bnb), opts, args, out, err);
+  if (has_integers && !args.has("relax")) {
     err << "fmpc solve: " << file << " has " << problem.integer_vars.size()
-        << " integer variables; the branch-and-bound solver is not available yet: pass --relax"
-           " to solve the continuous relaxation\n";
+        << " integer variables: use --solver bnb or bonmin, or pass --relax to solve the"
+           " continuous relaxation with "
+        << solver_name << "\n";
     return 2;
   }
 

@@ -518,6 +518,10 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   auto d = std::make_unique<Impl>();
   d->t0 = Clock::now();
   d->set = settings;
+  // The sparse KKT path is several times faster than the dense one even on the smallest
+  // relaxations measured (19 variables, 76 rows: 0.68 ms against 2.6 ms per solve), so
+  // "automatic" means sparse for the node relaxations.
+  if (d->set.ipm.kkt == KktBackend::automatic) d->set.ipm.kkt = KktBackend::sparse;
   d->prob = problem;
   d->n = problem.num_vars();
   const int n = d->n;
@@ -549,7 +553,7 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
     relax.ub = d->ub;
     relax.integer_vars.clear();
     relax.sos1_groups.clear();
-    IpmSettings s = settings.ipm;
+    IpmSettings s = d->set.ipm;
     if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
     d->ipm.setup(relax, s);
   }

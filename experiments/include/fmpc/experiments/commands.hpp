@@ -16,5 +16,6 @@ int cmd_demo(const CommandArgs& args, std::ostream& out, std::ostream& err);
 int cmd_solve(const CommandArgs& args, std::ostream& out, std::ostream& err);
 int cmd_bench(const CommandArgs& args, std::ostream& out, std::ostream& err);
 int cmd_plan_icp(const CommandArgs& args, std::ostream& out, std::ostream& err);
+int cmd_gen(const CommandArgs& args, std::ostream& out, std::ostream& err);
 
 }  // namespace fmpc::experiments
