@@ -310,7 +310,7 @@ double Ipm::Impl::convergence_ratio() const {
 
 bool Ipm::Impl::primal_infeasible() const {
   // Certificate direction z = E z̃: Aᵀz = D⁻¹ Ãᵀ z̃, bᵀz = b̃ᵀ z̃, normalized by ‖z‖∞.
-  if (!(kappa > tau)) return false;
+  if (!(kappa > tau) || M == 0) return false;
   const double zn = (eq.E.array() * z.array()).abs().maxCoeff();
   if (!(zn > 0.0)) return false;
   const double btz = met.bz / zn;

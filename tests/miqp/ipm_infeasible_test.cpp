@@ -192,6 +192,27 @@ TEST(IpmInfeasible, RandomQpWithSingularPAndOpenDirectionIsDualInfeasible) {
   }
 }
 
+TEST(IpmInfeasible, UnconstrainedLinearObjectiveIsDualInfeasible) {
+  DenseProblem d;
+  d.P = Eigen::MatrixXd::Zero(3, 3);
+  d.q = Eigen::Vector3d(1.0, -2.0, 0.0);
+  d.A.resize(0, 3);
+  d.b.resize(0);
+  expect_dual_certificate(d, solve_ipm(d.to_sparse()), 1e-6);
+}
+
+TEST(IpmInfeasible, ZeroObjectiveWithoutConstraintsIsSolvedAtZero) {
+  DenseProblem d;
+  d.P = Eigen::MatrixXd::Zero(3, 3);
+  d.q = Eigen::VectorXd::Zero(3);
+  d.r = 2.5;
+  d.A.resize(0, 3);
+  d.b.resize(0);
+  const Result res = solve_ipm(d.to_sparse());
+  ASSERT_EQ(res.status, Status::solved);
+  EXPECT_NEAR(res.info.objective, 2.5, 1e-12);
+}
+
 TEST(IpmInfeasible, FeasibleProblemIsNotFlagged) {
   // The same data as the infeasible sum test with Σx ≤ +1 is feasible and bounded.
   Gen g(3);
