@@ -410,7 +410,8 @@ int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node
     int free_members = 0, nonzero = 0;
     double maxv = 0.0, total = 0.0;
     for (int k : sos1[g]) {
-      if (node.ub[k] > 0.5) ++free_members;
+      if (node.ub[k] <= 0.5) continue;  // fixed to zero: its (round-off) value does not count
+      ++free_members;
       const double v = std::max(0.0, x[ints[k]]);
       if (v > set.integrality_tol) ++nonzero;
       maxv = std::max(maxv, v);
@@ -702,7 +703,11 @@ const BnbResult& BranchAndBound::solve() {
     const int g = d.set.sos1_branching ? d.choose_sos1(x, node) : -1;
     if (g >= 0) {
       // Split the group's order where the cumulative value passes half of the total.
-      const auto& grp = d.sos1[g];
+      // Only the members not yet fixed to zero take part, so that both children have fewer
+      // free members than the node (a split among fixed members would repeat the node).
+      std::vector<int> grp;
+      for (int k : d.sos1[g])
+        if (node.ub[k] > 0.5) grp.push_back(k);
       double total = 0.0;
       for (int k : grp) total += std::max(0.0, x[d.ints[k]]);
       double cum = 0.0;
