@@ -21,6 +21,11 @@ void count() {
 }
 }  // namespace
 
+// The replacements pair operator new with malloc and operator delete with free, which GCC's
+// -Wmismatched-new-delete cannot see through once they are inlined.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpragmas"
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   count();
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -35,6 +40,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 #if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && defined(__GLIBC__)
 #define FMPC_COUNT_MALLOC 1
