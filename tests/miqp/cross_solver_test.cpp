@@ -69,6 +69,11 @@ TEST(CrossSolver, StrictlyConvexQpsAgreeAcrossIpmActiveSetAndIpopt) {
   }
 }
 
+// On these SOCPs the optimum lies on cone boundaries where the objective grows only through the
+// cones' curvature, so an interior point's x error scales like the square root of its duality
+// gap: at the default 1e-8 tolerances x is within ~6e-5 of the planted optimum while the
+// objective is within 1e-8. So the objectives are compared at the default tolerances and x at
+// 1e-10, where the gap is small enough for x to agree to 1e-5.
 TEST(CrossSolver, SocpsAgreeAcrossIpmAndIpopt) {
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     tp::PlantedSolution sol;
@@ -76,9 +81,19 @@ TEST(CrossSolver, SocpsAgreeAcrossIpmAndIpopt) {
     const std::string tag = "socp seed " + std::to_string(seed);
     const Result ipm = solve_ipm(p);
     const Result ipopt = solve_ipopt(p);
-    expect_agree(ipm, ipopt, true, tag + " ipm/ipopt");
+    expect_agree(ipm, ipopt, false, tag + " ipm/ipopt");
+    EXPECT_LT(rel_diff(ipm.info.objective, sol.objective), 1e-7) << tag << " ipm/planted";
     EXPECT_LT(rel_diff(ipopt.info.objective, sol.objective), 1e-6) << tag << " ipopt/planted";
-    EXPECT_LT((ipm.x - sol.x).lpNorm<Eigen::Infinity>(), 1e-5) << tag << " ipm/planted";
+    EXPECT_LT((ipopt.x - sol.x).lpNorm<Eigen::Infinity>(), 1e-5) << tag << " ipopt/planted";
+    IpmSettings tight;
+    tight.eps_abs = tight.eps_rel = 1e-10;
+    const Result ipm_tight = solve_ipm(p, tight);
+    // 1e-10 is near what double precision allows here: almost_solved is an acceptable stop.
+    ASSERT_TRUE(has_solution(ipm_tight.status)) << tag << ": " << to_string(ipm_tight.status);
+    EXPECT_LT((ipm_tight.x - sol.x).lpNorm<Eigen::Infinity>(), 1e-5)
+        << tag << " ipm(1e-10)/planted";
+    EXPECT_LT((ipm_tight.x - ipopt.x).lpNorm<Eigen::Infinity>(), 1e-5)
+        << tag << " ipm(1e-10)/ipopt";
   }
 }
 
