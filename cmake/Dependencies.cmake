@@ -10,6 +10,7 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmat
 # CGAL warns unless a build type is set (set above); header-only with GMP/MPFR.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
+find_package(NLopt REQUIRED)
 
 # SuiteSparse ships no CMake config on Debian 12: headers in /usr/include/suitesparse.
 find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libsuitesparse-dev coinor-libipopt-dev coinor-libbonmin-dev zlib1g-dev
   libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libsundials-dev libcgal-dev libgmp-dev libmpfr-dev
+  libsundials-dev libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev
   python3-matplotlib python3-numpy
 )
 

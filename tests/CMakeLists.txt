@@ -3,7 +3,8 @@ if(FMPC_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB_RECURSE FMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/miqp/*_test.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reachability/*_test.cpp)
+       ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reachability/*_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/mpc/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/wbc/*_test.cpp)
   foreach(src ${FMPC_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     get_filename_component(dir ${src} DIRECTORY)
@@ -11,7 +12,7 @@ if(FMPC_BUILD_TESTS)
     set(target test_${folder}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE fmpc_experiments GTest::gtest GTest::gtest_main PkgConfig::IPOPT)
-    if(folder STREQUAL "dynamics" OR folder STREQUAL "reachability")
+    if(TARGET fmpc_${folder})
       target_link_libraries(${target} PRIVATE fmpc_${folder})
     endif()
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
