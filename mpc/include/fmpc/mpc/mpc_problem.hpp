@@ -1,0 +1,156 @@
+#pragma once
+/// @file mpc_problem.hpp
+/// The time-varying DCM MPC of dissertation chapter 2 (2.16-2.38, Appendix A and B as corrected in
+/// ERRATA.md) as one MIQCP for the branch-and-bound: the problem data (window, operators, VRP
+/// reference from the steps, cost, reachability and piecewise sin/cos constraints), the map from
+/// the solution vector back to steps, yaws and DCM/VRP trajectories, and the solve. See
+/// docs/mpc.md for the formulation.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/robot.hpp"
+#include "fmpc/dynamics/time_varying_dcm.hpp"
+#include "fmpc/miqp/branch_and_bound.hpp"
+#include "fmpc/miqp/problem.hpp"
+#include "fmpc/reachability/piecewise_trig.hpp"
+#include "fmpc/reachability/two_circle.hpp"
+
+namespace fmpc::mpc {
+
+/// Weights of the cost 2.35 (same for the x and y axes). Q_xi weighs the DCM velocity and R_xi
+/// the DCM acceleration (Appendix B's reading, ERRATA 2.25 vs 2.50).
+struct MpcWeights {
+  double q_xi = 1e-2;    ///< Q_ξ: DCM velocity, every sample
+  double q_f = 1e6;      ///< Q_f: terminal DCM against the reverse-time reference
+  double q_v = 100.0;    ///< Q_v: VRP deviation from the step-defined reference, every sample
+  double q_fp = 5e-4;    ///< Q_f,p: steps toward the previous solution
+  double r_xi = 5e-2;    ///< R_ξ: DCM acceleration, every sample
+  double r_f = 10.0;     ///< R_f: steps toward the nominal steps
+  double r_theta = 2.5;  ///< R_θ: yaws toward the nominal yaws
+  int steps = 2;         ///< m: adjustable steps in the window (shrinks near the end of the plan)
+
+  /// Throws std::invalid_argument unless every weight is finite and >= 0 and steps >= 1.
+  void validate() const;
+};
+
+/// Dissertation Table 2.1, plan row 1, 2 or 3 (throws std::invalid_argument otherwise).
+MpcWeights table_2_1(int plan_row);
+/// Dissertation Table 2.2 (the controller weights of the walking and push runs).
+MpcWeights table_2_2();
+
+/// Discretization and constraint options.
+struct MpcOptions {
+  double dt = 0.05;                 ///< Δt of the DCM acceleration samples
+  double cop_inward_offset = 0.02;  ///< CoP line inside the feet (toward the other foot) [m]
+  double yaw_half_range = 0.6;      ///< piecewise sin/cos over nominal yaw ± this
+  int yaw_segments = 5;             ///< L
+  reachability::SinCosBinaries binaries = reachability::SinCosBinaries::separate;
+  bool reachability = true;  ///< two-circle reach rows (2.38)
+  /// Throws std::invalid_argument for a non-positive dt, negative offset, or bad segment data.
+  void validate() const;
+};
+
+/// What one MPC tick starts from.
+struct MpcInput {
+  dynamics::FootstepPlan plan;       ///< nominal plan (steps, yaws, timing)
+  dynamics::RobotDescription robot;  ///< reach limits, CoM height (constant ω when no omega)
+  double time = 0.0;                 ///< current time in the plan's timeline [s]
+  Eigen::Vector2d dcm = Eigen::Vector2d::Zero();           ///< ξ_0 (x, y)
+  Eigen::Vector2d dcm_velocity = Eigen::Vector2d::Zero();  ///< ξ'_0 (x, y)
+  /// ω(t) covering [0, plan duration]; when empty ω = sqrt(g / com_height) (time-invariant).
+  const dynamics::OmegaTrajectory* omega = nullptr;
+  /// Previous solution's step positions (x, y per window step, same steps); empty: nominal.
+  std::vector<Eigen::Vector2d> previous_steps;
+};
+
+/// Indices of one window step's variables in the decision vector.
+struct StepVars {
+  std::size_t plan_index = 0;  ///< index of the step in plan.steps
+  int px = -1, py = -1, theta = -1;
+  int c = -1, s = -1;     ///< -1 for the last window step (its rotation constrains no step)
+  int first_binary = -1;  ///< -1 when c, s are absent
+  int num_binaries = 0;
+};
+
+/// The built problem plus everything needed to read its solution.
+struct MpcProblem {
+  miqp::Problem problem;
+  // Window.
+  double t0 = 0.0;
+  double dt = 0.0;
+  int samples = 0;  ///< N: accelerations u_0..u_{N-1}; states and VRP at k = 1..N
+  std::vector<StepVars> steps;
+  std::vector<reachability::PiecewiseSinCos> sin_cos;  ///< per window step with c, s
+  int ux = 0, uy = 0;                                  ///< first index of the x and y accelerations
+  // Data of the cost (per axis column 0 = x, 1 = y).
+  Eigen::Matrix2d initial_state;                        ///< columns x, y: [ξ_0, ξ'_0]
+  Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();  ///< ξ_f (x, y) of the window end
+  dynamics::OmegaSamples omega;                         ///< k = 0..N
+  dynamics::ForwardDcmOperators forward;
+  dynamics::ReverseDcmOperators reverse;
+  /// VRP reference y_s = vrp_const + vrp_steps * [p_x or p_y of the window steps], k = 0..N
+  /// (2.16); the same matrix for both axes, one constant column per axis.
+  Eigen::MatrixXd vrp_steps;  ///< (N+1) x m
+  Eigen::MatrixXd vrp_const;  ///< (N+1) x 2
+  std::vector<Eigen::Vector2d> nominal_steps, previous_steps;
+  std::vector<double> nominal_yaws;
+  MpcWeights weights;
+  /// Decision vector of the nominal steps and yaws with zero accelerations (for tests and as a
+  /// feasible starting point: binaries on the nominal yaw's segment).
+  Eigen::VectorXd nominal_point() const;
+};
+
+/// The CoP/VRP reference at time t as weights over "feet" (2.16): the returned pairs (foot id,
+/// weight) sum to 1; foot id k >= 0 is plan.steps[k], -1 the initial left, -2 the initial right
+/// foot. Transfers blend with the minimum-jerk (quintic) profile from the previous stance point to
+/// the new one; swings hold the stance point; start and end blend from/to the feet midpoint.
+std::vector<std::pair<int, double>> vrp_reference_weights(const dynamics::FootstepPlan& plan,
+                                                          double t);
+
+/// The CoP point of a foot: ankle + R(yaw) (sole centre + inward offset toward the other foot).
+Eigen::Vector2d cop_point(const Eigen::Vector2d& ankle, double yaw, dynamics::Side side,
+                          const dynamics::RobotDescription& robot, double inward_offset);
+
+/// Reach limits of a `swing` step in the stance foot's frame from the robot description.
+reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
+                                       dynamics::Side swing);
+
+/// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step
+/// remains to adjust (time past the last touchdown).
+MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
+                         const MpcOptions& options = {});
+
+/// The solution mapped back to the walking quantities.
+struct MpcSolution {
+  miqp::MipStatus status = miqp::MipStatus::numerical_error;
+  std::vector<Eigen::Vector2d> steps;  ///< optimized step positions of the window
+  std::vector<double> yaws;
+  std::vector<int> yaw_segments;       ///< chosen sin segment per step (-1 without c, s)
+  std::vector<double> times;           ///< t_k, k = 0..N
+  Eigen::Matrix2Xd dcm, dcm_velocity;  ///< k = 0..N (k = 0 is the initial state)
+  Eigen::Matrix2Xd vrp;                ///< k = 1..N stored at columns 1..N; column 0 = C_0 s_0
+  Eigen::Matrix2Xd vrp_reference;      ///< k = 0..N from the optimized steps (2.16)
+  Eigen::Matrix2Xd dcm_reference;      ///< k = 0..N reverse-time (2.22) from vrp_reference
+  Eigen::MatrixX2d accelerations;      ///< N x 2
+  double objective = 0.0;
+  double best_bound = 0.0;
+  double gap = 0.0;
+  long nodes = 0;
+  double solve_time_s = 0.0;
+  Eigen::VectorXd x;  ///< the raw decision vector
+};
+
+/// Reads the decision vector x back into steps, yaws and trajectories.
+MpcSolution decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// Solves with miqp::BranchAndBound; `previous` (a decision vector of the same layout, e.g. the
+/// last tick's x) is tried as the first incumbent when given.
+MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = {},
+                  const Eigen::VectorXd* previous = nullptr);
+
+}  // namespace fmpc::mpc

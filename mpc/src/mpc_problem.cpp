@@ -1,0 +1,541 @@
+// The time-varying DCM MPC as one MIQCP (dissertation 2.16-2.38, Appendix A/B, ERRATA.md).
+#include "fmpc/mpc/mpc_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "fmpc/reachability/constraints.hpp"
+
+namespace fmpc::mpc {
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
+  std::ostringstream os;
+  os << field << ": expected " << expected << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+void check_weight(const char* name, double w) {
+  if (!std::isfinite(w) || w < 0.0) fail(name, "a finite non-negative weight", w);
+}
+
+constexpr int kLeftInitial = -1;
+constexpr int kRightInitial = -2;
+
+// Foot id (see vrp_reference_weights) of `side` before step `index` is taken.
+int foot_id_before(const dynamics::FootstepPlan& plan, dynamics::Side side, std::size_t index) {
+  for (std::size_t k = index; k-- > 0;) {
+    if (plan.steps[k].side == side) return static_cast<int>(k);
+  }
+  return side == dynamics::Side::left ? kLeftInitial : kRightInitial;
+}
+
+// Stance foot id during the swing of step i.
+int stance_id(const dynamics::FootstepPlan& plan, std::size_t i) {
+  return foot_id_before(plan, dynamics::opposite(plan.steps[i].side), i);
+}
+
+// Quintic minimum-jerk blend with zero end velocity and acceleration.
+double min_jerk(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+}
+
+using Weights = std::vector<std::pair<int, double>>;
+
+Weights midpoint(int a, int b) { return {{a, 0.5}, {b, 0.5}}; }
+
+Weights blend(const Weights& from, const Weights& to, double beta) {
+  Weights w;
+  for (const auto& [id, v] : from) w.emplace_back(id, (1.0 - beta) * v);
+  for (const auto& [id, v] : to) w.emplace_back(id, beta * v);
+  return w;
+}
+
+struct FootInfo {
+  Eigen::Vector2d ankle;
+  double yaw = 0.0;
+  dynamics::Side side = dynamics::Side::left;
+};
+
+FootInfo foot_info(const dynamics::FootstepPlan& plan, int id) {
+  if (id == kLeftInitial) {
+    return {plan.initial_left.position.head<2>(), plan.initial_left.yaw, dynamics::Side::left};
+  }
+  if (id == kRightInitial) {
+    return {plan.initial_right.position.head<2>(), plan.initial_right.yaw, dynamics::Side::right};
+  }
+  const dynamics::Step& s = plan.steps.at(static_cast<std::size_t>(id));
+  return {s.position.head<2>(), s.yaw, s.side};
+}
+
+Eigen::Matrix2d rotation(double yaw) {
+  Eigen::Matrix2d r;
+  r << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
+  return r;
+}
+
+// Adds ½ w ‖F z − g‖² to (P, q, r) (dense, full vector).
+void add_least_squares(Eigen::MatrixXd& P, Eigen::VectorXd& q, double& r, double w,
+                       const Eigen::MatrixXd& F, const Eigen::VectorXd& g) {
+  if (w == 0.0) return;
+  P.noalias() += w * F.transpose() * F;
+  q.noalias() -= w * F.transpose() * g;
+  r += 0.5 * w * g.squaredNorm();
+}
+
+// Nominal VRP (CoP) point of the plan at t, from the foot weights.
+Eigen::Vector2d nominal_vrp(const dynamics::FootstepPlan& plan,
+                            const dynamics::RobotDescription& robot, double offset, double t) {
+  Eigen::Vector2d y = Eigen::Vector2d::Zero();
+  for (const auto& [id, w] : vrp_reference_weights(plan, t)) {
+    const FootInfo f = foot_info(plan, id);
+    y += w * cop_point(f.ankle, f.yaw, f.side, robot, offset);
+  }
+  return y;
+}
+
+}  // namespace
+
+void MpcWeights::validate() const {
+  check_weight("q_xi", q_xi);
+  check_weight("q_f", q_f);
+  check_weight("q_v", q_v);
+  check_weight("q_fp", q_fp);
+  check_weight("r_xi", r_xi);
+  check_weight("r_f", r_f);
+  check_weight("r_theta", r_theta);
+  if (steps < 1) fail("steps", "at least 1", steps);
+}
+
+MpcWeights table_2_1(int plan_row) {
+  // Dissertation Table 2.1: Q_ξ, Q_f, Q_v, Q_f,p, R_ξ as in row 1; R_f and m per row.
+  MpcWeights w;
+  w.q_xi = 1e-2;
+  w.q_f = 1e6;
+  w.q_v = 100.0;
+  w.q_fp = 5e-4;
+  w.r_xi = 5e-2;
+  w.r_theta = 2.5;
+  switch (plan_row) {
+    case 1:
+      w.r_f = 10.0;
+      w.steps = 2;
+      break;
+    case 2:
+      w.r_f = 5.0;
+      w.steps = 4;
+      break;
+    case 3:
+      w.r_f = 2.0;
+      w.steps = 8;
+      break;
+    default:
+      fail("plan_row", "1, 2 or 3", plan_row);
+  }
+  return w;
+}
+
+MpcWeights table_2_2() {
+  MpcWeights w;
+  w.q_xi = 1e-4;
+  w.q_f = 1e6;
+  w.q_v = 100.0;
+  w.q_fp = 5e-4;
+  w.r_xi = 1e-3;
+  w.r_f = 2.5;
+  w.r_theta = 2.5;
+  w.steps = 1;
+  return w;
+}
+
+void MpcOptions::validate() const {
+  if (!std::isfinite(dt) || dt <= 0.0) fail("dt", "a positive sample period", dt);
+  if (!std::isfinite(cop_inward_offset) || cop_inward_offset < 0.0) {
+    fail("cop_inward_offset", "a finite non-negative offset", cop_inward_offset);
+  }
+  if (!std::isfinite(yaw_half_range) || yaw_half_range <= 0.0) {
+    fail("yaw_half_range", "a positive half range", yaw_half_range);
+  }
+  if (yaw_segments < 1) fail("yaw_segments", "at least 1", yaw_segments);
+}
+
+std::vector<std::pair<int, double>> vrp_reference_weights(const dynamics::FootstepPlan& plan,
+                                                          double t) {
+  const std::size_t n = plan.steps.size();
+  const Weights start = midpoint(kLeftInitial, kRightInitial);
+  const Weights end = midpoint(foot_id_before(plan, dynamics::Side::left, n),
+                               foot_id_before(plan, dynamics::Side::right, n));
+  if (t <= 0.0) return start;
+  double tb = 0.0;
+  Weights previous = start;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Weights stance = {{stance_id(plan, i), 1.0}};
+    const double ts = tb + plan.steps[i].transfer_time;  // swing start
+    const double te = ts + plan.steps[i].swing_time;     // touchdown
+    if (t < ts) return blend(previous, stance, min_jerk((t - tb) / (ts - tb)));
+    if (t < te) return stance;
+    previous = stance;
+    tb = te;
+  }
+  const double tf = tb + plan.final_transfer_time;
+  if (t < tf) return blend(previous, end, min_jerk((t - tb) / (tf - tb)));
+  return end;
+}
+
+Eigen::Vector2d cop_point(const Eigen::Vector2d& ankle, double yaw, dynamics::Side side,
+                          const dynamics::RobotDescription& robot, double inward_offset) {
+  // Inward = toward the other foot: −y of a left foot's frame, +y of a right foot's.
+  const double inward = side == dynamics::Side::left ? -inward_offset : inward_offset;
+  const Eigen::Vector2d local(robot.sole_center_x(), robot.sole_center_y() + inward);
+  return ankle + rotation(yaw) * local;
+}
+
+reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
+                                       dynamics::Side swing) {
+  const reachability::ReachLimits left{robot.reach_x_min, robot.reach_x_max, robot.reach_y_min,
+                                       robot.reach_y_max};
+  // The robot's lateral limits are distances toward the swing side: +y for a left step.
+  return swing == dynamics::Side::left ? left : left.mirrored();
+}
+
+Eigen::VectorXd MpcProblem::nominal_point() const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.num_vars());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const StepVars& v = steps[i];
+    x[v.px] = nominal_steps[i].x();
+    x[v.py] = nominal_steps[i].y();
+    x[v.theta] = nominal_yaws[i];
+    if (v.c < 0) continue;
+    const reachability::PiecewiseSinCos& pwl = sin_cos[i];
+    x[v.c] = pwl.cos(nominal_yaws[i]);
+    x[v.s] = pwl.sin(nominal_yaws[i]);
+    const int seg = pwl.segment_of(nominal_yaws[i]);
+    x[v.first_binary + seg] = 1.0;
+    if (v.num_binaries == 2 * pwl.segments()) x[v.first_binary + pwl.segments() + seg] = 1.0;
+  }
+  return x;
+}
+
+MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
+                         const MpcOptions& options) {
+  weights.validate();
+  options.validate();
+  input.robot.validate();
+  const dynamics::FootstepPlan& plan = input.plan;
+  const std::vector<dynamics::Phase> phases = dynamics::timeline(plan);  // validates the plan
+  if (!input.dcm.allFinite() || !input.dcm_velocity.allFinite()) {
+    fail("dcm", "a finite initial DCM state", std::numeric_limits<double>::quiet_NaN());
+  }
+  const std::size_t n_steps = plan.steps.size();
+  const double duration = plan.duration();
+  if (!std::isfinite(input.time) || input.time < 0.0) fail("time", "a time >= 0", input.time);
+
+  // First adjustable step: the first one that has not touched down.
+  std::size_t first = n_steps;
+  for (const dynamics::Phase& ph : phases) {
+    if (ph.kind == dynamics::PhaseKind::swing && ph.t_end > input.time) {
+      first = ph.step_index;
+      break;
+    }
+  }
+  if (first >= n_steps) fail("time", "a time before the last touchdown", input.time);
+  // m shrinks near the end of the plan (ERRATA, 2.4.7).
+  const std::size_t m =
+      std::min<std::size_t>(static_cast<std::size_t>(weights.steps), n_steps - first);
+  const std::size_t last = first + m - 1;
+  // Window end: end of the double support after step m+1 (= start of the swing of step
+  // last + 2); the end of the plan when that step does not exist.
+  double t_end = duration;
+  if (last + 2 < n_steps) {
+    for (const dynamics::Phase& ph : phases) {
+      if (ph.kind == dynamics::PhaseKind::swing && ph.step_index == last + 2) t_end = ph.t_begin;
+    }
+  }
+
+  MpcProblem mp;
+  mp.weights = weights;
+  mp.weights.steps = static_cast<int>(m);
+  mp.t0 = input.time;
+  mp.dt = options.dt;
+  const int N = std::max(1, static_cast<int>(std::ceil((t_end - input.time) / options.dt - 1e-9)));
+  mp.samples = N;
+  const double omega0 = std::sqrt(dynamics::kGravity / input.robot.com_height);
+  auto omega_samples = [&](double t0, int intervals) {
+    return input.omega ? dynamics::sample_omega(*input.omega, t0, options.dt, intervals)
+                       : dynamics::constant_omega_samples(omega0, t0, options.dt, intervals);
+  };
+  mp.omega = omega_samples(input.time, N);
+  mp.forward = dynamics::forward_dcm_operators(mp.omega);
+  mp.reverse = dynamics::reverse_dcm_operators(mp.omega);
+
+  // ξ_f: the nominal plan's DCM at the window end, reverse-integrated (same Heun operators) from
+  // the final resting point; constant whatever the adjustment (2.4.7).
+  const double t_window = input.time + N * options.dt;
+  const Eigen::Vector2d rest =
+      nominal_vrp(plan, input.robot, options.cop_inward_offset, duration + 1.0);
+  if (t_window >= duration - 1e-12) {
+    mp.dcm_final = rest;
+  } else {
+    const int tail = std::max(1, static_cast<int>(std::ceil((duration - t_window) / options.dt)));
+    const dynamics::ReverseDcmOperators rev =
+        dynamics::reverse_dcm_operators(omega_samples(t_window, tail));
+    Eigen::MatrixX2d y(tail + 1, 2);
+    for (int k = 0; k <= tail; ++k) {
+      y.row(k) =
+          nominal_vrp(plan, input.robot, options.cop_inward_offset, t_window + k * options.dt)
+              .transpose();
+    }
+    y.row(tail) = rest.transpose();  // the plan ends at rest: y_N = ξ_f
+    mp.dcm_final = rest * rev.phi_final[0] + (rev.phi_vrp.row(0) * y).transpose();
+  }
+
+  // Variable layout: u_x (N), u_y (N), then per step px, py, θ, [c, s, binaries].
+  mp.ux = 0;
+  mp.uy = N;
+  int n = 2 * N;
+  for (std::size_t i = 0; i < m; ++i) {
+    const dynamics::Step& st = plan.steps[first + i];
+    StepVars v;
+    v.plan_index = first + i;
+    v.px = n++;
+    v.py = n++;
+    v.theta = n++;
+    mp.nominal_steps.push_back(st.position.head<2>());
+    mp.nominal_yaws.push_back(st.yaw);
+    mp.sin_cos.push_back(reachability::PiecewiseSinCos::around(st.yaw, options.yaw_half_range,
+                                                               options.yaw_segments));
+    if (i + 1 < m) {  // only a step that is the stance of a later window step needs c, s
+      v.c = n++;
+      v.s = n++;
+      v.first_binary = n;
+      v.num_binaries = reachability::num_sin_cos_binaries(options.yaw_segments, options.binaries);
+      n += v.num_binaries;
+    }
+    mp.steps.push_back(v);
+  }
+  mp.previous_steps = input.previous_steps.empty() ? mp.nominal_steps : input.previous_steps;
+  if (mp.previous_steps.size() != m) {
+    fail("previous_steps", std::to_string(m) + " steps (or none)",
+         static_cast<double>(mp.previous_steps.size()));
+  }
+
+  // VRP reference (2.16) on k = 0..N: y_s = vrp_const + vrp_steps p.
+  mp.vrp_steps = Eigen::MatrixXd::Zero(N + 1, static_cast<Eigen::Index>(m));
+  mp.vrp_const = Eigen::MatrixXd::Zero(N + 1, 2);
+  for (int k = 0; k <= N; ++k) {
+    const double t = input.time + k * options.dt;
+    for (const auto& [id, w] : vrp_reference_weights(plan, t)) {
+      const FootInfo f = foot_info(plan, id);
+      const Eigen::Vector2d cop =
+          cop_point(f.ankle, f.yaw, f.side, input.robot, options.cop_inward_offset);
+      if (id >= static_cast<int>(first) && id <= static_cast<int>(last)) {
+        // The CoP offset is rotated by the nominal yaw (constant), the ankle is the variable.
+        mp.vrp_steps(k, id - static_cast<int>(first)) += w;
+        mp.vrp_const.row(k) += w * (cop - f.ankle).transpose();
+      } else {
+        mp.vrp_const.row(k) += w * cop.transpose();
+      }
+    }
+  }
+
+  // Cost 2.35 per axis, with Appendix B's reading (ERRATA): z = [u (N); p_axis (m)].
+  mp.initial_state.col(0) << input.dcm.x(), input.dcm_velocity.x();
+  mp.initial_state.col(1) << input.dcm.y(), input.dcm_velocity.y();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  double r = 0.0;
+  const Eigen::MatrixXd sel_pos = mp.forward.select_position();
+  const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
+  const Eigen::MatrixXd pos_u = sel_pos * mp.forward.phiu_state;  // N x N
+  const Eigen::MatrixXd vel_u = sel_vel * mp.forward.phiu_state;
+  for (int axis = 0; axis < 2; ++axis) {
+    const int u0 = axis == 0 ? mp.ux : mp.uy;
+    const Eigen::Vector2d s0 = mp.initial_state.col(axis);
+    auto place_u = [&](const Eigen::MatrixXd& Fu) {
+      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(Fu.rows(), n);
+      F.middleCols(u0, N) = Fu;
+      return F;
+    };
+    // Q_f: terminal DCM position against the reverse-time reference at k = N (= ξ_f).
+    {
+      Eigen::MatrixXd F = place_u(pos_u.row(N - 1));
+      Eigen::VectorXd g(1);
+      g[0] = mp.dcm_final[axis] - (sel_pos * mp.forward.phi0_state).row(N - 1).dot(s0);
+      add_least_squares(P, q, r, weights.q_f, F, g);
+    }
+    // Q_v: VRP y_k (k = 1..N) against the step-defined reference.
+    {
+      Eigen::MatrixXd F = place_u(mp.forward.phiu_vrp);
+      for (std::size_t i = 0; i < m; ++i) {
+        const int col = axis == 0 ? mp.steps[i].px : mp.steps[i].py;
+        F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
+      }
+      const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
+      add_least_squares(P, q, r, weights.q_v, F, g);
+    }
+    // Q_ξ: DCM velocity k = 1..N; R_ξ: DCM acceleration.
+    add_least_squares(P, q, r, weights.q_xi, place_u(vel_u),
+                      -(sel_vel * mp.forward.phi0_state) * s0);
+    add_least_squares(P, q, r, weights.r_xi, place_u(Eigen::MatrixXd::Identity(N, N)),
+                      Eigen::VectorXd::Zero(N));
+    // R_f, Q_f,p on the steps.
+    for (std::size_t i = 0; i < m; ++i) {
+      const int col = axis == 0 ? mp.steps[i].px : mp.steps[i].py;
+      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n);
+      F(0, col) = 1.0;
+      add_least_squares(P, q, r, weights.r_f, F,
+                        Eigen::VectorXd::Constant(1, mp.nominal_steps[i][axis]));
+      add_least_squares(P, q, r, weights.q_fp, F,
+                        Eigen::VectorXd::Constant(1, mp.previous_steps[i][axis]));
+    }
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n);
+    F(0, mp.steps[i].theta) = 1.0;
+    add_least_squares(P, q, r, weights.r_theta, F,
+                      Eigen::VectorXd::Constant(1, mp.nominal_yaws[i]));
+  }
+  P = 0.5 * (P + P.transpose());
+
+  miqp::ProblemBuilder builder(n);
+  builder.set_objective(P.sparseView(0.0, 0.0), q, r);
+
+  // Bounds: yaws inside their piecewise range, c, s in [-1, 1], binaries in [0, 1].
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lb = Eigen::VectorXd::Constant(n, -inf);
+  Eigen::VectorXd ub = Eigen::VectorXd::Constant(n, inf);
+  for (std::size_t i = 0; i < m; ++i) {
+    const StepVars& v = mp.steps[i];
+    lb[v.theta] = mp.sin_cos[i].theta_min();
+    ub[v.theta] = mp.sin_cos[i].theta_max();
+    if (v.c < 0) continue;
+    lb[v.c] = lb[v.s] = -1.0;
+    ub[v.c] = ub[v.s] = 1.0;
+    reachability::set_binary_bounds(lb, ub, n, v.first_binary, v.num_binaries);
+  }
+  builder.set_bounds(lb, ub);
+
+  // Piecewise sin/cos (2.36, 2.37) for every step with c, s.
+  reachability::SinCosOptions sc;
+  sc.binaries = options.binaries;
+  for (std::size_t i = 0; i < m; ++i) {
+    const StepVars& v = mp.steps[i];
+    if (v.c < 0) continue;
+    reachability::VarIndex vi;
+    vi.px = v.px;
+    vi.py = v.py;
+    vi.theta = v.theta;
+    vi.c = v.c;
+    vi.s = v.s;
+    vi.first_binary = v.first_binary;
+    reachability::add_piecewise_sin_cos(builder, n, mp.sin_cos[i], vi, sc);
+  }
+
+  // Two-circle reachability with rotation (2.38): each step from its stance foot, which is a
+  // window step (variables, rotation (c, s)) or a fixed foot (constant pose and yaw).
+  if (options.reachability) {
+    for (std::size_t i = 0; i < m; ++i) {
+      const StepVars& v = mp.steps[i];
+      const std::size_t j = v.plan_index;
+      const int stance = stance_id(plan, j);
+      const reachability::TwoCircleReach reach =
+          reachability::two_circle_reach(reach_limits(input.robot, plan.steps[j].side));
+      reachability::PositionRef prev;
+      reachability::RotationRef prev_rot;
+      if (stance >= static_cast<int>(first)) {
+        const StepVars& sv = mp.steps[static_cast<std::size_t>(stance) - first];
+        if (sv.c < 0) fail("plan", "a stance step with rotation variables", stance);
+        prev = reachability::PositionRef::variables(sv.px, sv.py);
+        prev_rot = reachability::RotationRef::variables(sv.c, sv.s);
+      } else {
+        const FootInfo f = foot_info(plan, stance);
+        prev = reachability::PositionRef::constant(f.ankle);
+        prev_rot = reachability::RotationRef::fixed(f.yaw);
+      }
+      reachability::add_two_circle_reach(builder, n, reach, prev, prev_rot,
+                                         reachability::PositionRef::variables(v.px, v.py));
+    }
+  }
+  mp.problem = builder.build();
+  mp.problem.name = "dcm_mpc";
+  return mp;
+}
+
+MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (x.size() != mp.problem.num_vars()) {
+    fail("x", std::to_string(mp.problem.num_vars()) + " entries", static_cast<double>(x.size()));
+  }
+  const int N = mp.samples;
+  const std::size_t m = mp.steps.size();
+  MpcSolution sol;
+  sol.x = x;
+  sol.accelerations.resize(N, 2);
+  sol.accelerations.col(0) = x.segment(mp.ux, N);
+  sol.accelerations.col(1) = x.segment(mp.uy, N);
+  for (std::size_t i = 0; i < m; ++i) {
+    const StepVars& v = mp.steps[i];
+    sol.steps.emplace_back(x[v.px], x[v.py]);
+    sol.yaws.push_back(x[v.theta]);
+    int seg = -1;
+    if (v.c >= 0) {
+      for (int l = 0; l < mp.sin_cos[i].segments(); ++l) {
+        if (x[v.first_binary + l] > 0.5) seg = l;
+      }
+    }
+    sol.yaw_segments.push_back(seg);
+  }
+  for (int k = 0; k <= N; ++k) sol.times.push_back(mp.t0 + k * mp.dt);
+  sol.dcm.resize(2, N + 1);
+  sol.dcm_velocity.resize(2, N + 1);
+  sol.vrp.resize(2, N + 1);
+  sol.vrp_reference.resize(2, N + 1);
+  sol.dcm_reference.resize(2, N + 1);
+  const Eigen::MatrixXd sel_pos = mp.forward.select_position();
+  const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::Vector2d s0 = mp.initial_state.col(axis);
+    const Eigen::VectorXd u = sol.accelerations.col(axis);
+    const Eigen::VectorXd states = mp.forward.phi0_state * s0 + mp.forward.phiu_state * u;
+    sol.dcm(axis, 0) = s0[0];
+    sol.dcm_velocity(axis, 0) = s0[1];
+    sol.dcm.row(axis).tail(N) = (sel_pos * states).transpose();
+    sol.dcm_velocity.row(axis).tail(N) = (sel_vel * states).transpose();
+    // y_0 = C_0 s_0 (2.18) for completeness; k = 1..N from the operator.
+    const double w0 = mp.omega.omega[0];
+    sol.vrp(axis, 0) = s0[0] - w0 / (w0 * w0 - mp.omega.omega_dot[0]) * s0[1];
+    sol.vrp.row(axis).tail(N) = (mp.forward.phi0_vrp * s0 + mp.forward.phiu_vrp * u).transpose();
+    Eigen::VectorXd p(static_cast<Eigen::Index>(m));
+    for (std::size_t i = 0; i < m; ++i) p[static_cast<Eigen::Index>(i)] = sol.steps[i][axis];
+    const Eigen::VectorXd yref = mp.vrp_const.col(axis) + mp.vrp_steps * p;
+    sol.vrp_reference.row(axis) = yref.transpose();
+    sol.dcm_reference.row(axis) =
+        (mp.reverse.phi_final * mp.dcm_final[axis] + mp.reverse.phi_vrp * yref).transpose();
+  }
+  sol.objective = mp.problem.objective(x);
+  return sol;
+}
+
+MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
+                  const Eigen::VectorXd* previous) {
+  miqp::BranchAndBound bnb;
+  bnb.setup(mp.problem, settings);
+  if (previous != nullptr && previous->size() == mp.problem.num_vars()) {
+    bnb.set_incumbent(*previous);
+  }
+  const miqp::BnbResult& res = bnb.solve();
+  MpcSolution sol;
+  if (res.x.size() == mp.problem.num_vars()) sol = decode(mp, res.x);
+  sol.status = res.status;
+  sol.objective = res.objective;
+  sol.best_bound = res.best_bound;
+  sol.gap = res.gap;
+  sol.nodes = res.nodes;
+  sol.solve_time_s = res.solve_time_s;
+  return sol;
+}
+
+}  // namespace fmpc::mpc
