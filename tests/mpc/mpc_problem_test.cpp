@@ -1,0 +1,340 @@
+// Tests of the chapter 2 MPC problem data (mpc::build_problem), its decoding and its solve.
+#include "fmpc/mpc/mpc_problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "fmpc/dynamics/time_varying_dcm.hpp"
+#include "fmpc/miqp/ipm.hpp"
+#include "fmpc/reachability/two_circle.hpp"
+
+namespace fmpc::mpc {
+namespace {
+
+using dynamics::FootstepPlan;
+using dynamics::PhaseKind;
+using dynamics::Side;
+
+dynamics::GaitTiming slow_timing() {
+  dynamics::GaitTiming t;
+  t.swing_time = 1.125;
+  t.transfer_time = 0.375;
+  t.final_transfer_time = 0.375;
+  return t;
+}
+
+FootstepPlan straight_plan() { return dynamics::straight_walking(4, 0.2, 0.25, slow_timing()); }
+
+// Independent CoP/VRP reference (2.16) from the plan's timeline: each swing holds the stance
+// foot's CoP point, each transfer blends with a quintic from the previous point to the next.
+Eigen::Vector2d cop_of(const dynamics::FootPose& f, Side side,
+                       const dynamics::RobotDescription& robot, double offset) {
+  const double c = std::cos(f.yaw), s = std::sin(f.yaw);
+  const double lx = robot.sole_center_x();
+  const double ly = robot.sole_center_y() + (side == Side::left ? -offset : offset);
+  return f.position.head<2>() + Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
+}
+
+Eigen::Vector2d vrp_direct(const FootstepPlan& plan, const dynamics::RobotDescription& robot,
+                           double offset, double t) {
+  const std::vector<dynamics::Phase> phases = dynamics::timeline(plan);
+  const std::size_t n = plan.steps.size();
+  const Eigen::Vector2d start = 0.5 * (cop_of(plan.initial_left, Side::left, robot, offset) +
+                                       cop_of(plan.initial_right, Side::right, robot, offset));
+  const Eigen::Vector2d end =
+      0.5 * (cop_of(plan.foot_before(Side::left, n), Side::left, robot, offset) +
+             cop_of(plan.foot_before(Side::right, n), Side::right, robot, offset));
+  Eigen::Vector2d previous = start;
+  for (std::size_t p = 0; p < phases.size(); ++p) {
+    const dynamics::Phase& ph = phases[p];
+    Eigen::Vector2d target = end;
+    if (ph.kind != PhaseKind::final_transfer) {
+      target = cop_of(ph.stance, ph.stance_side, robot, offset);
+    }
+    if (t < ph.t_end) {
+      if (ph.kind == PhaseKind::swing) return target;
+      const double tau = std::clamp((t - ph.t_begin) / (ph.t_end - ph.t_begin), 0.0, 1.0);
+      const double beta = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+      return (1.0 - beta) * previous + beta * target;
+    }
+    previous = target;
+  }
+  return end;
+}
+
+// Nominal DCM at t by reverse Heun integration (ERRATA 2.21) of the independent reference from
+// the plan's end at rest, written as an explicit loop.
+Eigen::Vector2d nominal_dcm(const FootstepPlan& plan, const dynamics::RobotDescription& robot,
+                            double offset, double t, double dt) {
+  const double omega = std::sqrt(dynamics::kGravity / robot.com_height);
+  const double T = plan.duration();
+  const int n = static_cast<int>(std::ceil((T - t) / dt));
+  Eigen::Vector2d xi = vrp_direct(plan, robot, offset, T + 1.0);
+  for (int k = n; k >= 1; --k) {
+    const Eigen::Vector2d yk = k == n ? vrp_direct(plan, robot, offset, T + 1.0)
+                                      : vrp_direct(plan, robot, offset, t + k * dt);
+    const Eigen::Vector2d yk1 = vrp_direct(plan, robot, offset, t + (k - 1) * dt);
+    const Eigen::Vector2d pred = xi - dt * omega * (xi - yk);
+    xi = xi - 0.5 * dt * (omega * (xi - yk) + omega * (pred - yk1));
+  }
+  return xi;
+}
+
+struct Scenario {
+  MpcInput input;
+  MpcWeights weights;
+  MpcOptions options;
+};
+
+// Midway through the first swing of the straight 4-step walk, on the nominal DCM.
+Scenario nominal_scenario(int steps = 2) {
+  Scenario s;
+  s.input.plan = straight_plan();
+  s.input.robot = dynamics::escher_like();
+  s.input.time = 0.375 + 0.5;
+  s.weights = table_2_1(1);
+  s.weights.steps = steps;
+  const double omega = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
+  s.input.dcm = nominal_dcm(s.input.plan, s.input.robot, s.options.cop_inward_offset, s.input.time,
+                            s.options.dt);
+  s.input.dcm_velocity =
+      omega * (s.input.dcm -
+               vrp_direct(s.input.plan, s.input.robot, s.options.cop_inward_offset, s.input.time));
+  return s;
+}
+
+// Direct cost of 2.35 from a forward simulation of 2.17-2.18 (explicit loop, no operators).
+double direct_cost(const MpcProblem& mp, const Scenario& s, const Eigen::VectorXd& x) {
+  const int N = mp.samples;
+  const double dt = mp.dt;
+  const double omega = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
+  const MpcWeights& w = s.weights;
+  FootstepPlan moved = s.input.plan;
+  for (const StepVars& v : mp.steps) {
+    moved.steps[v.plan_index].position.x() = x[v.px];
+    moved.steps[v.plan_index].position.y() = x[v.py];
+  }
+  double cost = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    const int u0 = axis == 0 ? mp.ux : mp.uy;
+    double xi = axis == 0 ? s.input.dcm.x() : s.input.dcm.y();
+    double xid = axis == 0 ? s.input.dcm_velocity.x() : s.input.dcm_velocity.y();
+    for (int k = 0; k < N; ++k) {
+      const double u = x[u0 + k];
+      xi += dt * xid + 0.5 * dt * dt * u;
+      xid += dt * u;
+      const double t = mp.t0 + (k + 1) * dt;
+      const double y = xi - xid / omega;  // 2.18 with omega' = 0
+      const double yref = vrp_direct(moved, s.input.robot, s.options.cop_inward_offset, t)[axis];
+      cost +=
+          0.5 * w.q_v * (y - yref) * (y - yref) + 0.5 * w.q_xi * xid * xid + 0.5 * w.r_xi * u * u;
+    }
+    cost += 0.5 * w.q_f * std::pow(xi - mp.dcm_final[axis], 2);
+  }
+  for (std::size_t i = 0; i < mp.steps.size(); ++i) {
+    const StepVars& v = mp.steps[i];
+    const Eigen::Vector2d p(x[v.px], x[v.py]);
+    cost += 0.5 * w.r_f * (p - mp.nominal_steps[i]).squaredNorm() +
+            0.5 * w.q_fp * (p - mp.previous_steps[i]).squaredNorm() +
+            0.5 * w.r_theta * std::pow(x[v.theta] - mp.nominal_yaws[i], 2);
+  }
+  return cost;
+}
+
+TEST(MpcProblem, BuiltCostEqualsDirectTrajectoryCost) {
+  Scenario s = nominal_scenario(2);
+  s.input.previous_steps = {Eigen::Vector2d(0.21, 0.11), Eigen::Vector2d(0.38, -0.14)};
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  ASSERT_EQ(mp.steps.size(), 2u);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::VectorXd x = mp.nominal_point();
+    for (int k = 0; k < 2 * mp.samples; ++k) x[k] = 0.3 * noise(rng);
+    for (const StepVars& v : mp.steps) {
+      x[v.px] += 0.05 * noise(rng);
+      x[v.py] += 0.05 * noise(rng);
+      x[v.theta] += 0.1 * noise(rng);
+    }
+    const double built = mp.problem.objective(x);
+    const double direct = direct_cost(mp, s, x);
+    EXPECT_NEAR(built, direct, 1e-9 * std::max(1.0, std::abs(direct))) << "trial " << trial;
+  }
+}
+
+TEST(MpcProblem, TerminalDcmMatchesContinuousReverseIntegration) {
+  // ξ_f (Heun on Δt) against CVODE reverse integration of 2.13 (corrected) of the same VRP.
+  const Scenario s = nominal_scenario(1);
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  const double h = s.input.robot.com_height;
+  const double T = s.input.plan.duration();
+  const dynamics::OmegaTrajectory omega([h](double) { return dynamics::kGravity / h; }, 0.0,
+                                        T + 1.0);
+  std::vector<double> breaks;
+  for (const dynamics::Phase& ph : dynamics::timeline(s.input.plan)) breaks.push_back(ph.t_end);
+  const double t_end = mp.t0 + mp.samples * mp.dt;
+  const auto vrp = [&](double t) {
+    const Eigen::Vector2d y = vrp_direct(s.input.plan, s.input.robot, 0.02, t);
+    return Eigen::Vector3d(y.x(), y.y(), 0.0);
+  };
+  const Eigen::Vector2d rest = vrp_direct(s.input.plan, s.input.robot, 0.02, T + 1.0);
+  const Eigen::Matrix3Xd xi = dynamics::reverse_dcm_trajectory(
+      omega, vrp, Eigen::Vector3d(rest.x(), rest.y(), 0.0), T, {t_end}, breaks);
+  EXPECT_NEAR(mp.dcm_final.x(), xi(0, 0), 5e-3);
+  EXPECT_NEAR(mp.dcm_final.y(), xi(1, 0), 5e-3);
+}
+
+TEST(MpcProblem, WindowEndsAfterDoubleSupportOfStepMPlusOneAndShrinksAtPlanEnd) {
+  Scenario s = nominal_scenario(2);
+  MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  // Steps 0, 1 adjustable; the window ends at the swing start of step 3.
+  const double expected_end = 0.375 + 3 * 1.5;
+  EXPECT_NEAR(mp.t0 + mp.samples * mp.dt, expected_end, mp.dt);
+  s.weights.steps = 8;
+  mp = build_problem(s.input, s.weights, s.options);
+  EXPECT_EQ(mp.steps.size(), 4u);
+  EXPECT_NEAR(mp.t0 + mp.samples * mp.dt, s.input.plan.duration(), mp.dt);
+}
+
+MpcSolution solve_tight(const MpcProblem& mp) {
+  miqp::BnbSettings settings;
+  settings.rel_gap = 1e-8;
+  return solve(mp, settings);
+}
+
+Scenario pushed_scenario(const Eigen::Vector2d& push) {
+  Scenario s = nominal_scenario(2);
+  s.input.dcm += push;
+  return s;
+}
+
+TEST(MpcProblem, FixedNominalSegmentMatchesDirectConvexSolveAndEnumeration) {
+  const Scenario s = pushed_scenario(Eigen::Vector2d(0.05, 0.12));
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  const StepVars& v = mp.steps[0];
+  ASSERT_GE(v.c, 0);
+  const int L = mp.sin_cos[0].segments();
+  ASSERT_EQ(v.num_binaries, 2 * L);
+  miqp::IpmSettings ipm;
+  ipm.eps_abs = ipm.eps_rel = 1e-9;
+  auto fixed = [&](int ls, int lc) {
+    miqp::Problem p = mp.problem;
+    for (int l = 0; l < L; ++l) {
+      p.lb[v.first_binary + l] = p.ub[v.first_binary + l] = l == ls ? 1.0 : 0.0;
+      p.lb[v.first_binary + L + l] = p.ub[v.first_binary + L + l] = l == lc ? 1.0 : 0.0;
+    }
+    return p;
+  };
+  // Binaries fixed to the nominal yaw's segment: B&B against a direct convex solve.
+  const int nominal_seg = mp.sin_cos[0].segment_of(mp.nominal_yaws[0]);
+  miqp::Problem fixed_mip = fixed(nominal_seg, nominal_seg);
+  miqp::Problem fixed_convex = fixed_mip;
+  fixed_convex.integer_vars.clear();
+  const miqp::BnbResult bnb_fixed = miqp::solve_bnb(fixed_mip);
+  const miqp::Result direct = miqp::solve_ipm(fixed_convex, ipm);
+  ASSERT_EQ(bnb_fixed.status, miqp::MipStatus::optimal);
+  ASSERT_EQ(direct.status, miqp::Status::solved);
+  const double scale = std::max(1.0, std::abs(fixed_convex.objective(direct.x) - mp.problem.r));
+  EXPECT_NEAR(bnb_fixed.objective, fixed_convex.objective(direct.x), 1e-6 * scale);
+  // Full B&B against the enumeration of every (S, C) segment pair.
+  double best = std::numeric_limits<double>::infinity();
+  for (int ls = 0; ls < L; ++ls) {
+    for (int lc = 0; lc < L; ++lc) {
+      miqp::Problem p = fixed(ls, lc);
+      p.integer_vars.clear();
+      const miqp::Result r = miqp::solve_ipm(p, ipm);
+      if (r.status == miqp::Status::solved || r.status == miqp::Status::almost_solved) {
+        best = std::min(best, p.objective(r.x));
+      }
+    }
+  }
+  const MpcSolution sol = solve_tight(mp);
+  ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+  EXPECT_NEAR(sol.objective, best, 1e-6 * std::max(1.0, std::abs(best - mp.problem.r)));
+}
+
+TEST(MpcProblem, OptimalStepsStayInsideTheReachLens) {
+  for (const Eigen::Vector2d& push :
+       {Eigen::Vector2d(0.0, 0.25), Eigen::Vector2d(0.3, 0.0), Eigen::Vector2d(-0.1, -0.2)}) {
+    const Scenario s = pushed_scenario(push);
+    const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+    const MpcSolution sol = solve_tight(mp);
+    ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+    for (std::size_t i = 0; i < mp.steps.size(); ++i) {
+      const dynamics::Step& st = s.input.plan.steps[mp.steps[i].plan_index];
+      const reachability::TwoCircleReach reach =
+          reachability::two_circle_reach(reach_limits(s.input.robot, st.side));
+      Eigen::Vector2d stance;
+      double c = 0.0, sn = 0.0, bound = 0.0;
+      if (i == 0) {
+        const dynamics::FootPose f =
+            s.input.plan.foot_before(dynamics::opposite(st.side), mp.steps[i].plan_index);
+        stance = f.position.head<2>();
+        c = std::cos(f.yaw);
+        sn = std::sin(f.yaw);
+      } else {
+        stance = sol.steps[i - 1];
+        c = sol.x[mp.steps[i - 1].c];
+        sn = sol.x[mp.steps[i - 1].s];
+        bound = mp.sin_cos[i - 1].rotation_error_bound();
+        // The exact rotation of the optimal yaw is within the approximation bound of (c, s).
+        EXPECT_LE(std::hypot(c - std::cos(sol.yaws[i - 1]), sn - std::sin(sol.yaws[i - 1])),
+                  bound + 1e-6);
+      }
+      // In the (c, s)-rotated stance frame the step is inside both discs.
+      const Eigen::Vector2d d = sol.steps[i] - stance;
+      for (const Eigen::Vector2d& centre : reach.centres) {
+        // ‖d − R(c, s) centre‖ ≤ r is what the rows say; check it in the world frame.
+        const Eigen::Vector2d rc(c * centre.x() - sn * centre.y(),
+                                 sn * centre.x() + c * centre.y());
+        EXPECT_LE((d - rc).norm(), reach.radius + 1e-6) << "step " << i;
+      }
+    }
+  }
+}
+
+TEST(MpcProblem, UndisturbedNominalWalkingKeepsNominalSteps) {
+  Scenario s = nominal_scenario(2);
+  s.weights.r_f = 1e4;
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  const MpcSolution sol = solve_tight(mp);
+  ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+  for (std::size_t i = 0; i < sol.steps.size(); ++i) {
+    EXPECT_LT((sol.steps[i] - mp.nominal_steps[i]).norm(), 5e-3) << "step " << i;
+    EXPECT_NEAR(sol.yaws[i], mp.nominal_yaws[i], 1e-4);
+  }
+}
+
+TEST(MpcProblem, PushMovesTheStepInThePushDirection) {
+  const Scenario nominal = nominal_scenario(2);
+  const MpcSolution base = solve_tight(build_problem(nominal.input, nominal.weights));
+  ASSERT_EQ(base.status, miqp::MipStatus::optimal);
+  for (const Eigen::Vector2d& dir :
+       {Eigen::Vector2d(0.0, 1.0), Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.0, -1.0)}) {
+    const Scenario s = pushed_scenario(0.08 * dir);
+    const MpcSolution sol = solve_tight(build_problem(s.input, s.weights));
+    ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+    const Eigen::Vector2d moved = sol.steps[0] - base.steps[0];
+    EXPECT_GT(moved.dot(dir), 0.01) << "push " << dir.transpose() << " moved " << moved.transpose();
+  }
+}
+
+TEST(MpcProblem, InvalidInputThrows) {
+  Scenario s = nominal_scenario(2);
+  MpcWeights w = s.weights;
+  w.q_v = -1.0;
+  EXPECT_THROW(build_problem(s.input, w), std::invalid_argument);
+  MpcOptions o;
+  o.dt = 0.0;
+  EXPECT_THROW(build_problem(s.input, s.weights, o), std::invalid_argument);
+  s.input.time = s.input.plan.duration();
+  EXPECT_THROW(build_problem(s.input, s.weights), std::invalid_argument);
+  EXPECT_THROW(table_2_1(4), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fmpc::mpc
