@@ -122,7 +122,7 @@ TEST(FeedbackQpAlloc, TickDoesNotAllocate) {
     int solved = 0;
     for (int tick = 0; tick < 200; ++tick) {
       if (tick == 1) before = g_allocations.load();  // the first tick may size buffers
-      const double t = t0 + 0.004 * (tick % 150);    // swing of step 2, transfer and swing of 3
+      const double t = t0 + 0.006 * (tick % 150);    // swing of step 2, transfer and swing of 3
       inversion.map(t, 2, 2, map);
       in.gamma = map.gamma;
       in.b = map.b;
