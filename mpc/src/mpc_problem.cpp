@@ -294,9 +294,13 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   }
 
   // Variable layout: u_x (N), u_y (N), then per step px, py, θ, [c, s, binaries].
-  mp.ux = 0;
-  mp.uy = N;
-  int n = 2 * N;
+  // With the accelerations eliminated (PERFORMANCE.md: they carry no constraints) the steps
+  // start at 0; the cost is still assembled in the full space [u_x, u_y, steps] first.
+  mp.eliminated = options.eliminate_accelerations;
+  const int shift = mp.eliminated ? 2 * N : 0;  // full index = problem index + shift (steps)
+  mp.ux = mp.eliminated ? -1 : 0;
+  mp.uy = mp.eliminated ? -1 : N;
+  int n = 2 * N - shift;
   for (std::size_t i = 0; i < m; ++i) {
     const dynamics::Step& st = plan.steps[first + i];
     StepVars v;
@@ -345,18 +349,19 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   // Cost 2.35 per axis, with Appendix B's reading (ERRATA): z = [u (N); p_axis (m)].
   mp.initial_state.col(0) << input.dcm.x(), input.dcm_velocity.x();
   mp.initial_state.col(1) << input.dcm.y(), input.dcm_velocity.y();
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  const int n_full = n + shift;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n_full, n_full);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n_full);
   double r = 0.0;
   const Eigen::MatrixXd sel_pos = mp.forward.select_position();
   const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
   const Eigen::MatrixXd pos_u = sel_pos * mp.forward.phiu_state;  // N x N
   const Eigen::MatrixXd vel_u = sel_vel * mp.forward.phiu_state;
   for (int axis = 0; axis < 2; ++axis) {
-    const int u0 = axis == 0 ? mp.ux : mp.uy;
+    const int u0 = axis * N;  // full space
     const Eigen::Vector2d s0 = mp.initial_state.col(axis);
     auto place_u = [&](const Eigen::MatrixXd& Fu) {
-      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(Fu.rows(), n);
+      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(Fu.rows(), n_full);
       F.middleCols(u0, N) = Fu;
       return F;
     };
@@ -371,7 +376,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     {
       Eigen::MatrixXd F = place_u(mp.forward.phiu_vrp);
       for (std::size_t i = 0; i < m; ++i) {
-        const int col = axis == 0 ? mp.steps[i].px : mp.steps[i].py;
+        const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
         F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
       }
       const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
@@ -384,8 +389,8 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
                       Eigen::VectorXd::Zero(N));
     // R_f, Q_f,p on the steps.
     for (std::size_t i = 0; i < m; ++i) {
-      const int col = axis == 0 ? mp.steps[i].px : mp.steps[i].py;
-      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n);
+      const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
+      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n_full);
       F(0, col) = 1.0;
       add_least_squares(P, q, r, weights.r_f, F,
                         Eigen::VectorXd::Constant(1, mp.nominal_steps[i][axis]));
@@ -394,12 +399,36 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     }
   }
   for (std::size_t i = 0; i < m; ++i) {
-    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n);
-    F(0, mp.steps[i].theta) = 1.0;
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n_full);
+    F(0, mp.steps[i].theta + shift) = 1.0;
     add_least_squares(P, q, r, weights.r_theta, F,
                       Eigen::VectorXd::Constant(1, mp.nominal_yaws[i]));
   }
   P = 0.5 * (P + P.transpose());
+  if (mp.eliminated) {
+    // Schur complement of the acceleration block: the u of each axis enter only the cost, so
+    // min over u of ½[u; z]ᵀP[u; z] + qᵀ[u; z] is attained at u = −P_uu⁻¹(q_u + P_uz z). The
+    // x and y blocks of P_uu are the same matrix (same operators and weights): factor it once.
+    const Eigen::LLT<Eigen::MatrixXd> llt(P.topLeftCorner(N, N));
+    if (llt.info() != Eigen::Success) fail("weights", "a positive definite acceleration block", 0);
+    mp.u_from_vars = Eigen::MatrixXd::Zero(2 * N, n);
+    mp.u_const = Eigen::VectorXd::Zero(2 * N);
+    Eigen::MatrixXd Pr = P.bottomRightCorner(n, n);
+    Eigen::VectorXd qr = q.tail(n);
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::MatrixXd Puz = P.block(axis * N, 2 * N, N, n);
+      const Eigen::VectorXd qu = q.segment(axis * N, N);
+      const Eigen::MatrixXd K = llt.solve(Puz);
+      const Eigen::VectorXd k = llt.solve(qu);
+      mp.u_from_vars.middleRows(axis * N, N) = -K;
+      mp.u_const.segment(axis * N, N) = -k;
+      Pr.noalias() -= Puz.transpose() * K;
+      qr.noalias() -= Puz.transpose() * k;
+      r -= 0.5 * qu.dot(k);
+    }
+    P = 0.5 * (Pr + Pr.transpose());
+    q = qr;
+  }
 
   miqp::ProblemBuilder builder(n);
   builder.set_objective(P.sparseView(0.0, 0.0), q, r);
@@ -474,8 +503,14 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
   MpcSolution sol;
   sol.x = x;
   sol.accelerations.resize(N, 2);
-  sol.accelerations.col(0) = x.segment(mp.ux, N);
-  sol.accelerations.col(1) = x.segment(mp.uy, N);
+  if (mp.eliminated) {
+    const Eigen::VectorXd u = mp.u_const + mp.u_from_vars * x;
+    sol.accelerations.col(0) = u.head(N);
+    sol.accelerations.col(1) = u.tail(N);
+  } else {
+    sol.accelerations.col(0) = x.segment(mp.ux, N);
+    sol.accelerations.col(1) = x.segment(mp.uy, N);
+  }
   for (std::size_t i = 0; i < m; ++i) {
     const StepVars& v = mp.steps[i];
     sol.steps.emplace_back(x[v.px], x[v.py]);

@@ -148,6 +148,7 @@ double direct_cost(const MpcProblem& mp, const Scenario& s, const Eigen::VectorX
 TEST(MpcProblem, BuiltCostEqualsDirectTrajectoryCost) {
   Scenario s = nominal_scenario(2);
   s.input.previous_steps = {Eigen::Vector2d(0.21, 0.11), Eigen::Vector2d(0.38, -0.14)};
+  s.options.eliminate_accelerations = false;  // the accelerations are variables here
   const MpcProblem mp = build_problem(s.input, s.weights, s.options);
   ASSERT_EQ(mp.steps.size(), 2u);
   std::mt19937 rng(7);
@@ -255,6 +256,28 @@ TEST(MpcProblem, FixedNominalSegmentMatchesDirectConvexSolveAndEnumeration) {
   const MpcSolution sol = solve_tight(mp);
   ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
   EXPECT_NEAR(sol.objective, best, 1e-6 * std::max(1.0, std::abs(best - mp.problem.r)));
+}
+
+TEST(MpcProblem, EliminatedAccelerationsGiveTheFullProblemOptimum) {
+  // Second method: the MIQCP with the accelerations as variables against the one where they are
+  // minimized in closed form (Schur complement); same optimum, steps and accelerations.
+  Scenario s = pushed_scenario(Eigen::Vector2d(0.04, -0.1));
+  s.input.previous_steps = {Eigen::Vector2d(0.19, 0.12), Eigen::Vector2d(0.41, -0.13)};
+  s.options.eliminate_accelerations = false;
+  const MpcProblem full = build_problem(s.input, s.weights, s.options);
+  s.options.eliminate_accelerations = true;
+  const MpcProblem reduced = build_problem(s.input, s.weights, s.options);
+  EXPECT_EQ(full.problem.num_vars(), reduced.problem.num_vars() + 2 * full.samples);
+  const MpcSolution a = solve_tight(full);
+  const MpcSolution b = solve_tight(reduced);
+  ASSERT_EQ(a.status, miqp::MipStatus::optimal);
+  ASSERT_EQ(b.status, miqp::MipStatus::optimal);
+  EXPECT_NEAR(a.objective, b.objective, 1e-6 * std::max(1.0, std::abs(a.objective)));
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_LT((a.steps[i] - b.steps[i]).norm(), 1e-5) << "step " << i;
+  }
+  EXPECT_LT((a.accelerations - b.accelerations).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((a.dcm - b.dcm).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(MpcProblem, OptimalStepsStayInsideTheReachLens) {

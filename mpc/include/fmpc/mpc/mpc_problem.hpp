@@ -51,6 +51,9 @@ struct MpcOptions {
   int yaw_segments = 5;             ///< L
   reachability::SinCosBinaries binaries = reachability::SinCosBinaries::separate;
   bool reachability = true;  ///< two-circle reach rows (2.38)
+  /// Minimize over the DCM accelerations in closed form (Schur complement; they carry no
+  /// constraints), so the MIQCP holds only the step variables; decode() recovers them.
+  bool eliminate_accelerations = true;
   /// Throws std::invalid_argument for a non-positive dt, negative offset, or bad segment data.
   void validate() const;
 };
@@ -86,7 +89,10 @@ struct MpcProblem {
   int samples = 0;  ///< N: accelerations u_0..u_{N-1}; states and VRP at k = 1..N
   std::vector<StepVars> steps;
   std::vector<reachability::PiecewiseSinCos> sin_cos;  ///< per window step with c, s
-  int ux = 0, uy = 0;                                  ///< first index of the x and y accelerations
+  int ux = 0, uy = 0;           ///< first index of the x and y accelerations (-1 when eliminated)
+  bool eliminated = false;      ///< accelerations eliminated: u = u_const + u_from_vars x
+  Eigen::MatrixXd u_from_vars;  ///< 2N x n (u_x then u_y), when eliminated
+  Eigen::VectorXd u_const;      ///< 2N, when eliminated
   // Data of the cost (per axis column 0 = x, 1 = y).
   Eigen::Matrix2d initial_state;                        ///< columns x, y: [ξ_0, ξ'_0]
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();  ///< ξ_f (x, y) of the window end
