@@ -171,7 +171,11 @@ int cmd_solve(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     return 2;
   }
   const miqp::Result& r = run.result;
-  const double objective = r.x.size() == problem.num_vars() ? problem.objective(r.x) : NAN;
+  // An infeasibility certificate is a direction, not a point: report the objective as +inf
+  // (primal infeasible) or -inf (unbounded), printed as null in JSON.
+  double objective = r.x.size() == problem.num_vars() ? problem.objective(r.x) : NAN;
+  if (r.status == miqp::Status::primal_infeasible) objective = INFINITY;
+  if (r.status == miqp::Status::dual_infeasible) objective = -INFINITY;
 
   if (args.has("solution")) {
     std::ofstream sol(args.get("solution", ""));
