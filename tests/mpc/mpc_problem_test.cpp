@@ -280,6 +280,37 @@ TEST(MpcProblem, EliminatedAccelerationsGiveTheFullProblemOptimum) {
   EXPECT_LT((a.dcm - b.dcm).cwiseAbs().maxCoeff(), 1e-5);
 }
 
+TEST(MpcProblem, SharedSegmentBinariesGiveTheSameOptimum) {
+  // ERRATA: one binary per segment for both sin and cos is an allowed variant with the same
+  // feasible (θ, c, s) set, hence the same optimum. A 3-step window with a lateral push.
+  Scenario s = pushed_scenario(Eigen::Vector2d(0.02, 0.15));
+  s.weights.steps = 3;
+  const MpcProblem separate = build_problem(s.input, s.weights, s.options);
+  s.options.binaries = reachability::SinCosBinaries::shared;
+  const MpcProblem shared = build_problem(s.input, s.weights, s.options);
+  EXPECT_LT(shared.problem.integer_vars.size(), separate.problem.integer_vars.size());
+  const MpcSolution a = solve_tight(separate);
+  const MpcSolution b = solve_tight(shared);
+  ASSERT_EQ(a.status, miqp::MipStatus::optimal);
+  ASSERT_EQ(b.status, miqp::MipStatus::optimal);
+  EXPECT_NEAR(a.objective, b.objective, 1e-6 * std::max(1.0, std::abs(a.objective)));
+}
+
+TEST(MpcProblem, PreviousSolutionAsIncumbentKeepsTheOptimum) {
+  const Scenario s = pushed_scenario(Eigen::Vector2d(0.05, 0.1));
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  const MpcSolution cold = solve_tight(mp);
+  ASSERT_EQ(cold.status, miqp::MipStatus::optimal);
+  // A neighbouring tick's solution (slightly different push) as the incumbent.
+  const Scenario t = pushed_scenario(Eigen::Vector2d(0.06, 0.09));
+  const MpcSolution other = solve_tight(build_problem(t.input, t.weights, t.options));
+  miqp::BnbSettings settings;
+  settings.rel_gap = 1e-8;
+  const MpcSolution warm = solve(mp, settings, &other.x);
+  ASSERT_EQ(warm.status, miqp::MipStatus::optimal);
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-6 * std::max(1.0, std::abs(cold.objective)));
+}
+
 TEST(MpcProblem, OptimalStepsStayInsideTheReachLens) {
   for (const Eigen::Vector2d& push :
        {Eigen::Vector2d(0.0, 0.25), Eigen::Vector2d(0.3, 0.0), Eigen::Vector2d(-0.1, -0.2)}) {
