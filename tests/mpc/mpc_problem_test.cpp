@@ -111,7 +111,7 @@ Scenario nominal_scenario(int steps = 2) {
 double direct_cost(const MpcProblem& mp, const Scenario& s, const Eigen::VectorXd& x) {
   const int N = mp.samples;
   const double dt = mp.dt;
-  const double omega = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
+  const double omega0 = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
   const MpcWeights& w = s.weights;
   FootstepPlan moved = s.input.plan;
   for (const StepVars& v : mp.steps) {
@@ -128,7 +128,9 @@ double direct_cost(const MpcProblem& mp, const Scenario& s, const Eigen::VectorX
       xi += dt * xid + 0.5 * dt * dt * u;
       xid += dt * u;
       const double t = mp.t0 + (k + 1) * dt;
-      const double y = xi - xid / omega;  // 2.18 with omega' = 0
+      const double om = s.input.omega ? s.input.omega->omega(t) : omega0;
+      const double omd = s.input.omega ? s.input.omega->omega_dot(t) : 0.0;
+      const double y = xi - om / (om * om - omd) * xid;  // 2.18
       const double yref = vrp_direct(moved, s.input.robot, s.options.cop_inward_offset, t)[axis];
       cost +=
           0.5 * w.q_v * (y - yref) * (y - yref) + 0.5 * w.q_xi * xid * xid + 0.5 * w.r_xi * u * u;
@@ -165,6 +167,29 @@ TEST(MpcProblem, BuiltCostEqualsDirectTrajectoryCost) {
     const double direct = direct_cost(mp, s, x);
     EXPECT_NEAR(built, direct, 1e-9 * std::max(1.0, std::abs(direct))) << "trial " << trial;
   }
+}
+
+TEST(MpcProblem, BuiltCostEqualsDirectCostWithTimeVaryingOmega) {
+  // ω(t) from a CoM height that varies in time (CVODE, 2.11 backward): C_k varies with k.
+  Scenario s = nominal_scenario(2);
+  const double h = s.input.robot.com_height;
+  const double T = s.input.plan.duration();
+  const dynamics::OmegaTrajectory omega(
+      [h](double t) { return dynamics::kGravity / (h + 0.05 * std::sin(2.0 * t)); }, 0.0, T + 1.0);
+  s.input.omega = &omega;
+  s.options.eliminate_accelerations = false;
+  const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+  ASSERT_GT(std::abs(mp.omega.omega_dot[3]), 1e-3);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Eigen::VectorXd x = mp.nominal_point();
+  for (int k = 0; k < 2 * mp.samples; ++k) x[k] = 0.3 * noise(rng);
+  for (const StepVars& v : mp.steps) {
+    x[v.px] += 0.05 * noise(rng);
+    x[v.py] += 0.05 * noise(rng);
+  }
+  const double direct = direct_cost(mp, s, x);
+  EXPECT_NEAR(mp.problem.objective(x), direct, 1e-9 * std::max(1.0, std::abs(direct)));
 }
 
 TEST(MpcProblem, TerminalDcmMatchesContinuousReverseIntegration) {
