@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -386,6 +387,37 @@ TEST(MpcProblem, UndisturbedNominalWalkingKeepsNominalSteps) {
     EXPECT_LT((sol.steps[i] - mp.nominal_steps[i]).norm(), 5e-3) << "step " << i;
     EXPECT_NEAR(sol.yaws[i], mp.nominal_yaws[i], 1e-4);
   }
+}
+
+TEST(MpcProblem, NominalDcmTrajectoryMatchesReverseReferenceUpToDiscretization) {
+  // Zero DCM error, R_f and R_θ very large, Q_ξ, R_ξ negligible: the optimal DCM follows the
+  // reverse-integrated nominal reference up to the forward (2.17) / Heun (2.21) mismatch, which
+  // shrinks with Δt.
+  std::vector<double> errors;
+  for (const double dt : {0.05, 0.025}) {
+    Scenario s = nominal_scenario(2);
+    s.options.dt = dt;
+    const double omega = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
+    s.input.dcm = nominal_dcm(s.input.plan, s.input.robot, 0.02, s.input.time, dt);
+    s.input.dcm_velocity =
+        omega * (s.input.dcm - vrp_direct(s.input.plan, s.input.robot, 0.02, s.input.time));
+    s.weights.r_f = 1e8;
+    s.weights.r_theta = 1e8;
+    // Q_ξ and R_ξ trade VRP tracking for smoothness (a deviation that does not vanish with Δt);
+    // made negligible here so only the discretization remains.
+    s.weights.q_xi = 1e-9;
+    s.weights.r_xi = 1e-9;
+    const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+    const MpcSolution sol = solve_tight(mp);
+    ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+    for (std::size_t i = 0; i < sol.steps.size(); ++i) {
+      EXPECT_LT((sol.steps[i] - mp.nominal_steps[i]).norm(), 1e-5);
+    }
+    errors.push_back((sol.dcm - sol.dcm_reference).cwiseAbs().maxCoeff());
+  }
+  std::printf("max |dcm - reference|: dt 0.05 -> %.3e, dt 0.025 -> %.3e\n", errors[0], errors[1]);
+  EXPECT_LT(errors[0], 2e-3);
+  EXPECT_LT(errors[1], 0.4 * errors[0]);  // second order: about a quarter
 }
 
 TEST(MpcProblem, PushMovesTheStepInThePushDirection) {
