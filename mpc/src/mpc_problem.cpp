@@ -554,6 +554,13 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
   return sol;
 }
 
+miqp::BnbSettings default_bnb_settings() {
+  miqp::BnbSettings s;
+  s.sos1_branching = false;
+  s.branching = miqp::Branching::most_fractional;
+  return s;
+}
+
 MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
                   const Eigen::VectorXd* previous) {
   miqp::BranchAndBound bnb;

@@ -228,7 +228,7 @@ TEST(MpcProblem, WindowEndsAfterDoubleSupportOfStepMPlusOneAndShrinksAtPlanEnd) 
 }
 
 MpcSolution solve_tight(const MpcProblem& mp) {
-  miqp::BnbSettings settings;
+  miqp::BnbSettings settings = default_bnb_settings();
   settings.rel_gap = 1e-8;
   return solve(mp, settings);
 }
@@ -330,7 +330,7 @@ TEST(MpcProblem, PreviousSolutionAsIncumbentKeepsTheOptimum) {
   // A neighbouring tick's solution (slightly different push) as the incumbent.
   const Scenario t = pushed_scenario(Eigen::Vector2d(0.06, 0.09));
   const MpcSolution other = solve_tight(build_problem(t.input, t.weights, t.options));
-  miqp::BnbSettings settings;
+  miqp::BnbSettings settings;  // the miqp defaults (SOS1 branching): a second search strategy
   settings.rel_gap = 1e-8;
   const MpcSolution warm = solve(mp, settings, &other.x);
   ASSERT_EQ(warm.status, miqp::MipStatus::optimal);

@@ -154,9 +154,14 @@ struct MpcSolution {
 /// Reads the decision vector x back into steps, yaws and trajectories.
 MpcSolution decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd>& x);
 
+/// B&B settings for this MIQCP: most-fractional branching without SOS1 branching. Measured on
+/// a 4-step window (docs/mpc.md) SOS1 branching on the separate S and C groups needed ~2600
+/// nodes against ~50 for this choice; m = 1, 2 are unaffected.
+miqp::BnbSettings default_bnb_settings();
+
 /// Solves with miqp::BranchAndBound; `previous` (a decision vector of the same layout, e.g. the
 /// last tick's x) is tried as the first incumbent when given.
-MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = {},
+MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = default_bnb_settings(),
                   const Eigen::VectorXd* previous = nullptr);
 
 }  // namespace fmpc::mpc
