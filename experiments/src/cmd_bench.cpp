@@ -100,31 +100,11 @@ int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::o
   for (const auto& [solver, s] : report.summary)
     out << "  " << std::left << std::setw(12) << solver << std::right << "solved " << s.solved
         << "/" << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
-        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s\n";
+        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
+        << s.median_time_s << " s\n";
 
   if (args.has("json")) {
-    json j;
-    j["summary"] = json::object();
-    for (const auto& [solver, s] : report.summary)
-      j["summary"][solver] = {{"solved", s.solved},
-                              {"total", s.total},
-                              {"success_rate", s.success_rate},
-                              {"shifted_geomean_s", s.shifted_geomean_s}};
-    j["problems"] = json::array();
-    for (const BenchRow& r : report.rows) {
-      json row = {{"name", r.name},
-                  {"solver", r.solver},
-                  {"status", r.status},
-                  {"objective", json_number(r.objective)},
-                  {"reference", r.has_reference ? json_number(r.reference) : json(nullptr)},
-                  {"time_s", r.time_s},
-                  {"iterations", r.iterations},
-                  {"violation", json_number(r.violation)},
-                  {"success", r.success}};
-      if (!r.error.empty()) row["error"] = r.error;
-      j["problems"].push_back(row);
-    }
-    j["settings"] = {{"suite", o.suite_dir}, {"time_limit_s", o.time_limit_s}, {"tol", o.tol}};
+    const json j = qp_report_json(report, o);
     std::ofstream f(args.get("json", ""));
     if (!f) {
       err << "fmpc bench qp: cannot write " << args.get("json", "") << "\n";

@@ -141,22 +141,7 @@ MipBenchRow run_mip_solver(const miqp::Problem& problem, MipSolver solver, doubl
 
 MipBenchSummary summarize_mip(const std::vector<MipBenchRow>& rows, const std::string& solver,
                               double time_limit_s) {
-  MipBenchSummary s;
-  std::vector<double> times;
-  for (const MipBenchRow& r : rows) {
-    if (r.solver != solver) continue;
-    ++s.total;
-    if (r.success) ++s.solved;
-    times.push_back(r.success ? std::min(r.time_s, time_limit_s) : time_limit_s);
-  }
-  s.success_rate = s.total > 0 ? static_cast<double>(s.solved) / s.total : 0.0;
-  s.shifted_geomean_s = shifted_geomean(times, 1.0);
-  if (!times.empty()) {
-    std::sort(times.begin(), times.end());
-    const std::size_t k = times.size();
-    s.median_time_s = k % 2 ? times[k / 2] : 0.5 * (times[k / 2 - 1] + times[k / 2]);
-  }
-  return s;
+  return summarize_rows(rows, solver, time_limit_s, 1.0);
 }
 
 MipBenchReport run_mip_bench(const MipBenchOptions& o, std::ostream& log) {
@@ -225,27 +210,13 @@ nlohmann::json mip_report_json(const MipBenchReport& report, const MipBenchOptio
   using json = nlohmann::json;
   json j;
   j["summary"] = json::object();
-  for (const auto& [solver, s] : report.summary)
-    j["summary"][solver] = {{"solved", s.solved},
-                            {"total", s.total},
-                            {"success_rate", s.success_rate},
-                            {"shifted_geomean_s", s.shifted_geomean_s},
-                            {"median_time_s", s.median_time_s}};
+  for (const auto& [solver, s] : report.summary) j["summary"][solver] = summary_json(s);
   j["problems"] = json::array();
   for (const MipBenchRow& r : report.rows) {
-    json row = {{"name", r.name},
-                {"solver", r.solver},
-                {"status", r.status},
-                {"objective", json_number(r.objective)},
-                {"reference", r.has_reference ? json_number(r.reference) : json(nullptr)},
-                {"time_s", r.time_s},
-                {"iterations", r.iterations},
-                {"violation", json_number(r.violation)},
-                {"success", r.success},
-                {"nodes", r.nodes},
-                {"gap", json_number(r.gap)},
-                {"best_bound", json_number(r.best_bound)}};
-    if (!r.error.empty()) row["error"] = r.error;
+    json row = row_json(r);
+    row["nodes"] = r.nodes;
+    row["gap"] = json_number(r.gap);
+    row["best_bound"] = json_number(r.best_bound);
     j["problems"].push_back(row);
   }
   j["settings"] = {{"suite", o.suite_dir},   {"time_limit_s", o.time_limit_s},

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fmpc/experiments/json_util.hpp"
 #include "fmpc/miqp/text_input.hpp"
 
 namespace fmpc::experiments {
@@ -98,17 +99,41 @@ Acceptance accept(const miqp::Problem& problem, const miqp::Result& result,
 
 BenchSummary summarize(const std::vector<BenchRow>& rows, const std::string& solver,
                        double time_limit_s) {
-  BenchSummary s;
-  std::vector<double> times;
-  for (const BenchRow& r : rows) {
-    if (r.solver != solver) continue;
-    ++s.total;
-    if (r.success) ++s.solved;
-    times.push_back(r.success ? std::min(r.time_s, time_limit_s) : time_limit_s);
-  }
-  s.success_rate = s.total > 0 ? static_cast<double>(s.solved) / s.total : 0.0;
-  s.shifted_geomean_s = shifted_geomean(times, 10.0);
-  return s;
+  return summarize_rows(rows, solver, time_limit_s, 10.0);
+}
+
+nlohmann::json summary_json(const BenchSummary& s) {
+  return {{"solved", s.solved},
+          {"total", s.total},
+          {"success_rate", s.success_rate},
+          {"shifted_geomean_s", s.shifted_geomean_s},
+          {"median_time_s", s.median_time_s}};
+}
+
+nlohmann::json row_json(const BenchRow& r) {
+  nlohmann::json row = {
+      {"name", r.name},
+      {"solver", r.solver},
+      {"status", r.status},
+      {"objective", json_number(r.objective)},
+      {"reference", r.has_reference ? json_number(r.reference) : nlohmann::json(nullptr)},
+      {"time_s", r.time_s},
+      {"iterations", r.iterations},
+      {"violation", json_number(r.violation)},
+      {"success", r.success}};
+  if (!r.error.empty()) row["error"] = r.error;
+  return row;
+}
+
+nlohmann::json qp_report_json(const QpBenchReport& report, const QpBenchOptions& o) {
+  nlohmann::json j;
+  j["summary"] = nlohmann::json::object();
+  for (const auto& [solver, s] : report.summary) j["summary"][solver] = summary_json(s);
+  j["problems"] = nlohmann::json::array();
+  for (const BenchRow& r : report.rows) j["problems"].push_back(row_json(r));
+  j["settings"] = {
+      {"suite", o.suite_dir}, {"time_limit_s", o.time_limit_s}, {"tol", o.tol}, {"shift_s", 10.0}};
+  return j;
 }
 
 QpBenchReport run_qp_bench(const QpBenchOptions& options, std::ostream& log) {

@@ -60,9 +60,7 @@ struct MipBenchRow : BenchRow {
   double match_tolerance = 1e-5;
 };
 
-struct MipBenchSummary : BenchSummary {
-  double median_time_s = 0.0;  ///< over all rows, failures at the limit
-};
+using MipBenchSummary = BenchSummary;
 
 struct MipBenchOptions {
   std::string suite_dir;

@@ -2,8 +2,11 @@
 /// @file qp_bench.hpp
 /// `fmpc bench qp`: a suite of QP/SOCP files solved by our solvers and peers under one rule.
 
+#include <algorithm>
+#include <cmath>
 #include <iosfwd>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -56,6 +59,7 @@ struct BenchSummary {
   int total = 0;
   double success_rate = 0.0;
   double shifted_geomean_s = 0.0;
+  double median_time_s = 0.0;  ///< over all rows, failures charged at the limit
 };
 
 struct QpBenchOptions {
@@ -75,8 +79,42 @@ struct QpBenchReport {
 /// error for every solver and count as failures.
 QpBenchReport run_qp_bench(const QpBenchOptions& options, std::ostream& log);
 
+/// Summary of the rows whose solver is `solver`: failures charged at the time limit, shifted
+/// geometric mean with the given shift, median of the charged times. Shared by every bench.
+template <class Row>
+BenchSummary summarize_rows(const std::vector<Row>& rows, const std::string& solver,
+                            double time_limit_s, double shift_s);
+
 /// Summary per solver (shift 10 s, failures charged at the time limit).
 BenchSummary summarize(const std::vector<BenchRow>& rows, const std::string& solver,
                        double time_limit_s);
+
+/// JSON of a summary and of a row, the shapes `--json` writes for every bench.
+nlohmann::json summary_json(const BenchSummary& s);
+nlohmann::json row_json(const BenchRow& r);
+
+/// The JSON of `fmpc bench qp --json`.
+nlohmann::json qp_report_json(const QpBenchReport& report, const QpBenchOptions& options);
+
+template <class Row>
+BenchSummary summarize_rows(const std::vector<Row>& rows, const std::string& solver,
+                            double time_limit_s, double shift_s) {
+  BenchSummary s;
+  std::vector<double> times;
+  for (const BenchRow& r : rows) {
+    if (r.solver != solver) continue;
+    ++s.total;
+    if (r.success) ++s.solved;
+    times.push_back(r.success ? std::min(r.time_s, time_limit_s) : time_limit_s);
+  }
+  s.success_rate = s.total > 0 ? static_cast<double>(s.solved) / s.total : 0.0;
+  s.shifted_geomean_s = shifted_geomean(times, shift_s);
+  if (!times.empty()) {
+    std::sort(times.begin(), times.end());
+    const std::size_t k = times.size();
+    s.median_time_s = k % 2 ? times[k / 2] : 0.5 * (times[k / 2 - 1] + times[k / 2]);
+  }
+  return s;
+}
 
 }  // namespace fmpc::experiments
