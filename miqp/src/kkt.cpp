@@ -37,11 +37,19 @@ double inf_norm(const double* v, int n) {
 // Dense LDLᵀ
 // ---------------------------------------------------------------------------------------------
 
-void DenseLdl::setup(int dim) {
+void DenseLdl::setup(int dim, const std::vector<int>& perm, int lead,
+                     const std::vector<int>& seg_end) {
   n_ = dim;
+  lead_ = lead;
+  seg_end_ = seg_end;
   L_.setZero(dim, dim);
   d_.setZero(dim);
   w_.setZero(dim);
+  perm_ = perm;
+  pinv_.assign(dim, 0);
+  for (int k = 0; k < dim; ++k) pinv_[perm_[k]] = k;
+  psign_.assign(dim, 1.0);
+  xw_.assign(dim, 0.0);
 }
 
 int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
@@ -51,14 +59,20 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
   double* L = L_.data();
   L_.setZero();
   for (int j = 0; j < n; ++j) {
+    const int b = pinv_[j];
     for (int p = colptr[j]; p < colptr[j + 1]; ++p) {
-      L[static_cast<size_t>(rowidx[p]) * n + j] = val[p];  // upper (i, j) -> lower (j, i)
+      const int a = pinv_[rowidx[p]];
+      // Permuted entry (a, b) of the symmetric matrix, stored in the lower triangle.
+      L[static_cast<size_t>(std::min(a, b)) * n + std::max(a, b)] = val[p];
     }
   }
+  for (int k = 0; k < n; ++k) psign_[k] = sign[perm_[k]];
   int bumped = 0;
   double* w = w_.data();
   double* d = d_.data();
-  // Left-looking column LDLᵀ: column j of L from the columns k < j.
+  // Left-looking column LDLᵀ: column j of L from the columns k < j. In the leading block the
+  // row j of L is zero outside j's cone block, so the zero multipliers are skipped; after it
+  // the update of column j is one dense matrix-vector product.
   for (int j = 0; j < n; ++j) {
     double* colj = L + static_cast<size_t>(j) * n;
     double dj = colj[j];
@@ -67,14 +81,22 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
       w[k] = ljk * d[k];
       dj -= ljk * w[k];
     }
-    for (int k = 0; k < j; ++k) {
-      const double wk = w[k];
-      if (wk == 0.0) continue;
-      const double* colk = L + static_cast<size_t>(k) * n;
-      for (int i = j + 1; i < n; ++i) colj[i] -= colk[i] * wk;
+    if (j < lead_) {
+      for (int k = 0; k < j; ++k) {
+        const double wk = w[k];
+        if (wk == 0.0) continue;
+        const double* colk = L + static_cast<size_t>(k) * n;
+        for (int i = j + 1; i < n; ++i) colj[i] -= colk[i] * wk;
+      }
+    } else if (j > 0 && j + 1 < n) {
+      const int rows = n - j - 1;
+      Eigen::Map<Eigen::VectorXd> tail(colj + j + 1, rows);
+      const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> left(
+          L + j + 1, rows, j, Eigen::OuterStride<>(n));
+      tail.noalias() -= left * Eigen::Map<const Eigen::VectorXd>(w, j);
     }
     if (!std::isfinite(dj)) return -1;
-    if (regularize_pivot(dj, sign[j], reg_eps, reg_delta)) ++bumped;
+    if (regularize_pivot(dj, psign_[j], reg_eps, reg_delta)) ++bumped;
     d[j] = dj;
     const double inv = 1.0 / dj;
     for (int i = j + 1; i < n; ++i) colj[i] *= inv;
@@ -82,22 +104,36 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
   return bumped;
 }
 
-void DenseLdl::solve(double* x) const {
+void DenseLdl::solve(double* xo) const {
   const int n = n_;
   const double* L = L_.data();
+  double* x = xw_.data();
+  for (int k = 0; k < n; ++k) x[k] = xo[perm_[k]];
+  // Column j < lead_ of L is nonzero only on rows (j, seg_end_[j]) and [lead_, n).
   for (int j = 0; j < n; ++j) {
     const double xj = x[j];
     if (xj == 0.0) continue;
     const double* col = L + static_cast<size_t>(j) * n;
-    for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
+    if (j < lead_) {
+      for (int i = j + 1; i < seg_end_[j]; ++i) x[i] -= col[i] * xj;
+      for (int i = lead_; i < n; ++i) x[i] -= col[i] * xj;
+    } else {
+      for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
+    }
   }
   for (int j = 0; j < n; ++j) x[j] /= d_[j];
   for (int j = n - 1; j >= 0; --j) {
     const double* col = L + static_cast<size_t>(j) * n;
     double acc = x[j];
-    for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
+    if (j < lead_) {
+      for (int i = j + 1; i < seg_end_[j]; ++i) acc -= col[i] * x[i];
+      for (int i = lead_; i < n; ++i) acc -= col[i] * x[i];
+    } else {
+      for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
+    }
     x[j] = acc;
   }
+  for (int k = 0; k < n; ++k) xo[perm_[k]] = x[k];
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -283,12 +319,44 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   dx_.assign(N_, 0.0);
   tmp_.assign(N_, 0.0);
   if (dense_) {
-    dense_ldl_.setup(N_);
+    setup_dense(cones);
   } else if (!sparse_ldl_.setup(N_, colptr_, rowidx_)) {
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
     dense_ = true;
-    dense_ldl_.setup(N_);
+    setup_dense(cones);
   }
+}
+
+std::vector<int> KktSystem::dense_ordering(const ConeSet& cones, int& lead,
+                                           std::vector<int>& seg_end) const {
+  // Inequality rows of the (2,2) block (block diagonal: no fill among them), then x, then the
+  // equality (zero-cone) rows, whose (2,2) diagonal is only the static regularization.
+  std::vector<int> perm;
+  perm.reserve(N_);
+  seg_end.assign(N_, N_);
+  for (const ConeBlock& blk : cones.blocks()) {
+    if (blk.type == ConeType::zero) continue;
+    const int start = static_cast<int>(perm.size());
+    for (int i = 0; i < blk.dim; ++i) perm.push_back(n_ + blk.offset + i);
+    const int one_block_end = blk.type == ConeType::second_order ? start + blk.dim : -1;
+    for (int i = 0; i < blk.dim; ++i) {
+      seg_end[start + i] = one_block_end >= 0 ? one_block_end : start + i + 1;
+    }
+  }
+  lead = static_cast<int>(perm.size());
+  for (int j = 0; j < n_; ++j) perm.push_back(j);
+  for (const ConeBlock& blk : cones.blocks()) {
+    if (blk.type != ConeType::zero) continue;
+    for (int i = 0; i < blk.dim; ++i) perm.push_back(n_ + blk.offset + i);
+  }
+  return perm;
+}
+
+void KktSystem::setup_dense(const ConeSet& cones) {
+  int lead = 0;
+  std::vector<int> seg_end;
+  const std::vector<int> perm = dense_ordering(cones, lead, seg_end);
+  dense_ldl_.setup(N_, perm, lead, seg_end);
 }
 
 void KktSystem::update_scaling(const ConeSet& cones) {
@@ -342,20 +410,18 @@ KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point 
 
 void KktSystem::multiply(const double* x, double* y) const {
   std::fill(y, y + N_, 0.0);
+  // Every column of the upper triangle ends with its (always stored) diagonal entry.
   for (int j = 0; j < N_; ++j) {
     const double xj = x[j];
+    const int last = colptr_[j + 1] - 1;
     double acc = 0.0;
-    for (int p = colptr_[j]; p < colptr_[j + 1]; ++p) {
+    for (int p = colptr_[j]; p < last; ++p) {
       const int i = rowidx_[p];
       const double v = val_[p];
-      if (i == j) {
-        acc += v * xj;
-      } else {
-        y[i] += v * xj;
-        acc += v * x[i];
-      }
+      y[i] += v * xj;
+      acc += v * x[i];
     }
-    y[j] += acc;
+    y[j] += acc + val_[last] * xj;
   }
 }
 

@@ -20,10 +20,18 @@
 
 namespace fmpc::miqp::detail {
 
-/// Dense LDLᵀ of a quasi-definite matrix, no pivoting.
+/// Dense LDLᵀ of a quasi-definite matrix, no pivoting, in a fixed symmetric ordering.
+///
+/// The ordering puts the inequality (nonnegative / SOC) rows of the (2,2) block first, then the
+/// x rows, then the equality rows: the (2,2) block of those rows is diagonal or SOC-block
+/// diagonal, so eliminating them first creates no fill among them and the factorization costs
+/// about m·n²/2 + n³/6 flops instead of (n + m)³/3 (any symmetric ordering of a quasi-definite
+/// matrix is strongly factorizable, Vanderbei 1995, Thm 2.1).
 class DenseLdl {
  public:
-  void setup(int dim);
+  /// perm[k] = original index of the k-th pivot (size dim); the first `lead` pivots form a
+  /// block-diagonal leading block, seg_end[k] (k < lead) is the end of pivot k's diagonal block.
+  void setup(int dim, const std::vector<int>& perm, int lead, const std::vector<int>& seg_end);
   /// Factors the symmetric matrix given by its upper-triangle CSC (values already regularized
   /// statically). Returns the number of dynamically regularized pivots, or -1 on NaN/Inf.
   int factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
@@ -34,9 +42,14 @@ class DenseLdl {
 
  private:
   int n_ = 0;
-  Eigen::MatrixXd L_;  ///< strictly lower part holds L
+  Eigen::MatrixXd L_;  ///< strictly lower part holds L (permuted indices)
   Eigen::VectorXd d_;
   Eigen::VectorXd w_;
+  std::vector<int> perm_, pinv_;
+  int lead_ = 0;              ///< size of the block-diagonal leading block
+  std::vector<int> seg_end_;  ///< k < lead_: end of the diagonal block holding pivot k
+  std::vector<double> psign_;
+  mutable std::vector<double> xw_;  ///< permuted right-hand side in solve()
 };
 
 /// Sparse LDLᵀ: AMD ordering, elimination tree from ldl_symbolic, own numeric factorization.
@@ -97,6 +110,11 @@ class KktSystem {
   double static_regularization() const { return static_reg_; }
 
  private:
+  /// Symmetric pivot order of the dense back end (see DenseLdl).
+  /// Returns perm, sets lead (number of leading inequality pivots) and seg_end (their blocks).
+  std::vector<int> dense_ordering(const ConeSet& cones, int& lead, std::vector<int>& seg_end) const;
+  /// Sets up the dense back end in the order of dense_ordering().
+  void setup_dense(const ConeSet& cones);
   /// y = K0 x with K0 the unregularized matrix.
   void multiply(const double* x, double* y) const;
 
