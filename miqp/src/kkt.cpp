@@ -42,6 +42,9 @@ void DenseLdl::setup(int dim, const std::vector<int>& perm, int lead,
   n_ = dim;
   lead_ = lead;
   seg_end_ = seg_end;
+  seg_start_.assign(dim, 0);
+  for (int k = 0; k < lead; ++k)
+    seg_start_[k] = (k > 0 && seg_end_[k - 1] == seg_end_[k]) ? seg_start_[k - 1] : k;
   L_.setZero(dim, dim);
   d_.setZero(dim);
   w_.setZero(dim);
@@ -76,13 +79,15 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
   for (int j = 0; j < n; ++j) {
     double* colj = L + static_cast<size_t>(j) * n;
     double dj = colj[j];
-    for (int k = 0; k < j; ++k) {
+    // In the leading block, row j of L is zero left of its cone block's first pivot.
+    const int k0 = j < lead_ ? seg_start_[j] : 0;
+    for (int k = k0; k < j; ++k) {
       const double ljk = L[static_cast<size_t>(k) * n + j];
       w[k] = ljk * d[k];
       dj -= ljk * w[k];
     }
     if (j < lead_) {
-      for (int k = 0; k < j; ++k) {
+      for (int k = k0; k < j; ++k) {
         const double wk = w[k];
         if (wk == 0.0) continue;
         const double* colk = L + static_cast<size_t>(k) * n;

@@ -46,8 +46,9 @@ class DenseLdl {
   Eigen::VectorXd d_;
   Eigen::VectorXd w_;
   std::vector<int> perm_, pinv_;
-  int lead_ = 0;              ///< size of the block-diagonal leading block
-  std::vector<int> seg_end_;  ///< k < lead_: end of the diagonal block holding pivot k
+  int lead_ = 0;                ///< size of the block-diagonal leading block
+  std::vector<int> seg_end_;    ///< k < lead_: end of the diagonal block holding pivot k
+  std::vector<int> seg_start_;  ///< k < lead_: first pivot of that block
   std::vector<double> psign_;
   mutable std::vector<double> xw_;  ///< permuted right-hand side in solve()
 };
