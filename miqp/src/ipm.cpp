@@ -228,7 +228,8 @@ void Ipm::Impl::build(const Problem& problem) {
                      (settings.kkt == KktBackend::automatic && N <= settings.dense_threshold);
   kkt.setup(P, A, cones, dense, settings.static_regularization, settings.dynamic_regularization_eps,
             settings.dynamic_regularization_delta, settings.max_refinement_steps,
-            settings.refinement_reltol);
+            settings.refinement_reltol,
+            /*pick_cheaper=*/settings.kkt == KktBackend::automatic);
 
   x.setZero(n);
   z.setZero(M);

@@ -22,6 +22,10 @@ inline bool regularize_pivot(double& d, double sign, double eps, double delta) {
   return false;
 }
 
+/// Cost of a sparse multiply-add relative to a dense one (indirect addressing), used by the
+/// automatic choice of the KKT back end.
+constexpr double kSparseOverhead = 1.5;
+
 /// Refinement stops when a step improves the residual by less than this factor.
 constexpr double kStopRatio = 2.0;
 
@@ -188,6 +192,8 @@ bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector
   pattern_.assign(n, 0);
   ldl_symbolic(n, cp_.data(), ci_.data(), lp_.data(), parent_.data(), lnz_.data(), flag_.data(),
                nullptr, nullptr);
+  factor_flops_ = 0.0;
+  for (int j = 0; j < n; ++j) factor_flops_ += static_cast<double>(lnz_[j]) * lnz_[j];
   li_.assign(lp_[n], 0);
   lx_.assign(lp_[n], 0.0);
   d_.assign(n, 0.0);
@@ -268,7 +274,7 @@ void SparseLdl::solve(double* x) const {
 
 void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones,
                       bool dense, double static_reg, double reg_eps, double reg_delta,
-                      int max_refine, double refine_reltol) {
+                      int max_refine, double refine_reltol, bool pick_cheaper) {
   n_ = static_cast<int>(P.cols());
   m_ = static_cast<int>(A.rows());
   N_ = n_ + m_;
@@ -323,7 +329,17 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   r_.assign(N_, 0.0);
   dx_.assign(N_, 0.0);
   tmp_.assign(N_, 0.0);
-  if (dense_) {
+  if (dense_ && pick_cheaper) {
+    const double dense_work = setup_dense(cones);
+    if (sparse_ldl_.setup(N_, colptr_, rowidx_)) {
+      const double sparse_work =
+          sparse_ldl_.factor_flops() + 8.0 * static_cast<double>(sparse_ldl_.factor_nnz());
+      if (kSparseOverhead * sparse_work < dense_work) {
+        dense_ = false;
+        dense_ldl_ = DenseLdl();  // release the dense storage
+      }
+    }
+  } else if (dense_) {
     setup_dense(cones);
   } else if (!sparse_ldl_.setup(N_, colptr_, rowidx_)) {
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
@@ -357,11 +373,18 @@ std::vector<int> KktSystem::dense_ordering(const ConeSet& cones, int& lead,
   return perm;
 }
 
-void KktSystem::setup_dense(const ConeSet& cones) {
+double KktSystem::setup_dense(const ConeSet& cones) {
   int lead = 0;
   std::vector<int> seg_end;
   const std::vector<int> perm = dense_ordering(cones, lead, seg_end);
   dense_ldl_.setup(N_, perm, lead, seg_end);
+  // Work of DenseLdl: column updates after the leading block, the leading block's columns, and
+  // four triangular solve pairs.
+  const double N = N_, r = N_ - lead;
+  double work = lead * r;
+  for (int j = lead; j < N_; ++j) work += static_cast<double>(j) * (N - j);
+  work += 8.0 * (lead * r + r * r / 2.0);
+  return work;
 }
 
 void KktSystem::update_scaling(const ConeSet& cones) {

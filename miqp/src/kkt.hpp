@@ -64,6 +64,8 @@ class SparseLdl {
              double reg_delta, std::chrono::steady_clock::time_point deadline);
   void solve(double* x) const;
   long factor_nnz() const { return static_cast<long>(li_.size()); }
+  /// Multiply-adds of one numeric factorization (sum of squared column counts of L).
+  double factor_flops() const { return factor_flops_; }
 
  private:
   int n_ = 0;
@@ -74,16 +76,19 @@ class SparseLdl {
   std::vector<int> lp_, parent_, lnz_, flag_, pattern_, li_;
   std::vector<double> lx_, d_, y_;
   std::vector<double> psign_;
+  double factor_flops_ = 0.0;
   mutable std::vector<double> work_;
 };
 
 /// The KKT system of one Ipm workspace.
 class KktSystem {
  public:
-  /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows.
+  /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows. With
+  /// pick_cheaper (and dense), the sparse path is used instead when its estimated work per
+  /// iteration is clearly smaller.
   void setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones, bool dense,
              double static_reg, double reg_eps, double reg_delta, int max_refine,
-             double refine_reltol);
+             double refine_reltol, bool pick_cheaper = false);
   /// Writes -WᵀW of the current scaling into the (2,2) block.
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
@@ -114,8 +119,9 @@ class KktSystem {
   /// Symmetric pivot order of the dense back end (see DenseLdl).
   /// Returns perm, sets lead (number of leading inequality pivots) and seg_end (their blocks).
   std::vector<int> dense_ordering(const ConeSet& cones, int& lead, std::vector<int>& seg_end) const;
-  /// Sets up the dense back end in the order of dense_ordering().
-  void setup_dense(const ConeSet& cones);
+  /// Sets up the dense back end in the order of dense_ordering(); returns the estimated
+  /// multiply-adds of one factorization plus four solves.
+  double setup_dense(const ConeSet& cones);
   /// y = K0 x with K0 the unregularized matrix.
   void multiply(const double* x, double* y) const;
 
