@@ -14,22 +14,14 @@
 
 #include "fmpc/miqp/cbf_reader.hpp"
 #include "fmpc/miqp/text_input.hpp"
+#include "support/test_data.hpp"
 
 namespace fmpc::miqp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string data_path(const std::string& file) {
-  return std::string(FMPC_SOURCE_DIR) + "/tests/data/" + file;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using fmpc_test::data_path;
 
 std::string shared_dir() {
   const char* env = std::getenv("FMPC_SHARED_DIR");
@@ -89,8 +81,8 @@ TEST(CbfReader, AllConesFileGivesTheHandComputedProblem) {
 }
 
 TEST(CbfReader, VersionsOneTwoThreeReadAlike) {
-  const std::string v3 = slurp(data_path("all_cones_v3.cbf"));
-  const std::string v1 = slurp(data_path("all_cones_v1.cbf"));
+  const std::string v3 = read_text_file(data_path("all_cones_v3.cbf"));
+  const std::string v1 = read_text_file(data_path("all_cones_v1.cbf"));
   ASSERT_NE(v1, v3);
   expect_all_cones(parse_cbf(v1));
   std::string v2 = v3;

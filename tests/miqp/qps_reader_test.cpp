@@ -12,17 +12,17 @@
 
 #include "fmpc/miqp/qps_reader.hpp"
 #include "fmpc/miqp/text_input.hpp"
+#include "support/test_data.hpp"
 
 namespace fmpc::miqp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string data_path(const std::string& file) {
-  return std::string(FMPC_SOURCE_DIR) + "/tests/data/" + file;
-}
+using fmpc_test::data_path;
 
-std::string slurp(const std::string& path) {
+/// The file's bytes as stored (read_text_file would inflate a gzip stream).
+std::string raw_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
@@ -245,7 +245,7 @@ TEST(QpsReader, MalformedInputNamesTheLine) {
 }
 
 TEST(QpsReader, GzipFileReadsLikeThePlainOne) {
-  const std::string plain = slurp(data_path("all_features_fixed.qps"));
+  const std::string plain = read_text_file(data_path("all_features_fixed.qps"));
   ASSERT_FALSE(plain.empty());
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
   const std::string gz = (dir / "fmpc_qps_reader_test_all_features.qps.gz").string();
@@ -256,12 +256,12 @@ TEST(QpsReader, GzipFileReadsLikeThePlainOne) {
               static_cast<int>(plain.size()));
     ASSERT_EQ(gzclose(f), Z_OK);
   }
-  EXPECT_NE(slurp(gz), plain);  // really compressed
+  EXPECT_NE(raw_bytes(gz), plain);  // really compressed
   expect_all_features(read_qps(gz));
   expect_all_features(read_problem(gz));  // dispatch on .qps.gz
 
   // A truncated gzip stream is a ParseError about the file, not a crash or a silent cut.
-  const std::string bytes = slurp(gz);
+  const std::string bytes = raw_bytes(gz);
   const std::string cut = (dir / "fmpc_qps_reader_test_cut.qps.gz").string();
   {
     std::ofstream out(cut, std::ios::binary);
