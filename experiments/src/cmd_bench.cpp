@@ -53,16 +53,24 @@ std::vector<ConvexSolver> parse_solver_list(const std::string& list, const std::
   return out;
 }
 
-int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Args args = bench_qp_args();
+/// Shared front of the suite benchmarks: prints the usage for --help (returns false), else
+/// parses and requires --suite with no positional arguments.
+bool parse_suite_args(Args& args, const std::vector<std::string>& argv, const char* usage,
+                      std::ostream& out) {
   if (wants_help(argv)) {
-    out << kBenchQpUsage << "options:\n" << args.describe();
-    return 0;
+    out << usage << "options:\n" << args.describe();
+    return false;
   }
   args.parse(argv);
   if (!args.positional().empty())
     throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   if (!args.has("suite")) throw UsageError("--suite DIR is required");
+  return true;
+}
+
+int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args = bench_qp_args();
+  if (!parse_suite_args(args, argv, kBenchQpUsage, out)) return 0;
   QpBenchOptions o;
   o.suite_dir = args.get("suite", "");
   o.time_limit_s = args.get_double("time-limit", 60.0);
@@ -135,14 +143,7 @@ int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std:
       .option("filter", true, "only instances whose name contains this")
       .option("json", true, "write the report as JSON to this file")
       .option("help", false, "show this help");
-  if (wants_help(argv)) {
-    out << kBenchMiqpUsage << "options:\n" << args.describe();
-    return 0;
-  }
-  args.parse(argv);
-  if (!args.positional().empty())
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
-  if (!args.has("suite")) throw UsageError("--suite DIR is required");
+  if (!parse_suite_args(args, argv, kBenchMiqpUsage, out)) return 0;
   MipBenchOptions o;
   o.suite_dir = args.get("suite", "");
   o.max_vars = args.get_int("max-vars", -1);
