@@ -23,7 +23,7 @@ include(cmake/Dependencies.cmake)
 include(cmake/ProjectOptions.cmake)
 
 # A folder's library is added once the folder has sources.
-foreach(folder miqp dynamics reachability mpc wbc)
+foreach(folder miqp dynamics reachability sim mpc wbc)
   file(GLOB _srcs ${CMAKE_SOURCE_DIR}/${folder}/src/*.cpp)
   if(_srcs)
     add_subdirectory(${folder})

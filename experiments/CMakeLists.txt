@@ -4,6 +4,12 @@ add_library(fmpc_experiments ${FMPC_EXPERIMENTS_SOURCES})
 target_include_directories(fmpc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
                                               nlohmann_json::nlohmann_json yaml-cpp)
+# The controller and simulator libraries, once their folders have sources.
+foreach(lib fmpc_sim fmpc_mpc fmpc_wbc)
+  if(TARGET ${lib})
+    target_link_libraries(fmpc_experiments PUBLIC ${lib})
+  endif()
+endforeach()
 # `fmpc plan-icp` runs scripts/plot_icp.py from the source tree.
 set_property(SOURCE src/cmd_plan_icp.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")

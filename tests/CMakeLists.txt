@@ -4,7 +4,8 @@ if(FMPC_BUILD_TESTS)
   file(GLOB_RECURSE FMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/miqp/*_test.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*_test.cpp
        ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/reachability/*_test.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/mpc/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/wbc/*_test.cpp)
+       ${CMAKE_CURRENT_SOURCE_DIR}/mpc/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/wbc/*_test.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/sim/*_test.cpp)
   foreach(src ${FMPC_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     get_filename_component(dir ${src} DIRECTORY)

@@ -21,9 +21,15 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> cmds = {
       {"demo", "solve embedded example problems with every solver", cmd_demo},
       {"solve", "solve a QPS/MPS or CBF file", cmd_solve},
-      {"bench", "benchmarks (qp, miqp)", cmd_bench},
+      {"bench", "benchmarks (qp, miqp, mpc, icp, dynamics)", cmd_bench},
       {"plan-icp", "ICP/CMP/CoM reference of a footstep plan (CSV, PNG, SVG)", cmd_plan_icp},
       {"gen", "instance generators (footstep-miqcp)", cmd_gen},
+      {"plan", "one footstep MPC solve of a plan: steps, yaws, DCM/VRP (JSON, PNG, SVG)", cmd_plan},
+      {"sim", "closed-loop walking simulation (MPC or ICP controllers)", cmd_sim},
+      {"timing", "step-timing adjustment for a maximum knee bend (chapter 4)", cmd_timing},
+      {"sweep", "parametric experiment sweeps (resumable, shardable)", cmd_sweep},
+      {"figures", "regenerate the dissertation-analog figure set", cmd_figures},
+      {"compare", "MPC against the ICP feedback QPs on the same scenarios", cmd_compare},
   };
   return cmds;
 }

@@ -207,6 +207,9 @@ const char* kBenchUsage =
     "kinds:\n"
     "  qp      a folder of QP/SOCP files (Maros-Meszaros) against peers\n"
     "  miqp    a folder of mixed-integer CBF files (CBLIB, footstep-miqcp) against Bonmin\n"
+    "  mpc     footstep MPC solve times over a closed-loop push-recovery walk\n"
+    "  icp     ICP feedback QP and control-tick times per variant\n"
+    "  dynamics  rigid-body algorithms against MuJoCo and DART\n"
     "Each kind has --help. The real-time QP benchmark is the Google Benchmark program\n"
     "build/bin/bench_realtime_qp.\n";
 
@@ -220,6 +223,9 @@ int cmd_bench(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   const std::vector<std::string> rest(argv.begin() + 1, argv.end());
   if (argv[0] == "qp") return cmd_bench_qp(rest, out, err);
   if (argv[0] == "miqp") return cmd_bench_miqp(rest, out, err);
+  if (argv[0] == "mpc") return fmpc::experiments::cmd_bench_mpc(rest, out, err);
+  if (argv[0] == "icp") return fmpc::experiments::cmd_bench_icp(rest, out, err);
+  if (argv[0] == "dynamics") return fmpc::experiments::cmd_bench_dynamics(rest, out, err);
   throw UsageError("unknown benchmark '" + argv[0] + "'");
 }
 
