@@ -1,0 +1,183 @@
+#pragma once
+/// @file closed_loop.hpp
+/// The closed-loop runner shared by every walking controller (the footstep MPC of chapter 2,
+/// the ICP feedback controllers of chapter 3) and every simulator (reduced-order `sim::`, the
+/// rigid-body one): the `WalkingController` interface, the run configuration, the runner that
+/// ticks a controller at its rate with a simulated solve latency, the summary and time series of
+/// ARCHITECTURE.md "What a closed-loop run writes", and the push bisection of the sweeps.
+/// docs/closed_loop.md describes the protocol.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/robot.hpp"
+#include "fmpc/dynamics/walking_control.hpp"
+#include "fmpc/experiments/icp_controller.hpp"
+#include "fmpc/reachability/terrain.hpp"
+#include "fmpc/sim/reduced_sim.hpp"
+
+namespace fmpc::experiments {
+
+/// What a controller is given once before the first tick.
+struct ControllerContext {
+  dynamics::RobotDescription robot;
+  dynamics::FootstepPlan plan;  ///< the nominal plan (steps' z: their planned ground heights)
+  std::optional<reachability::Terrain> terrain;
+  double control_dt = 0.004;             ///< time between ticks [s]
+  double latency = 0.0;                  ///< a command computed at t applies from t + latency [s]
+  dynamics::WalkingObservation initial;  ///< the state at t = 0
+};
+
+/// A walking controller: one tick per control period. Implementations must be deterministic
+/// (no wall clock, seeded randomness only) so that runs are bitwise reproducible.
+class WalkingController {
+ public:
+  virtual ~WalkingController() = default;
+  /// Name written as "controller" in summary.json (e.g. "mpc", "icp[am,steps=simple]").
+  virtual std::string name() const = 0;
+  /// Called once before the first tick; may throw std::invalid_argument on bad setup.
+  virtual void reset(const ControllerContext& context) = 0;
+  /// One control tick: the command computed from `observation` (applied after the latency).
+  virtual dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) = 0;
+  /// Names of the CSV columns after the standard ones; WalkingCommand::extras has one value each.
+  virtual std::vector<std::string> extra_columns() const { return {}; }
+};
+
+/// Which simulator a run uses.
+enum class SimulatorKind { reduced, rigid_body };
+/// "reduced" or "rigid_body".
+std::string to_string(SimulatorKind kind);
+
+/// Everything one closed-loop run needs, in memory (a YAML config file maps onto it).
+struct ClosedLoopConfig {
+  std::string scenario = "unnamed";  ///< written as "scenario" in summary.json
+  std::string controller = "icp";    ///< "icp" or "mpc"
+  IcpControllerOptions icp;          ///< used when controller == "icp"
+  /// The config's `controller` mapping as written, for controllers that read their own options
+  /// (the MPC's weights); null when built in memory without one.
+  YAML::Node controller_options;
+  std::string config_file;  ///< for error messages of controller_options ("" in memory)
+  SimulatorKind simulator = SimulatorKind::reduced;
+  dynamics::RobotDescription robot;
+  dynamics::FootstepPlan plan;
+  std::optional<reachability::Terrain> terrain;
+  std::vector<sim::Push> pushes;
+  sim::ReducedSimSettings sim;
+  double control_dt = 0.004;  ///< 250 Hz; a whole multiple of sim.dt
+  double latency = 0.0;       ///< simulated solve latency, rounded to sim steps [s]
+  double settle_time = 1.0;   ///< simulated time after the plan's end [s]
+  /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
+  void validate() const;
+};
+
+/// Reads a `fmpc sim` config (docs/closed_loop.md); paths (robot, plan) are relative to the
+/// config file's folder, or to the repository's data/ through "data/...". Errors: ConfigError.
+ClosedLoopConfig load_closed_loop_config(const std::string& path);
+/// The same from text; `file` names it in errors and `base_dir` resolves relative paths.
+ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
+                                          const std::string& base_dir);
+
+/// One step of summary.json: plan pose, the controller's last target, where it landed (x, y, yaw).
+struct StepRecord {
+  std::size_t index = 0;
+  dynamics::Side side = dynamics::Side::left;
+  Eigen::Vector3d nominal = Eigen::Vector3d::Zero();
+  Eigen::Vector3d planned = Eigen::Vector3d::Zero();
+  Eigen::Vector3d achieved = Eigen::Vector3d::Zero();
+  bool landed = false;  ///< false: not reached before the end or the fall (planned/achieved NaN)
+};
+
+/// summary.json of one run.
+struct ClosedLoopSummary {
+  std::string controller;
+  std::string scenario;
+  std::string simulator;  ///< "reduced" (reduced-order model) or "rigid_body"
+  bool fell = false;
+  std::optional<double> fall_time_s;
+  std::string fall_reason = "none";
+  std::vector<StepRecord> steps;
+  double max_step_adjustment_m = 0.0;  ///< max over landed steps of |achieved − nominal| (x-y)
+  long solves = 0;
+  long failed_solves = 0;
+  double max_cmp_outside_support_m = 0.0;
+  double simulated_time_s = 0.0;
+};
+
+/// timeseries.csv: the standard columns then the extras, one row per control tick.
+struct TimeSeries {
+  std::vector<std::string> columns;
+  std::vector<double> values;  ///< row-major, columns.size() per row
+  std::size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
+};
+
+/// The standard first columns of timeseries.csv (ARCHITECTURE.md).
+const std::vector<std::string>& standard_columns();
+
+/// Measured wall-clock time of each controller tick (timings.json; never compared for identity).
+struct Timings {
+  std::vector<double> tick_seconds;
+};
+
+/// Everything a run produced.
+struct ClosedLoopResult {
+  ClosedLoopSummary summary;
+  TimeSeries timeseries;
+  Timings timings;
+};
+
+/// What a run records beyond the summary.
+struct RunOptions {
+  bool record_timeseries = true;
+  bool measure_timings = true;  ///< steady_clock around each tick; results never depend on it
+};
+
+/// The controller of a config: "icp" (make_icp_controller), "mpc" (engineer mpc's
+/// make_mpc_controller, see docs/closed_loop.md). Throws std::invalid_argument for unknown ones.
+std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config);
+
+/// Runs one case with the config's own controller and simulator.
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options = {});
+/// Runs one case with a given controller (the config's controller field only names it).
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+                                 const RunOptions& options = {});
+/// The summary only (no time series, no timings): for the sweep engine.
+ClosedLoopSummary run_closed_loop_summary(const ClosedLoopConfig& config);
+
+/// summary.json as JSON.
+nlohmann::json summary_to_json(const ClosedLoopSummary& summary);
+/// Writes summary.json, timeseries.csv and timings.json into `dir` (created if needed);
+/// throws std::runtime_error when a file cannot be written.
+void write_closed_loop(const ClosedLoopResult& result, const std::string& dir);
+
+/// Maximum recoverable push by bisection on the force magnitude.
+struct PushSearch {
+  double direction = 0.0;      ///< yaw of the force [rad] (0: forward, pi/2: left)
+  std::size_t step_index = 2;  ///< the push starts at the middle of this step's swing
+  double duration = 0.1;       ///< [s]
+  double max_force = 3000.0;   ///< upper end of the bracket [N]
+  double tolerance = 2.0;      ///< bracket width at the end [N]
+};
+
+/// Result of the bisection: `max_force_n` is the largest force known to be recovered.
+struct PushSearchResult {
+  double max_force_n = 0.0;
+  double min_failing_force_n = 0.0;  ///< smallest force known to fail (max_force when none did)
+  int runs = 0;
+  bool recovered_at_max = false;  ///< even the bracket's upper end was recovered
+  bool fell_unpushed = false;     ///< the run without a push already fell (max_force_n = 0)
+  double push_start_s = 0.0;
+};
+
+/// Bisection on the magnitude of a push of `search.duration` starting at the middle of the swing
+/// of step `search.step_index` (the config's own pushes are replaced), to `search.tolerance`.
+PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search);
+
+}  // namespace fmpc::experiments
