@@ -57,6 +57,9 @@ struct ReducedSimSettings {
   /// Allowance on the final support polygon for the DCM at the end of the run [m].
   double rest_tolerance = 0.02;
   double reach_tolerance = 1e-6;  ///< landing outside the reach box by more than this: a fall
+  /// CMP allowed outside the support polygon [m]; negative: the larger of the robot's two
+  /// margins (cmp_margin, cmp_margin_plan_inversion), so the controller's own bound binds first.
+  double cmp_margin = -1.0;
   /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
   void validate() const;
 };
@@ -119,11 +122,13 @@ class ReducedSimulator {
   const ReducedSimSettings& settings() const { return settings_; }
 
  private:
-  struct Swing;
   Eigen::Vector2d push_at(double t) const;
   void update_support();
   void check_capturable();
-  void touch_down(const dynamics::StepCommand& cmd);
+  void advance_swing_foot(double t_next);
+  void touch_down();
+  void fall(FallReason reason);
+  double cmp_margin() const;
 
   dynamics::RobotDescription robot_;
   dynamics::FootstepPlan plan_;
@@ -133,18 +138,23 @@ class ReducedSimulator {
   dynamics::ComHeightPlan heights_;
   dynamics::OmegaTrajectory omega_;
   ReducedState state_;
+  long ticks_ = 0;  // steps taken: time = ticks_ * dt
   dynamics::FootPose feet_[2];
   bool contact_[2] = {true, true};
   std::size_t steps_completed_ = 0;
   bool in_swing_ = false;
   dynamics::Side swing_side_ = dynamics::Side::left;
   double phase_start_ = 0.0;
-  // swing foot trajectory state (horizontal position and velocity, lift-off pose)
+  // swing foot: horizontal velocity and acceleration, lift-off pose and time, the target and
+  // touchdown time of the last command for the step in the air
   Eigen::Vector2d swing_vel_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d swing_acc_ = Eigen::Vector2d::Zero();
-  double swing_lift_z_ = 0.0;
+  dynamics::FootPose swing_lift_;
   double swing_lift_time_ = 0.0;
+  dynamics::FootPose swing_target_;
+  double swing_touchdown_ = 0.0;
   reachability::ConvexPolygon support_;
+  reachability::ConvexPolygon support_expanded_;
   Eigen::Vector2d cop_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d cmp_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d push_ = Eigen::Vector2d::Zero();
