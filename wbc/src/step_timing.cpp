@@ -1,0 +1,448 @@
+#include "fmpc/wbc/step_timing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "fmpc/miqp/active_set.hpp"
+#include "fmpc/miqp/ipm.hpp"
+#include "fmpc/miqp/problem.hpp"
+#include "fmpc/wbc/step_timing_problem.hpp"
+
+namespace fmpc::wbc {
+
+namespace fd = fmpc::dynamics;
+
+namespace {
+
+void check(bool ok, const char* where, const std::string& field, const char* expected, double got) {
+  if (!ok) {
+    throw std::invalid_argument(std::string(where) + ": expected " + field + " " + expected +
+                                ", got " + std::to_string(got));
+  }
+}
+
+Eigen::Vector2d xy(const Eigen::Vector3d& p) { return p.head<2>(); }
+
+}  // namespace
+
+// ------------------------------------------------------------------------------ geometry
+
+void LegGeometry::validate() const {
+  const char* w = "LegGeometry";
+  check(std::isfinite(thigh) && thigh > 0.0, w, "thigh", "> 0", thigh);
+  check(std::isfinite(shank) && shank > 0.0, w, "shank", "> 0", shank);
+  check(std::isfinite(ankle_height) && ankle_height >= 0.0, w, "ankle_height", ">= 0",
+        ankle_height);
+  check(std::isfinite(hip_half_width) && hip_half_width >= 0.0, w, "hip_half_width", ">= 0",
+        hip_half_width);
+}
+
+LegGeometry LegGeometry::from_robot(const fd::RobotDescription& robot) {
+  if (!robot.has_leg_geometry()) {
+    throw std::invalid_argument(
+        "LegGeometry::from_robot: expected a robot with leg geometry, got " + robot.name +
+        " without thigh/shank/ankle_height");
+  }
+  LegGeometry leg;
+  leg.thigh = robot.thigh_length;
+  leg.shank = robot.shank_length;
+  leg.ankle_height = robot.ankle_height;
+  leg.hip_half_width = robot.hip_half_width;
+  leg.validate();
+  return leg;
+}
+
+double leg_length(const LegGeometry& leg, double knee_bend) {
+  const double a = leg.thigh, b = leg.shank;
+  return std::sqrt(a * a + b * b + 2.0 * a * b * std::cos(knee_bend));
+}
+
+double knee_bend_from_length(const LegGeometry& leg, double length) {
+  const double a = leg.thigh, b = leg.shank;
+  const double c = (length * length - a * a - b * b) / (2.0 * a * b);
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+void KneeBounds::validate() const {
+  check(std::isfinite(min_bend) && min_bend >= 0.0, "KneeBounds", "min_bend", ">= 0", min_bend);
+  check(std::isfinite(max_bend) && max_bend > min_bend && max_bend < std::numbers::pi, "KneeBounds",
+        "max_bend", "in (min_bend, pi)", max_bend);
+}
+
+double FeasibilityRegion::required_adjustment(const Eigen::Vector2d& com) const {
+  const double u = along(com);
+  if (u > half_width) return half_width - u;    // beyond F_max: move back (4.12)
+  if (u < -half_width) return -half_width - u;  // behind F_min: move forward
+  return 0.0;
+}
+
+bool FeasibilityRegion::contains(const Eigen::Vector2d& com, double tol) const {
+  return std::abs(along(com)) <= half_width + tol &&
+         (com - trail_center).norm() <= max_length + tol &&
+         (com - lead_center).norm() <= max_length + tol;
+}
+
+double FeasibilityRegion::required_knee_bend(const LegGeometry& leg,
+                                             const Eigen::Vector2d& com) const {
+  // The hip height h (above the ankles) is free: the farther foot limits it to
+  // h² ≤ l_max² − d_far², and the nearer leg then has length² = d_near² + h², so the best h makes
+  // the farther leg as long as allowed and the nearer one bends most.
+  const double d_t = (com - trail_center).norm(), d_l = (com - lead_center).norm();
+  const double d_far = std::max(d_t, d_l), d_near = std::min(d_t, d_l);
+  if (d_far > max_length) return std::numeric_limits<double>::infinity();
+  const double near_length = std::sqrt(max_length * max_length - d_far * d_far + d_near * d_near);
+  return knee_bend_from_length(leg, std::min(near_length, max_length));
+}
+
+FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& bounds,
+                                     const fd::FootPose& trail, fd::Side trail_side,
+                                     const fd::FootPose& lead) {
+  leg.validate();
+  bounds.validate();
+  if (std::abs(trail.position.z() - lead.position.z()) > 1e-9) {
+    throw std::invalid_argument(
+        "feasibility_region: expected both ankles at one height (the straight edges of 4.9), "
+        "got z " +
+        std::to_string(trail.position.z()) + " and " + std::to_string(lead.position.z()));
+  }
+  // Hips ±hip_half_width across the mean yaw; a sphere about an ankle becomes, for the CoM, a
+  // sphere about the ankle minus that hip's offset (the CoM-to-hip vector is held constant).
+  const double yaw = std::atan2(std::sin(trail.yaw) + std::sin(lead.yaw),
+                                std::cos(trail.yaw) + std::cos(lead.yaw));
+  const Eigen::Vector2d left_of(-std::sin(yaw), std::cos(yaw));
+  const double trail_sign = trail_side == fd::Side::left ? 1.0 : -1.0;
+  FeasibilityRegion r;
+  r.trail_center = xy(trail.position) - trail_sign * leg.hip_half_width * left_of;
+  r.lead_center = xy(lead.position) + trail_sign * leg.hip_half_width * left_of;
+  const Eigen::Vector2d d = r.lead_center - r.trail_center;
+  r.distance = d.norm();
+  if (!(r.distance > 1e-6)) {
+    throw std::invalid_argument(
+        "feasibility_region: expected the sphere centres apart, got distance " +
+        std::to_string(r.distance));
+  }
+  r.axis = d / r.distance;
+  r.normal = Eigen::Vector2d(-r.axis.y(), r.axis.x());
+  r.min_length = leg_length(leg, bounds.max_bend);
+  r.max_length = leg_length(leg, bounds.min_bend);
+  // d_l² − d_r² = 2 u D along the axis (u from the midpoint), so |u| ≤ (l_max² − l_min²)/(2D).
+  r.half_width = (r.max_length * r.max_length - r.min_length * r.min_length) / (2.0 * r.distance);
+  return r;
+}
+
+FeasibilityRegion touchdown_region(const LegGeometry& leg, const KneeBounds& bounds,
+                                   const fd::FootstepPlan& plan, std::size_t step) {
+  if (step >= plan.steps.size()) {
+    throw std::invalid_argument("touchdown_region: expected step < " +
+                                std::to_string(plan.steps.size()) + ", got " +
+                                std::to_string(step));
+  }
+  const fd::Step& s = plan.steps[step];
+  const fd::Side trail_side = fd::opposite(s.side);
+  const fd::FootPose trail = plan.foot_before(trail_side, step);
+  fd::FootPose lead;
+  lead.position = s.position;
+  lead.yaw = s.yaw;
+  return feasibility_region(leg, bounds, trail, trail_side, lead);
+}
+
+// ------------------------------------------------------------------------- settings
+
+void TimingSettings::validate() const {
+  knee.validate();
+  const char* w = "TimingSettings";
+  check(std::isfinite(weights.parallel) && weights.parallel > 0.0, w, "weights.parallel", "> 0",
+        weights.parallel);
+  check(std::isfinite(weights.perpendicular) && weights.perpendicular >= 0.0, w,
+        "weights.perpendicular", ">= 0", weights.perpendicular);
+  check(std::isfinite(weights.timing) && weights.timing > 0.0, w, "weights.timing", "> 0",
+        weights.timing);
+  check(std::isfinite(weights.symmetry) && weights.symmetry >= 0.0, w, "weights.symmetry", ">= 0",
+        weights.symmetry);
+  check(std::isfinite(min_transfer_segment) && min_transfer_segment >= 0.0, w,
+        "min_transfer_segment", ">= 0", min_transfer_segment);
+  check(std::isfinite(min_swing_segment) && min_swing_segment > 0.0, w, "min_swing_segment", "> 0",
+        min_swing_segment);
+  check(
+      std::isfinite(max_segment) && max_segment > std::max(min_transfer_segment, min_swing_segment),
+      w, "max_segment", "> the minimum segments", max_segment);
+  check(std::isfinite(feedback_gain) && feedback_gain > 0.0 && feedback_gain < 2.0, w,
+        "feedback_gain", "in (0, 2)", feedback_gain);
+  check(std::isfinite(tolerance) && tolerance > 0.0, w, "tolerance", "> 0", tolerance);
+  check(std::isfinite(timing_tolerance) && timing_tolerance > 0.0, w, "timing_tolerance", "> 0",
+        timing_tolerance);
+  check(max_iterations >= 1, w, "max_iterations", ">= 1", max_iterations);
+  check(std::isfinite(gradient_step) && gradient_step > 0.0 && gradient_step < 1e-2, w,
+        "gradient_step", "in (0, 0.01)", gradient_step);
+  check(std::isfinite(trust_region) && trust_region > 0.0, w, "trust_region", "> 0", trust_region);
+}
+
+std::string to_string(TimingStatus status) {
+  switch (status) {
+    case TimingStatus::unchanged:
+      return "unchanged";
+    case TimingStatus::converged:
+      return "converged";
+    case TimingStatus::max_iterations:
+      return "max_iterations";
+    case TimingStatus::qp_failed:
+      return "qp_failed";
+  }
+  return "unknown";
+}
+
+// --------------------------------------------------------------------- timing vector
+
+Eigen::VectorXd extended_timing(const fd::IcpPlanner& planner) {
+  const Eigen::VectorXd t = planner.timing_vector();
+  Eigen::VectorXd out(t.size() + 2);
+  out << t, planner.final_transfer_durations();
+  return out;
+}
+
+void set_extended_timing(fd::IcpPlanner& planner, const Eigen::VectorXd& timing) {
+  const auto n = static_cast<Eigen::Index>(4 * planner.step_count());
+  if (timing.size() != n + 2) {
+    throw std::invalid_argument("set_extended_timing: expected " + std::to_string(n + 2) +
+                                " entries, got " + std::to_string(timing.size()));
+  }
+  planner.set_timing_vector(timing.head(n));
+  planner.set_final_transfer_durations(timing.tail<2>());
+}
+
+Eigen::Vector2d touchdown_com(const fd::IcpPlanner& planner, std::size_t step) {
+  return planner.sample(planner.transfer_start(step + 1)).com;
+}
+
+// ----------------------------------------------------------------------- the problem
+
+TimingProblem::TimingProblem(fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
+                             const LegGeometry& leg, std::size_t step,
+                             const TimingSettings& settings)
+    : planner_(&planner), step_(step), settings_(settings) {
+  settings_.validate();
+  if (step >= planner.step_count() || planner.step_count() != plan.steps.size()) {
+    throw std::invalid_argument(
+        "TimingProblem: expected step < " + std::to_string(planner.step_count()) +
+        " of a planner built on the plan, got step " + std::to_string(step) + " (plan with " +
+        std::to_string(plan.steps.size()) + " steps)");
+  }
+  region_ = touchdown_region(leg, settings_.knee, plan, step);
+  T0_ = extended_timing(planner);
+  // 4.14 entries of this step (transfer, swing) and of the next transfer (the final one after
+  // the last step, stored at 4n, 4n + 1).
+  const int base = 4 * static_cast<int>(step);
+  if (settings_.adjust_current_transfer) {
+    vars_.push_back(base);
+    vars_.push_back(base + 1);
+  }
+  vars_.push_back(base + 2);
+  vars_.push_back(base + 3);
+  vars_.push_back(base + 4);
+  vars_.push_back(base + 5);
+  const int m = size();
+  lo_.resize(m);
+  hi_.resize(m);
+  W_ = settings_.weights.timing * Eigen::MatrixXd::Identity(m, m);
+  for (int j = 0; j < m; ++j) {
+    const int idx = vars_[static_cast<std::size_t>(j)];
+    const bool swing = (idx % 4) >= 2 && idx < 4 * static_cast<int>(planner.step_count());
+    const double lo = swing ? settings_.min_swing_segment : settings_.min_transfer_segment;
+    lo_[j] = std::min(lo, T0_[idx]) - T0_[idx];
+    hi_[j] = std::max(settings_.max_segment, T0_[idx]) - T0_[idx];
+  }
+  // J_α (4.21): each phase's pair (ini, end) is adjacent in vars_.
+  for (int j = 0; j + 1 < m; j += 2) {
+    const double r = settings_.weights.symmetry;
+    W_(j, j) += r;
+    W_(j + 1, j + 1) += r;
+    W_(j, j + 1) -= r;
+    W_(j + 1, j) -= r;
+  }
+  work_ = T0_;
+  f0_ = touchdown_com(planner, step);
+  ++evaluations_;
+  required_ = region_.required_adjustment(f0_);
+}
+
+Eigen::VectorXd TimingProblem::timing(const Eigen::VectorXd& dT) const {
+  Eigen::VectorXd T = T0_;
+  for (int j = 0; j < size(); ++j) T[vars_[static_cast<std::size_t>(j)]] += dT[j];
+  return T;
+}
+
+Eigen::Vector2d TimingProblem::com(const Eigen::VectorXd& dT) {
+  work_ = T0_;
+  for (int j = 0; j < size(); ++j) work_[vars_[static_cast<std::size_t>(j)]] += dT[j];
+  set_extended_timing(*planner_, work_);
+  ++evaluations_;
+  return touchdown_com(*planner_, step_);
+}
+
+Eigen::Matrix<double, 2, Eigen::Dynamic> TimingProblem::gradient(const Eigen::VectorXd& dT) {
+  const int m = size();
+  Eigen::Matrix<double, 2, Eigen::Dynamic> G(2, m);
+  const double h = settings_.gradient_step;
+  Eigen::VectorXd p = dT;
+  for (int j = 0; j < m; ++j) {
+    const double t = T0_[vars_[static_cast<std::size_t>(j)]] + dT[j];
+    const bool central = t - h >= 0.0;
+    p[j] = dT[j] + h;
+    const Eigen::Vector2d fp = com(p);
+    p[j] = central ? dT[j] - h : dT[j];
+    const Eigen::Vector2d fm = com(p);
+    G.col(j) = (fp - fm) / (central ? 2.0 * h : h);  // 4.16, 4.17
+    p[j] = dT[j];
+  }
+  return G;
+}
+
+void TimingProblem::apply(const Eigen::VectorXd& dT) { com(dT); }
+
+// ---------------------------------------------------------------------- the QP loop
+
+namespace {
+
+// One QP of 4.18-4.23: minimize Q∥(c∥ + g∥ᵀΔT)² + Q⊥(c⊥ + g⊥ᵀΔT)² + ΔTᵀWΔT, lo ≤ ΔT ≤ hi.
+struct TimingQp {
+  miqp::ActiveSetQp active_set;
+  Eigen::MatrixXd H, A_in, A_eq;
+  Eigen::VectorXd g, b_in, b_eq;
+
+  bool solve(TimingQpSolver solver, const Eigen::MatrixXd& W, const Eigen::VectorXd& g_par,
+             double c_par, const Eigen::VectorXd& g_perp, double c_perp, double q_par,
+             double q_perp, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+             Eigen::VectorXd& x, std::string& message) {
+    const auto m = W.rows();
+    H = 2.0 * (W + q_par * g_par * g_par.transpose() + q_perp * g_perp * g_perp.transpose());
+    H = 0.5 * (H + H.transpose());
+    g = 2.0 * (q_par * c_par * g_par + q_perp * c_perp * g_perp);
+    A_in.resize(2 * m, m);
+    A_in << Eigen::MatrixXd::Identity(m, m), -Eigen::MatrixXd::Identity(m, m);
+    b_in.resize(2 * m);
+    b_in << hi, -lo;
+    if (solver == TimingQpSolver::active_set) {
+      A_eq.resize(0, m);
+      b_eq.resize(0);
+      active_set.setup(H, g, A_eq, b_eq, A_in, b_in);
+      const miqp::ActiveSetResult& r = active_set.solve();
+      if (r.status != miqp::Status::solved) {
+        message = "active-set QP: " + std::string(miqp::to_string(r.status));
+        return false;
+      }
+      x = r.x;
+      return true;
+    }
+    miqp::DenseProblem d;
+    d.P = H;
+    d.q = g;
+    d.A = A_in;
+    d.b = b_in;
+    d.cones.push_back({miqp::ConeType::nonnegative, static_cast<int>(2 * m)});
+    miqp::IpmSettings s;
+    s.eps_abs = 1e-10;
+    s.eps_rel = 1e-10;
+    const miqp::Result r = miqp::solve_ipm(d.to_sparse(), s);
+    if (r.status != miqp::Status::solved && r.status != miqp::Status::almost_solved) {
+      message = "interior-point QP: " + std::string(miqp::to_string(r.status));
+      return false;
+    }
+    x = r.x;
+    return true;
+  }
+};
+
+}  // namespace
+
+TimingResult start_timing_result(const TimingProblem& p, const LegGeometry& leg) {
+  TimingResult out;
+  out.step = p.step();
+  out.region = p.region();
+  out.variables = p.variables();
+  out.initial_timing = p.initial_timing();
+  out.timing = p.initial_timing();
+  out.initial_com = p.initial_com();
+  out.com = p.initial_com();
+  out.required = p.required();
+  out.initial_knee_bend = p.region().required_knee_bend(leg, p.initial_com());
+  out.knee_bend = out.initial_knee_bend;
+  return out;
+}
+
+void finish_timing_result(TimingProblem& p, const LegGeometry& leg, const TimingSettings& s,
+                          const Eigen::VectorXd& dT, TimingResult& out) {
+  out.com = p.com(dT);
+  out.timing = p.timing(dT);
+  out.achieved = p.region().axis.dot(out.com - p.initial_com());
+  out.knee_bend = p.region().required_knee_bend(leg, out.com);
+  const double perp = p.region().normal.dot(out.com - p.initial_com());
+  out.objective = dT.dot(p.regularization() * dT) + s.weights.perpendicular * perp * perp;
+  out.evaluations = p.evaluations();
+}
+
+TimingResult optimize_step_timing(fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
+                                  const LegGeometry& leg, std::size_t step,
+                                  const TimingSettings& settings) {
+  TimingProblem p(planner, plan, leg, step, settings);
+  TimingResult out = start_timing_result(p, leg);
+  const int m = p.size();
+  Eigen::VectorXd dT = Eigen::VectorXd::Zero(m);
+  if (p.required() == 0.0) {  // the bound already holds: nothing moves
+    out.status = TimingStatus::unchanged;
+    finish_timing_result(p, leg, settings, dT, out);
+    return out;
+  }
+  const Eigen::Vector2d& s_par = p.region().axis;
+  const Eigen::Vector2d& s_perp = p.region().normal;
+  const TimingWeights& w = settings.weights;
+  TimingQp qp;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> G = p.gradient(dT);
+  Eigen::Vector2d f = p.initial_com();
+  double target = p.required();  // Δx∥^0 = Δx∥,r
+  Eigen::VectorXd x(m), lo(m), hi(m);
+  out.status = TimingStatus::max_iterations;
+  for (int it = 0; it < settings.max_iterations; ++it) {
+    // Linear model of f about the current ΔT (or about ΔT = 0 without relinearization).
+    const Eigen::VectorXd g_par = (s_par.transpose() * G).transpose();
+    const Eigen::VectorXd g_perp = (s_perp.transpose() * G).transpose();
+    double c_par = -target, c_perp = 0.0;
+    if (settings.relinearize) {
+      c_par += s_par.dot(f - p.initial_com()) - g_par.dot(dT);
+      c_perp += s_perp.dot(f - p.initial_com()) - g_perp.dot(dT);
+      lo = p.lower().array().max(dT.array() - settings.trust_region).matrix();
+      hi = p.upper().array().min(dT.array() + settings.trust_region).matrix();
+    } else {
+      lo = p.lower();
+      hi = p.upper();
+    }
+    if (!qp.solve(settings.solver, p.regularization(), g_par, c_par, g_perp, c_perp, w.parallel,
+                  w.perpendicular, lo, hi, x, out.message)) {
+      out.status = TimingStatus::qp_failed;
+      break;
+    }
+    ++out.iterations;
+    const double change = (x - dT).cwiseAbs().maxCoeff();
+    dT = x;
+    f = p.com(dT);
+    TimingIteration rec;
+    rec.target = target;
+    rec.achieved = s_par.dot(f - p.initial_com());
+    rec.error = p.required() - rec.achieved;  // e∥ of 4.24
+    out.history.push_back(rec);
+    if (std::abs(rec.error) < settings.tolerance && change < settings.timing_tolerance) {
+      out.status = TimingStatus::converged;
+      break;
+    }
+    target += settings.feedback_gain * rec.error;  // 4.24
+    if (settings.relinearize) G = p.gradient(dT);
+  }
+  finish_timing_result(p, leg, settings, dT, out);
+  out.iterations = static_cast<int>(out.history.size());
+  return out;
+}
+
+}  // namespace fmpc::wbc
