@@ -11,6 +11,8 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmat
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
+# urdfdom (the rigid-body model's URDF reader) through pkg-config.
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 
 # SuiteSparse ships no CMake config on Debian 12: headers in /usr/include/suitesparse.
 find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -4,5 +4,5 @@ add_library(fmpc::dynamics ALIAS fmpc_dynamics)
 target_include_directories(fmpc_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fmpc_dynamics PUBLIC fmpc_miqp Eigen3::Eigen PRIVATE SUNDIALS::cvode
                                            SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
-                                           SUNDIALS::sunmatrixdense)
+                                           SUNDIALS::sunmatrixdense PkgConfig::URDFDOM)
 fmpc_project_target(fmpc_dynamics)
