@@ -1,13 +1,133 @@
-// `fmpc sweep`: not built yet (issue 8); its owner replaces this file.
-#include <ostream>
+/// @file cmd_sweep.cpp
+/// `fmpc sweep SPEC.yaml --out DIR [--jobs N] [--shard K/N] [--resume]`, `fmpc sweep merge
+/// --out DIR SHARD_DIR...` and `fmpc sweep kinds`: the front of the sweep engine (sweep.hpp).
+#include <unistd.h>
 
+#include <charconv>
+#include <iostream>
+#include <ostream>
+#include <thread>
+
+#include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/sweep.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
 
 namespace fmpc::experiments {
+namespace {
 
-int cmd_sweep(const CommandArgs& /*args*/, std::ostream& /*out*/, std::ostream& err) {
-  err << "fmpc sweep: not implemented yet (issue 8)\n";
-  return 1;
+const char* kSweepUsage =
+    "usage: fmpc sweep SPEC.yaml --out DIR [--jobs N] [--shard K/N] [--resume] [--progress "
+    "auto|bar|lines]\n"
+    "       fmpc sweep merge --out DIR SHARD_DIR...\n"
+    "       fmpc sweep kinds\n"
+    "Runs the cases of a sweep spec (base scenario x parameter grids x seeds, optional bisection)\n"
+    "on N threads. Each finished case is appended to DIR/journal.jsonl and fsynced, so a run\n"
+    "killed at any moment continues with --resume without recomputing finished cases.\n"
+    "--shard K/N runs cases K-1, K-1+N, K-1+2N, ... (K = 1..N); `merge` joins the shard\n"
+    "folders into one results.csv identical to a single run's. Writes into DIR:\n"
+    "  results.csv    one row per case (parameters, seed, bisection columns, summary fields),\n"
+    "                 sorted by case; bitwise identical across reruns, threads and shards\n"
+    "  manifest.json  spec hash, cases, shard, parameters, seeds, revision, machine\n"
+    "  journal.jsonl  the durable per-case log; spec.yaml  the spec's bytes\n"
+    "  timings.jsonl, timings.json  measured times (not results)\n"
+    "Spec format and recipes (Slurm job arrays, GNU parallel): docs/sweeps.md.\n"
+    "Exit code 0 when the shard ran to completion, 2 for usage errors or an invalid spec\n"
+    "(the message names the file, line and key), 1 for other failures.\n";
+
+Args sweep_args() {
+  Args a;
+  a.option("out", true, "output folder (created if missing); required")
+      .option("jobs", true, "worker threads (default: hardware threads)")
+      .option("shard", true, "K/N: run the K-th of N deterministic slices (default 1/1)")
+      .option("resume", false, "continue the run in --out (recomputes nothing finished)")
+      .option("progress", true, "auto (bar on a terminal, else lines), bar or lines")
+      .option("max-cases", true, "stop after computing this many cases (for tests)")
+      .option("help", false, "show this help");
+  return a;
+}
+
+void parse_shard(const std::string& text, int& k, int& n) {
+  const std::size_t slash = text.find('/');
+  auto parse = [&](const std::string& s, int& v) {
+    const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+    return res.ec == std::errc() && res.ptr == s.data() + s.size();
+  };
+  if (slash == std::string::npos || !parse(text.substr(0, slash), k) ||
+      !parse(text.substr(slash + 1), n) || n < 1 || k < 1 || k > n)
+    throw UsageError("option --shard: expected K/N with 1 <= K <= N, got '" + text + "'");
+}
+
+int merge_command(const CommandArgs& args, std::ostream& out, std::ostream& err) {
+  Args a;
+  a.option("out", true, "output folder; required").option("help", false, "show this help");
+  a.parse(args);
+  if (!a.has("out")) throw UsageError("merge: --out DIR is required");
+  if (a.positional().empty()) throw UsageError("merge: expected shard folders, got none");
+  try {
+    merge_sweep(a.positional(), a.get("out", ""), out);
+  } catch (const std::invalid_argument& e) {
+    err << "fmpc sweep merge: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int cmd_sweep(const CommandArgs& args, std::ostream& out, std::ostream& err) {
+  if (wants_help(args)) {
+    out << kSweepUsage << sweep_args().describe();
+    return 0;
+  }
+  if (!args.empty() && args[0] == "merge")
+    return merge_command(CommandArgs(args.begin() + 1, args.end()), out, err);
+  if (!args.empty() && args[0] == "kinds") {
+    const SweepCaseRegistry& reg = SweepCaseRegistry::builtin();
+    for (const std::string& name : reg.names())
+      out << name << ": " << reg.find(name)->description << "\n";
+    return 0;
+  }
+  Args a = sweep_args();
+  a.parse(args);
+  if (a.positional().size() != 1) throw UsageError("expected one SPEC.yaml");
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  SweepOptions options;
+  options.out_dir = a.get("out", "");
+  const int hw = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  options.jobs = a.get_int("jobs", hw);
+  if (options.jobs < 1) throw UsageError("option --jobs: expected >= 1");
+  if (a.has("shard")) parse_shard(a.get("shard", ""), options.shard, options.shards);
+  options.resume = a.has("resume");
+  options.max_cases = a.get_int("max-cases", -1);
+  const std::string progress = a.get("progress", "auto");
+  if (progress == "auto") {
+    options.progress_bar = &err == &std::cerr && ::isatty(STDERR_FILENO) == 1;
+  } else if (progress == "bar" || progress == "lines") {
+    options.progress_bar = progress == "bar";
+  } else {
+    throw UsageError("option --progress: expected auto, bar or lines, got '" + progress + "'");
+  }
+  SweepReport report;
+  try {
+    const SweepSpec spec = load_sweep_spec(a.positional()[0]);
+    report = run_sweep(spec, SweepCaseRegistry::builtin(), options, err);
+  } catch (const std::invalid_argument& e) {  // ConfigError included
+    err << "fmpc sweep: " << e.what() << "\n";
+    return 2;
+  }
+  out << "sweep: " << report.computed << " cases computed, " << report.resumed << " resumed, "
+      << report.errors << " with errors, " << report.wall_seconds << " s";
+  if (report.wall_seconds > 0 && report.computed > 0)
+    out << " (" << static_cast<double>(report.computed) / report.wall_seconds << " cases/s)";
+  out << "\n";
+  if (report.complete) {
+    out << "results: " << options.out_dir << "/results.csv\n";
+    return 0;
+  }
+  out << "incomplete: " << (report.shard_cases - report.resumed - report.computed)
+      << " cases left; continue with --resume\n";
+  return 0;
 }
 
 }  // namespace fmpc::experiments

@@ -1,0 +1,133 @@
+// A sweep run by the real `fmpc` binary, killed by SIGKILL in the middle of the run (twice), then
+// resumed, gives exactly the rows of an uninterrupted run, and no case is computed twice.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "fmpc/experiments/sweep.hpp"
+
+extern char** environ;
+
+namespace fmpc::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kFmpc = std::string(FMPC_BINARY_DIR) + "/bin/fmpc";
+
+// 96 cases of a few milliseconds each (20000 Monte Carlo samples).
+const char* kSpec =
+    "name: kill_test\n"
+    "kind: capturability\n"
+    "base:\n"
+    "  com_height: 0.9\n"
+    "  max_steps: 4\n"
+    "  samples: 20000\n"
+    "  sample_radius: 1.0\n"
+    "parameters:\n"
+    "  min_step_time: {from: 0.25, to: 0.95, count: 8}\n"
+    "  max_step_length: [0.3, 0.5, 0.7]\n"
+    "  foot_radius: [0.0, 0.05]\n"
+    "  cmp_margin: [0.0, 0.06]\n";
+constexpr std::size_t kCases = 96;
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::size_t complete_lines(const fs::path& path) {
+  const std::string t = read(path);
+  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(kFmpc.c_str()));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, kFmpc.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Starts a run and kills it with SIGKILL once at least `at_least` cases are in the journal; returns
+// the number of complete journal lines at the kill (the run must not have finished by then).
+std::size_t run_and_kill(const std::vector<std::string>& args, const fs::path& journal,
+                         std::size_t at_least, const fs::path& log) {
+  const pid_t pid = spawn(args, log);
+  EXPECT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(journal) && complete_lines(journal) >= at_least) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL) << read(log);
+  return complete_lines(journal);
+}
+
+TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
+  ASSERT_TRUE(fs::exists(kFmpc)) << kFmpc;
+  const fs::path dir = fs::temp_directory_path() / ("fmpc_sweep_kill_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path spec = dir / "spec.yaml";
+  std::ofstream(spec) << kSpec;
+  const fs::path log = dir / "log.txt";
+
+  const fs::path full = dir / "full", killed = dir / "killed";
+  ASSERT_EQ(wait_exit(spawn({"sweep", spec.string(), "--out", full.string(), "--jobs", "2"}, log)),
+            0)
+      << read(log);
+  const std::string expected = read(full / "results.csv");
+  ASSERT_EQ(std::count(expected.begin(), expected.end(), '\n'), static_cast<long>(kCases + 1));
+
+  const std::vector<std::string> args{"sweep",  spec.string(), "--out",      killed.string(),
+                                      "--jobs", "2",           "--progress", "lines"};
+  std::vector<std::string> resume = args;
+  resume.push_back("--resume");
+  const std::size_t first = run_and_kill(args, killed / "journal.jsonl", 10, log);
+  EXPECT_LT(first, kCases) << "the run finished before the kill: make the cases slower";
+  EXPECT_FALSE(fs::exists(killed / "results.csv"));
+  const std::size_t second = run_and_kill(resume, killed / "journal.jsonl", first + 20, log);
+  EXPECT_LT(second, kCases);
+  EXPECT_GE(second, first);
+  ASSERT_EQ(wait_exit(spawn(resume, log)), 0) << read(log);
+
+  EXPECT_EQ(read(killed / "results.csv"), expected);
+  // Every case once in the journal: nothing finished was computed again.
+  const std::vector<SweepRow> rows = read_sweep_journal((killed / "journal.jsonl").string());
+  std::set<std::size_t> indices;
+  for (const SweepRow& r : rows) indices.insert(r.index);
+  EXPECT_EQ(rows.size(), kCases);
+  EXPECT_EQ(indices.size(), kCases);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fmpc::experiments
