@@ -1,0 +1,638 @@
+// Rigid-body algorithms over the floating-base tree (conventions in rigid_body.hpp). Equation
+// and table numbers refer to Featherstone, "Rigid Body Dynamics Algorithms" (2008).
+#include "fmpc/dynamics/rigid_body.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace fmpc::dynamics {
+namespace {
+
+void check_size(const char* name, Eigen::Index got, int expected) {
+  if (got == expected) return;
+  std::ostringstream os;
+  os << name << ": expected size " << expected << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+// parentXbody of a revolute joint at angle q: joint_placement * Rot(axis, q). The rotation only
+// changes two columns of R, so the aligned cases cost 12 multiplications.
+inline void joint_transform(const Model& m, int i, double q, Transform& out) {
+  const Transform& J = m.joint_placement[i];
+  out.p = J.p;
+  switch (m.axis_type[i]) {
+    case JointAxis::x: {
+      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      out.R.col(0) = J.R.col(0);
+      out.R.col(1) = c * J.R.col(1) + s * J.R.col(2);
+      out.R.col(2) = c * J.R.col(2) - s * J.R.col(1);
+      break;
+    }
+    case JointAxis::y: {
+      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      out.R.col(1) = J.R.col(1);
+      out.R.col(2) = c * J.R.col(2) + s * J.R.col(0);
+      out.R.col(0) = c * J.R.col(0) - s * J.R.col(2);
+      break;
+    }
+    case JointAxis::z: {
+      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      out.R.col(2) = J.R.col(2);
+      out.R.col(0) = c * J.R.col(0) + s * J.R.col(1);
+      out.R.col(1) = c * J.R.col(1) - s * J.R.col(0);
+      break;
+    }
+    case JointAxis::general:
+      out.R = J.R * Eigen::AngleAxisd(q, m.axis[i]).toRotationMatrix();
+      break;
+  }
+}
+
+inline void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q, Transform& out) {
+  Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
+  quat.normalize();
+  out.R = quat.toRotationMatrix();
+  out.p = q.head<3>();
+}
+
+// Motion (0, axis * s) crossed from the left by v: v x S s.
+inline Vector6 cross_axis(const Vector6& v, const Vector3& axis_rate) {
+  Vector6 out;
+  out.head<3>() = v.head<3>().cross(axis_rate);
+  out.tail<3>() = v.tail<3>().cross(axis_rate);
+  return out;
+}
+
+// out += X* Ia X^-1: an articulated inertia of a child expressed in its parent (X = parentXchild),
+// by blocks: rotate, then shift the reference point by p.
+inline void add_articulated_to_parent(const Transform& X, const Matrix6& Ia, Matrix6& out) {
+  const Matrix3& R = X.R;
+  const Matrix3 A = R * Ia.topLeftCorner<3, 3>() * R.transpose();
+  const Matrix3 B = R * Ia.topRightCorner<3, 3>() * R.transpose();
+  const Matrix3 C = R * Ia.bottomRightCorner<3, 3>() * R.transpose();
+  const Matrix3 P = skew(X.p);
+  const Matrix3 Bn = B - A * P;
+  const Matrix3 PB = P * B;
+  const Matrix3 Cn = C - P * A * P + PB + PB.transpose();
+  out.topLeftCorner<3, 3>() += A;
+  out.topRightCorner<3, 3>() += Bn;
+  out.bottomLeftCorner<3, 3>() += Bn.transpose();
+  out.bottomRightCorner<3, 3>() += Cn;
+}
+
+// Shift a world momentum (about the world origin) to be about the point c.
+inline Vector6 shift_force_to(const Vector6& f, const Vector3& c) {
+  Vector6 out = f;
+  out.tail<3>() -= c.cross(f.head<3>());
+  return out;
+}
+
+// Forward pass shared by rnea / nonlinear_effects: accelerations include the fictitious
+// acceleration -g of the world (so gravity needs no per-body term), forces are f = I a + v x* I v.
+template <bool kWithAcceleration>
+void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                 const Eigen::Ref<const Eigen::VectorXd>& v, const double* a,
+                 Eigen::VectorXd& tau) {
+  const int n = model.nbodies;
+  base_transform(q, data.liMi[0]);
+  data.v[0] = v.head<6>();
+  Vector6& a0 = data.a[0];
+  a0.head<3>() = -(data.liMi[0].R.transpose() * model.gravity);
+  a0.tail<3>().setZero();
+  if constexpr (kWithAcceleration) {
+    for (int k = 0; k < 6; ++k) a0[k] += a[k];
+  }
+  {
+    const Inertia& I = model.inertia[0];
+    data.f[0] = I * a0 + cross_force(data.v[0], I * data.v[0]);
+  }
+  for (int i = 1; i < n; ++i) {
+    const int p = model.parent[i];
+    Transform& X = data.liMi[i];
+    joint_transform(model, i, q[6 + i], X);
+    const Vector3 wq = model.axis[i] * v[5 + i];
+    Vector6& vi = data.v[i];
+    vi = X.act_inv_motion(data.v[p]);
+    vi.tail<3>() += wq;
+    Vector6& ai = data.a[i];
+    ai = X.act_inv_motion(data.a[p]) + cross_axis(vi, wq);
+    if constexpr (kWithAcceleration) ai.tail<3>() += model.axis[i] * a[5 + i];
+    const Inertia& I = model.inertia[i];
+    data.f[i] = I * ai + cross_force(vi, I * vi);
+  }
+  for (int i = n - 1; i >= 1; --i) {
+    tau[5 + i] = model.axis[i].dot(data.f[i].tail<3>());
+    data.f[model.parent[i]] += data.liMi[i].act_force(data.f[i]);
+  }
+  tau.head<6>() = data.f[0];
+}
+
+void check_qv(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+              const Eigen::Ref<const Eigen::VectorXd>& v) {
+  check_size("q", q.size(), model.nq);
+  check_size("v", v.size(), model.nv);
+}
+
+}  // namespace
+
+const char* to_string(ReferenceFrame r) {
+  switch (r) {
+    case ReferenceFrame::local:
+      return "local";
+    case ReferenceFrame::world:
+      return "world";
+    case ReferenceFrame::local_world_aligned:
+      return "local_world_aligned";
+  }
+  return "unknown";
+}
+
+double Model::total_mass() const {
+  double m = 0.0;
+  for (const Inertia& I : inertia) m += I.mass;
+  return m;
+}
+
+bool Model::has_frame(std::string_view n) const {
+  for (const Frame& f : frames)
+    if (f.name == n) return true;
+  return false;
+}
+
+int Model::frame_id(std::string_view n) const {
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    if (frames[k].name == n) return static_cast<int>(k);
+  throw std::invalid_argument("frame: expected a frame of model '" + name + "', got '" +
+                              std::string(n) + "'");
+}
+
+int Model::body_id(std::string_view n) const {
+  for (std::size_t k = 0; k < body_names.size(); ++k)
+    if (body_names[k] == n) return static_cast<int>(k);
+  throw std::invalid_argument("body: expected a body of model '" + name + "', got '" +
+                              std::string(n) + "'");
+}
+
+int Model::joint_index(std::string_view n) const {
+  for (std::size_t k = 1; k < joint_names.size(); ++k)
+    if (joint_names[k] == n) return static_cast<int>(k) - 1;
+  throw std::invalid_argument("joint: expected an actuated joint of model '" + name + "', got '" +
+                              std::string(n) + "'");
+}
+
+Eigen::VectorXd Model::neutral() const {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq);
+  q[3] = 1.0;
+  return q;
+}
+
+Data::Data(const Model& model)
+    : liMi(model.nbodies),
+      oMi(model.nbodies),
+      v(model.nbodies, Vector6::Zero()),
+      a(model.nbodies, Vector6::Zero()),
+      f(model.nbodies, Vector6::Zero()),
+      oMf(model.frames.size()),
+      tau(Eigen::VectorXd::Zero(model.nv)),
+      nle(Eigen::VectorXd::Zero(model.nv)),
+      M(Eigen::MatrixXd::Zero(model.nv, model.nv)),
+      ddq(Eigen::VectorXd::Zero(model.nv)),
+      Jcom(Eigen::MatrixXd::Zero(3, model.nv)),
+      Ag(Eigen::MatrixXd::Zero(6, model.nv)),
+      Ycrb(model.nbodies),
+      S_world(model.nbodies, Vector6::Zero()),
+      IA(model.nbodies, Matrix6::Zero()),
+      pA(model.nbodies, Vector6::Zero()),
+      U(model.nbodies, Vector6::Zero()),
+      c(model.nbodies, Vector6::Zero()),
+      D(model.nbodies, 0.0),
+      u(model.nbodies, 0.0),
+      J6(Eigen::MatrixXd::Zero(6, model.nv)) {}
+
+// ------------------------------------------------------------------------------ configuration
+
+void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+               const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+               Eigen::Ref<Eigen::VectorXd> q_out) {
+  check_qv(model, q, v);
+  check_size("q_out", q_out.size(), model.nq);
+  Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
+  quat.normalize();
+  const Vector3 dp = quat.toRotationMatrix() * v.head<3>() * dt;
+  const Vector3 w = v.segment<3>(3) * dt;
+  const double angle = w.norm();
+  Eigen::Quaterniond dq = Eigen::Quaterniond::Identity();
+  if (angle > 0.0) dq = Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle));
+  const Eigen::Quaterniond qn = (quat * dq).normalized();
+  q_out.head<3>() = q.head<3>() + dp;
+  q_out[3] = qn.w();
+  q_out[4] = qn.x();
+  q_out[5] = qn.y();
+  q_out[6] = qn.z();
+  q_out.tail(model.nq - 7) = q.tail(model.nq - 7) + dt * v.tail(model.nv - 6);
+}
+
+void normalize(const Model& model, Eigen::Ref<Eigen::VectorXd> q) {
+  check_size("q", q.size(), model.nq);
+  q.segment<4>(3).normalize();
+}
+
+// ------------------------------------------------------------------------------- kinematics
+
+void forward_kinematics(const Model& model, Data& data,
+                        const Eigen::Ref<const Eigen::VectorXd>& q) {
+  check_size("q", q.size(), model.nq);
+  base_transform(q, data.liMi[0]);
+  data.oMi[0] = data.liMi[0];
+  for (int i = 1; i < model.nbodies; ++i) {
+    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    data.oMi[i] = data.oMi[model.parent[i]] * data.liMi[i];
+  }
+}
+
+void forward_kinematics(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& v) {
+  check_qv(model, q, v);
+  base_transform(q, data.liMi[0]);
+  data.oMi[0] = data.liMi[0];
+  data.v[0] = v.head<6>();
+  data.a[0].setZero();
+  for (int i = 1; i < model.nbodies; ++i) {
+    const int p = model.parent[i];
+    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    data.oMi[i] = data.oMi[p] * data.liMi[i];
+    const Vector3 wq = model.axis[i] * v[5 + i];
+    data.v[i] = data.liMi[i].act_inv_motion(data.v[p]);
+    data.v[i].tail<3>() += wq;
+    data.a[i] = data.liMi[i].act_inv_motion(data.a[p]) + cross_axis(data.v[i], wq);
+  }
+}
+
+void forward_kinematics(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& v,
+                        const Eigen::Ref<const Eigen::VectorXd>& a) {
+  check_qv(model, q, v);
+  check_size("a", a.size(), model.nv);
+  base_transform(q, data.liMi[0]);
+  data.oMi[0] = data.liMi[0];
+  data.v[0] = v.head<6>();
+  data.a[0] = a.head<6>();
+  for (int i = 1; i < model.nbodies; ++i) {
+    const int p = model.parent[i];
+    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    data.oMi[i] = data.oMi[p] * data.liMi[i];
+    const Vector3 wq = model.axis[i] * v[5 + i];
+    data.v[i] = data.liMi[i].act_inv_motion(data.v[p]);
+    data.v[i].tail<3>() += wq;
+    data.a[i] = data.liMi[i].act_inv_motion(data.a[p]) + cross_axis(data.v[i], wq);
+    data.a[i].tail<3>() += model.axis[i] * a[5 + i];
+  }
+}
+
+void update_frame_placements(const Model& model, Data& data) {
+  for (std::size_t k = 0; k < model.frames.size(); ++k) {
+    const Frame& fr = model.frames[k];
+    data.oMf[k] = data.oMi[fr.body] * fr.placement;
+  }
+}
+
+Transform frame_placement(const Model& model, const Data& data, int frame) {
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  return data.oMi[fr.body] * fr.placement;
+}
+
+namespace {
+
+// A body-frame motion (twist or acceleration) re-expressed for a frame.
+Vector6 motion_for_frame(const Model& model, const Data& data, int frame, ReferenceFrame ref,
+                         const Vector6& body_motion) {
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  const Transform& oMb = data.oMi[fr.body];
+  switch (ref) {
+    case ReferenceFrame::local:
+      return fr.placement.act_inv_motion(body_motion);
+    case ReferenceFrame::world:
+      return oMb.act_motion(body_motion);
+    case ReferenceFrame::local_world_aligned: {
+      const Vector6 local = fr.placement.act_inv_motion(body_motion);
+      const Matrix3 R = oMb.R * fr.placement.R;
+      Vector6 out;
+      out.head<3>() = R * local.head<3>();
+      out.tail<3>() = R * local.tail<3>();
+      return out;
+    }
+  }
+  return Vector6::Zero();
+}
+
+}  // namespace
+
+Vector6 frame_velocity(const Model& model, const Data& data, int frame, ReferenceFrame ref) {
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  return motion_for_frame(model, data, frame, ref, data.v[fr.body]);
+}
+
+Vector6 frame_acceleration(const Model& model, const Data& data, int frame, ReferenceFrame ref) {
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  return motion_for_frame(model, data, frame, ref, data.a[fr.body]);
+}
+
+Vector6 frame_classical_acceleration(const Model& model, const Data& data, int frame,
+                                     ReferenceFrame ref) {
+  if (ref == ReferenceFrame::world)
+    throw std::invalid_argument(
+        "ref: expected local or local_world_aligned for a classical acceleration, got world");
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  const Vector6 vf = fr.placement.act_inv_motion(data.v[fr.body]);
+  Vector6 af = fr.placement.act_inv_motion(data.a[fr.body]);
+  af.head<3>() += vf.tail<3>().cross(vf.head<3>());
+  if (ref == ReferenceFrame::local) return af;
+  const Matrix3 R = data.oMi[fr.body].R * fr.placement.R;
+  Vector6 out;
+  out.head<3>() = R * af.head<3>();
+  out.tail<3>() = R * af.tail<3>();
+  return out;
+}
+
+void frame_jacobian(const Model& model, Data& data, int frame, ReferenceFrame ref,
+                    Eigen::Ref<Eigen::MatrixXd> J) {
+  check_size("J.rows", J.rows(), 6);
+  check_size("J.cols", J.cols(), model.nv);
+  const Frame& fr = model.frames.at(static_cast<std::size_t>(frame));
+  const Transform oMf = data.oMi[fr.body] * fr.placement;
+  J.setZero();
+  // Columns in the world frame (about the world origin): the base's unit twists, then the
+  // joint axes of the support.
+  J.leftCols<6>() = data.oMi[0].motion_matrix();
+  for (int j = fr.body; j > 0; j = model.parent[j]) {
+    const Transform& oMj = data.oMi[j];
+    const Vector3 w = oMj.R * model.axis[j];
+    J.col(5 + j).head<3>() = oMj.p.cross(w);
+    J.col(5 + j).tail<3>() = w;
+  }
+  switch (ref) {
+    case ReferenceFrame::world:
+      return;
+    case ReferenceFrame::local_world_aligned:
+      for (Eigen::Index k = 0; k < J.cols(); ++k) {
+        const Vector3 w = J.col(k).tail<3>();
+        J.col(k).head<3>() -= oMf.p.cross(w);
+      }
+      return;
+    case ReferenceFrame::local:
+      for (Eigen::Index k = 0; k < J.cols(); ++k) {
+        const Vector6 col = J.col(k);
+        J.col(k) = oMf.act_inv_motion(col);
+      }
+      return;
+  }
+}
+
+Vector6 frame_jdot_v(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& v, int frame, ReferenceFrame ref) {
+  forward_kinematics(model, data, q, v);
+  return frame_classical_acceleration(model, data, frame, ref);
+}
+
+// --------------------------------------------------------------------------------- dynamics
+
+const Eigen::VectorXd& rnea(const Model& model, Data& data,
+                            const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& v,
+                            const Eigen::Ref<const Eigen::VectorXd>& a) {
+  check_qv(model, q, v);
+  check_size("a", a.size(), model.nv);
+  rnea_passes<true>(model, data, q, v, a.data(), data.tau);
+  return data.tau;
+}
+
+const Eigen::VectorXd& nonlinear_effects(const Model& model, Data& data,
+                                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         const Eigen::Ref<const Eigen::VectorXd>& v) {
+  check_qv(model, q, v);
+  rnea_passes<false>(model, data, q, v, nullptr, data.nle);
+  return data.nle;
+}
+
+const Eigen::MatrixXd& crba(const Model& model, Data& data,
+                            const Eigen::Ref<const Eigen::VectorXd>& q) {
+  forward_kinematics(model, data, q);
+  const int n = model.nbodies;
+  // Composite inertias in the world frame: Ycrb_parent += Ycrb_child needs no transform.
+  for (int i = 0; i < n; ++i) data.Ycrb[i] = model.inertia[i].transformed(data.oMi[i]);
+  for (int i = n - 1; i >= 1; --i) data.Ycrb[model.parent[i]] += data.Ycrb[i];
+  Eigen::MatrixXd& M = data.M;
+  const Transform& oM0 = data.oMi[0];
+  for (int i = 1; i < n; ++i) {
+    const Transform& oMi = data.oMi[i];
+    Vector6& S = data.S_world[i];
+    S.tail<3>() = oMi.R * model.axis[i];
+    S.head<3>() = oMi.p.cross(S.tail<3>());
+  }
+  for (int i = n - 1; i >= 1; --i) {
+    const Vector6& S = data.S_world[i];
+    // F = Ycrb_i S_i is the momentum the subtree gets from a unit rate of joint i; projecting it
+    // on each supporting axis gives column i of M (Featherstone table 6.2).
+    const Vector6 F = data.Ycrb[i] * S;
+    const int ci = 5 + i;
+    for (int j = i; j > 0; j = model.parent[j]) {
+      const double mji = data.S_world[j].dot(F);
+      M(5 + j, ci) = mji;
+      M(ci, 5 + j) = mji;
+    }
+    const Vector6 Fb = oM0.act_inv_force(F);
+    M.block<6, 1>(0, ci) = Fb;
+    M.block<1, 6>(ci, 0) = Fb.transpose();
+  }
+  M.topLeftCorner<6, 6>() = data.Ycrb[0].transformed(oM0.inverse()).matrix();
+  // Entries of bodies not on a common branch stay zero from construction.
+  return M;
+}
+
+const Eigen::VectorXd& aba(const Model& model, Data& data,
+                           const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& v,
+                           const Eigen::Ref<const Eigen::VectorXd>& tau) {
+  return aba(model, data, q, v, tau, std::span<const Vector6>());
+}
+
+const Eigen::VectorXd& aba(const Model& model, Data& data,
+                           const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& v,
+                           const Eigen::Ref<const Eigen::VectorXd>& tau,
+                           std::span<const Vector6> f_ext) {
+  check_qv(model, q, v);
+  check_size("tau", tau.size(), model.nv);
+  if (!f_ext.empty()) check_size("f_ext", static_cast<Eigen::Index>(f_ext.size()), model.nbodies);
+  const int n = model.nbodies;
+  // Pass 1 (table 7.1): twists, velocity-product accelerations, rigid-body bias forces. Gravity
+  // is handled at the end: with uniform gravity the tree moves relative to a free-falling frame as
+  // if there were none, so only the base acceleration gets g added.
+  base_transform(q, data.liMi[0]);
+  data.v[0] = v.head<6>();
+  {
+    const Inertia& I = model.inertia[0];
+    data.IA[0] = I.matrix();
+    data.pA[0] = cross_force(data.v[0], I * data.v[0]) - tau.head<6>();
+    if (!f_ext.empty()) data.pA[0] -= f_ext[0];
+  }
+  for (int i = 1; i < n; ++i) {
+    const int p = model.parent[i];
+    Transform& X = data.liMi[i];
+    joint_transform(model, i, q[6 + i], X);
+    const Vector3 wq = model.axis[i] * v[5 + i];
+    Vector6& vi = data.v[i];
+    vi = X.act_inv_motion(data.v[p]);
+    vi.tail<3>() += wq;
+    data.c[i] = cross_axis(vi, wq);
+    const Inertia& I = model.inertia[i];
+    data.IA[i] = I.matrix();
+    data.pA[i] = cross_force(vi, I * vi);
+    if (!f_ext.empty()) data.pA[i] -= f_ext[i];
+  }
+  // Pass 2: articulated inertias and bias forces, leaves to root.
+  for (int i = n - 1; i >= 1; --i) {
+    const Vector3& s = model.axis[i];
+    const Matrix6& IA = data.IA[i];
+    Vector6& U = data.U[i];
+    U = IA.rightCols<3>() * s;
+    const double D = s.dot(U.tail<3>());
+    const double u = tau[5 + i] - s.dot(data.pA[i].tail<3>());
+    data.D[i] = D;
+    data.u[i] = u;
+    const double Dinv = 1.0 / D;
+    const Matrix6 Ia = IA - (Dinv * U) * U.transpose();
+    const Vector6 pa = data.pA[i] + Ia * data.c[i] + (u * Dinv) * U;
+    const int p = model.parent[i];
+    add_articulated_to_parent(data.liMi[i], Ia, data.IA[p]);
+    data.pA[p] += data.liMi[i].act_force(pa);
+  }
+  // Pass 3: accelerations, root to leaves.
+  data.a[0] = -(data.IA[0].llt().solve(data.pA[0]));
+  for (int i = 1; i < n; ++i) {
+    Vector6& ai = data.a[i];
+    ai = data.liMi[i].act_inv_motion(data.a[model.parent[i]]) + data.c[i];
+    const double qdd = (data.u[i] - data.U[i].dot(ai)) / data.D[i];
+    ai.tail<3>() += model.axis[i] * qdd;
+    data.ddq[5 + i] = qdd;
+  }
+  data.ddq.head<6>() = data.a[0];
+  data.ddq.head<3>() += data.liMi[0].R.transpose() * model.gravity;
+  return data.ddq;
+}
+
+Vector6 body_wrench_from_world_point(const Data& data, int body, const Vector3& point_world,
+                                     const Vector3& force_world) {
+  Vector6 w;
+  w.head<3>() = force_world;
+  w.tail<3>() = point_world.cross(force_world);
+  return data.oMi[static_cast<std::size_t>(body)].act_inv_force(w);
+}
+
+// ------------------------------------------------------------------------- CoM and momentum
+
+const Vector3& center_of_mass(const Model& model, Data& data) {
+  Vector3 h = Vector3::Zero();
+  double m = 0.0;
+  for (int i = 0; i < model.nbodies; ++i) {
+    const Inertia& I = model.inertia[i];
+    h += data.oMi[i].R * I.h + I.mass * data.oMi[i].p;
+    m += I.mass;
+  }
+  data.com = h / m;
+  return data.com;
+}
+
+const Eigen::MatrixXd& centroidal_map(const Model& model, Data& data,
+                                      const Eigen::Ref<const Eigen::VectorXd>& q) {
+  forward_kinematics(model, data, q);
+  const int n = model.nbodies;
+  for (int i = 0; i < n; ++i) data.Ycrb[i] = model.inertia[i].transformed(data.oMi[i]);
+  for (int i = n - 1; i >= 1; --i) data.Ycrb[model.parent[i]] += data.Ycrb[i];
+  const Inertia& Y = data.Ycrb[0];
+  data.com = Y.h / Y.mass;
+  const Vector3& c = data.com;
+  // Momentum about the world origin of the subtree of joint i per unit rate: Ycrb_i S_i; then the
+  // angular rows are moved to the CoM.
+  Eigen::MatrixXd& Ag = data.Ag;
+  const Matrix6 X0 = data.oMi[0].motion_matrix();
+  for (int k = 0; k < 6; ++k) {
+    const Vector6 col = X0.col(k);
+    Ag.col(k) = shift_force_to(Y * col, c);
+  }
+  for (int i = 1; i < n; ++i) {
+    const Transform& oMi = data.oMi[i];
+    Vector6 S;
+    S.tail<3>() = oMi.R * model.axis[i];
+    S.head<3>() = oMi.p.cross(S.tail<3>());
+    Ag.col(5 + i) = shift_force_to(data.Ycrb[i] * S, c);
+  }
+  data.Jcom = Ag.topRows<3>() / Y.mass;
+  return Ag;
+}
+
+const Vector6& centroidal_momentum(const Model& model, Data& data,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& v) {
+  forward_kinematics(model, data, q, v);
+  // Sum of body momenta, accumulated toward the base like RNEA's backward pass.
+  for (int i = 0; i < model.nbodies; ++i) data.f[i] = model.inertia[i] * data.v[i];
+  for (int i = model.nbodies - 1; i >= 1; --i)
+    data.f[model.parent[i]] += data.liMi[i].act_force(data.f[i]);
+  center_of_mass(model, data);
+  data.hg = shift_force_to(data.oMi[0].act_force(data.f[0]), data.com);
+  data.vcom = data.hg.head<3>() / model.total_mass();
+  return data.hg;
+}
+
+void centroidal(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& v) {
+  check_qv(model, q, v);
+  centroidal_map(model, data, q);
+  const double mass = data.Ycrb[0].mass;
+  data.hg = data.Ag * v;
+  data.vcom = data.hg.head<3>() / mass;
+  // Bias: ḣ_G at v̇ = 0 (no gravity), the sum of the body momentum rates I a + v x* I v with
+  // the velocity-product accelerations. Moving the reference point along the CoM adds nothing
+  // because ċ is parallel to the linear momentum.
+  const int n = model.nbodies;
+  data.v[0] = v.head<6>();
+  data.a[0].setZero();
+  data.f[0] = cross_force(data.v[0], model.inertia[0] * data.v[0]);
+  for (int i = 1; i < n; ++i) {
+    const int p = model.parent[i];
+    const Vector3 wq = model.axis[i] * v[5 + i];
+    data.v[i] = data.liMi[i].act_inv_motion(data.v[p]);
+    data.v[i].tail<3>() += wq;
+    data.a[i] = data.liMi[i].act_inv_motion(data.a[p]) + cross_axis(data.v[i], wq);
+    const Inertia& I = model.inertia[i];
+    data.f[i] = I * data.a[i] + cross_force(data.v[i], I * data.v[i]);
+  }
+  for (int i = n - 1; i >= 1; --i) data.f[model.parent[i]] += data.liMi[i].act_force(data.f[i]);
+  data.dAg_v = shift_force_to(data.oMi[0].act_force(data.f[0]), data.com);
+}
+
+const Eigen::MatrixXd& com_jacobian(const Model& model, Data& data,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q) {
+  centroidal_map(model, data, q);
+  return data.Jcom;
+}
+
+double kinetic_energy(const Model& model, const Data& data) {
+  double e = 0.0;
+  for (int i = 0; i < model.nbodies; ++i) e += data.v[i].dot(model.inertia[i] * data.v[i]);
+  return 0.5 * e;
+}
+
+double potential_energy(const Model& model, const Data& data) {
+  double e = 0.0;
+  for (int i = 0; i < model.nbodies; ++i) {
+    const Inertia& I = model.inertia[i];
+    e -= model.gravity.dot(data.oMi[i].R * I.h + I.mass * data.oMi[i].p);
+  }
+  return e;
+}
+
+}  // namespace fmpc::dynamics
