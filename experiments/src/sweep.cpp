@@ -280,9 +280,22 @@ int line_along(const YAML::Node& root, const std::string& key) {
   const std::string msg =
       bare_message(e) +
       (where.empty() ? "" : " (case " + std::to_string(c.index) + ":" + where + ")");
-  for (const SweepParameter& p : spec.parameters)
-    if (path_starts_with(e.key(), p.name))
+  for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+    const SweepParameter& p = spec.parameters[k];
+    if (p.overrides.empty() && path_starts_with(e.key(), p.name))
       throw ConfigError(spec.file, p.line, "parameters." + e.key(), msg);
+    if (!p.overrides.empty()) {
+      // A key a variant sets: at its line in the variant's mapping.
+      const YAML::Node& over = p.overrides[c.choice[k]];
+      const std::string top = e.key().substr(0, e.key().find_first_of(".["));
+      const YAML::Node& o = over;
+      if (o[top].IsDefined())
+        throw ConfigError(spec.file, line_along(over, e.key()),
+                          "parameters." + p.name + ".variants." +
+                              sweep_value_text(p.values[c.choice[k]]) + "." + e.key(),
+                          msg);
+    }
+  }
   if (spec.bisection && path_starts_with(e.key(), spec.bisection->parameter))
     throw ConfigError(spec.file, spec.bisection->line, "bisection.parameter: " + e.key(), msg);
   const int line = line_along(spec.base, e.key());
@@ -726,8 +739,8 @@ void merge_sweep(const std::vector<std::string>& shard_dirs, const std::string& 
   write_atomic(out / "manifest.json", m.dump(2) + "\n");
   write_atomic(out / "spec.yaml", read_file(by_index.begin()->second / "spec.yaml"));
   write_atomic(out / "timings.jsonl", timings);
-  log << "merged " << count << " shards, " << total << " cases into " << (out / "results.csv")
-      << "\n";
+  log << "merged " << count << " shards, " << total << " cases into "
+      << (out / "results.csv").string() << "\n";
 }
 
 }  // namespace fmpc::experiments

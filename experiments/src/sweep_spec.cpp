@@ -67,6 +67,25 @@ SweepParameter parse_parameter(const std::string& name, const YAML::Node& node,
     return p;
   }
   YamlMap m(node, file, key);
+  if (m.has("variants")) {
+    YamlMap v = m.map("variants");
+    for (const auto& kv : v.node()) {
+      const std::string label = kv.first.Scalar();
+      const std::string vkey = v.path(label);
+      if (!kv.second.IsMap())
+        throw ConfigError(file, yaml_line(kv.second), vkey,
+                          "expected a mapping of scenario keys, got " + describe(kv.second));
+      p.values.emplace_back(label);
+      p.nodes.emplace_back(label);
+      p.overrides.push_back(kv.second);
+      v.has(label);
+    }
+    if (p.values.empty())
+      v.fail(v.node(), m.path("variants"), "expected at least one variant, got {}");
+    v.finish();
+    m.finish();
+    return p;
+  }
   if (m.has("values")) {
     const YAML::Node seq = m.sequence("values");
     p = parse_parameter(name, seq, file, m.path("values"));
@@ -145,6 +164,19 @@ SweepPredicate parse_predicate(YamlMap m, const std::string& key) {
                std::to_string(found));
   m.finish();
   return pred;
+}
+
+// Merges mapping `over` into mapping `into`: mappings key by key, anything else replaces.
+void deep_merge(YAML::Node into, const YAML::Node& over) {
+  for (const auto& kv : over) {
+    const std::string key = kv.first.Scalar();
+    YAML::Node existing = into[key];
+    if (kv.second.IsMap() && existing.IsMap()) {
+      deep_merge(existing, kv.second);
+    } else {
+      into[key] = YAML::Clone(kv.second);
+    }
+  }
 }
 
 // Sets `value` at a dotted path of `root`, creating mappings on the way.
@@ -412,8 +444,13 @@ SweepCase sweep_case(const SweepSpec& spec, std::size_t index) {
 YAML::Node sweep_case_config(const SweepSpec& spec, const SweepCase& c,
                              std::optional<double> bisection_value) {
   YAML::Node config = YAML::Clone(spec.base);
-  for (std::size_t k = 0; k < spec.parameters.size(); ++k)
-    set_path(config, spec.parameters[k].name, YAML::Clone(spec.parameters[k].nodes[c.choice[k]]));
+  for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+    const SweepParameter& p = spec.parameters[k];
+    if (!p.overrides.empty())
+      deep_merge(config, p.overrides[c.choice[k]]);
+    else
+      set_path(config, p.name, YAML::Clone(p.nodes[c.choice[k]]));
+  }
   if (bisection_value && spec.bisection)
     set_path(config, spec.bisection->parameter, YAML::Node(exact_number(*bisection_value)));
   return config;

@@ -102,6 +102,39 @@ TEST(SweepSpec, CasesAreTheProductOfParametersAndSeedsInSpecOrder) {
   EXPECT_FALSE(spec.base["min_step_time"].IsDefined());  // the spec's base is untouched
 }
 
+TEST(SweepSpec, VariantsMergeTheirMappingsIntoTheBase) {
+  TempDir dir;
+  const std::string p = dir.file("v.yaml",
+                                 "kind: capturability\n"
+                                 "base: {omega: 3.2, foot_radius: 0.0, max_step_length: 0.5,\n"
+                                 "       min_step_time: 0.4}\n"
+                                 "parameters:\n"
+                                 "  gait:\n"
+                                 "    variants:\n"
+                                 "      fast: {min_step_time: 0.3}\n"
+                                 "      slow: {min_step_time: 1.0, max_step_length: 0.7}\n"
+                                 "      bad: {min_step_time: -1.0}\n"
+                                 "  foot_radius: [0.0, 0.1]\n");
+  const SweepSpec spec = load_sweep_spec(p);
+  ASSERT_EQ(spec.case_count(), 6u);
+  const SweepCase slow = sweep_case(spec, 3);
+  EXPECT_EQ(std::get<std::string>(slow.parameters[0].value), "slow");
+  EXPECT_EQ(std::get<double>(slow.parameters[1].value), 0.1);
+  const YAML::Node config = sweep_case_config(spec, slow);
+  EXPECT_EQ(config["min_step_time"].as<double>(), 1.0);
+  EXPECT_EQ(config["max_step_length"].as<double>(), 0.7);
+  EXPECT_EQ(config["foot_radius"].as<double>(), 0.1);
+  EXPECT_EQ(sweep_case_config(spec, sweep_case(spec, 0))["max_step_length"].as<double>(), 0.5);
+  // The bad variant is named with its line.
+  try {
+    validate_sweep(spec, SweepCaseRegistry::builtin());
+    ADD_FAILURE() << "accepted a negative step time";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.line(), 9) << e.what();
+    EXPECT_EQ(e.key(), "parameters.gait.variants.bad.min_step_time") << e.what();
+  }
+}
+
 TEST(SweepSpec, GridEndsAreExact) {
   TempDir dir;
   const SweepSpec spec = load_sweep_spec(dir.file(

@@ -41,12 +41,16 @@ std::optional<double> sweep_value_number(const SweepValue& value);
 /// double, anything else -> string.
 SweepValue sweep_value_of_scalar(const std::string& text);
 
-/// One swept parameter: a dotted path into the base scenario and its values.
+/// One swept parameter: a dotted path into the base scenario and its values, or (variants) a
+/// label whose values name mappings merged into the base scenario.
 struct SweepParameter {
-  std::string name;                ///< dotted path, e.g. "push.direction_deg"
-  std::vector<SweepValue> values;  ///< typed values, in sweep order
+  std::string name;                ///< dotted path, e.g. "push.direction_deg"; a label for variants
+  std::vector<SweepValue> values;  ///< typed values (variant names), in sweep order
   std::vector<YAML::Node> nodes;   ///< the same values as YAML nodes (list items keep marks)
-  int line = 0;                    ///< line of the parameter in the spec
+  /// Variants only: per value, the mapping deep-merged into the base scenario (mappings merge
+  /// key by key, anything else replaces). Empty for a path parameter.
+  std::vector<YAML::Node> overrides;
+  int line = 0;  ///< line of the parameter in the spec
 };
 
 /// Success predicate on a case's summary: `field OP value`.
