@@ -346,7 +346,9 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     }
   }
 
-  // Cost 2.35 per axis, with Appendix B's reading (ERRATA): z = [u (N); p_axis (m)].
+  // Cost 2.35 per axis, with Appendix B's reading (ERRATA): z = [u (N); p_axis (m)]. With
+  // integral_weights the per-sample sums are scaled by Δt (Riemann sums of integrals).
+  const double sum_scale = options.integral_weights ? options.dt : 1.0;
   mp.initial_state.col(0) << input.dcm.x(), input.dcm_velocity.x();
   mp.initial_state.col(1) << input.dcm.y(), input.dcm_velocity.y();
   const int n_full = n + shift;
@@ -380,12 +382,12 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
         F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
       }
       const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
-      add_least_squares(P, q, r, weights.q_v, F, g);
+      add_least_squares(P, q, r, sum_scale * weights.q_v, F, g);
     }
     // Q_ξ: DCM velocity k = 1..N; R_ξ: DCM acceleration.
-    add_least_squares(P, q, r, weights.q_xi, place_u(vel_u),
+    add_least_squares(P, q, r, sum_scale * weights.q_xi, place_u(vel_u),
                       -(sel_vel * mp.forward.phi0_state) * s0);
-    add_least_squares(P, q, r, weights.r_xi, place_u(Eigen::MatrixXd::Identity(N, N)),
+    add_least_squares(P, q, r, sum_scale * weights.r_xi, place_u(Eigen::MatrixXd::Identity(N, N)),
                       Eigen::VectorXd::Zero(N));
     // R_f, Q_f,p on the steps.
     for (std::size_t i = 0; i < m; ++i) {
@@ -488,6 +490,17 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       reachability::add_two_circle_reach(builder, n, reach, prev, prev_rot,
                                          reachability::PositionRef::variables(v.px, v.py));
     }
+  }
+  // Optional terrain regions: the step's ankle inside its convex region (linear rows).
+  for (const StepRegion& reg : input.step_regions) {
+    if (reg.step >= n_steps) fail("step_regions.step", "a plan step index", reg.step);
+    if (!std::isfinite(reg.margin) || reg.margin < 0.0) {
+      fail("step_regions.margin", "a finite non-negative margin", reg.margin);
+    }
+    if (reg.step < first || reg.step > last) continue;
+    const StepVars& v = mp.steps[reg.step - first];
+    reachability::add_region_membership(
+        builder, n, reg.region, reachability::PositionRef::variables(v.px, v.py), reg.margin);
   }
   mp.problem = builder.build();
   mp.problem.name = "dcm_mpc";

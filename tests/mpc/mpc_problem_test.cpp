@@ -98,6 +98,7 @@ Scenario nominal_scenario(int steps = 2) {
   s.input.robot = dynamics::escher_like();
   s.input.time = 0.375 + 0.5;
   s.weights = table_2_1(1);
+  s.options.integral_weights = false;  // the direct costs below sum per sample
   s.weights.steps = steps;
   const double omega = std::sqrt(dynamics::kGravity / s.input.robot.com_height);
   s.input.dcm = nominal_dcm(s.input.plan, s.input.robot, s.options.cop_inward_offset, s.input.time,

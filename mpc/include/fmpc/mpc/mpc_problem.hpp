@@ -18,6 +18,7 @@
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/miqp/problem.hpp"
 #include "fmpc/reachability/piecewise_trig.hpp"
+#include "fmpc/reachability/polygon.hpp"
 #include "fmpc/reachability/two_circle.hpp"
 
 namespace fmpc::mpc {
@@ -43,6 +44,14 @@ MpcWeights table_2_1(int plan_row);
 /// Dissertation Table 2.2 (the controller weights of the walking and push runs).
 MpcWeights table_2_2();
 
+/// A convex terrain region a plan step must land in (e.g. the top of a cinder block): the
+/// step stays on it but is free to move on it (dissertation 2.6.2 discussion).
+struct StepRegion {
+  std::size_t step = 0;  ///< index in plan.steps
+  reachability::ConvexPolygon region;
+  double margin = 0.0;  ///< the ankle kept this far inside the edges [m] (e.g. half a sole)
+};
+
 /// Discretization and constraint options.
 struct MpcOptions {
   double dt = 0.05;                 ///< Δt of the DCM acceleration samples
@@ -54,6 +63,12 @@ struct MpcOptions {
   /// Minimize over the DCM accelerations in closed form (Schur complement; they carry no
   /// constraints), so the MIQCP holds only the step variables; decode() recovers them.
   bool eliminate_accelerations = true;
+  /// Read the sample sums of Q_v, Q_ξ and R_ξ as integrals over the window: those weights are
+  /// multiplied by Δt (Q_f, Q_f,p, R_f, R_θ are not sums and stay). The dissertation does not say
+  /// which reading its Table 2.1/2.2 numbers assume; with this one (the default) the undisturbed
+  /// plans move slightly inward and the 270 N push gives the dissertation's adjustment, with
+  /// the per-sample reading (false) steps move several times more (docs/mpc.md).
+  bool integral_weights = true;
   /// Throws std::invalid_argument for a non-positive dt, negative offset, or bad segment data.
   void validate() const;
 };
@@ -69,6 +84,9 @@ struct MpcInput {
   const dynamics::OmegaTrajectory* omega = nullptr;
   /// Previous solution's step positions (x, y per window step, same steps); empty: nominal.
   std::vector<Eigen::Vector2d> previous_steps;
+  /// Terrain regions of plan steps (only those inside the window are used): the step's ankle
+  /// point A p <= b - margin (reachability::add_region_membership).
+  std::vector<StepRegion> step_regions;
 };
 
 /// Indices of one window step's variables in the decision vector.
