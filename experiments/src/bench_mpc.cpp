@@ -1,13 +1,277 @@
-// `fmpc bench mpc`: not built yet (issue 5); its owner replaces this file.
+/// @file bench_mpc.cpp
+/// `fmpc bench mpc [--steps 1,2,4] [--peer bonmin] [--json OUT] [--export-cbf DIR]`: the MPC's
+/// solve times over every tick of a closed-loop walk (6 steps of 0.3 m, 1.5 s steps, 0.375 s
+/// double support, ESCHER-like, Table 2.2 weights with m from --steps, a 270 N forward push of
+/// 0.1 s midway through the third step). Our branch-and-bound is timed in the loop (previous
+/// solution as incumbent, as the controller runs it); the peer solves exactly the same MIQCPs
+/// afterwards. See docs/mpc.md for the loop this runs in.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
 #include <ostream>
+#include <sstream>
 
+#include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/json_util.hpp"
+#include "fmpc/miqp/bonmin_adapter.hpp"
+#include "fmpc/mpc/receding_horizon.hpp"
 
 namespace fmpc::experiments {
+namespace {
 
-int cmd_bench_mpc(const CommandArgs& /*args*/, std::ostream& /*out*/, std::ostream& err) {
-  err << "fmpc bench mpc: not implemented yet (issue 5)\n";
-  return 1;
+namespace fs = std::filesystem;
+namespace fd = fmpc::dynamics;
+using nlohmann::json;
+
+const char* kUsage =
+    "usage: fmpc bench mpc [--steps 1,2,4] [--peer bonmin] [--json OUT] [--export-cbf DIR]\n"
+    "Closed-loop 6-step 0.3 m walk (1.5 s steps, 0.375 s double support, ESCHER-like, Table 2.2\n"
+    "weights) with a 270 N forward push of 0.1 s midway through the third step, once per m of\n"
+    "--steps. Every MPC tick's MIQCP is solved by our branch-and-bound in the loop (previous\n"
+    "solution as incumbent) and, with --peer bonmin, by Bonmin on exactly the same problems.\n"
+    "Prints median, p90 and max solve time, nodes and gap per (m, solver); --json OUT writes\n"
+    "{\"results\": [{\"steps\", \"solver\", \"ticks\", \"median_s\", \"p90_s\", \"max_s\",\n"
+    "\"max_gap\", \"median_nodes\", ...}]}.\n"
+    "The loop: the controller ticks every 0.01 s on a point-mass LIPM plant integrated in\n"
+    "closed form with the commanded VRP (docs/mpc.md \"bench mpc\"). Solve times are measured\n"
+    "wall-clock times of the solver only; the loop itself never reads the clock.\n";
+
+Args bench_args() {
+  Args a;
+  a.option("steps", true, "comma-separated window sizes m (default 1,2,4)")
+      .option("peer", true, "bonmin: also solve every MIQCP with Bonmin")
+      .option("json", true, "write the results as JSON")
+      .option("export-cbf", true, "write every MIQCP as CBF into this folder")
+      .option("node-limit", true, "B&B node budget per solve (default 100000)")
+      .option("help", false, "show this help");
+  return a;
+}
+
+std::vector<int> parse_steps(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1 || v > 12) {
+      throw UsageError("--steps: expected comma-separated integers in [1, 12], got " + s);
+    }
+    out.push_back(static_cast<int>(v));
+  }
+  if (out.empty()) throw UsageError("--steps: expected at least one value, got " + s);
+  return out;
+}
+
+struct Stats {
+  double median = 0.0, p90 = 0.0, max = 0.0;
+};
+
+Stats stats(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) {
+    const double idx = p * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(idx));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  s.median = q(0.5);
+  s.p90 = q(0.9);
+  s.max = v.back();
+  return s;
+}
+
+struct Collected {
+  miqp::Problem problem;
+  double objective = 0.0;
+};
+
+struct RunOut {
+  std::vector<Collected> problems;
+  std::vector<double> times, gaps, nodes, build_times;
+  long optimal = 0, failed = 0;
+  double max_adjustment = 0.0;
+  double final_dcm_error = 0.0;
+};
+
+RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
+  fd::GaitTiming timing;
+  timing.swing_time = 1.125;
+  timing.transfer_time = 0.375;
+  timing.final_transfer_time = 0.375;
+  const fd::FootstepPlan plan = fd::straight_walking(6, 0.3, 0.25, timing);
+  const fd::RobotDescription robot = fd::escher_like();
+  double t_push = 0.0;
+  for (const fd::Phase& ph : fd::timeline(plan)) {
+    if (ph.kind == fd::PhaseKind::swing && ph.step_index == 2) {
+      t_push = 0.5 * (ph.t_begin + ph.t_end);
+    }
+  }
+  mpc::RecedingHorizonSettings s;
+  s.weights = mpc::table_2_2();
+  s.weights.steps = m;
+  s.bnb.node_limit = node_limit;
+  mpc::RecedingHorizonController ctrl(plan, robot, s);
+  RunOut out;
+  if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
+  ctrl.set_observer(
+      [&](const mpc::MpcProblem& p, const mpc::MpcSolution& sol, const mpc::SolveRecord& rec) {
+        out.problems.push_back({p.problem, sol.objective});
+        out.times.push_back(rec.solve_time_s);
+        out.gaps.push_back(sol.gap);
+        out.nodes.push_back(static_cast<double>(sol.nodes));
+        if (sol.status == miqp::MipStatus::optimal) {
+          ++out.optimal;
+        } else {
+          ++out.failed;
+        }
+        if (!cbf_dir.empty()) {
+          char name[64];
+          std::snprintf(name, sizeof(name), "m%d_%05zu.cbf", m, out.problems.size() - 1);
+          mpc::export_cbf(p, (fs::path(cbf_dir) / name).string());
+        }
+      });
+  const double w = std::sqrt(fd::kGravity / robot.com_height);
+  Eigen::Vector2d x = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
+  const double dt = 0.01;
+  const double t_end = plan.duration() + 1.0;
+  for (int i = 0; i * dt <= t_end + 1e-9; ++i) {
+    const double t = i * dt;
+    const mpc::ControllerCommand cmd = ctrl.update(
+        t, Eigen::Vector3d(x.x(), x.y(), robot.com_height), Eigen::Vector3d(v.x(), v.y(), 0.0));
+    const Eigen::Vector2d f = (t >= t_push - 1e-9 && t < t_push + 0.1 - 1e-9)
+                                  ? Eigen::Vector2d(270.0, 0.0)
+                                  : Eigen::Vector2d::Zero();
+    const Eigen::Vector2d eq = cmd.vrp - f / (robot.mass * w * w);
+    const double c = std::cosh(w * dt), sh = std::sinh(w * dt);
+    const Eigen::Vector2d d = x - eq;
+    x = eq + c * d + sh / w * v;
+    v = w * sh * d + c * v;
+  }
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    out.max_adjustment =
+        std::max(out.max_adjustment,
+                 (ctrl.plan().steps[i].position - plan.steps[i].position).head<2>().norm());
+  }
+  const std::size_t n = plan.steps.size();
+  const Eigen::Vector2d rest =
+      0.5 * (ctrl.plan().steps[n - 1].position + ctrl.plan().steps[n - 2].position).head<2>();
+  out.final_dcm_error = (x + v / w - rest).norm();
+  return out;
+}
+
+}  // namespace
+
+int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
+  Args args = bench_args();
+  if (wants_help(argv)) {
+    out << kUsage << "options:\n" << args.describe();
+    return 0;
+  }
+  args.parse(argv);
+  if (!args.positional().empty()) throw UsageError("unexpected argument " + args.positional()[0]);
+  const std::vector<int> steps = parse_steps(args.get("steps", "1,2,4"));
+  const std::string peer = args.get("peer", "");
+  if (!peer.empty() && peer != "bonmin") {
+    throw UsageError("--peer: expected bonmin, got " + peer);
+  }
+  const int node_limit = args.get_int("node-limit", 100000);
+  if (node_limit < 1) throw UsageError("--node-limit: expected >= 1");
+  const std::string cbf = args.get("export-cbf", "");
+
+  json results = json::array();
+  out << std::left << std::setw(4) << "m" << std::setw(8) << "solver" << std::setw(7) << "ticks"
+      << std::setw(12) << "median_ms" << std::setw(10) << "p90_ms" << std::setw(10) << "max_ms"
+      << std::setw(11) << "max_gap" << std::setw(9) << "nodes"
+      << "notes\n";
+  int rc = 0;
+  for (int m : steps) {
+    const RunOut run = closed_loop(m, node_limit, cbf);
+    const Stats t = stats(run.times);
+    const Stats nd = stats(run.nodes);
+    const double max_gap =
+        run.gaps.empty() ? 0.0 : *std::max_element(run.gaps.begin(), run.gaps.end());
+    auto print = [&](const char* solver, std::size_t ticks, const Stats& ts, double gap,
+                     double nodes, const std::string& notes) {
+      out << std::left << std::setw(4) << m << std::setw(8) << solver << std::setw(7) << ticks
+          << std::setw(12) << std::setprecision(4) << ts.median * 1e3 << std::setw(10)
+          << ts.p90 * 1e3 << std::setw(10) << ts.max * 1e3 << std::setw(11) << std::setprecision(2)
+          << gap << std::setw(9) << nodes << notes << "\n";
+    };
+    std::ostringstream notes;
+    notes << run.optimal << " optimal, " << run.failed << " not; max step adjustment "
+          << std::setprecision(3) << run.max_adjustment * 100 << " cm; final DCM error "
+          << run.final_dcm_error * 100 << " cm";
+    print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
+    results.push_back({{"steps", m},
+                       {"solver", "bnb"},
+                       {"ticks", run.times.size()},
+                       {"median_s", t.median},
+                       {"p90_s", t.p90},
+                       {"max_s", t.max},
+                       {"max_gap", json_number(max_gap)},
+                       {"median_nodes", nd.median},
+                       {"optimal", run.optimal},
+                       {"max_step_adjustment_m", run.max_adjustment},
+                       {"warm_start", true}});
+    if (run.failed > 0) rc = 1;
+    if (peer == "bonmin") {
+      std::vector<double> times, nodes, gaps;
+      double max_diff = 0.0;
+      long optimal = 0;
+      miqp::BonminSettings bs;
+      for (const Collected& c : run.problems) {
+        const miqp::BnbResult r = miqp::solve_bonmin(c.problem, bs);
+        times.push_back(r.solve_time_s);
+        nodes.push_back(static_cast<double>(r.nodes));
+        gaps.push_back(r.gap);
+        if (r.status == miqp::MipStatus::optimal) {
+          ++optimal;
+          max_diff = std::max(max_diff,
+                              (r.objective - c.objective) / std::max(1.0, std::abs(c.objective)));
+        }
+      }
+      const Stats bt = stats(times);
+      const Stats bn = stats(nodes);
+      const double bgap = gaps.empty() ? 0.0 : *std::max_element(gaps.begin(), gaps.end());
+      std::ostringstream bnotes;
+      bnotes << optimal << " optimal; median ratio bonmin/bnb " << std::setprecision(3)
+             << (t.median > 0 ? bt.median / t.median : 0.0)
+             << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2)
+             << max_diff;
+      print("bonmin", times.size(), bt, bgap, bn.median, bnotes.str());
+      results.push_back({{"steps", m},
+                         {"solver", "bonmin"},
+                         {"ticks", times.size()},
+                         {"median_s", bt.median},
+                         {"p90_s", bt.p90},
+                         {"max_s", bt.max},
+                         {"max_gap", json_number(bgap)},
+                         {"median_nodes", bn.median},
+                         {"optimal", optimal},
+                         {"max_rel_objective_above_bnb", max_diff}});
+    }
+  }
+  if (args.has("json")) {
+    std::ofstream f(args.get("json", ""));
+    if (!f) {
+      err << "fmpc bench mpc: cannot write " << args.get("json", "") << "\n";
+      return 1;
+    }
+    f << json{{"benchmark", "mpc"},
+              {"scenario", "6 x 0.3 m, 1.5 s steps, 270 N forward push, Table 2.2"},
+              {"results", results}}
+             .dump(1)
+      << "\n";
+  }
+  return rc;
 }
 
 }  // namespace fmpc::experiments

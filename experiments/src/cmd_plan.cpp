@@ -1,13 +1,413 @@
-// `fmpc plan`: not built yet (issue 5); its owner replaces this file.
+/// @file cmd_plan.cpp
+/// `fmpc plan CONFIG.yaml --out DIR`: one solve of the chapter 2 DCM MPC (mpc::build_problem,
+/// mpc::solve) for a footstep plan, written as JSON (nominal and optimized steps and yaws, DCM,
+/// VRP, references and CoM trajectories, solver information) and drawn as PNG and SVG by a
+/// matplotlib script (written into DIR and run with /usr/bin/python3). Config format: docs/mpc.md.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/mpc_controller.hpp"
+#include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+#include "fmpc/mpc/mpc_problem.hpp"
+#include "fmpc/mpc/receding_horizon.hpp"
+
+extern char** environ;
 
 namespace fmpc::experiments {
+namespace {
 
-int cmd_plan(const CommandArgs& /*args*/, std::ostream& /*out*/, std::ostream& err) {
-  err << "fmpc plan: not implemented yet (issue 5)\n";
-  return 1;
+namespace fs = std::filesystem;
+namespace fd = fmpc::dynamics;
+using nlohmann::json;
+
+const char* kPlanUsage =
+    "usage: fmpc plan CONFIG.yaml --out DIR [--export-cbf DIR] [--no-plot]\n"
+    "One solve of the chapter 2 footstep MPC (time-varying DCM, step positions and yaws,\n"
+    "piecewise sin/cos, two-circle reachability; docs/mpc.md) for the plan of CONFIG.yaml\n"
+    "(e.g. data/mpc/plan_1.yaml .. plan_3.yaml, the rows of Table 2.1). Writes into DIR:\n"
+    "  plan.json          nominal/optimized steps and yaws, DCM, VRP, references, CoM, solver\n"
+    "  plan.png/.svg      footprints (nominal dashed, optimized solid), DCM/VRP/CoM traces,\n"
+    "                     drawn by DIR/plot_plan.py with /usr/bin/python3 (python3-matplotlib)\n"
+    "--export-cbf DIR writes the MIQCP exactly as the branch-and-bound received it (CBF).\n"
+    "Exit code 0 when solved to optimality and everything was written, 1 when the solve was\n"
+    "not optimal or the figure could not be drawn, 2 for usage or config errors.\n";
+
+Args plan_args() {
+  Args a;
+  a.option("out", true, "output folder (created if missing); required")
+      .option("export-cbf", true, "write the MIQCP as CBF into this folder")
+      .option("no-plot", false, "write plan.json only")
+      .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
+      .option("help", false, "show this help");
+  return a;
+}
+
+// A path from a config: relative to the config's folder; "data/..." also found in the first
+// parent folder of the config that contains it (the repository's data/).
+std::string resolve(const std::string& p, const fs::path& base) {
+  if (fs::path(p).is_absolute()) return p;
+  if (fs::exists(base / p)) return (base / p).string();
+  if (p.rfind("data/", 0) == 0) {
+    for (fs::path d = fs::absolute(base); !d.empty(); d = d.parent_path()) {
+      if (fs::exists(d / p)) return (d / p).string();
+      if (d == d.parent_path()) break;
+    }
+  }
+  return (base / p).string();
+}
+
+struct PlanConfig {
+  fd::FootstepPlan plan;
+  fd::RobotDescription robot;
+  MpcControllerOptions mpc;
+  double time = 0.0;
+  Eigen::Vector2d dcm_offset = Eigen::Vector2d::Zero();
+  std::string description;
+};
+
+fd::FootstepPlan generated_plan(YamlMap m) {
+  const std::string g = m.choice("generator", {"straight", "turning"});
+  auto count = [&](const std::string& key) {
+    const double v = m.positive(key);
+    if (v != std::floor(v) || v > 100) {
+      m.fail(m.node()[key], m.path(key),
+             "expected a whole number of steps, got " + exact_number(v));
+    }
+    return static_cast<int>(v);
+  };
+  const int n = count("steps");
+  const double length = m.number("step_length");
+  const double width = m.positive("step_width");
+  fd::GaitTiming timing;
+  timing.swing_time = m.positive("swing_time");
+  timing.transfer_time = m.non_negative("transfer_time");
+  timing.final_transfer_time = m.positive("final_transfer_time");
+  double yaw = 0.0;
+  if (g == "turning") yaw = m.number("yaw_per_step");
+  m.finish();
+  return g == "straight" ? fd::straight_walking(n, length, width, timing)
+                         : fd::turning_walking(n, length, width, yaw, timing);
+}
+
+PlanConfig load_config(const std::string& file) {
+  const YAML::Node root = load_yaml_file(file);
+  YamlMap m(root, file, "");
+  const fs::path base = fs::path(file).parent_path();
+  PlanConfig c;
+  if (m.has("description")) c.description = m.string("description");
+  const std::string robot = m.string("robot");
+  if (robot == "escher") {
+    c.robot = fd::escher_like();
+  } else if (robot == "atlas") {
+    c.robot = fd::atlas_like();
+  } else {
+    c.robot = load_robot(resolve(robot, base)).robot;
+  }
+  const YAML::Node plan = m.node()["plan"];
+  if (plan && plan.IsScalar()) {
+    c.plan = load_plan(resolve(m.string("plan"), base));
+  } else {
+    c.plan = generated_plan(m.map("plan"));
+  }
+  if (m.has("mpc")) c.mpc = parse_mpc_controller_options(m.node()["mpc"], file);
+  c.time = m.non_negative_or("time", 0.0);
+  if (m.has("dcm_offset")) c.dcm_offset = m.vector2("dcm_offset");
+  m.finish();
+  return c;
+}
+
+json trajectory(const std::vector<double>& t, const Eigen::Matrix2Xd& v) {
+  json j;
+  j["t"] = t;
+  std::vector<double> x(static_cast<std::size_t>(v.cols())), y(x.size());
+  for (Eigen::Index k = 0; k < v.cols(); ++k) {
+    x[static_cast<std::size_t>(k)] = v(0, k);
+    y[static_cast<std::size_t>(k)] = v(1, k);
+  }
+  j["x"] = x;
+  j["y"] = y;
+  return j;
+}
+
+json steps_json(const fd::FootstepPlan& plan, const fd::RobotDescription& robot) {
+  json a = json::array();
+  auto foot = [&](const std::string& idx, fd::Side side, const Eigen::Vector3d& p, double yaw) {
+    a.push_back(
+        {{"index", idx},
+         {"side", fd::to_string(side)},
+         {"x", p.x()},
+         {"y", p.y()},
+         {"z", p.z()},
+         {"yaw", yaw},
+         {"sole", {robot.sole_x_min, robot.sole_x_max, robot.sole_y_min, robot.sole_y_max}}});
+  };
+  foot("initial", fd::Side::left, plan.initial_left.position, plan.initial_left.yaw);
+  foot("initial", fd::Side::right, plan.initial_right.position, plan.initial_right.yaw);
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    foot(std::to_string(i), plan.steps[i].side, plan.steps[i].position, plan.steps[i].yaw);
+  }
+  return a;
+}
+
+int run_process(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The figure script (written into DIR so that the figure can be redrawn from plan.json).
+const char* kPlotScript = R"PY(
+import json, math, sys, os
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.patches import Polygon
+
+d = sys.argv[1]
+with open(os.path.join(d, "plan.json")) as f:
+    p = json.load(f)
+
+def sole(s):
+    x0, x1, y0, y1 = s["sole"]
+    c, sn = math.cos(s["yaw"]), math.sin(s["yaw"])
+    pts = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    return [(s["x"] + c * a - sn * b, s["y"] + sn * a + c * b) for a, b in pts]
+
+fig, (ax, axt) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})
+opt = {s["index"] + s["side"]: s for s in p["optimized_steps"]}
+for s in p["nominal_steps"]:
+    col = "tab:blue" if s["side"] == "left" else "tab:red"
+    ax.add_patch(Polygon(sole(s), closed=True, fill=False, ls="--", ec=col, lw=1.0))
+for s in p["optimized_steps"]:
+    col = "tab:blue" if s["side"] == "left" else "tab:red"
+    moved = s["index"] in [str(i) for i in p["window"]["steps"]]
+    ax.add_patch(Polygon(sole(s), closed=True, fill=False, ls="-", ec=col, lw=2.0 if moved else 1.0))
+    if s["index"] != "initial":
+        ax.annotate(s["index"], (s["x"], s["y"]), fontsize=7, ha="center", va="center")
+for key, style, lab in [("dcm", "-", "DCM (MPC)"), ("dcm_reference", ":", "DCM reference (reverse-time)"),
+                        ("vrp", "-", "VRP (MPC)"), ("vrp_reference", "--", "VRP reference (2.16)"),
+                        ("com", "-", "CoM")]:
+    tr = p[key]
+    ax.plot(tr["x"], tr["y"], style, lw=1.2, label=lab)
+ax.set_aspect("equal")
+ax.set_xlabel("x [m]"); ax.set_ylabel("y [m]")
+ax.set_title(p.get("title", "MPC plan") + "\nnominal footprints dashed, optimized solid")
+ax.legend(fontsize=7, loc="best")
+ax.autoscale_view()
+for key, lab in [("dcm", "DCM"), ("vrp", "VRP"), ("dcm_reference", "DCM ref")]:
+    tr = p[key]
+    axt.plot(tr["t"], tr["x"], label=lab + " x")
+    axt.plot(tr["t"], tr["y"], label=lab + " y")
+axt.set_xlabel("t [s]"); axt.set_ylabel("[m]"); axt.legend(fontsize=7)
+axt.set_title("solver: %s, %d nodes, gap %.1e" % (p["solver"]["status"], p["solver"]["nodes"], p["solver"]["gap"]))
+fig.tight_layout()
+fig.savefig(os.path.join(d, "plan.png"), dpi=120)
+fig.savefig(os.path.join(d, "plan.svg"))
+)PY";
+
+std::string draw(const std::string& python, const fs::path& dir) {
+  const fs::path script = dir / "plot_plan.py";
+  {
+    std::ofstream s(script);
+    if (!s) return "cannot write " + script.string();
+    s << kPlotScript;
+  }
+  const fs::path log = dir / "plot_plan.log";
+  fs::remove(log);
+  if (::access(python.c_str(), X_OK) != 0) {
+    return python + " not found (install python3-matplotlib: scripts/setup.sh)";
+  }
+  if (run_process({python, script.string(), dir.string()}, log) != 0) {
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return "plot_plan.py failed: " + text.substr(text.size() > 1500 ? text.size() - 1500 : 0);
+  }
+  for (const char* f : {"plan.png", "plan.svg"}) {
+    if (!fs::exists(dir / f)) return "plot_plan.py did not write " + std::string(f);
+  }
+  fs::remove(log);
+  return "";
+}
+
+}  // namespace
+
+int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
+  Args args = plan_args();
+  if (wants_help(argv)) {
+    out << kPlanUsage << "options:\n" << args.describe();
+    return 0;
+  }
+  args.parse(argv);
+  if (args.positional().size() != 1) {
+    throw UsageError("expected exactly one CONFIG.yaml, got " +
+                     std::to_string(args.positional().size()));
+  }
+  if (!args.has("out")) throw UsageError("--out DIR is required");
+  const std::string file = args.positional()[0];
+  PlanConfig cfg;
+  mpc::MpcProblem mp;
+  mpc::MpcInput in;
+  try {
+    cfg = load_config(file);
+    in.plan = cfg.plan;
+    in.robot = cfg.robot;
+    in.time = cfg.time;
+    // Start on the nominal plan's reverse-time DCM at `time` (at rest at t = 0), plus an offset.
+    {
+      mpc::MpcInput probe = in;
+      probe.dcm =
+          0.5 * (cfg.plan.initial_left.position + cfg.plan.initial_right.position).head<2>();
+      const mpc::MpcProblem p0 =
+          mpc::build_problem(probe, cfg.mpc.settings.weights, cfg.mpc.settings.options);
+      const mpc::MpcSolution nominal = mpc::decode(p0, p0.nominal_point());
+      in.dcm = nominal.dcm_reference.col(0) + cfg.dcm_offset;
+      const double w = std::sqrt(dynamics::kGravity / cfg.robot.com_height);
+      in.dcm_velocity = (in.dcm - nominal.vrp_reference.col(0)) * w;
+    }
+    in.step_regions = cfg.mpc.settings.step_regions;
+    mp = mpc::build_problem(in, cfg.mpc.settings.weights, cfg.mpc.settings.options);
+  } catch (const std::invalid_argument& e) {
+    err << "fmpc plan: " << e.what() << "\n";
+    return 2;
+  }
+  const fs::path dir = args.get("out", "");
+  fs::create_directories(dir);
+  if (args.has("export-cbf")) {
+    const fs::path cbf = args.get("export-cbf", "");
+    fs::create_directories(cbf);
+    mpc::export_cbf(mp, (cbf / "plan.cbf").string());
+  }
+  miqp::BnbSettings bnb = cfg.mpc.settings.bnb;
+  const mpc::MpcSolution sol = mpc::solve(mp, bnb);
+  json j;
+  j["title"] = cfg.description.empty() ? fs::path(file).stem().string() : cfg.description;
+  j["config"] = file;
+  j["robot"] = cfg.robot.name;
+  const mpc::MpcWeights& w = mp.weights;
+  j["weights"] = {{"q_xi", w.q_xi}, {"q_f", w.q_f}, {"q_v", w.q_v},         {"q_fp", w.q_fp},
+                  {"r_xi", w.r_xi}, {"r_f", w.r_f}, {"r_theta", w.r_theta}, {"steps", w.steps}};
+  const mpc::MpcOptions& o = cfg.mpc.settings.options;
+  j["options"] = {{"dt", o.dt},
+                  {"cop_inward_offset", o.cop_inward_offset},
+                  {"yaw_segments", o.yaw_segments},
+                  {"yaw_half_range", o.yaw_half_range}};
+  std::vector<std::size_t> window;
+  for (const mpc::StepVars& v : mp.steps) window.push_back(v.plan_index);
+  j["window"] = {{"t0", mp.t0},
+                 {"dt", mp.dt},
+                 {"samples", mp.samples},
+                 {"steps", window},
+                 {"t_end", mp.t0 + mp.samples * mp.dt}};
+  j["initial_dcm"] = {in.dcm.x(), in.dcm.y()};
+  j["nominal_steps"] = steps_json(cfg.plan, cfg.robot);
+  fd::FootstepPlan optimized = cfg.plan;
+  const bool ok = sol.status == miqp::MipStatus::optimal && sol.x.size() > 0;
+  if (sol.x.size() > 0) {
+    for (std::size_t i = 0; i < mp.steps.size(); ++i) {
+      optimized.steps[mp.steps[i].plan_index].position.head<2>() = sol.steps[i];
+      optimized.steps[mp.steps[i].plan_index].yaw = sol.yaws[i];
+    }
+  }
+  j["optimized_steps"] = steps_json(optimized, cfg.robot);
+  json adj = json::array();
+  for (std::size_t i = 0; i < mp.steps.size() && sol.x.size() > 0; ++i) {
+    const Eigen::Vector2d d = sol.steps[i] - mp.nominal_steps[i];
+    adj.push_back({{"index", mp.steps[i].plan_index},
+                   {"dx", d.x()},
+                   {"dy", d.y()},
+                   {"dyaw", sol.yaws[i] - mp.nominal_yaws[i]},
+                   {"segment", sol.yaw_segments[i]}});
+  }
+  j["adjustments"] = adj;
+  j["solver"] = {{"name", "bnb"},
+                 {"status", std::string(miqp::to_string(sol.status))},
+                 {"objective", json_number(sol.objective)},
+                 {"best_bound", json_number(sol.best_bound)},
+                 {"gap", json_number(sol.gap)},
+                 {"nodes", sol.nodes},
+                 {"solve_time_s", sol.solve_time_s},
+                 {"variables", mp.problem.num_vars()},
+                 {"rows", mp.problem.num_rows()}};
+  if (sol.x.size() > 0) {
+    j["dcm"] = trajectory(sol.times, sol.dcm);
+    j["dcm_velocity"] = trajectory(sol.times, sol.dcm_velocity);
+    j["vrp"] = trajectory(sol.times, sol.vrp);
+    j["vrp_reference"] = trajectory(sol.times, sol.vrp_reference);
+    j["dcm_reference"] = trajectory(sol.times, sol.dcm_reference);
+    // CoM from x' = ω(ξ − x) (2.2), ξ piecewise linear between samples, 20 RK4 substeps.
+    const double om = std::sqrt(dynamics::kGravity / cfg.robot.com_height);
+    Eigen::Matrix2Xd com(2, sol.dcm.cols());
+    // Starts at x = ξ_0: exact at rest (t = 0); for a later start the CoM is not part of the
+    // MPC state and this is only the CoM of a start from rest at ξ_0.
+    Eigen::Vector2d x = in.dcm;
+    com.col(0) = x;
+    for (Eigen::Index k = 0; k + 1 < sol.dcm.cols(); ++k) {
+      const int sub = 20;
+      const double h = mp.dt / sub;
+      for (int s = 0; s < sub; ++s) {
+        auto xi = [&](double a) {
+          return ((1.0 - a) * sol.dcm.col(k) + a * sol.dcm.col(k + 1)).eval();
+        };
+        const double a0 = static_cast<double>(s) / sub, a1 = static_cast<double>(s + 1) / sub;
+        const Eigen::Vector2d k1 = om * (xi(a0) - x);
+        const Eigen::Vector2d k2 = om * (xi(0.5 * (a0 + a1)) - (x + 0.5 * h * k1));
+        const Eigen::Vector2d k3 = om * (xi(0.5 * (a0 + a1)) - (x + 0.5 * h * k2));
+        const Eigen::Vector2d k4 = om * (xi(a1) - (x + h * k3));
+        x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      }
+      com.col(k + 1) = x;
+    }
+    j["com"] = trajectory(sol.times, com);
+  }
+  {
+    std::ofstream f(dir / "plan.json");
+    if (!f) {
+      err << "fmpc plan: cannot write " << (dir / "plan.json").string() << "\n";
+      return 1;
+    }
+    f << j.dump(1) << "\n";
+  }
+  out << "status " << miqp::to_string(sol.status) << ", " << mp.steps.size()
+      << " window steps, nodes " << sol.nodes << ", gap " << sol.gap << ", solve "
+      << sol.solve_time_s * 1e3 << " ms\n";
+  for (const auto& a : adj) {
+    out << "  step " << a["index"].get<std::size_t>() << ": dx " << a["dx"].get<double>() * 100
+        << " cm, dy " << a["dy"].get<double>() * 100 << " cm, dyaw " << a["dyaw"].get<double>()
+        << " rad\n";
+  }
+  if (!ok) return 1;
+  if (args.has("no-plot") || sol.x.size() == 0) return 0;
+  const std::string why = draw(args.get("python", "/usr/bin/python3"), dir);
+  if (!why.empty()) {
+    err << "fmpc plan: figure not drawn: " << why << "\n";
+    return 1;
+  }
+  out << "wrote " << (dir / "plan.json").string() << ", plan.png, plan.svg\n";
+  return 0;
 }
 
 }  // namespace fmpc::experiments
