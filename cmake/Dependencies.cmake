@@ -13,6 +13,10 @@ find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
 # urdfdom (the rigid-body model's URDF reader) through pkg-config.
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# Peer engines for the rigid-body cross-validation and `fmpc bench dynamics` (optional: the peer
+# library compiles stubs and the tests skip without them).
+find_package(mujoco QUIET)
+find_package(DART 6.12 QUIET COMPONENTS utils-urdf CONFIG)
 
 # SuiteSparse ships no CMake config on Debian 12: headers in /usr/include/suitesparse.
 find_path(SUITESPARSE_INCLUDE_DIR amd.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -15,6 +15,9 @@ set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp APPE
              PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)
+# MuJoCo and DART live in their own library (experiments/peers/).
+add_subdirectory(peers)
+target_link_libraries(fmpc_experiments PUBLIC fmpc_peers)
 
 add_executable(fmpc src/main.cpp)
 target_link_libraries(fmpc PRIVATE fmpc_experiments)

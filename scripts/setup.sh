@@ -11,7 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libsundials-dev libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev
   python3-matplotlib python3-numpy
-  liburdfdom-dev libmujoco-dev libqhull-dev libdart-dev
+  liburdfdom-dev libmujoco-dev libqhull-dev libdart-dev libdart-utils-urdf-dev
 )
 
 missing=()
