@@ -215,6 +215,25 @@ TEST(StepTiming, AdjustedTimingSatisfiesTheKneeBoundIndependently) {
   }
 }
 
+TEST(StepTiming, FixedGradientLoopReachesASmallAdjustment) {
+  // The dissertation's loop (gradient of the original timing kept, 4.24 feedback only) on the
+  // 0.2 m step: it reaches the bound, at a different point than the relinearized loop (its QP
+  // weighs the durations by the original gradients), with a larger regularization cost.
+  const auto plan = slow_plan(0.2);
+  TimingSettings s;
+  s.knee.max_bend = 0.2;
+  s.relinearize = false;
+  IcpPlanner p1(plan, planner_settings()), p2(plan, planner_settings());
+  const TimingResult fixed = optimize_step_timing(p1, plan, atlas_leg(), 0, s);
+  ASSERT_EQ(fixed.status, TimingStatus::converged);
+  EXPECT_NEAR(fixed.knee_bend, 0.2, 1e-4);
+  EXPECT_GT(fixed.iterations, 2);
+  s.relinearize = true;
+  const TimingResult newton = optimize_step_timing(p2, plan, atlas_leg(), 0, s);
+  ASSERT_EQ(newton.status, TimingStatus::converged);
+  EXPECT_GT(fixed.objective, newton.objective);  // the NLP optimum is the relinearized one
+}
+
 TEST(StepTiming, RefusesBadInput) {
   const auto plan = slow_plan(0.4);
   IcpPlanner planner(plan, planner_settings());
