@@ -6,6 +6,7 @@
 /// solution as incumbent, as the controller runs it); the peer solves exactly the same MIQCPs
 /// afterwards. See docs/mpc.md for the loop this runs in.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -95,7 +96,7 @@ struct Collected {
 
 struct RunOut {
   std::vector<Collected> problems;
-  std::vector<double> times, gaps, nodes, build_times;
+  std::vector<double> times, gaps, nodes, tick_times;
   long optimal = 0, failed = 0;
   double max_adjustment = 0.0;
   double final_dcm_error = 0.0;
@@ -196,6 +197,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     const RunOut run = closed_loop(m, node_limit, cbf);
     const Stats t = stats(run.times);
     const Stats nd = stats(run.nodes);
+    const Stats tick = stats(run.tick_times);
     const double max_gap =
         run.gaps.empty() ? 0.0 : *std::max_element(run.gaps.begin(), run.gaps.end());
     auto print = [&](const char* solver, std::size_t ticks, const Stats& ts, double gap,
@@ -206,9 +208,10 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
           << gap << std::setw(9) << nodes << notes << "\n";
     };
     std::ostringstream notes;
-    notes << run.optimal << " optimal, " << run.failed << " not; max step adjustment "
-          << std::setprecision(3) << run.max_adjustment * 100 << " cm; final DCM error "
-          << run.final_dcm_error * 100 << " cm";
+    notes << run.optimal << " optimal, " << run.failed << " not; tick (build+solve) median "
+          << std::setprecision(3) << tick.median * 1e3 << " ms, max " << tick.max * 1e3
+          << " ms; max step adjustment " << std::setprecision(3) << run.max_adjustment * 100
+          << " cm; final DCM error " << run.final_dcm_error * 100 << " cm";
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
     results.push_back({{"steps", m},
                        {"solver", "bnb"},
@@ -219,6 +222,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"max_gap", json_number(max_gap)},
                        {"median_nodes", nd.median},
                        {"optimal", run.optimal},
+                       {"median_tick_s", tick.median},
+                       {"max_tick_s", tick.max},
                        {"max_step_adjustment_m", run.max_adjustment},
                        {"warm_start", true}});
     if (run.failed > 0) rc = 1;

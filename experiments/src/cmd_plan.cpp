@@ -21,6 +21,7 @@
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/mpc/mpc_problem.hpp"
+#include "fmpc/mpc/polish.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
 
 extern char** environ;
@@ -41,6 +42,8 @@ const char* kPlanUsage =
     "  plan.png/.svg      footprints (nominal dashed, optimized solid), DCM/VRP/CoM traces,\n"
     "                     drawn by DIR/plot_plan.py with /usr/bin/python3 (python3-matplotlib)\n"
     "--export-cbf DIR writes the MIQCP exactly as the branch-and-bound received it (CBF).\n"
+    "--polish re-solves with the exact sin/cos (Ipopt, from the MIQCP solution) and reports how\n"
+    "far the piecewise approximation moved the optimum (plan.json \"polish\").\n"
     "Exit code 0 when solved to optimality and everything was written, 1 when the solve was\n"
     "not optimal or the figure could not be drawn, 2 for usage or config errors.\n";
 
@@ -49,6 +52,8 @@ Args plan_args() {
   a.option("out", true, "output folder (created if missing); required")
       .option("export-cbf", true, "write the MIQCP as CBF into this folder")
       .option("no-plot", false, "write plan.json only")
+      .option("polish", false,
+              "exact-rotation polish (true sin/cos, Ipopt) from the MIQCP solution")
       .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
       .option("help", false, "show this help");
   return a;
@@ -216,7 +221,7 @@ for key, style, lab in [("dcm", "-", "DCM (MPC)"), ("dcm_reference", ":", "DCM r
 ax.set_aspect("equal")
 ax.set_xlabel("x [m]"); ax.set_ylabel("y [m]")
 ax.set_title(p.get("title", "MPC plan") + "\nnominal footprints dashed, optimized solid")
-ax.legend(fontsize=7, loc="best")
+ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3)
 ax.autoscale_view()
 for key, lab in [("dcm", "DCM"), ("vrp", "VRP"), ("dcm_reference", "DCM ref")]:
     tr = p[key]
@@ -382,6 +387,32 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       com.col(k + 1) = x;
     }
     j["com"] = trajectory(sol.times, com);
+  }
+  if (args.has("polish") && ok) {
+    const mpc::PolishResult pol = mpc::polish_exact_rotation(mp, sol);
+    json ps = json::array();
+    for (std::size_t i = 0; i < pol.steps.size(); ++i) {
+      ps.push_back({{"index", mp.steps[i].plan_index},
+                    {"x", pol.steps[i].x()},
+                    {"y", pol.steps[i].y()},
+                    {"yaw", pol.yaws[i]}});
+    }
+    j["polish"] = {{"solver", "ipopt (mpc/src/polish.cpp TNLP)"},
+                   {"status", pol.status},
+                   {"iterations", pol.iterations},
+                   {"objective_piecewise", pol.objective_piecewise},
+                   {"objective_exact", pol.objective_exact},
+                   {"max_step_change_m", pol.max_step_change},
+                   {"max_yaw_change_rad", pol.max_yaw_change},
+                   {"max_trig_error_before", pol.max_trig_error_before},
+                   {"max_trig_error_after", pol.max_trig_error_after},
+                   {"max_constraint_violation", pol.max_cone_violation},
+                   {"steps", ps}};
+    out << "polish (exact sin/cos, Ipopt): " << pol.status << ", objective "
+        << pol.objective_piecewise << " -> " << pol.objective_exact << ", max step change "
+        << pol.max_step_change * 100 << " cm, max yaw change " << pol.max_yaw_change
+        << " rad, |c - cos|, |s - sin| " << pol.max_trig_error_before << " -> "
+        << pol.max_trig_error_after << "\n";
   }
   {
     std::ofstream f(dir / "plan.json");

@@ -37,11 +37,33 @@ class PolishNlp : public Ipopt::TNLP {
     }
     // Dense rows of A (small problems).
     Arow_ = Eigen::MatrixXd(p.A);
+    // Rows of the piecewise sin/cos to drop: any row with a binary, and any row whose variables
+    // are only one step's θ, c, s (e.g. the segment chords whose tightest big-M is zero: valid
+    // outer rows for the piecewise functions, but they cut off the exact cos/sin near the
+    // segment middles).
+    std::vector<int> trig_group(static_cast<std::size_t>(n), -1);
+    for (std::size_t i = 0; i < mpc.steps.size(); ++i) {
+      const StepVars& v = mpc.steps[i];
+      if (v.c < 0) continue;
+      for (int j : {v.theta, v.c, v.s})
+        trig_group[static_cast<std::size_t>(j)] = static_cast<int>(i);
+    }
     std::vector<bool> has_binary(static_cast<std::size_t>(p.num_rows()), false);
     for (int r = 0; r < p.num_rows(); ++r) {
       for (int j : p.integer_vars) {
         if (Arow_(r, j) != 0.0) has_binary[static_cast<std::size_t>(r)] = true;
       }
+      int group = -2;
+      bool only_trig = true, has_cs = false;
+      for (int j = 0; j < n; ++j) {
+        if (Arow_(r, j) == 0.0) continue;
+        const int g = trig_group[static_cast<std::size_t>(j)];
+        if (g < 0 || (group != -2 && g != group)) only_trig = false;
+        group = g;
+        const StepVars* sv = g >= 0 ? &mpc.steps[static_cast<std::size_t>(g)] : nullptr;
+        if (sv && (j == sv->c || j == sv->s)) has_cs = true;
+      }
+      if (only_trig && has_cs) has_binary[static_cast<std::size_t>(r)] = true;
     }
     int row = 0;
     for (const miqp::Cone& c : p.cones) {

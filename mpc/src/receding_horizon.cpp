@@ -194,17 +194,12 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   try {
     const MpcProblem mp = build_problem(in, settings_.weights, settings_.options);
     rec.variables = mp.problem.num_vars();
+    // The last accepted solution (in effect or still in flight) as the first incumbent, when it
+    // has the same window (same layout); feasible, since the constraints depend only on it.
     const Eigen::VectorXd* warm = nullptr;
-    if (settings_.warm_start && active_ && !records_.empty()) {
-      // The last accepted solve's vector, when it has the same window (same layout).
-      for (auto it = records_.rbegin(); it != records_.rend(); ++it) {
-        if (!it->accepted) continue;
-        if (it->first_step == first && it->steps.size() == m &&
-            active_->x.size() == mp.problem.num_vars()) {
-          warm = &active_->x;
-        }
-        break;
-      }
+    if (settings_.warm_start && last_x_.size() == mp.problem.num_vars() && last_first_ == first &&
+        last_m_ == m) {
+      warm = &last_x_;
     }
     sol = solve(mp, settings_.bnb, warm);
     rec.status = sol.status;
@@ -229,10 +224,13 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   }
   records_.push_back(rec);
   if (!rec.accepted) return;  // keep the previous solution (and the tracking law)
+  last_x_ = sol.x;
+  last_first_ = first;
+  last_m_ = m;
   if (settings_.solve_latency == 0.0 || !active_) {
     install(std::move(sol));
   } else {
-    pending_ = Pending{std::move(sol), records_.size() - 1};
+    pending_.push_back(Pending{std::move(sol), records_.size() - 1});
   }
 }
 
@@ -260,14 +258,14 @@ ControllerCommand RecedingHorizonController::update(double t, const Eigen::Vecto
     next_request_ = t + settings_.solve_period;
     cmd.new_solution = active_.has_value();
   }
-  if (pending_ && t >= pending_->solution.times.front() - 1e-9) {
-    install(std::move(pending_->solution));
-    pending_.reset();
+  // Solutions whose simulated solve time has elapsed take effect, in request order.
+  while (!pending_.empty() && t >= pending_.front().solution.times.front() - 1e-9) {
+    install(std::move(pending_.front().solution));
+    pending_.pop_front();
     cmd.new_solution = true;
   }
   if (t >= next_request_ - 1e-9) {
-    // One solve in flight at a time: a request falling while one is pending is skipped.
-    if (!pending_ && replanning_allowed(t)) request_solve(t, dcm, w);
+    if (replanning_allowed(t)) request_solve(t, dcm, w);
     while (next_request_ <= t + 1e-9) next_request_ += settings_.solve_period;
   }
 

@@ -128,9 +128,11 @@ TEST(Table21Plans, TurningPlanStepsAreReachableAndThePolishIsClose) {
   ASSERT_TRUE(pol.success) << pol.status;
   EXPECT_LT(pol.max_trig_error_after, 1e-7);
   EXPECT_LT(pol.max_cone_violation, 1e-6);
-  EXPECT_LT(pol.max_step_change, 0.05);
+  // The piecewise approximation error (< 0.01 in c, s) moves the optimum by millimetres.
+  EXPECT_LT(pol.max_step_change, 0.01);
+  EXPECT_LT(pol.max_yaw_change, 0.02);
   EXPECT_LT(std::abs(pol.objective_exact - pol.objective_piecewise),
-            0.05 * std::max(1.0, std::abs(pol.objective_piecewise)));
+            0.02 * std::max(1.0, std::abs(pol.objective_piecewise)));
   std::printf(
       "polish: objective %.6g -> %.6g, max step change %.2e m, yaw change %.2e rad, "
       "trig error %.2e -> %.2e, %d iterations\n",

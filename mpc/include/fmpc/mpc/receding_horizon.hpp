@@ -8,6 +8,7 @@
 /// the adjusted step. A failed solve (any status but optimal, e.g. the node budget exceeded or an
 /// exception while building) keeps the previous solution and is recorded. See docs/mpc.md.
 
+#include <deque>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -135,7 +136,10 @@ class RecedingHorizonController {
   const dynamics::OmegaTrajectory* omega_ = nullptr;
   std::vector<dynamics::Phase> phases_;
   std::optional<MpcSolution> active_;
-  std::optional<Pending> pending_;
+  std::deque<Pending> pending_;  ///< solutions in flight, in request order
+  Eigen::VectorXd last_x_;       ///< last accepted solution vector (the next incumbent)
+  std::size_t last_first_ = 0;
+  std::size_t last_m_ = 0;
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
   double next_request_ = 0.0;
