@@ -29,6 +29,8 @@
 #include "fmpc/wbc/feedback_input.hpp"
 #include "fmpc/wbc/feedback_qp.hpp"
 #include "fmpc/wbc/plan_inversion.hpp"
+#include "fmpc/wbc/simple_adjustment.hpp"
+#include "fmpc/wbc/swing_descent.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -45,7 +47,9 @@ const char* kBenchIcpUsage =
     "250 Hz with the measured ICP pushed off the reference in every swing (0.04-0.14 m, a new\n"
     "direction each step, decaying over 0.3 s). Per variant: the QP alone (IcpFeedbackQp::solve:\n"
     "build and active-set solve, warm-started) and the whole tick (support and reach rows on a\n"
-    "contact change, reference evaluation, step-adjustment multipliers, QP, speed-up), median\n"
+    "contact change, reference evaluation, step-adjustment multipliers, QP, speed-up: the\n"
+    "closed form 3.10-3.13, or for simple_descent one gradient-descent iteration 3.47-3.51 on\n"
+    "the QP cost re-timed by gamma(T), each cost a second QP solve), median\n"
     "and 99th percentile over all ticks of all repetitions. Every K-th tick's QP is also solved\n"
     "by our interior point (setup + solve) and Ipopt; their medians, the ratio to ours and the\n"
     "largest difference in x are reported. Targets (issue 6): QP <= 3 us, tick <= 10 us median\n"
@@ -69,6 +73,7 @@ struct Variant {
   bool angular = true;
   bool speed_up = false;
   bool step_adjustment = true;
+  bool descent = false;  ///< optimization-based speed-up (3.47-3.51), one iteration per tick
 };
 
 std::vector<Variant> variants() {
@@ -78,6 +83,7 @@ std::vector<Variant> variants() {
       {"simple_no_slack", M::simple, 1, false, true, false, true},
       {"simple_no_angular", M::simple, 1, true, false, false, true},
       {"simple_speed_up", M::simple, 1, true, true, true, true},
+      {"simple_descent", M::simple, 1, true, true, false, true, true},
       {"feedback_only", M::simple, 1, true, false, false, false},
       {"plan_inversion", M::plan_inversion, 2, true, true, false, true},
       {"plan_inversion_no_slack", M::plan_inversion, 2, false, true, false, true},
@@ -193,7 +199,13 @@ class TickRunner {
  public:
   TickRunner(const Variant& v, const fd::FootstepPlan& plan, const fd::IcpPlanner& planner,
              const wbc::PlanInversion& inversion, const fd::RobotDescription& robot)
-      : v_(v), plan_(plan), planner_(planner), inversion_(inversion), qp_(settings(v)) {
+      : v_(v),
+        plan_(plan),
+        planner_(planner),
+        inversion_(inversion),
+        qp_(settings(v)),
+        probe_(settings(v)),
+        descent_(descent_settings()) {
     const double margin = v.model == wbc::StepAdjustmentModel::plan_inversion
                               ? robot.cmp_margin_plan_inversion
                               : robot.cmp_margin;
@@ -203,10 +215,21 @@ class TickRunner {
       reach_A_.push_back(r.A());
       reach_b_.push_back(r.b());
     }
-    min_swing_ = 0.6 * plan.steps[0].swing_time;
+    min_swing_ = kMinSwing;
     in_.gamma.resize(v.num_steps);
     in_.nominal_steps.resize(v.num_steps, 2);
     scratch_.gamma.resize(v.num_steps);
+  }
+
+  static constexpr double kMinSwing = 0.6;  // minimum swing after a speed-up [s] (issue 6)
+
+  static wbc::SwingDescentSettings descent_settings() {
+    wbc::SwingDescentSettings d;
+    d.gain = 0.02;
+    d.min_time = kMinSwing;
+    d.max_time = 1.4;
+    d.iterations_per_tick = 1;
+    return d;
   }
 
   static wbc::FeedbackQpSettings settings(const Variant& v) {
@@ -220,8 +243,11 @@ class TickRunner {
 
   void reset() {
     qp_.reset();
+    probe_.reset();
     phase_ = static_cast<std::size_t>(-1);
     step_ = static_cast<std::size_t>(-1);
+    speed_up_sum_ = 0.0;
+    speed_up_ticks_ = 0;
   }
 
   // The whole tick; `qp_seconds` receives the time of the QP alone.
@@ -232,12 +258,16 @@ class TickRunner {
     if (ph != phase_) {
       const PhaseRows& r = phases_[ph];
       qp_.set_support(r.cop_A, r.cop_b, r.cmp_A, r.cmp_b);
+      if (v_.descent) probe_.set_support(r.cop_A, r.cop_b, r.cmp_A, r.cmp_b);
+      if (v_.descent && r.kind == fd::PhaseKind::swing)
+        descent_.start(planner_.step_durations(r.step).swing());
       phase_ = ph;
     }
     const std::size_t i = wbc::upcoming_step(planner_, k.t);
     if (i != step_) {  // new upcoming steps: their reach rows (3.46)
       for (int j = 0; j < v_.num_steps; ++j)
         qp_.set_step_region(j, reach_A_[i + j], reach_b_[i + j]);
+      if (v_.descent) probe_.set_step_region(0, reach_A_[i], reach_b_[i]);
       step_ = i;
     }
     // Reference and step-adjustment multipliers (3.19 or 3.28).
@@ -259,12 +289,46 @@ class TickRunner {
           fd::swing_speed_up(k.dcm, ref.dcm, planner_.sample(ts + T).dcm, ref.cmp,
                              planner_.settings().omega, k.t - ts, T, min_swing_);
       speed_up_sum_ += su.time_advance;
+      ++speed_up_ticks_;
+    }
+    // Optimization-based speed-up (3.47-3.51): one descent iteration on J(T) = the feedback
+    // QP's optimum with the simple adjustment re-timed to swing time T (the reference ICP and γ
+    // recursed back from the constant-CMP corner, 3.22-3.29), plus R_t (T − T_desired)².
+    if (v_.descent && phases_[phase_].kind == fd::PhaseKind::swing) {
+      const double ts = planner_.swing_start(i);
+      const double T_desired = planner_.step_durations(i).swing();
+      wbc::SimpleAdjustmentInput si;
+      si.omega = planner_.settings().omega;
+      si.next_transfer = i + 1 < planner_.step_count()
+                             ? planner_.step_durations(i + 1).initial_transfer
+                             : planner_.final_transfer_durations()[0];
+      si.transfer_split = 1.0;
+      si.remaining_swing = std::max(0.0, ts + T_desired - k.t);
+      const Eigen::Vector2d corner = wbc::predicted_corner_icp(
+          si, in_.b + in_.gamma[0] * in_.nominal_steps.row(0).transpose(), in_.cmp_ref);
+      probe_in_ = in_;
+      const auto cost = [&](double T) {
+        si.remaining_swing = std::max(0.0, ts + T - k.t);
+        const double gamma = wbc::simple_step_multiplier(si);
+        const Eigen::Vector2d ref = in_.cmp_ref + gamma * (corner - in_.cmp_ref);
+        probe_in_.gamma[0] = gamma;
+        probe_in_.b = ref - gamma * in_.nominal_steps.row(0).transpose();
+        const wbc::FeedbackOutput& o = probe_.solve(probe_in_);
+        const double J = o.status == miqp::Status::solved ? o.objective : 1e9;
+        return J + 0.5 * (T - T_desired) * (T - T_desired);
+      };
+      descent_.iterate(cost);
+      speed_up_sum_ += T_desired - descent_.time();
+      ++speed_up_ticks_;
     }
     return out;
   }
 
   wbc::IcpFeedbackQp& qp() { return qp_; }
-  double speed_up_sum() const { return speed_up_sum_; }
+  /// Mean swing shortening [s] over the swing ticks since the last reset.
+  double mean_speed_up() const {
+    return speed_up_ticks_ > 0 ? speed_up_sum_ / speed_up_ticks_ : 0.0;
+  }
 
  private:
   Variant v_;
@@ -272,6 +336,9 @@ class TickRunner {
   const fd::IcpPlanner& planner_;
   const wbc::PlanInversion& inversion_;
   wbc::IcpFeedbackQp qp_;
+  wbc::IcpFeedbackQp probe_;  // candidate swing times of the descent (keeps qp_'s warm start)
+  wbc::SwingTimeDescent descent_;
+  wbc::FeedbackInput probe_in_;
   std::vector<PhaseRows> phases_;
   std::vector<Eigen::MatrixX2d> reach_A_;
   std::vector<Eigen::VectorXd> reach_b_;
@@ -281,6 +348,7 @@ class TickRunner {
   std::size_t step_ = static_cast<std::size_t>(-1);
   double min_swing_ = 0.0;
   double speed_up_sum_ = 0.0;
+  int speed_up_ticks_ = 0;
 };
 
 struct PeerStats {
@@ -348,6 +416,7 @@ int cmd_bench_icp(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     tick_times.reserve(ticks.size() * static_cast<std::size_t>(reps));
     int solved = 0, active = 0;
     long iterations = 0;
+    double mean_speed_up = 0.0;
     for (int r = -1; r < reps; ++r) {  // r = -1: warm-up, not recorded
       runner.reset();
       for (const Tick& k : ticks) {
@@ -364,6 +433,7 @@ int cmd_bench_icp(const CommandArgs& argv, std::ostream& out, std::ostream& err)
           active += runner.qp().raw_result().active_set.inequalities.empty() ? 0 : 1;
         }
       }
+      if (r == 0) mean_speed_up = runner.mean_speed_up();
     }
     // Peers on the same QPs.
     PeerStats ipm, ipopt;
@@ -407,7 +477,8 @@ int cmd_bench_icp(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     j["adjusted_steps"] = v.num_steps;
     j["slack"] = v.slack;
     j["angular_momentum"] = v.angular;
-    j["speed_up"] = v.speed_up;
+    j["speed_up"] = v.speed_up ? "dynamics" : (v.descent ? "descent" : "none");
+    j["mean_swing_shortening_s"] = mean_speed_up;
     j["step_adjustment"] = v.step_adjustment;
     j["ticks"] = ticks.size();
     j["repetitions"] = reps;
