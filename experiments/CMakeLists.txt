@@ -10,8 +10,8 @@ foreach(lib fmpc_sim fmpc_mpc fmpc_wbc)
     target_link_libraries(fmpc_experiments PUBLIC ${lib})
   endif()
 endforeach()
-# `fmpc plan-icp`, `fmpc timing` and `fmpc sim` run their plot scripts from the source tree.
-set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp APPEND
+# `fmpc plan-icp`, `fmpc timing`, `fmpc sim` and `fmpc figures` run plot scripts from the source tree.
+set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp src/cmd_figures.cpp APPEND
              PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)
