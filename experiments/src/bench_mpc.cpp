@@ -20,6 +20,7 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/miqp/bonmin_adapter.hpp"
+#include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
 
 namespace fmpc::experiments {
@@ -35,6 +36,7 @@ const char* kUsage =
     "weights) with a 270 N forward push of 0.1 s midway through the third step, once per m of\n"
     "--steps. Every MPC tick's MIQCP is solved by our branch-and-bound in the loop (previous\n"
     "solution as incumbent) and, with --peer bonmin, by Bonmin on exactly the same problems.\n"
+    "Rows: bnb (in the loop, warm), bnb_cold (the same problems, no incumbent), bonmin.\n"
     "Prints median, p90 and max solve time, nodes and gap per (m, solver); --json OUT writes\n"
     "{\"results\": [{\"steps\", \"solver\", \"ticks\", \"median_s\", \"p90_s\", \"max_s\",\n"
     "\"max_gap\", \"median_nodes\", ...}]}.\n"
@@ -145,8 +147,15 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   const double t_end = plan.duration() + 1.0;
   for (int i = 0; i * dt <= t_end + 1e-9; ++i) {
     const double t = i * dt;
+    // Wall time of a tick that solved (problem build + solve + decode): reported only.
+    const std::size_t before = ctrl.records().size();
+    const auto c0 = std::chrono::steady_clock::now();
     const mpc::ControllerCommand cmd = ctrl.update(
         t, Eigen::Vector3d(x.x(), x.y(), robot.com_height), Eigen::Vector3d(v.x(), v.y(), 0.0));
+    const auto c1 = std::chrono::steady_clock::now();
+    if (ctrl.records().size() > before) {
+      out.tick_times.push_back(std::chrono::duration<double>(c1 - c0).count());
+    }
     const Eigen::Vector2d f = (t >= t_push - 1e-9 && t < t_push + 0.1 - 1e-9)
                                   ? Eigen::Vector2d(270.0, 0.0)
                                   : Eigen::Vector2d::Zero();
@@ -188,7 +197,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
   const std::string cbf = args.get("export-cbf", "");
 
   json results = json::array();
-  out << std::left << std::setw(4) << "m" << std::setw(8) << "solver" << std::setw(7) << "ticks"
+  out << std::left << std::setw(4) << "m" << std::setw(9) << "solver" << std::setw(7) << "ticks"
       << std::setw(12) << "median_ms" << std::setw(10) << "p90_ms" << std::setw(10) << "max_ms"
       << std::setw(11) << "max_gap" << std::setw(9) << "nodes"
       << "notes\n";
@@ -198,11 +207,12 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     const Stats t = stats(run.times);
     const Stats nd = stats(run.nodes);
     const Stats tick = stats(run.tick_times);
+    double cold_median = 0.0;
     const double max_gap =
         run.gaps.empty() ? 0.0 : *std::max_element(run.gaps.begin(), run.gaps.end());
     auto print = [&](const char* solver, std::size_t ticks, const Stats& ts, double gap,
                      double nodes, const std::string& notes) {
-      out << std::left << std::setw(4) << m << std::setw(8) << solver << std::setw(7) << ticks
+      out << std::left << std::setw(4) << m << std::setw(9) << solver << std::setw(7) << ticks
           << std::setw(12) << std::setprecision(4) << ts.median * 1e3 << std::setw(10)
           << ts.p90 * 1e3 << std::setw(10) << ts.max * 1e3 << std::setw(11) << std::setprecision(2)
           << gap << std::setw(9) << nodes << notes << "\n";
@@ -227,6 +237,35 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"max_step_adjustment_m", run.max_adjustment},
                        {"warm_start", true}});
     if (run.failed > 0) rc = 1;
+    {
+      // The same MIQCPs re-solved by our B&B without the incumbent (as Bonmin gets them).
+      std::vector<double> ct, cn, cg;
+      long optimal = 0;
+      for (const Collected& c : run.problems) {
+        miqp::BranchAndBound bnb;
+        bnb.setup(c.problem, mpc::default_bnb_settings());
+        const miqp::BnbResult& r = bnb.solve();
+        ct.push_back(r.solve_time_s);
+        cn.push_back(static_cast<double>(r.nodes));
+        cg.push_back(r.gap);
+        if (r.status == miqp::MipStatus::optimal) ++optimal;
+      }
+      const Stats st = stats(ct), sn = stats(cn);
+      const double g = cg.empty() ? 0.0 : *std::max_element(cg.begin(), cg.end());
+      print("bnb_cold", ct.size(), st, g, sn.median,
+            std::to_string(optimal) + " optimal; no incumbent, same problems");
+      results.push_back({{"steps", m},
+                         {"solver", "bnb_cold"},
+                         {"ticks", ct.size()},
+                         {"median_s", st.median},
+                         {"p90_s", st.p90},
+                         {"max_s", st.max},
+                         {"max_gap", json_number(g)},
+                         {"median_nodes", sn.median},
+                         {"optimal", optimal},
+                         {"warm_start", false}});
+      cold_median = st.median;
+    }
     if (peer == "bonmin") {
       std::vector<double> times, nodes, gaps;
       double max_diff = 0.0;
@@ -248,7 +287,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       const double bgap = gaps.empty() ? 0.0 : *std::max_element(gaps.begin(), gaps.end());
       std::ostringstream bnotes;
       bnotes << optimal << " optimal; median ratio bonmin/bnb " << std::setprecision(3)
-             << (t.median > 0 ? bt.median / t.median : 0.0)
+             << (t.median > 0 ? bt.median / t.median : 0.0) << ", bonmin/bnb_cold "
+             << (cold_median > 0 ? bt.median / cold_median : 0.0)
              << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2)
              << max_diff;
       print("bonmin", times.size(), bt, bgap, bn.median, bnotes.str());
