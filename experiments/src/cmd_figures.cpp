@@ -1,13 +1,263 @@
-// `fmpc figures`: not built yet (issue 8); its owner replaces this file.
-#include <ostream>
+/// @file cmd_figures.cpp
+/// `fmpc figures --out DIR`: the dissertation-analog figure set regenerated from fresh runs of
+/// the toolkit's own commands (plan, sim, timing, plan-icp, sweep + the polar/capturability
+/// scripts), each in its own folder next to the data it was drawn from, with a markdown index
+/// that lists every figure, its status and the command that made it.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "fmpc/experiments/args.hpp"
+#include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/commands.hpp"
 
-namespace fmpc::experiments {
+#ifndef FMPC_SCRIPTS_DIR
+#define FMPC_SCRIPTS_DIR "scripts"
+#endif
 
-int cmd_figures(const CommandArgs& /*args*/, std::ostream& /*out*/, std::ostream& err) {
-  err << "fmpc figures: not implemented yet (issue 8)\n";
-  return 1;
+extern char** environ;
+
+namespace fmpc::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kFiguresUsage =
+    "usage: fmpc figures --out DIR [--only ID[,ID...]] [--jobs N] [--python PATH] [--list]\n"
+    "Regenerates the figure set from fresh runs, one folder per figure under DIR, each with\n"
+    "the PNG and SVG and the CSV/JSON they were drawn from, and DIR/index.md listing every\n"
+    "figure with its status and the command that made it. Push sweeps resume (their folders\n"
+    "are kept), so a rerun only computes what is missing. --list prints the figure ids.\n"
+    "Exit code 0 when every selected figure was made, 1 when some could not be (see\n"
+    "index.md), 2 for usage errors.\n";
+
+// One figure: an fmpc command and, for sweeps, a plot script run on its results.csv.
+struct Figure {
+  std::string id;
+  std::string what;                  ///< dissertation analog
+  std::vector<std::string> command;  ///< fmpc arguments; "{OUT}" is the figure folder
+  std::vector<std::string> plot;     ///< script and arguments ("{OUT}" as above); may be empty
+};
+
+std::vector<Figure> figure_set(const std::string& data, const std::string& scripts) {
+  const std::string atlas_weight = "1530.36";  // 156 kg x 9.81 m/s^2
+  std::vector<Figure> f;
+  for (int k = 1; k <= 3; ++k)
+    f.push_back({"fig2_" + std::to_string(8 + k) + "_mpc_plan_" + std::to_string(k),
+                 "Figure 2." + std::to_string(8 + k) + ": MPC footstep plan, Table 2.1 row " +
+                     std::to_string(k),
+                 {"plan", data + "/mpc/plan_" + std::to_string(k) + ".yaml", "--out", "{OUT}"},
+                 {}});
+  const std::vector<std::pair<std::string, std::string>> sims{
+      {"fig2_13_mpc_walk", "escher_mpc_walk_0.5m"},
+      {"fig2_14_mpc_turn", "escher_mpc_turn"},
+      {"fig2_15_mpc_cinder_blocks", "escher_mpc_cinder_blocks"},
+      {"fig2_19_mpc_push_forward", "escher_mpc_push_forward_270n"},
+      {"fig2_20_mpc_push_lateral", "escher_mpc_push_lateral_210n"},
+      {"fig2_21_mpc_push_two", "escher_mpc_push_lateral_180n_forward_220n"},
+      {"fig2_25_mpc_no_prediction", "escher_mpc_walk_0.5m_no_prediction"},
+  };
+  const std::vector<std::string> sim_titles{"Figure 2.13: walking, DCM/VRP traces",
+                                            "Figure 2.14: turning",
+                                            "Figure 2.15: cinder blocks",
+                                            "Figure 2.19: forward push recovery",
+                                            "Figure 2.20: lateral push recovery",
+                                            "Figure 2.21: two pushes",
+                                            "Figure 2.25: without DCM prediction (with: fig2_13)"};
+  for (std::size_t i = 0; i < sims.size(); ++i)
+    f.push_back({sims[i].first,
+                 sim_titles[i],
+                 {"sim", data + "/sims/" + sims[i].second + ".yaml", "--out", "{OUT}"},
+                 {}});
+  const std::vector<std::vector<std::string>> sweeps{
+      {"fig3_8_push_variants", "Figure 3.8: max push, feedback variants", "variant",
+       "speed,plan.step_length"},
+      {"fig3_9_angular_momentum", "Figure 3.9: max push, angular momentum on/off",
+       "controller.angular_momentum", "variant"},
+      {"fig3_10_speed_up", "Figure 3.10: max push, dynamics vs optimization speed-up",
+       "controller.speed_up", "speed,controller.angular_momentum"},
+      {"fig3_11_step_adjustment", "Figure 3.11: max push, simple vs plan-inversion adjustment",
+       "variant", "speed,plan.step_length"},
+  };
+  for (const auto& s : sweeps)
+    f.push_back(
+        {s[0],
+         s[1],
+         {"sweep", data + "/sweeps/" + s[0] + ".yaml", "--out", "{OUT}", "--resume", "--progress",
+          "lines"},
+         {scripts + "/plot_push_polar.py", "{OUT}/results.csv", "{OUT}/" + s[0], "--series", s[2],
+          "--panels", s[3], "--scale", atlas_weight, "--unit", "body weights", "--title", s[1]}});
+  f.push_back({"fig4_7_timing",
+               "Figure 4.7: step timing for a knee bound, 0.2/0.4/0.6 m steps",
+               {"timing", data + "/timing/slow_0.2m.yaml", data + "/timing/slow_0.4m.yaml",
+                data + "/timing/slow_0.6m.yaml", "--max-knee-bend",
+                "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0,1.1,1.2,1.3,1.4", "--out", "{OUT}"},
+               {}});
+  for (const char* plan :
+       {"straight_4x0.2m", "turning_8x0.2rad", "stairs_3x0.3m", "cinder_blocks_8"})
+    f.push_back({std::string("icp_plan_") + plan,
+                 std::string("ICP/CMP reference of ") + plan + " (chapters 3-4 planner)",
+                 {"plan-icp", data + "/plans/" + plan + ".yaml", "--out", "{OUT}"},
+                 {}});
+  f.push_back({"capturability",
+               "N-step capture margins (Koolen et al.) over step time, reach, foot, CMP margin",
+               {"sweep", data + "/sweeps/capturability_atlas.yaml", "--out", "{OUT}", "--resume",
+                "--progress", "lines"},
+               {scripts + "/plot_capturability.py", "{OUT}/results.csv", "{OUT}/capturability"}});
+  return f;
+}
+
+std::vector<std::string> substitute(const std::vector<std::string>& args, const std::string& out) {
+  std::vector<std::string> r;
+  for (std::string a : args) {
+    for (std::size_t p = a.find("{OUT}"); p != std::string::npos; p = a.find("{OUT}"))
+      a.replace(p, 5, out);
+    r.push_back(a);
+  }
+  return r;
+}
+
+std::string shell_line(const std::vector<std::string>& args) {
+  std::string s;
+  for (const std::string& a : args) {
+    const bool plain = a.find_first_of(" '\"$\\;&|<>*?()") == std::string::npos && !a.empty();
+    s += (s.empty() ? "" : " ") + (plain ? a : "'" + a + "'");
+  }
+  return s;
+}
+
+// Runs a program (no shell), stdout and stderr appended to `log`; returns its exit code.
+int run_program(const std::vector<std::string>& argv_s, const fs::path& log) {
+  std::vector<char*> argv;
+  for (const std::string& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return 127;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::vector<std::string> files_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  if (!fs::exists(dir)) return names;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".png" || ext == ".svg" || ext == ".csv" || ext == ".json"))
+      names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace
+
+int cmd_figures(const CommandArgs& args, std::ostream& out, std::ostream& err) {
+  Args a;
+  a.option("out", true, "output folder (created if missing); required")
+      .option("only", true, "comma list of figure ids (default: all; see --list)")
+      .option("jobs", true, "threads for the sweeps (default: hardware threads)")
+      .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
+      .option("list", false, "print the figure ids and exit")
+      .option("help", false, "show this help");
+  if (wants_help(args)) {
+    out << kFiguresUsage << a.describe();
+    return 0;
+  }
+  a.parse(args);
+  const std::string scripts = FMPC_SCRIPTS_DIR;
+  const std::string data = (fs::path(scripts).parent_path() / "data").string();
+  const std::vector<Figure> all = figure_set(data, scripts);
+  if (a.has("list")) {
+    for (const Figure& f : all) out << f.id << "  " << f.what << "\n";
+    return 0;
+  }
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  std::set<std::string> only;
+  if (a.has("only")) {
+    std::stringstream ss(a.get("only", ""));
+    for (std::string id; std::getline(ss, id, ',');) {
+      if (std::none_of(all.begin(), all.end(), [&](const Figure& f) { return f.id == id; }))
+        throw UsageError("--only: unknown figure '" + id + "' (see --list)");
+      only.insert(id);
+    }
+  }
+  const std::string python = a.get("python", "/usr/bin/python3");
+  const int hw = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  const std::string jobs = std::to_string(a.get_int("jobs", hw));
+  const fs::path root = a.get("out", "");
+  fs::create_directories(root);
+
+  std::ostringstream index;
+  index << "# Figure set\n\nMade by `fmpc figures --out " << root.string()
+        << "`. Each figure's folder holds its PNG/SVG, the CSV/JSON it was drawn from and "
+           "`log.txt`.\n\n| id | figure | status | files | command |\n|---|---|---|---|---|\n";
+  int failed = 0, made = 0;
+  for (const Figure& f : all) {
+    if (!only.empty() && only.count(f.id) == 0) continue;
+    const fs::path dir = root / f.id;
+    fs::create_directories(dir);
+    const fs::path log = dir / "log.txt";
+    std::vector<std::string> cmd = substitute(f.command, dir.string());
+    if (cmd.front() == "sweep") {
+      cmd.push_back("--jobs");
+      cmd.push_back(jobs);
+    }
+    err << "figures: " << f.id << " ..." << std::flush;
+    const auto t0 = std::chrono::steady_clock::now();
+    int code = 0;
+    {
+      std::ofstream lout(log, std::ios::app);
+      lout << "$ fmpc " << shell_line(cmd) << "\n";
+      code = run_cli(cmd, lout, lout);
+    }
+    std::string command = "fmpc " + shell_line(cmd);
+    if (code == 0 && !f.plot.empty()) {
+      std::vector<std::string> plot = substitute(f.plot, dir.string());
+      plot.insert(plot.begin(), python);
+      { std::ofstream(log, std::ios::app) << "$ " << shell_line(plot) << "\n"; }
+      code = run_program(plot, log);
+      command += " && " + shell_line(plot);
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::vector<std::string> files = files_in(dir);
+    const bool has_png = std::any_of(files.begin(), files.end(), [](const std::string& n) {
+      return n.size() > 4 && n.substr(n.size() - 4) == ".png";
+    });
+    const bool ok = code == 0 && has_png;
+    (ok ? made : failed) += 1;
+    err << (ok ? " done" : " FAILED (exit " + std::to_string(code) + ", see log.txt)") << " ("
+        << std::fixed << std::setprecision(1) << s << " s)\n";
+    std::string listed;
+    for (const std::string& n : files) listed += (listed.empty() ? "" : ", ") + n;
+    index << "| " << f.id << " | " << f.what << " | "
+          << (ok ? "made" : "**not made** (exit " + std::to_string(code) + ", log.txt)") << " | "
+          << listed << " | `" << command << "` |\n";
+  }
+  {
+    std::ofstream idx(root / "index.md");
+    idx << index.str();
+  }
+  out << "figures: " << made << " made, " << failed
+      << " not made; index: " << (root / "index.md").string() << "\n";
+  return failed == 0 ? 0 : 1;
 }
 
 }  // namespace fmpc::experiments
