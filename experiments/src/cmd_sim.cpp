@@ -1,13 +1,269 @@
-// `fmpc sim`: not built yet (issue 5); its owner replaces this file.
-#include <ostream>
+/// @file cmd_sim.cpp
+/// `fmpc sim CONFIG.yaml --out DIR`: one closed-loop run (docs/closed_loop.md) writing
+/// summary.json, timeseries.csv, timings.json, sim_meta.json and a figure (sim.png/.svg by
+/// scripts/plot_sim.py).
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "fmpc/experiments/args.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+
+#if __has_include("fmpc/experiments/rigid_sim_run.hpp")
+#include "fmpc/experiments/rigid_sim_run.hpp"
+#define FMPC_HAVE_RIGID_SIM_RUN 1
+#endif
+
+#ifndef FMPC_SCRIPTS_DIR
+#define FMPC_SCRIPTS_DIR "scripts"
+#endif
+
+extern char** environ;
 
 namespace fmpc::experiments {
+namespace {
 
-int cmd_sim(const CommandArgs& /*args*/, std::ostream& /*out*/, std::ostream& err) {
-  err << "fmpc sim: not implemented yet (issue 5)\n";
-  return 1;
+namespace fs = std::filesystem;
+
+const char* kSimUsage =
+    "usage: fmpc sim CONFIG.yaml --out DIR [--no-plot] [--python PATH]\n"
+    "Runs one closed-loop walk (controller: icp variants or mpc; simulator: reduced-order, or\n"
+    "rigid_body where built) described by CONFIG.yaml (docs/closed_loop.md; examples in\n"
+    "data/sims/) and writes into DIR:\n"
+    "  summary.json     controller, scenario, fell, fall_time_s, steps (nominal, planned,\n"
+    "                   achieved), max_step_adjustment_m, solves, failed_solves,\n"
+    "                   max_cmp_outside_support_m\n"
+    "  timeseries.csv   t, com, dcm, dcm_ref, vrp, cop, cmp, then runner and controller extras\n"
+    "  timings.json     measured wall-clock time of each controller tick\n"
+    "  sim_meta.json    robot, plan and settings used by the figure\n"
+    "  sim.png/.svg     DCM/VRP/CoP/CMP traces and footprints (scripts/plot_sim.py, run with\n"
+    "                   /usr/bin/python3 and python3-matplotlib)\n"
+    "With --max-push DEG[,DEG...]: bisection on the force (to 2 N) of a push of --push-duration\n"
+    "(0.1 s) starting at the middle of the swing of step --push-step (2), per direction;\n"
+    "writes DIR/max_push.json (the config's own pushes are dropped).\n"
+    "The reduced-order simulator is a point-mass model, not a full-body robot.\n"
+    "Exit code 0 when the run was written (fallen or not), 2 for usage errors or an invalid\n"
+    "config, 1 when the figure could not be drawn (the other files are still written).\n";
+
+Args sim_args() {
+  Args a;
+  a.option("out", true, "output folder (created if missing); required")
+      .option("no-plot", false, "write the data files only")
+      .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
+      .option("max-push", true,
+              "instead of one run: bisect the largest recoverable push for each direction "
+              "(degrees, comma-separated) and write max_push.json")
+      .option("push-step", true, "step whose mid-swing starts the push (default 2)")
+      .option("push-duration", true, "push duration in seconds (default 0.1)")
+      .option("help", false, "show this help");
+  return a;
+}
+
+int run_process(const std::vector<std::string>& argv, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Draws DIR/sim.{png,svg}; returns "" or the reason it could not.
+std::string draw(const std::string& python, const fs::path& dir) {
+  const std::string script = std::string(FMPC_SCRIPTS_DIR) + "/plot_sim.py";
+  const fs::path log = dir / "plot_sim.log";
+  fs::remove(log);
+  if (::access(python.c_str(), X_OK) != 0)
+    return python + " not found (install python3 and python3-matplotlib: scripts/setup.sh)";
+  if (run_process({python, "-c", "import matplotlib"}, log) != 0)
+    return python + " has no matplotlib (install python3-matplotlib: scripts/setup.sh)";
+  if (!fs::exists(script)) return "the plot script " + script + " is missing";
+  if (run_process({python, script, dir.string()}, log) != 0) {
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return script + " failed:\n" + text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
+  }
+  for (const char* f : {"sim.png", "sim.svg"})
+    if (!fs::exists(dir / f)) return script + " did not write " + (dir / f).string();
+  fs::remove(log);
+  return "";
+}
+
+nlohmann::json meta_json(const ClosedLoopConfig& c, const std::string& file) {
+  nlohmann::json m;
+  m["config"] = file;
+  m["model"] = c.simulator == SimulatorKind::reduced
+                   ? "reduced-order point-mass (time-varying DCM), not a full-body model"
+                   : "rigid-body";
+  m["robot"] = c.robot.name;
+  m["mass"] = c.robot.mass;
+  m["sole"] = {{"x_min", c.robot.sole_x_min},
+               {"x_max", c.robot.sole_x_max},
+               {"y_min", c.robot.sole_y_min},
+               {"y_max", c.robot.sole_y_max}};
+  const auto foot = [](const dynamics::FootPose& p) {
+    return nlohmann::json::array({p.position.x(), p.position.y(), p.yaw});
+  };
+  m["initial_left"] = foot(c.plan.initial_left);
+  m["initial_right"] = foot(c.plan.initial_right);
+  nlohmann::json pushes = nlohmann::json::array();
+  for (const sim::Push& p : c.pushes)
+    pushes.push_back(
+        {{"force", {p.force.x(), p.force.y()}}, {"start", p.start}, {"duration", p.duration}});
+  m["pushes"] = pushes;
+  m["control_dt"] = c.control_dt;
+  m["sim_dt"] = c.sim.dt;
+  m["latency"] = c.latency;
+  return m;
+}
+
+std::vector<double> parse_list(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--" + option + ": expected numbers separated by commas, got " + text);
+    }
+  }
+  if (v.empty()) throw UsageError("--" + option + ": expected at least one number");
+  return v;
+}
+
+int max_push(const Args& args, const std::string& file, const fs::path& dir, std::ostream& out,
+             std::ostream& err) {
+  const std::vector<double> directions = parse_list(args.get("max-push", ""), "max-push");
+  PushSearch search;
+  search.step_index = static_cast<std::size_t>(args.get_int("push-step", 2));
+  search.duration = args.get_double("push-duration", 0.1);
+  nlohmann::json j;
+  try {
+    ClosedLoopConfig config = load_closed_loop_config(file);
+    config.pushes.clear();
+    const std::unique_ptr<WalkingController> probe = make_controller(config);
+    j["controller"] = probe->name();
+    j["scenario"] = config.scenario;
+    j["model"] = "reduced-order point-mass (time-varying DCM), not a full-body model";
+    j["push"] = {{"step", search.step_index},
+                 {"duration_s", search.duration},
+                 {"starts", "middle of the swing of that step"},
+                 {"tolerance_n", search.tolerance}};
+    j["body_weight_n"] = config.robot.mass * dynamics::kGravity;
+    nlohmann::json rows = nlohmann::json::array();
+    for (double deg : directions) {
+      search.direction = deg * 3.14159265358979323846 / 180.0;
+      const PushSearchResult r = max_recoverable_push(config, search);
+      rows.push_back({{"direction_deg", deg},
+                      {"max_force_n", r.max_force_n},
+                      {"min_failing_force_n", r.min_failing_force_n},
+                      {"body_weights", r.max_force_n / (config.robot.mass * dynamics::kGravity)},
+                      {"push_start_s", r.push_start_s},
+                      {"runs", r.runs},
+                      {"recovered_at_max", r.recovered_at_max},
+                      {"fell_unpushed", r.fell_unpushed}});
+      out << "direction " << deg << " deg: max recoverable push " << r.max_force_n << " N ("
+          << r.runs << " runs)\n";
+    }
+    j["results"] = rows;
+  } catch (const ConfigError& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    err << "fmpc sim: " << file << ": " << e.what() << "\n";
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  std::ofstream f(dir / "max_push.json");
+  if (!f) {
+    err << "fmpc sim: cannot write " << (dir / "max_push.json").string() << "\n";
+    return 2;
+  }
+  f << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
+  Args args = sim_args();
+  if (wants_help(argv)) {
+    out << kSimUsage << "options:\n" << args.describe();
+    return 0;
+  }
+  args.parse(argv);
+  if (args.positional().size() != 1)
+    throw UsageError("expected exactly one CONFIG.yaml, got " +
+                     std::to_string(args.positional().size()));
+  if (!args.has("out")) throw UsageError("--out DIR is required");
+  const fs::path dir = args.get("out", "");
+  const std::string file = args.positional()[0];
+
+#ifdef FMPC_HAVE_RIGID_SIM_RUN
+  // Standalone rigid-body runs (drop, posture hold: docs/rigid_sim.md) have their own schema.
+  if (is_rigid_sim_config(file)) return run_rigid_sim_command(file, dir.string(), out, err);
+#endif
+  ClosedLoopConfig config;
+  ClosedLoopResult result;
+  if (args.has("max-push")) return max_push(args, file, dir, out, err);
+  try {
+    config = load_closed_loop_config(file);
+    result = run_closed_loop(config);
+  } catch (const ConfigError& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    err << "fmpc sim: " << file << ": " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    write_closed_loop(result, dir.string());
+    std::ofstream m(dir / "sim_meta.json");
+    if (!m) throw std::runtime_error("cannot write " + (dir / "sim_meta.json").string());
+    m << meta_json(config, file).dump(2) << "\n";
+  } catch (const std::exception& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  }
+  const ClosedLoopSummary& s = result.summary;
+  out << "fmpc sim: " << s.scenario << " with " << s.controller << " ("
+      << (s.simulator == "reduced" ? "reduced-order model" : s.simulator) << "): "
+      << (s.fell ? "FELL at " + std::to_string(*s.fall_time_s) + " s (" + s.fall_reason + ")"
+                 : std::string("kept walking"))
+      << ", max step adjustment " << std::fixed << std::setprecision(4) << s.max_step_adjustment_m
+      << " m, max CMP outside support " << s.max_cmp_outside_support_m << " m, " << s.solves
+      << " solves (" << s.failed_solves << " failed)\n";
+  if (args.has("no-plot")) return 0;
+  const std::string why = draw(args.get("python", "/usr/bin/python3"), dir);
+  if (!why.empty()) {
+    err << "fmpc sim: figure not drawn: " << why << "\n";
+    return 1;
+  }
+  out << "wrote " << (dir / "sim.png").string() << " and sim.svg\n";
+  return 0;
 }
 
 }  // namespace fmpc::experiments

@@ -240,6 +240,14 @@ TEST(ReducedSim, RunsAreBitwiseDeterministic) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
 }
 
+TEST(ReducedSim, BuildsForPlansWhoseHeightKnotsFallOnOmegaSamples) {
+  // 3 steps of 0.95 s: knots at multiples of 0.05 s land within rounding of omega's 2 ms samples.
+  for (int steps = 1; steps <= 8; ++steps) {
+    fs::ReducedSimulator sim(fd::atlas_like(), walk_plan(steps), {});
+    EXPECT_NEAR(sim.omega(), std::sqrt(fd::kGravity / 0.95), 1e-9) << steps;
+  }
+}
+
 TEST(ReducedSim, RefusesBadSettings) {
   fs::ReducedSimSettings st;
   st.dt = 0.0;

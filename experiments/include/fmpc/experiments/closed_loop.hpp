@@ -66,6 +66,10 @@ struct ClosedLoopConfig {
   YAML::Node controller_options;
   std::string config_file;  ///< for error messages of controller_options ("" in memory)
   SimulatorKind simulator = SimulatorKind::reduced;
+  /// The whole config document. For `simulator: {type: rigid_body}` the reader stops after
+  /// `scenario` and the simulator type and leaves everything else to the rigid-body run, which
+  /// reads its own schema from here (the reduced-order fields below then keep their defaults).
+  YAML::Node document;
   dynamics::RobotDescription robot;
   dynamics::FootstepPlan plan;
   std::optional<reachability::Terrain> terrain;
@@ -145,7 +149,8 @@ std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& confi
 
 /// Runs one case with the config's own controller and simulator.
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options = {});
-/// Runs one case with a given controller (the config's controller field only names it).
+/// Runs one case with a given controller (the config's controller field only names it); the
+/// rigid-body simulator goes to engineer contact's run_rigid_body (docs/closed_loop.md).
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
                                  const RunOptions& options = {});
 /// The summary only (no time series, no timings): for the sweep engine.
@@ -156,6 +161,10 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& summary);
 /// Writes summary.json, timeseries.csv and timings.json into `dir` (created if needed);
 /// throws std::runtime_error when a file cannot be written.
 void write_closed_loop(const ClosedLoopResult& result, const std::string& dir);
+
+/// Start time of a push on the plan's timeline: "mid_swing" (the middle of step `step`'s swing),
+/// "swing_start" or "transfer_start" of that step. Throws std::invalid_argument.
+double push_start_time(const dynamics::FootstepPlan& plan, std::size_t step, const std::string& at);
 
 /// Maximum recoverable push by bisection on the force magnitude.
 struct PushSearch {

@@ -1,0 +1,639 @@
+// The closed-loop runner shared by every controller and simulator (docs/closed_loop.md).
+#include "fmpc/experiments/closed_loop.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+
+// Plug-in points (docs/closed_loop.md): the MPC adapter and the rigid-body run, when present.
+#if __has_include("fmpc/experiments/mpc_controller.hpp")
+#include "fmpc/experiments/mpc_controller.hpp"
+#define FMPC_HAVE_MPC_CONTROLLER 1
+#endif
+#if __has_include("fmpc/experiments/rigid_sim_run.hpp")
+#include "fmpc/experiments/rigid_sim_run.hpp"
+#define FMPC_HAVE_RIGID_SIM_RUN 1
+#endif
+
+namespace fmpc::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+namespace fd = fmpc::dynamics;
+
+[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
+  throw std::invalid_argument(field + ": expected " + expected + ", got " + std::to_string(got));
+}
+
+// Nearest whole number of simulator steps in `seconds`, refusing a mismatch beyond 1e-9 s.
+long steps_of(double seconds, double dt, const std::string& field, bool exact) {
+  const double k = std::round(seconds / dt);
+  if (exact && std::abs(k * dt - seconds) > 1e-9)
+    throw std::invalid_argument(field + ": expected a whole multiple of sim.dt = " +
+                                std::to_string(dt) + ", got " + std::to_string(seconds));
+  return static_cast<long>(k);
+}
+
+std::string csv_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+Eigen::Vector3d pose3(const fd::FootPose& p) { return {p.position.x(), p.position.y(), p.yaw}; }
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({json_number(v.x()), json_number(v.y()), json_number(v.z())});
+}
+
+// ------------------------------------------------------------------------------ config parsing
+
+fd::RobotDescription read_robot(const std::string& spec, const fs::path& base) {
+  if (spec == "atlas" || spec == "atlas_like") return fd::atlas_like();
+  if (spec == "escher" || spec == "escher_like") return fd::escher_like();
+  return load_robot((base / spec).string()).robot;
+}
+
+fd::GaitTiming read_timing(YamlMap& m) {
+  fd::GaitTiming g;
+  g.swing_time = m.has("swing_time") ? m.positive("swing_time") : g.swing_time;
+  g.transfer_time = m.non_negative_or("transfer_time", g.transfer_time);
+  g.final_transfer_time =
+      m.has("final_transfer_time") ? m.positive("final_transfer_time") : g.final_transfer_time;
+  if (m.has("first_side"))
+    g.first_side =
+        m.choice("first_side", {"left", "right"}) == "left" ? fd::Side::left : fd::Side::right;
+  return g;
+}
+
+int read_count(YamlMap& m, const std::string& key) {
+  const double v = m.positive(key);
+  if (v != std::floor(v))
+    m.fail(m.node()[key], m.path(key), "expected a whole number, got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
+fd::FootstepPlan read_plan(YamlMap& root, const fs::path& base) {
+  YamlMap m = root.map("plan");
+  fd::FootstepPlan plan;
+  if (m.has("file")) {
+    plan = load_plan((base / m.string("file")).string());
+  } else {
+    const std::string g = m.choice(
+        "generator", {"straight_walking", "stepping_in_place", "turning_walking", "cinder_blocks"});
+    const fd::GaitTiming timing = read_timing(m);
+    const double width = m.positive("step_width");
+    if (g == "straight_walking") {
+      plan = fd::straight_walking(read_count(m, "steps"), m.number("step_length"), width, timing);
+    } else if (g == "stepping_in_place") {
+      plan = fd::stepping_in_place(read_count(m, "steps"), width, timing);
+    } else if (g == "turning_walking") {
+      plan = fd::turning_walking(read_count(m, "steps"), m.number("step_length"), width,
+                                 m.number("yaw_per_step"), timing);
+    } else {
+      const YAML::Node h = m.sequence("heights");
+      std::vector<double> heights;
+      for (std::size_t i = 0; i < h.size(); ++i)
+        heights.push_back(yaml_number(h[i], m.file(), m.path("heights", i)));
+      plan = fd::cinder_blocks(heights, m.number("step_length"), width, timing);
+    }
+  }
+  m.finish();
+  try {
+    plan.validate();
+  } catch (const std::invalid_argument& e) {
+    root.fail(root.node()["plan"], "plan", e.what());
+  }
+  return plan;
+}
+
+void read_controller(YamlMap& root, ClosedLoopConfig& c) {
+  if (!root.has("controller")) return;
+  c.controller_options = root.node()["controller"];
+  YamlMap m = root.map("controller");
+  c.controller = m.choice("type", {"icp", "mpc"});
+  if (c.controller != "icp") return;  // the MPC reads its own options (controller_options)
+  IcpControllerOptions& o = c.icp;
+  if (m.has("angular_momentum"))
+    o.angular_momentum = m.choice("angular_momentum", {"true", "false"}) == "true";
+  if (m.has("speed_up")) {
+    const std::string s = m.choice("speed_up", {"none", "dynamics", "optimization"});
+    o.speed_up = s == "none"
+                     ? SpeedUpMode::none
+                     : (s == "dynamics" ? SpeedUpMode::dynamics : SpeedUpMode::optimization);
+  }
+  if (m.has("step_adjustment")) {
+    const std::string s = m.choice("step_adjustment", {"none", "simple", "plan_inversion"});
+    o.step_adjustment = s == "none" ? StepAdjustmentMode::none
+                                    : (s == "simple" ? StepAdjustmentMode::simple
+                                                     : StepAdjustmentMode::plan_inversion);
+  }
+  if (m.has("adjusted_steps")) o.adjusted_steps = read_count(m, "adjusted_steps");
+  if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
+  if (m.has("min_swing_time")) o.min_swing_time = m.positive("min_swing_time");
+  if (m.has("use_slack")) o.use_slack = m.choice("use_slack", {"true", "false"}) == "true";
+  o.cop_shrink = m.non_negative_or("cop_shrink", o.cop_shrink);
+  o.cmp_expand = m.number_or("cmp_expand", o.cmp_expand);
+  o.speed_up_weight = m.non_negative_or("speed_up_weight", o.speed_up_weight);
+  if (m.has("k_xi")) o.weights.k_xi = m.vector2("k_xi");
+  if (m.has("cop_weight")) o.weights.cop = m.vector2("cop_weight");
+  if (m.has("angular_weight")) o.weights.angular = m.vector2("angular_weight");
+  if (m.has("step_weight")) o.weights.step = m.vector2("step_weight");
+  if (m.has("slack_weight")) o.weights.slack = m.vector2("slack_weight");
+  if (m.has("descent")) {
+    YamlMap d = m.map("descent");
+    o.descent.gain = d.number_or("gain", o.descent.gain);
+    o.descent.fd_step = d.has("fd_step") ? d.positive("fd_step") : o.descent.fd_step;
+    if (d.has("iterations_per_tick"))
+      o.descent.iterations_per_tick = read_count(d, "iterations_per_tick");
+    d.finish();
+  }
+  m.finish();
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    root.fail(root.node()["controller"], "controller", e.what());
+  }
+}
+
+void read_simulator(YamlMap& root, ClosedLoopConfig& c) {
+  if (!root.has("simulator")) return;
+  YamlMap m = root.map("simulator");
+  if (m.has("type"))
+    c.simulator = m.choice("type", {"reduced", "rigid_body"}) == "reduced"
+                      ? SimulatorKind::reduced
+                      : SimulatorKind::rigid_body;
+  if (m.has("dt")) c.sim.dt = m.positive("dt");
+  if (m.has("control_dt")) c.control_dt = m.positive("control_dt");
+  c.latency = m.non_negative_or("latency", c.latency);
+  c.settle_time = m.non_negative_or("settle_time", c.settle_time);
+  c.sim.swing_height = m.non_negative_or("swing_height", c.sim.swing_height);
+  c.sim.capture_min_step_time =
+      m.non_negative_or("capture_min_step_time", c.sim.capture_min_step_time);
+  c.sim.rest_tolerance = m.non_negative_or("rest_tolerance", c.sim.rest_tolerance);
+  c.sim.cmp_margin = m.number_or("cmp_margin", c.sim.cmp_margin);
+  m.finish();
+}
+
+// A push's start: a time, or {step: i, at: mid_swing | swing_start | transfer_start, offset}.
+void read_pushes(YamlMap& root, ClosedLoopConfig& c) {
+  if (!root.has("pushes")) return;
+  const YAML::Node seq = root.sequence("pushes");
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    YamlMap m(seq[i], root.file(), root.path("pushes", i));
+    sim::Push p;
+    const double duration = m.has("duration") ? m.positive("duration") : 0.1;
+    double start = 0.0;
+    if (m.has("step")) {
+      const int k = static_cast<int>(m.non_negative("step"));
+      if (k < 0 || static_cast<std::size_t>(k) >= c.plan.steps.size())
+        m.fail(m.node()["step"], m.path("step"),
+               "expected a step index below " + std::to_string(c.plan.steps.size()) + ", got " +
+                   std::to_string(k));
+      const std::string at = m.has("at")
+                                 ? m.choice("at", {"mid_swing", "swing_start", "transfer_start"})
+                                 : "mid_swing";
+      start = push_start_time(c.plan, static_cast<std::size_t>(k), at) + m.number_or("offset", 0.0);
+    } else {
+      start = m.number("start");
+    }
+    if (m.has("force")) {
+      p = sim::Push{m.vector2("force"), start, duration};
+    } else {
+      p = sim::Push::from_polar(m.non_negative("magnitude"),
+                                m.number("direction_deg") * std::numbers::pi / 180.0, start,
+                                duration);
+    }
+    m.finish();
+    c.pushes.push_back(p);
+  }
+}
+
+void read_terrain(YamlMap& root, ClosedLoopConfig& c) {
+  if (!root.has("terrain")) return;
+  YamlMap m = root.map("terrain");
+  const std::string type = m.choice("type", {"flat", "cinder_blocks"});
+  if (type == "flat") {
+    c.terrain = reachability::flat_ground(m.number_or("x_min", -2.0), m.number_or("x_max", 10.0),
+                                          m.number_or("y_min", -2.0), m.number_or("y_max", 2.0),
+                                          m.number_or("z", 0.0));
+  } else {
+    reachability::CinderBlockSpec s;
+    s.x_start = m.number_or("x_start", s.x_start);
+    s.approach = m.non_negative_or("approach", s.approach);
+    if (m.has("block_length")) s.block_length = m.positive("block_length");
+    if (m.has("height_changes")) {
+      const YAML::Node h = m.sequence("height_changes");
+      s.height_changes.clear();
+      for (std::size_t i = 0; i < h.size(); ++i)
+        s.height_changes.push_back(yaml_number(h[i], m.file(), m.path("height_changes", i)));
+    }
+    s.y_min = m.number_or("y_min", s.y_min);
+    s.y_max = m.number_or("y_max", s.y_max);
+    c.terrain = reachability::cinder_blocks(s);
+  }
+  m.finish();
+}
+
+}  // namespace
+
+double push_start_time(const dynamics::FootstepPlan& plan, std::size_t step,
+                       const std::string& at) {
+  if (step >= plan.steps.size())
+    throw std::invalid_argument("push step: expected an index below " +
+                                std::to_string(plan.steps.size()) + ", got " +
+                                std::to_string(step));
+  for (const fd::Phase& ph : fd::timeline(plan)) {
+    if (ph.step_index != step) continue;
+    if (at == "transfer_start" && ph.kind == fd::PhaseKind::transfer) return ph.t_begin;
+    if (at == "swing_start" && ph.kind == fd::PhaseKind::swing) return ph.t_begin;
+    if (at == "mid_swing" && ph.kind == fd::PhaseKind::swing) return 0.5 * (ph.t_begin + ph.t_end);
+  }
+  throw std::invalid_argument("push at: expected mid_swing, swing_start or transfer_start, got " +
+                              at);
+}
+
+std::string to_string(SimulatorKind kind) {
+  return kind == SimulatorKind::reduced ? "reduced" : "rigid_body";
+}
+
+void ClosedLoopConfig::validate() const {
+  robot.validate();
+  plan.validate();
+  sim.validate();
+  icp.validate();
+  for (const sim::Push& p : pushes) p.validate();
+  if (!(control_dt > 0.0) || !std::isfinite(control_dt))
+    refuse("control_dt", "a positive period", control_dt);
+  steps_of(control_dt, sim.dt, "control_dt", true);
+  if (control_dt < sim.dt - 1e-12) refuse("control_dt", "at least sim.dt", control_dt);
+  if (!(latency >= 0.0) || !std::isfinite(latency))
+    refuse("latency", "a finite delay >= 0", latency);
+  if (!(settle_time >= 0.0) || !std::isfinite(settle_time))
+    refuse("settle_time", "a finite time >= 0", settle_time);
+}
+
+ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
+                                          const std::string& base_dir) {
+  const YAML::Node doc = load_yaml_string(text, file);
+  YamlMap root(doc, file, "");
+  ClosedLoopConfig c;
+  c.config_file = file;
+  c.document = doc;
+  const fs::path base(base_dir);
+  c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
+  bool rigid = false;
+  if (doc.IsMap()) {
+    for (const auto& kv : doc) {
+      if (kv.first.as<std::string>() != "simulator" || !kv.second.IsMap()) continue;
+      for (const auto& sv : kv.second)
+        if (sv.first.as<std::string>() == "type" && sv.second.IsScalar() &&
+            sv.second.as<std::string>() == "rigid_body")
+          rigid = true;
+    }
+  }
+  if (rigid) {
+    c.simulator = SimulatorKind::rigid_body;  // the rest is the rigid-body run's schema
+    return c;
+  }
+  try {
+    c.robot = root.has("robot") ? read_robot(root.string("robot"), base) : fd::atlas_like();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    root.fail(doc["robot"], "robot", e.what());
+  }
+  c.plan = read_plan(root, base);
+  read_controller(root, c);
+  read_simulator(root, c);
+  read_pushes(root, c);
+  read_terrain(root, c);
+  root.finish();
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    root.fail(doc, "", e.what());
+  }
+  return c;
+}
+
+ClosedLoopConfig load_closed_loop_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, 0, "", "expected a readable config file, got none");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_closed_loop_config(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+const std::vector<std::string>& standard_columns() {
+  static const std::vector<std::string> cols = {"t",     "com_x",     "com_y",     "com_z", "dcm_x",
+                                                "dcm_y", "dcm_ref_x", "dcm_ref_y", "vrp_x", "vrp_y",
+                                                "cop_x", "cop_y",     "cmp_x",     "cmp_y"};
+  return cols;
+}
+
+std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config) {
+  if (config.controller == "icp") return make_icp_controller(config.icp);
+  if (config.controller == "mpc") {
+#ifdef FMPC_HAVE_MPC_CONTROLLER
+    return make_mpc_controller(config);
+#else
+    throw std::invalid_argument(
+        "controller: expected icp (the MPC adapter, experiments/src/mpc_controller.cpp, is not "
+        "built yet), got mpc");
+#endif
+  }
+  throw std::invalid_argument("controller: expected icp or mpc, got " + config.controller);
+}
+
+namespace {
+
+// Runner extras: after the standard columns, before the controller's.
+const std::vector<std::string> kRunnerExtras = {
+    "com_vx", "com_vy", "push_x",  "push_y",  "left_contact", "right_contact",  "left_x",
+    "left_y", "left_z", "right_x", "right_y", "right_z",      "steps_completed"};
+
+ClosedLoopResult run_reduced(const ClosedLoopConfig& config, WalkingController& controller,
+                             const RunOptions& options) {
+  sim::ReducedSimulator simulator(config.robot, config.plan, config.sim, config.pushes,
+                                  config.terrain);
+  ControllerContext ctx;
+  ctx.robot = config.robot;
+  ctx.plan = config.plan;
+  ctx.terrain = config.terrain;
+  ctx.control_dt = config.control_dt;
+  ctx.latency = config.latency;
+  ctx.initial = simulator.observe();
+  controller.reset(ctx);
+
+  const double dt = config.sim.dt;
+  const long per_tick = steps_of(config.control_dt, dt, "control_dt", true);
+  const long delay = steps_of(config.latency, dt, "latency", false);
+  const long total = steps_of(config.plan.duration() + config.settle_time, dt, "duration", false);
+
+  ClosedLoopResult res;
+  ClosedLoopSummary& s = res.summary;
+  s.controller = controller.name();
+  s.scenario = config.scenario;
+  s.simulator = "reduced";
+  const std::vector<std::string> extras = controller.extra_columns();
+  if (options.record_timeseries) {
+    res.timeseries.columns = standard_columns();
+    res.timeseries.columns.insert(res.timeseries.columns.end(), kRunnerExtras.begin(),
+                                  kRunnerExtras.end());
+    res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
+  }
+
+  // Until the first command arrives the robot holds its CoP under the CoM.
+  dynamics::WalkingCommand current;
+  current.cop = ctx.initial.com.head<2>();
+  current.cmp = current.cop;
+  current.dcm_ref = ctx.initial.dcm.head<2>();
+  current.vrp_ref = current.cop;
+  std::deque<std::pair<long, dynamics::WalkingCommand>> pending;
+
+  for (long k = 0; k < total && !simulator.fallen(); ++k) {
+    std::size_t row = 0;
+    bool ticked = false;
+    if (k % per_tick == 0) {
+      const dynamics::WalkingObservation obs = simulator.observe();
+      const auto t0 = std::chrono::steady_clock::now();
+      dynamics::WalkingCommand cmd = controller.tick(obs);
+      if (options.measure_timings) {
+        const auto t1 = std::chrono::steady_clock::now();
+        res.timings.tick_seconds.push_back(std::chrono::duration<double>(t1 - t0).count());
+      }
+      if (cmd.solved) ++s.solves;
+      if (cmd.solved && cmd.solve_failed) ++s.failed_solves;
+      if (!cmd.extras.empty() && cmd.extras.size() != extras.size())
+        throw std::logic_error("controller " + s.controller + ": extras has " +
+                               std::to_string(cmd.extras.size()) + " values for " +
+                               std::to_string(extras.size()) + " columns");
+      if (options.record_timeseries) {
+        auto& v = res.timeseries.values;
+        row = v.size();
+        const Eigen::Vector2d f = simulator.push_force();
+        v.insert(v.end(), {obs.time,
+                           obs.com.x(),
+                           obs.com.y(),
+                           obs.com.z(),
+                           obs.dcm.x(),
+                           obs.dcm.y(),
+                           cmd.dcm_ref.x(),
+                           cmd.dcm_ref.y(),
+                           cmd.vrp_ref.x(),
+                           cmd.vrp_ref.y(),
+                           0.0,
+                           0.0,
+                           0.0,
+                           0.0,
+                           obs.com_velocity.x(),
+                           obs.com_velocity.y(),
+                           f.x(),
+                           f.y(),
+                           obs.left_contact ? 1.0 : 0.0,
+                           obs.right_contact ? 1.0 : 0.0,
+                           obs.left_foot.position.x(),
+                           obs.left_foot.position.y(),
+                           obs.left_foot.position.z(),
+                           obs.right_foot.position.x(),
+                           obs.right_foot.position.y(),
+                           obs.right_foot.position.z(),
+                           static_cast<double>(obs.steps_completed)});
+        for (std::size_t e = 0; e < extras.size(); ++e)
+          v.push_back(cmd.extras.empty() ? std::nan("") : cmd.extras[e]);
+      }
+      ticked = true;
+      pending.emplace_back(k + delay, std::move(cmd));
+    }
+    while (!pending.empty() && pending.front().first <= k) {
+      current = std::move(pending.front().second);
+      pending.pop_front();
+    }
+    simulator.step(current);
+    s.max_cmp_outside_support_m =
+        std::max(s.max_cmp_outside_support_m, simulator.cmp_outside_support());
+    if (ticked && options.record_timeseries) {
+      // The CoP and CMP the simulator applied from this tick on (after clipping).
+      auto& v = res.timeseries.values;
+      v[row + 10] = simulator.applied_cop().x();
+      v[row + 11] = simulator.applied_cop().y();
+      v[row + 12] = simulator.applied_cmp().x();
+      v[row + 13] = simulator.applied_cmp().y();
+    }
+  }
+  simulator.finish();
+
+  s.fell = simulator.fallen();
+  if (s.fell) s.fall_time_s = simulator.fall_time();
+  s.fall_reason = sim::to_string(simulator.fall_reason());
+  s.simulated_time_s = simulator.time();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < config.plan.steps.size(); ++i) {
+    const fd::Step& st = config.plan.steps[i];
+    StepRecord r;
+    r.index = i;
+    r.side = st.side;
+    r.nominal = Eigen::Vector3d(st.position.x(), st.position.y(), st.yaw);
+    r.planned = r.achieved = Eigen::Vector3d::Constant(nan);
+    for (const sim::Touchdown& td : simulator.touchdowns()) {
+      if (td.index != i) continue;
+      r.landed = true;
+      r.planned = pose3(td.target);
+      r.achieved = pose3(td.pose);
+      s.max_step_adjustment_m =
+          std::max(s.max_step_adjustment_m, (r.achieved.head<2>() - r.nominal.head<2>()).norm());
+    }
+    s.steps.push_back(r);
+  }
+  return res;
+}
+
+}  // namespace
+
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+                                 const RunOptions& options) {
+  if (config.simulator == SimulatorKind::rigid_body) {
+#ifdef FMPC_HAVE_RIGID_SIM_RUN
+    return run_rigid_body(config, controller, options);
+#else
+    (void)controller;
+    throw std::invalid_argument(
+        "simulator: expected reduced (the rigid-body run, experiments/src/rigid_sim_run.cpp, is "
+        "not built yet), got rigid_body");
+#endif
+  }
+  config.validate();
+  return run_reduced(config, controller, options);
+}
+
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options) {
+  std::unique_ptr<WalkingController> controller = make_controller(config);
+  return run_closed_loop(config, *controller, options);
+}
+
+ClosedLoopSummary run_closed_loop_summary(const ClosedLoopConfig& config) {
+  RunOptions o;
+  o.record_timeseries = false;
+  o.measure_timings = false;
+  return run_closed_loop(config, o).summary;
+}
+
+nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
+  nlohmann::json j;
+  j["controller"] = s.controller;
+  j["scenario"] = s.scenario;
+  j["simulator"] = s.simulator;
+  j["model"] =
+      s.simulator == "reduced" ? "reduced-order (point-mass time-varying DCM)" : "rigid-body";
+  j["fell"] = s.fell;
+  j["fall_time_s"] = s.fall_time_s ? json_number(*s.fall_time_s) : nlohmann::json(nullptr);
+  j["fall_reason"] = s.fall_reason;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const StepRecord& r : s.steps) {
+    steps.push_back({{"index", r.index},
+                     {"side", dynamics::to_string(r.side)},
+                     {"nominal", vec_json(r.nominal)},
+                     {"planned", vec_json(r.planned)},
+                     {"achieved", vec_json(r.achieved)}});
+  }
+  j["steps"] = steps;
+  j["max_step_adjustment_m"] = json_number(s.max_step_adjustment_m);
+  j["solves"] = s.solves;
+  j["failed_solves"] = s.failed_solves;
+  j["max_cmp_outside_support_m"] = json_number(s.max_cmp_outside_support_m);
+  j["simulated_time_s"] = json_number(s.simulated_time_s);
+  return j;
+}
+
+void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
+  fs::create_directories(dir);
+  const auto open = [&](const std::string& name) {
+    std::ofstream f(fs::path(dir) / name);
+    if (!f) throw std::runtime_error("cannot write " + (fs::path(dir) / name).string());
+    return f;
+  };
+  {
+    std::ofstream f = open("summary.json");
+    f << summary_to_json(result.summary).dump(2) << "\n";
+  }
+  {
+    std::ofstream f = open("timeseries.csv");
+    const TimeSeries& ts = result.timeseries;
+    for (std::size_t c = 0; c < ts.columns.size(); ++c) f << (c ? "," : "") << ts.columns[c];
+    f << "\n";
+    const std::size_t nc = ts.columns.size();
+    for (std::size_t r = 0; r < ts.rows(); ++r) {
+      for (std::size_t c = 0; c < nc; ++c) f << (c ? "," : "") << csv_number(ts.values[r * nc + c]);
+      f << "\n";
+    }
+  }
+  {
+    std::ofstream f = open("timings.json");
+    std::vector<double> t = result.timings.tick_seconds;
+    nlohmann::json j;
+    j["controller"] = result.summary.controller;
+    j["note"] = "wall-clock time of each controller tick; never compared for identity";
+    j["ticks"] = t.size();
+    if (!t.empty()) {
+      std::vector<double> sorted = t;
+      std::sort(sorted.begin(), sorted.end());
+      const auto q = [&](double p) {
+        return sorted[std::min(sorted.size() - 1,
+                               static_cast<std::size_t>(p * static_cast<double>(sorted.size())))];
+      };
+      j["tick_median_s"] = q(0.5);
+      j["tick_p90_s"] = q(0.9);
+      j["tick_p99_s"] = q(0.99);
+      j["tick_max_s"] = sorted.back();
+    }
+    j["tick_seconds"] = t;
+    f << j.dump(1) << "\n";
+  }
+}
+
+PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search) {
+  if (!(search.duration > 0.0)) refuse("duration", "a positive duration", search.duration);
+  if (!(search.tolerance > 0.0)) refuse("tolerance", "a positive force", search.tolerance);
+  if (!(search.max_force > 0.0)) refuse("max_force", "a positive force", search.max_force);
+  PushSearchResult r;
+  r.push_start_s = push_start_time(config.plan, search.step_index, "mid_swing");
+  ClosedLoopConfig c = config;
+  const auto falls = [&](double force) {
+    c.pushes = {sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
+    ++r.runs;
+    return run_closed_loop_summary(c).fell;
+  };
+  if (falls(0.0)) {
+    r.fell_unpushed = true;
+    return r;
+  }
+  double lo = 0.0, hi = search.max_force;
+  if (!falls(hi)) {
+    r.recovered_at_max = true;
+    r.max_force_n = r.min_failing_force_n = hi;
+    return r;
+  }
+  while (hi - lo > search.tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    (falls(mid) ? hi : lo) = mid;
+  }
+  r.max_force_n = lo;
+  r.min_failing_force_n = hi;
+  return r;
+}
+
+}  // namespace fmpc::experiments
