@@ -256,3 +256,50 @@ TEST(ClosedLoop, ConfigErrorsNameFileLineAndKey) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ClosedLoop, ShippedIcpConfigsKeepWalking) {
+  const fs::path dir = fs::path(FMPC_SOURCE_DIR) / "data" / "sims";
+  for (const char* name : {"atlas_icp_walk.yaml", "atlas_icp_push_lateral.yaml",
+                           "atlas_icp_push_forward.yaml", "atlas_icp_slow_speedup.yaml"}) {
+    const fe::ClosedLoopSummary s =
+        fe::run_closed_loop_summary(fe::load_closed_loop_config((dir / name).string()));
+    EXPECT_FALSE(s.fell) << name << ": " << s.fall_reason;
+    EXPECT_EQ(s.failed_solves, 0) << name;
+  }
+}
+
+TEST(ClosedLoop, DynamicsSpeedUpLandsSoonerButNotBelowTheMinimumSwing) {
+  // A sideways push toward the swing foot puts the ICP ahead on its path: the speed-up advances
+  // the plan clock, so step 2 lands before its nominal touchdown, its swing no shorter than 0.6 s.
+  fe::ClosedLoopConfig c = walk_config(4, 0.0);
+  c.icp.speed_up = fe::SpeedUpMode::dynamics;
+  c.icp.min_swing_time = 0.6;
+  c = pushed(c, 500.0, 90.0, 2);
+  const fe::ClosedLoopResult r = fe::run_closed_loop(c);
+  ASSERT_FALSE(r.summary.fell) << r.summary.fall_reason;
+  const fe::TimeSeries& ts = r.timeseries;
+  const std::size_t nc = ts.columns.size(), shift = column(ts, "plan_time_shift"),
+                    done = column(ts, "steps_completed");
+  double shift_at_td = 0.0, t_td = 0.0;
+  for (std::size_t k = 1; k < ts.rows(); ++k) {
+    if (ts.values[(k - 1) * nc + done] == 2.0 && ts.values[k * nc + done] == 3.0) {
+      shift_at_td = ts.values[(k - 1) * nc + shift];
+      t_td = ts.values[k * nc];
+    }
+  }
+  ASSERT_GT(t_td, 0.0);
+  const std::vector<fd::Phase> phases = fd::timeline(c.plan);
+  double swing_begin = 0.0, swing_end = 0.0;
+  for (const fd::Phase& p : phases)
+    if (p.step_index == 2 && p.kind == fd::PhaseKind::swing) {
+      swing_begin = p.t_begin;
+      swing_end = p.t_end;
+    }
+  EXPECT_GT(shift_at_td, 0.01);
+  EXPECT_LT(t_td, swing_end - 0.01);
+  EXPECT_GE(t_td - swing_begin, 0.6 - c.control_dt);
+}
+
+}  // namespace
