@@ -19,26 +19,32 @@ void check_size(const char* name, Eigen::Index got, int expected) {
 
 // parentXbody of a revolute joint at angle q: joint_placement * Rot(axis, q). The rotation only
 // changes two columns of R, so the aligned cases cost 12 multiplications.
-inline void joint_transform(const Model& m, int i, double q, Transform& out) {
+FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, Transform& out) {
   const Transform& J = m.joint_placement[i];
   out.p = J.p;
   switch (m.axis_type[i]) {
     case JointAxis::x: {
-      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      double s, c;
+      ::sincos(q, &s, &c);
+      s *= m.axis_sign[i];
       out.R.col(0) = J.R.col(0);
       out.R.col(1) = c * J.R.col(1) + s * J.R.col(2);
       out.R.col(2) = c * J.R.col(2) - s * J.R.col(1);
       break;
     }
     case JointAxis::y: {
-      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      double s, c;
+      ::sincos(q, &s, &c);
+      s *= m.axis_sign[i];
       out.R.col(1) = J.R.col(1);
       out.R.col(2) = c * J.R.col(2) + s * J.R.col(0);
       out.R.col(0) = c * J.R.col(0) - s * J.R.col(2);
       break;
     }
     case JointAxis::z: {
-      const double s = std::sin(m.axis_sign[i] * q), c = std::cos(q);
+      double s, c;
+      ::sincos(q, &s, &c);
+      s *= m.axis_sign[i];
       out.R.col(2) = J.R.col(2);
       out.R.col(0) = c * J.R.col(0) + s * J.R.col(1);
       out.R.col(1) = c * J.R.col(1) - s * J.R.col(0);
@@ -50,7 +56,8 @@ inline void joint_transform(const Model& m, int i, double q, Transform& out) {
   }
 }
 
-inline void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q, Transform& out) {
+FMPC_SPATIAL_INLINE void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        Transform& out) {
   Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
   quat.normalize();
   out.R = quat.toRotationMatrix();
@@ -58,28 +65,11 @@ inline void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q, Transform
 }
 
 // Motion (0, axis * s) crossed from the left by v: v x S s.
-inline Vector6 cross_axis(const Vector6& v, const Vector3& axis_rate) {
+FMPC_SPATIAL_INLINE Vector6 cross_axis(const Vector6& v, const Vector3& axis_rate) {
   Vector6 out;
   out.head<3>() = v.head<3>().cross(axis_rate);
   out.tail<3>() = v.tail<3>().cross(axis_rate);
   return out;
-}
-
-// out += X* Ia X^-1: an articulated inertia of a child expressed in its parent (X = parentXchild),
-// by blocks: rotate, then shift the reference point by p.
-inline void add_articulated_to_parent(const Transform& X, const Matrix6& Ia, Matrix6& out) {
-  const Matrix3& R = X.R;
-  const Matrix3 A = R * Ia.topLeftCorner<3, 3>() * R.transpose();
-  const Matrix3 B = R * Ia.topRightCorner<3, 3>() * R.transpose();
-  const Matrix3 C = R * Ia.bottomRightCorner<3, 3>() * R.transpose();
-  const Matrix3 P = skew(X.p);
-  const Matrix3 Bn = B - A * P;
-  const Matrix3 PB = P * B;
-  const Matrix3 Cn = C - P * A * P + PB + PB.transpose();
-  out.topLeftCorner<3, 3>() += A;
-  out.topRightCorner<3, 3>() += Bn;
-  out.bottomLeftCorner<3, 3>() += Bn.transpose();
-  out.bottomRightCorner<3, 3>() += Cn;
 }
 
 // Shift a world momentum (about the world origin) to be about the point c.
@@ -194,6 +184,8 @@ Data::Data(const Model& model)
       v(model.nbodies, Vector6::Zero()),
       a(model.nbodies, Vector6::Zero()),
       f(model.nbodies, Vector6::Zero()),
+      ov(model.nbodies, Vector6::Zero()),
+      oa(model.nbodies, Vector6::Zero()),
       oMf(model.frames.size()),
       tau(Eigen::VectorXd::Zero(model.nv)),
       nle(Eigen::VectorXd::Zero(model.nv)),
@@ -467,59 +459,65 @@ const Eigen::VectorXd& aba(const Model& model, Data& data,
   check_size("tau", tau.size(), model.nv);
   if (!f_ext.empty()) check_size("f_ext", static_cast<Eigen::Index>(f_ext.size()), model.nbodies);
   const int n = model.nbodies;
-  // Pass 1 (table 7.1): twists, velocity-product accelerations, rigid-body bias forces. Gravity
-  // is handled at the end: with uniform gravity the tree moves relative to a free-falling frame as
-  // if there were none, so only the base acceleration gets g added.
+  // Featherstone's ABA (table 7.1) with every quantity in the world frame about the world
+  // origin: motion subspaces and inertias are transformed once per body, and articulated
+  // inertias then add to their parent's without a 6x6 congruence transform. Gravity is handled
+  // at the end: uniform gravity moves the whole tree like a free-falling frame, so it only adds
+  // (g, 0) to the base's spatial acceleration.
   base_transform(q, data.liMi[0]);
-  data.v[0] = v.head<6>();
+  data.oMi[0] = data.liMi[0];
+  data.ov[0] = data.oMi[0].act_motion(v.head<6>());
   {
-    const Inertia& I = model.inertia[0];
-    data.IA[0] = I.matrix();
-    data.pA[0] = cross_force(data.v[0], I * data.v[0]) - tau.head<6>();
-    if (!f_ext.empty()) data.pA[0] -= f_ext[0];
+    const Inertia Y = model.inertia[0].transformed(data.oMi[0]);
+    data.IA[0] = Y.matrix();
+    data.pA[0] = cross_force(data.ov[0], Y * data.ov[0]) - data.oMi[0].act_force(tau.head<6>());
+    if (!f_ext.empty()) data.pA[0] -= data.oMi[0].act_force(f_ext[0]);
   }
+  // Pass 1: placements, world motion axes, twists, velocity-product accelerations, bias forces.
   for (int i = 1; i < n; ++i) {
     const int p = model.parent[i];
-    Transform& X = data.liMi[i];
-    joint_transform(model, i, q[6 + i], X);
-    const Vector3 wq = model.axis[i] * v[5 + i];
-    Vector6& vi = data.v[i];
-    vi = X.act_inv_motion(data.v[p]);
-    vi.tail<3>() += wq;
-    data.c[i] = cross_axis(vi, wq);
-    const Inertia& I = model.inertia[i];
-    data.IA[i] = I.matrix();
-    data.pA[i] = cross_force(vi, I * vi);
-    if (!f_ext.empty()) data.pA[i] -= f_ext[i];
+    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    const Transform& oMi = (data.oMi[i] = data.oMi[p] * data.liMi[i]);
+    Vector6& S = data.S_world[i];
+    S.tail<3>() = oMi.R * model.axis[i];
+    S.head<3>() = oMi.p.cross(S.tail<3>());
+    const double qd = v[5 + i];
+    Vector6& ov = data.ov[i];
+    ov = data.ov[p] + S * qd;
+    data.c[i] = cross_motion(ov, S * qd);
+    const Inertia Y = model.inertia[i].transformed(oMi);
+    data.IA[i] = Y.matrix();
+    data.pA[i] = cross_force(ov, Y * ov);
+    if (!f_ext.empty()) data.pA[i] -= oMi.act_force(f_ext[i]);
   }
   // Pass 2: articulated inertias and bias forces, leaves to root.
   for (int i = n - 1; i >= 1; --i) {
-    const Vector3& s = model.axis[i];
-    const Matrix6& IA = data.IA[i];
+    const Vector6& S = data.S_world[i];
+    Matrix6& IA = data.IA[i];
     Vector6& U = data.U[i];
-    U = IA.rightCols<3>() * s;
-    const double D = s.dot(U.tail<3>());
-    const double u = tau[5 + i] - s.dot(data.pA[i].tail<3>());
+    U.noalias() = IA * S;
+    const double D = S.dot(U);
+    const double u = tau[5 + i] - S.dot(data.pA[i]);
     data.D[i] = D;
     data.u[i] = u;
     const double Dinv = 1.0 / D;
-    const Matrix6 Ia = IA - (Dinv * U) * U.transpose();
-    const Vector6 pa = data.pA[i] + Ia * data.c[i] + (u * Dinv) * U;
+    IA.noalias() -= (Dinv * U) * U.transpose();
     const int p = model.parent[i];
-    add_articulated_to_parent(data.liMi[i], Ia, data.IA[p]);
-    data.pA[p] += data.liMi[i].act_force(pa);
+    data.pA[p] += data.pA[i] + IA * data.c[i] + (u * Dinv) * U;
+    data.IA[p] += IA;
   }
   // Pass 3: accelerations, root to leaves.
-  data.a[0] = -(data.IA[0].llt().solve(data.pA[0]));
+  data.oa[0] = -(data.IA[0].llt().solve(data.pA[0]));
   for (int i = 1; i < n; ++i) {
-    Vector6& ai = data.a[i];
-    ai = data.liMi[i].act_inv_motion(data.a[model.parent[i]]) + data.c[i];
-    const double qdd = (data.u[i] - data.U[i].dot(ai)) / data.D[i];
-    ai.tail<3>() += model.axis[i] * qdd;
+    Vector6& oa = data.oa[i];
+    oa = data.oa[model.parent[i]] + data.c[i];
+    const double qdd = (data.u[i] - data.U[i].dot(oa)) / data.D[i];
+    oa += data.S_world[i] * qdd;
     data.ddq[5 + i] = qdd;
   }
-  data.ddq.head<6>() = data.a[0];
-  data.ddq.head<3>() += data.liMi[0].R.transpose() * model.gravity;
+  Vector6 a0 = data.oa[0];
+  a0.head<3>() += model.gravity;
+  data.ddq.head<6>() = data.oMi[0].act_inv_motion(a0);
   return data.ddq;
 }
 

@@ -35,16 +35,16 @@ namespace fd = fmpc::dynamics;
 class DartPeer final : public DynamicsPeer {
  public:
   DartPeer(const std::string& urdf_path, const fd::Model& model) : nv_(model.nv) {
-    dart::utils::DartLoader::Options options;
-    options.mDefaultRootJointType = dart::utils::DartLoader::RootJointType::FLOATING;
-    options.mDefaultInertia =
-        dart::dynamics::Inertia(0.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
-    dart::utils::DartLoader loader(options);
     {
       // DART warns on std::cerr about every massless frame link (sole points, torso frame);
       // they are welded to massive bodies, so the warnings say nothing here.
       std::ostringstream quiet;
       std::streambuf* old = std::cerr.rdbuf(quiet.rdbuf());
+      dart::utils::DartLoader::Options options;
+      options.mDefaultRootJointType = dart::utils::DartLoader::RootJointType::FLOATING;
+      options.mDefaultInertia =
+          dart::dynamics::Inertia(0.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
+      dart::utils::DartLoader loader(options);
       skel_ = loader.parseSkeleton(dart::common::Uri::createFromPath(urdf_path));
       std::cerr.rdbuf(old);
     }

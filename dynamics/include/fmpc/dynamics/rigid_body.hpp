@@ -102,6 +102,8 @@ struct Data {
   std::vector<Vector6> v;       ///< body twist in the body frame
   std::vector<Vector6> a;       ///< body spatial acceleration in the body frame (no gravity)
   std::vector<Vector6> f;       ///< RNEA: body wrench transmitted by the body's joint (body frame)
+  std::vector<Vector6> ov;      ///< ABA: body twist in the world frame (about the world origin)
+  std::vector<Vector6> oa;      ///< ABA: spatial acceleration in the world frame, free-fall frame
   std::vector<Transform> oMf;   ///< per frame: worldXframe (update_frame_placements)
 
   Eigen::VectorXd tau;              ///< rnea, nonlinear_effects (nle copies it)
@@ -194,8 +196,9 @@ const Eigen::VectorXd& nonlinear_effects(const Model& model, Data& data,
 /// including forward kinematics. Returns data.M.
 const Eigen::MatrixXd& crba(const Model& model, Data& data,
                             const Eigen::Ref<const Eigen::VectorXd>& q);
-/// Forward dynamics (ABA, Featherstone table 7.1, floating base): v̇ from (q, v, tau), including
-/// forward kinematics. Returns data.ddq.
+/// Forward dynamics (ABA, Featherstone table 7.1, floating base, in the world frame): v̇ from
+/// (q, v, tau), including forward kinematics (fills liMi, oMi, ov, oa; data.v is left as is).
+/// Returns data.ddq.
 const Eigen::VectorXd& aba(const Model& model, Data& data,
                            const Eigen::Ref<const Eigen::VectorXd>& q,
                            const Eigen::Ref<const Eigen::VectorXd>& v,

@@ -11,6 +11,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+/// Forces inlining of the small spatial operations inside the traversals (GCC and Clang).
+#define FMPC_SPATIAL_INLINE inline
+
 namespace fmpc::dynamics {
 
 using Vector3 = Eigen::Vector3d;
@@ -32,34 +35,36 @@ struct Transform {
 
   static Transform identity() { return {}; }
   /// aXb * bXc = aXc.
-  Transform operator*(const Transform& b) const { return {R * b.R, R * b.p + p}; }
+  FMPC_SPATIAL_INLINE Transform operator*(const Transform& b) const {
+    return {R * b.R, R * b.p + p};
+  }
   Transform inverse() const { return {R.transpose(), -(R.transpose() * p)}; }
   /// Point in b coordinates to a coordinates.
-  Vector3 apply(const Vector3& x) const { return R * x + p; }
+  FMPC_SPATIAL_INLINE Vector3 apply(const Vector3& x) const { return R * x + p; }
 
   /// Motion in b coordinates to a coordinates.
-  Vector6 act_motion(const Vector6& m) const {
+  FMPC_SPATIAL_INLINE Vector6 act_motion(const Vector6& m) const {
     Vector6 out;
     out.tail<3>() = R * m.tail<3>();
     out.head<3>() = R * m.head<3>() + p.cross(out.tail<3>());
     return out;
   }
   /// Motion in a coordinates to b coordinates.
-  Vector6 act_inv_motion(const Vector6& m) const {
+  FMPC_SPATIAL_INLINE Vector6 act_inv_motion(const Vector6& m) const {
     Vector6 out;
     out.tail<3>() = R.transpose() * m.tail<3>();
     out.head<3>() = R.transpose() * (m.head<3>() - p.cross(m.tail<3>()));
     return out;
   }
   /// Force in b coordinates to a coordinates.
-  Vector6 act_force(const Vector6& f) const {
+  FMPC_SPATIAL_INLINE Vector6 act_force(const Vector6& f) const {
     Vector6 out;
     out.head<3>() = R * f.head<3>();
     out.tail<3>() = R * f.tail<3>() + p.cross(out.head<3>());
     return out;
   }
   /// Force in a coordinates to b coordinates.
-  Vector6 act_inv_force(const Vector6& f) const {
+  FMPC_SPATIAL_INLINE Vector6 act_inv_force(const Vector6& f) const {
     Vector6 out;
     out.head<3>() = R.transpose() * f.head<3>();
     out.tail<3>() = R.transpose() * (f.tail<3>() - p.cross(f.head<3>()));
@@ -77,7 +82,7 @@ struct Transform {
 };
 
 /// Motion cross product m1 x m2.
-inline Vector6 cross_motion(const Vector6& m1, const Vector6& m2) {
+FMPC_SPATIAL_INLINE Vector6 cross_motion(const Vector6& m1, const Vector6& m2) {
   Vector6 out;
   const Vector3 w = m1.tail<3>();
   out.head<3>() = w.cross(m2.head<3>()) + m1.head<3>().cross(m2.tail<3>());
@@ -86,7 +91,7 @@ inline Vector6 cross_motion(const Vector6& m1, const Vector6& m2) {
 }
 
 /// Force cross product m x* f.
-inline Vector6 cross_force(const Vector6& m, const Vector6& f) {
+FMPC_SPATIAL_INLINE Vector6 cross_force(const Vector6& m, const Vector6& f) {
   Vector6 out;
   const Vector3 w = m.tail<3>();
   out.head<3>() = w.cross(f.head<3>());
@@ -110,14 +115,14 @@ struct Inertia {
     return out;
   }
   Vector3 com() const { return mass > 0.0 ? Vector3(h / mass) : Vector3::Zero(); }
-  Inertia& operator+=(const Inertia& o) {
+  FMPC_SPATIAL_INLINE Inertia& operator+=(const Inertia& o) {
     mass += o.mass;
     h += o.h;
     I += o.I;
     return *this;
   }
   /// Momentum (force-like) of the motion m: (m v + w x h, h x v + I w).
-  Vector6 operator*(const Vector6& m) const {
+  FMPC_SPATIAL_INLINE Vector6 operator*(const Vector6& m) const {
     Vector6 out;
     const Vector3 v = m.head<3>();
     const Vector3 w = m.tail<3>();
@@ -126,7 +131,7 @@ struct Inertia {
     return out;
   }
   /// The inertia expressed in frame a when *this is expressed in frame b (X = aXb).
-  Inertia transformed(const Transform& X) const {
+  FMPC_SPATIAL_INLINE Inertia transformed(const Transform& X) const {
     Inertia out;
     out.mass = mass;
     const Vector3 hr = X.R * h;
@@ -139,7 +144,7 @@ struct Inertia {
     return out;
   }
   /// The 6x6 matrix of operator*.
-  Matrix6 matrix() const {
+  FMPC_SPATIAL_INLINE Matrix6 matrix() const {
     Matrix6 M;
     const Matrix3 H = skew(h);
     M.topLeftCorner<3, 3>() = mass * Matrix3::Identity();
