@@ -206,8 +206,9 @@ void RigidSim::add_push(const WrenchPush& push) {
 void RigidSim::generalized_force(Eigen::Ref<Eigen::VectorXd> tau, bool with_derivatives) {
   tau.setZero();
   tau.tail(na_) = applied_;
+  system_.clear_external_forces();
   if (!push_force_.isZero(0.0) || !push_torque_.isZero(0.0))
-    system_.add_base_wrench(push_force_, push_torque_, tau);
+    system_.add_base_wrench(push_force_, push_torque_);
   TerrainContact tc;
   const int nc = system_.num_contacts();
   for (int i = 0; i < nc; ++i) {
@@ -222,7 +223,7 @@ void RigidSim::generalized_force(Eigen::Ref<Eigen::VectorXd> tau, bool with_deri
                                with_derivatives);
     if (forces_[k].normal_force > 0.0 || with_derivatives) {
       active_[k] = 1;
-      system_.add_contact_force(i, forces_[k].force, tau);
+      system_.add_contact_force(i, forces_[k].force);
     }
   }
 }

@@ -69,23 +69,23 @@ void FreeBodySystem::contact_jacobian(int i, Eigen::Ref<Eigen::MatrixXd> jacobia
   jacobian.rightCols<3>() = -rot_ * skew(points_[static_cast<std::size_t>(i)]);
 }
 
-void FreeBodySystem::add_contact_force(int i, const Eigen::Vector3d& force,
-                                       Eigen::Ref<Eigen::VectorXd> tau) {
-  tau.head<3>() += force;
-  tau.tail<3>() += points_[static_cast<std::size_t>(i)].cross(rot_.transpose() * force);
+void FreeBodySystem::add_contact_force(int i, const Eigen::Vector3d& force) {
+  // J_iᵀ f = [f; r × Rᵀ f].
+  external_.head<3>() += force;
+  external_.tail<3>() += points_[static_cast<std::size_t>(i)].cross(rot_.transpose() * force);
 }
 
-void FreeBodySystem::add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
-                                     Eigen::Ref<Eigen::VectorXd> tau) {
-  tau.head<3>() += force;
-  tau.tail<3>() += rot_.transpose() * torque;
+void FreeBodySystem::add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque) {
+  external_.head<3>() += force;
+  external_.tail<3>() += rot_.transpose() * torque;
 }
 
 void FreeBodySystem::forward_dynamics(const Eigen::Ref<const Eigen::VectorXd>& tau,
                                       Eigen::Ref<Eigen::VectorXd> vdot) {
   // Newton-Euler about the CoM: m p̈ = f − m g e_z, I ω̇ + ω × I ω = τ (body frame).
-  vdot.head<3>() = tau.head<3>() / mass_ - gravity_ * Eigen::Vector3d::UnitZ();
-  vdot.tail<3>() = inertia_inv_ * (tau.tail<3>() - omega_.cross(inertia_ * omega_));
+  const Eigen::Matrix<double, 6, 1> total = tau + external_;
+  vdot.head<3>() = total.head<3>() / mass_ - gravity_ * Eigen::Vector3d::UnitZ();
+  vdot.tail<3>() = inertia_inv_ * (total.tail<3>() - omega_.cross(inertia_ * omega_));
 }
 
 void FreeBodySystem::mass_matrix(Eigen::Ref<Eigen::MatrixXd> mass) {

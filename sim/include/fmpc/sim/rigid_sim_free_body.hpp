@@ -37,10 +37,9 @@ class FreeBodySystem final : public ContactSystem {
   Eigen::Vector3d contact_position(int i) const override;
   Eigen::Vector3d contact_velocity(int i) const override;
   void contact_jacobian(int i, Eigen::Ref<Eigen::MatrixXd> jacobian) override;
-  void add_contact_force(int i, const Eigen::Vector3d& force,
-                         Eigen::Ref<Eigen::VectorXd> tau) override;
-  void add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
-                       Eigen::Ref<Eigen::VectorXd> tau) override;
+  void clear_external_forces() override { external_.setZero(); }
+  void add_contact_force(int i, const Eigen::Vector3d& force) override;
+  void add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque) override;
   void forward_dynamics(const Eigen::Ref<const Eigen::VectorXd>& tau,
                         Eigen::Ref<Eigen::VectorXd> vdot) override;
   void mass_matrix(Eigen::Ref<Eigen::MatrixXd> mass) override;
@@ -71,6 +70,7 @@ class FreeBodySystem final : public ContactSystem {
   Eigen::Matrix3d rot_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d pdot_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 1> external_ = Eigen::Matrix<double, 6, 1>::Zero();  // generalized
 };
 
 }  // namespace fmpc::sim

@@ -41,13 +41,14 @@ class ContactSystem {
   virtual Eigen::Vector3d contact_velocity(int i) const = 0;
   /// The 3 x nv translational Jacobian of contact point i (world frame).
   virtual void contact_jacobian(int i, Eigen::Ref<Eigen::MatrixXd> jacobian) = 0;
-  /// tau += J_iᵀ f for a world force f at contact point i.
-  virtual void add_contact_force(int i, const Eigen::Vector3d& force,
-                                 Eigen::Ref<Eigen::VectorXd> tau) = 0;
-  /// tau += the generalized force of a world wrench (force through the base origin, torque).
-  virtual void add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
-                               Eigen::Ref<Eigen::VectorXd> tau) = 0;
-  /// Forward dynamics under gravity: vdot from the generalized force tau (size nv).
+  /// Forgets the external forces added so far.
+  virtual void clear_external_forces() = 0;
+  /// Adds a world force at contact point i (its generalized force is J_iᵀ f).
+  virtual void add_contact_force(int i, const Eigen::Vector3d& force) = 0;
+  /// Adds a world wrench on the base: a force through the base origin and a torque.
+  virtual void add_base_wrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque) = 0;
+  /// Forward dynamics under gravity: vdot from the generalized force tau (size nv) plus the
+  /// external forces added since clear_external_forces().
   virtual void forward_dynamics(const Eigen::Ref<const Eigen::VectorXd>& tau,
                                 Eigen::Ref<Eigen::VectorXd> vdot) = 0;
   /// The nv x nv joint-space mass matrix.

@@ -1,0 +1,534 @@
+#include "fmpc/experiments/rigid_sim_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+#include "fmpc/sim/rigid_sim_humanoid.hpp"
+
+namespace fmpc::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A relative path: next to the config, else (for "data/...") under an ancestor of its folder.
+std::string resolve(const std::string& path, const fs::path& base) {
+  const fs::path p(path);
+  if (p.is_absolute()) return p.string();
+  for (fs::path dir = base.empty() ? fs::current_path() : fs::absolute(base);;
+       dir = dir.parent_path()) {
+    if (fs::exists(dir / p)) return (dir / p).string();
+    if (dir == dir.parent_path()) break;
+  }
+  return (base / p).string();
+}
+
+void read_simulator(YamlMap& root, RigidSimRunConfig& c) {
+  YamlMap m = root.map("simulator");
+  m.choice("type", {"rigid_body"});
+  if (m.has("integrator"))
+    c.sim.integrator = m.choice("integrator", {"cvode", "semi_implicit"}) == "cvode"
+                           ? sim::RigidIntegrator::cvode
+                           : sim::RigidIntegrator::semi_implicit;
+  if (m.has("fixed_step")) c.sim.fixed_step = m.positive("fixed_step");
+  if (m.has("rel_tol")) c.sim.rel_tol = m.positive("rel_tol");
+  if (m.has("abs_tol")) c.sim.abs_tol = m.positive("abs_tol");
+  if (m.has("contact_jacobian")) {
+    const std::string j = m.choice("contact_jacobian", {"supplied", "finite_difference"});
+    c.sim.contact_jacobian = j == "supplied";
+  }
+  if (m.has("control_dt")) c.control_dt = m.positive("control_dt");
+  if (m.has("max_speed")) c.sim.max_speed = m.positive("max_speed");
+  m.finish();
+}
+
+void read_contact(YamlMap& root, RigidSimRunConfig& c) {
+  if (!root.has("contact")) return;
+  YamlMap m = root.map("contact");
+  sim::ContactParameters& p = c.sim.contact;
+  if (m.has("stiffness")) p.stiffness = m.positive("stiffness");
+  if (m.has("exponent")) p.exponent = m.positive("exponent");
+  p.dissipation = m.non_negative_or("dissipation", p.dissipation);
+  p.friction = m.non_negative_or("friction", p.friction);
+  if (m.has("slip_velocity")) p.slip_velocity = m.positive("slip_velocity");
+  if (m.has("toes")) c.toe_contacts = m.choice("toes", {"true", "false"}) == "true";
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    m.fail(m.node(), "contact", e.what());
+  }
+  m.finish();
+}
+
+void read_terrain(YamlMap& root, RigidSimRunConfig& c) {
+  if (!root.has("terrain")) return;
+  YamlMap m = root.map("terrain");
+  c.terrain_type = m.choice("type", {"flat", "stairs", "cinder_blocks"});
+  try {
+    if (c.terrain_type == "flat") {
+      c.terrain = sim::ContactTerrain::flat(m.number_or("z", 0.0));
+    } else if (c.terrain_type == "stairs") {
+      reachability::StairsSpec s;
+      s.x_start = m.number_or("x_start", s.x_start);
+      if (m.has("tread")) s.tread = m.positive("tread");
+      if (m.has("rise")) s.rise = m.positive("rise");
+      if (m.has("steps_up")) s.steps_up = static_cast<int>(m.non_negative("steps_up"));
+      if (m.has("steps_down")) s.steps_down = static_cast<int>(m.non_negative("steps_down"));
+      c.terrain = sim::ContactTerrain::stairs(s);
+    } else {
+      reachability::CinderBlockSpec s;
+      s.x_start = m.number_or("x_start", s.x_start);
+      if (m.has("block_length")) s.block_length = m.positive("block_length");
+      c.terrain = sim::ContactTerrain::cinder_blocks(s);
+    }
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    m.fail(m.node(), root.path("terrain"), e.what());
+  }
+  m.finish();
+}
+
+void read_initial(YamlMap& root, RigidSimRunConfig& c) {
+  if (!root.has("initial")) return;
+  YamlMap m = root.map("initial");
+  c.sole_clearance = m.non_negative_or("sole_clearance", 0.0);
+  if (m.has("center_com")) c.center_com = m.choice("center_com", {"true", "false"}) == "true";
+  if (m.has("base_xy_yaw")) c.base_xy_yaw = m.vector3("base_xy_yaw");
+  if (m.has("base_velocity")) c.base_velocity = m.vector3("base_velocity");
+  if (m.has("posture")) {
+    YamlMap p = m.map("posture");
+    for (const auto& kv : p.node()) {
+      const std::string name = kv.first.as<std::string>();
+      c.posture[name] = p.number(name);
+    }
+    p.finish();
+  }
+  m.finish();
+}
+
+void read_controller(YamlMap& root, RigidSimRunConfig& c) {
+  if (!root.has("controller")) return;
+  YamlMap m = root.map("controller");
+  c.controller = m.choice("type", {"none", "pd_posture"});
+  c.kp = m.non_negative_or("kp", 0.0);
+  c.kd = m.non_negative_or("kd", 0.0);
+  if (m.has("gains")) {
+    YamlMap g = m.map("gains");
+    for (const auto& kv : g.node()) {
+      const std::string key = kv.first.as<std::string>();
+      const Eigen::Vector2d kpkd = g.vector2(key);
+      if (kpkd.minCoeff() < 0.0)
+        g.fail(kv.second, g.path(key), "expected [kp, kd] >= 0, got a negative gain");
+      c.gains[key] = {kpkd[0], kpkd[1]};
+    }
+    g.finish();
+  }
+  m.finish();
+}
+
+void read_limits_and_events(YamlMap& root, RigidSimRunConfig& c, const dynamics::Model* model) {
+  if (root.has("torque_limits")) {
+    const std::string t = root.choice("torque_limits", {"urdf", "none"});
+    if (t == "urdf" && model) c.sim.torque_limit = model->effort_limit;
+  }
+  if (root.has("fall")) {
+    YamlMap m = root.map("fall");
+    c.sim.fall_height = m.number_or("base_height", c.sim.fall_height);
+    if (m.has("tilt")) c.sim.fall_tilt = m.positive("tilt");
+    m.finish();
+  }
+  if (root.has("sensors")) {
+    YamlMap m = root.map("sensors");
+    if (m.has("seed")) c.sim.seed = static_cast<std::uint64_t>(m.non_negative("seed"));
+    if (m.has("noise")) {
+      YamlMap n = m.map("noise");
+      sim::SensorNoise& s = c.sim.noise;
+      s.joint_position = n.non_negative_or("joint_position", 0.0);
+      s.joint_velocity = n.non_negative_or("joint_velocity", 0.0);
+      s.base_position = n.non_negative_or("base_position", 0.0);
+      s.base_orientation = n.non_negative_or("base_orientation", 0.0);
+      s.base_linear_velocity = n.non_negative_or("base_linear_velocity", 0.0);
+      s.base_angular_velocity = n.non_negative_or("base_angular_velocity", 0.0);
+      s.force = n.non_negative_or("force", 0.0);
+      s.torque = n.non_negative_or("torque", 0.0);
+      n.finish();
+    }
+    m.finish();
+  }
+}
+
+void read_pushes(YamlMap& root, RigidSimRunConfig& c) {
+  if (!root.has("pushes")) return;
+  const YAML::Node seq = root.sequence("pushes");
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    YamlMap m(seq[i], root.file(), root.path("pushes", i));
+    sim::WrenchPush p;
+    p.start = m.non_negative("start");
+    p.duration = m.positive("duration");
+    if (m.has("magnitude")) {
+      const double mag = m.non_negative("magnitude");
+      const Eigen::Vector3d dir = m.vector3("direction");
+      if (!(dir.norm() > 0.0))
+        m.fail(m.node()["direction"], m.path("direction"), "expected a non-zero vector, got 0");
+      p.force = mag * dir.normalized();
+    } else if (m.has("force")) {
+      p.force = m.vector3("force");
+    }
+    if (m.has("torque")) p.torque = m.vector3("torque");
+    m.finish();
+    c.pushes.push_back(p);
+  }
+}
+
+double joint_gain_lookup(const RigidSimRunConfig& c, const std::string& joint, bool kp) {
+  std::size_t best = 0;
+  double value = kp ? c.kp : c.kd;
+  for (const auto& [key, g] : c.gains) {
+    if (joint.find(key) != std::string::npos && key.size() > best) {
+      best = key.size();
+      value = kp ? g.first : g.second;
+    }
+  }
+  return value;
+}
+
+std::string status_reason(sim::RigidSimStatus s) { return sim::to_string(s); }
+
+}  // namespace
+
+RigidSimRunConfig parse_rigid_sim_config(const std::string& text, const std::string& file,
+                                         const std::string& base_dir) {
+  const YAML::Node doc = load_yaml_string(text, file);
+  YamlMap root(doc, file, "");
+  RigidSimRunConfig c;
+  c.file = file;
+  c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
+  c.robot_urdf = resolve(root.string("robot"), fs::path(base_dir));
+  if (!fs::exists(c.robot_urdf))
+    root.fail(doc["robot"], "robot", "expected a readable URDF file, got " + c.robot_urdf);
+  c.duration = root.positive("duration");
+  read_simulator(root, c);
+  read_contact(root, c);
+  read_terrain(root, c);
+  read_initial(root, c);
+  read_controller(root, c);
+  read_pushes(root, c);
+  // Joint names and torque limits need the model.
+  dynamics::Model model;
+  try {
+    model = dynamics::load_urdf(c.robot_urdf);
+  } catch (const std::exception& e) {
+    root.fail(doc["robot"], "robot", e.what());
+  }
+  read_limits_and_events(root, c, &model);
+  for (const auto& [name, angle] : c.posture) {
+    if (!std::isfinite(angle)) root.fail(doc["initial"]["posture"], "initial.posture", "NaN");
+    try {
+      model.joint_index(name);
+    } catch (const std::invalid_argument&) {
+      root.fail(doc["initial"]["posture"][name], "initial.posture." + name,
+                "expected a joint of " + model.name + ", got '" + name + "'");
+    }
+  }
+  root.finish();
+  try {
+    c.sim.validate();
+  } catch (const std::invalid_argument& e) {
+    root.fail(doc, "", e.what());
+  }
+  return c;
+}
+
+RigidSimRunConfig load_rigid_sim_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, 0, "", "expected a readable config file, got none");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_rigid_sim_config(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+bool is_rigid_sim_config(const std::string& path) {
+  try {
+    const YAML::Node doc = YAML::LoadFile(path);
+    if (!doc.IsMap() || doc["plan"]) return false;
+    const YAML::Node s = doc["simulator"];
+    return s && s.IsMap() && s["type"] && s["type"].IsScalar() &&
+           s["type"].as<std::string>() == "rigid_body";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
+  const dynamics::Model model = dynamics::load_urdf(c.robot_urdf);
+  sim::HumanoidSystem robot(model, sim::default_foot_contacts(c.toe_contacts));
+  sim::RigidSim simulator(robot, c.terrain, c.sim);
+  for (const sim::WrenchPush& p : c.pushes) simulator.add_push(p);
+  const int nj = model.njoints();
+
+  // Initial state: the posture, base upright at (x, y, yaw), lowest contact point placed.
+  Eigen::VectorXd q = model.neutral();
+  for (const auto& [name, angle] : c.posture) q[7 + model.joint_index(name)] = angle;
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(c.base_xy_yaw.z(), Eigen::Vector3d::UnitZ()));
+  q[3] = yaw.w();
+  q[4] = yaw.x();
+  q[5] = yaw.y();
+  q[6] = yaw.z();
+  if (c.center_com) {
+    std::vector<int> hip, ankle;
+    for (int j = 0; j < nj; ++j) {
+      const std::string& name = model.joint_names[static_cast<std::size_t>(j + 1)];
+      if (name.find("_leg_hpy") != std::string::npos) hip.push_back(j);
+      if (name.find("_leg_aky") != std::string::npos) ankle.push_back(j);
+    }
+    const Eigen::VectorXd q0 = q;
+    auto offset = [&](double delta) {  // CoM x minus the centre of the contact points
+      q = q0;
+      for (int j : hip) q[7 + j] += delta;
+      for (int j : ankle) q[7 + j] -= delta;
+      robot.update(q, Eigen::VectorXd::Zero(model.nv));
+      double cx = 0.0;
+      for (int i = 0; i < robot.num_contacts(); ++i) cx += robot.contact_position(i).x();
+      return robot.com().x() - cx / robot.num_contacts();
+    };
+    double lo = -0.5, hi = 0.5;
+    const double f_lo = offset(lo), f_hi = offset(hi);
+    if (hip.empty() || ankle.empty() || f_lo * f_hi > 0.0)
+      throw std::invalid_argument(
+          "initial.center_com: expected *_leg_hpy and *_leg_aky joints "
+          "that move the CoM over the feet within 0.5 rad, got none");
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if ((offset(mid) > 0.0) == (f_lo > 0.0))
+        lo = mid;
+      else
+        hi = mid;
+    }
+    offset(0.5 * (lo + hi));
+  }
+  robot.update(q, Eigen::VectorXd::Zero(model.nv));
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < robot.num_contacts(); ++i)
+    lowest = std::min(lowest, robot.contact_position(i).z());
+  double ground = 0.0;
+  sim::TerrainContact tc;
+  for (double z = 2.0; z > -2.0; z -= 1e-3) {  // the surface height under the base
+    if (c.terrain.query(Eigen::Vector3d(c.base_xy_yaw.x(), c.base_xy_yaw.y(), z), tc)) {
+      ground = z + tc.depth;
+      break;
+    }
+  }
+  const sim::ContactParameters& cp = c.sim.contact;
+  const double share = model.total_mass() * robot.gravity() / robot.num_contacts();
+  const double static_depth = std::pow(share / cp.stiffness, 1.0 / cp.exponent);
+  q[0] = c.base_xy_yaw.x();
+  q[1] = c.base_xy_yaw.y();
+  q[2] = ground - lowest + (c.sole_clearance > 0.0 ? c.sole_clearance : -static_depth);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
+  v.head<3>() = yaw.toRotationMatrix().transpose() * c.base_velocity;  // base-frame linear
+  simulator.reset(q, v);
+  const Eigen::VectorXd q_ref = q.tail(nj);
+  Eigen::VectorXd kp(nj), kd(nj);
+  for (int j = 0; j < nj; ++j) {
+    const std::string& name = model.joint_names[static_cast<std::size_t>(j + 1)];
+    kp[j] = c.controller == "pd_posture" ? joint_gain_lookup(c, name, true) : 0.0;
+    kd[j] = c.controller == "pd_posture" ? joint_gain_lookup(c, name, false) : 0.0;
+  }
+
+  RigidSimRunResult out;
+  TimeSeries& ts = out.timeseries;
+  ts.columns = {"t",     "com_x", "com_y", "com_z", "dcm_x", "dcm_y", "dcm_ref_x", "dcm_ref_y",
+                "vrp_x", "vrp_y", "cop_x", "cop_y", "cmp_x", "cmp_y"};  // ARCHITECTURE.md
+  for (const char* name : {"base_x",      "base_y",   "base_z",     "base_qw",        "base_qx",
+                           "base_qy",     "base_qz",  "base_vx",    "base_vy",        "base_vz",
+                           "left_fz",     "right_fz", "left_cop_x", "left_cop_y",     "right_cop_x",
+                           "right_cop_y", "total_fz", "energy",     "max_abs_torque", "rhs_calls"})
+    ts.columns.push_back(name);
+  const double weight = model.total_mass() * robot.gravity();
+  const long ticks = std::lround(c.duration / c.control_dt);
+  double fz_tail = 0.0;
+  long tail_count = 0;
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(nj);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k <= ticks; ++k) {
+    const sim::SensorReading r = simulator.sense();
+    if (record) {
+      robot.update(simulator.q(), simulator.v());
+      const Eigen::Vector3d com = robot.com();
+      const Eigen::Vector3d vcom = robot.com_velocity();
+      const double omega = std::sqrt(robot.gravity() / std::max(com.z() - ground, 1e-3));
+      const Eigen::Vector2d dcm = com.head<2>() + vcom.head<2>() / omega;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      Eigen::Vector3d f = Eigen::Vector3d::Zero();
+      for (const sim::Wrench& w : r.group_wrench) f += w.force;
+      // CMP: where the line of the total ground force through the CoM meets the ground.
+      Eigen::Vector2d cmp = Eigen::Vector2d::Constant(nan);
+      if (f.z() > 1e-6) cmp = com.head<2>() - (com.z() - ground) / f.z() * f.head<2>();
+      const double row[] = {r.t,
+                            com.x(),
+                            com.y(),
+                            com.z(),
+                            dcm.x(),
+                            dcm.y(),
+                            nan,
+                            nan,
+                            nan,
+                            nan,
+                            r.cop.x(),
+                            r.cop.y(),
+                            cmp.x(),
+                            cmp.y(),
+                            r.base_position.x(),
+                            r.base_position.y(),
+                            r.base_position.z(),
+                            r.base_orientation.w(),
+                            r.base_orientation.x(),
+                            r.base_orientation.y(),
+                            r.base_orientation.z(),
+                            r.base_linear_velocity.x(),
+                            r.base_linear_velocity.y(),
+                            r.base_linear_velocity.z(),
+                            r.group_wrench[0].force.z(),
+                            r.group_wrench[1].force.z(),
+                            r.group_cop[0].x(),
+                            r.group_cop[0].y(),
+                            r.group_cop[1].x(),
+                            r.group_cop[1].y(),
+                            r.total_normal_force,
+                            robot.mechanical_energy(),
+                            tau.size() ? tau.cwiseAbs().maxCoeff() : 0.0,
+                            static_cast<double>(simulator.counters().rhs_calls)};
+      ts.values.insert(ts.values.end(), std::begin(row), std::end(row));
+    }
+    if (k > ticks - std::lround(0.1 / c.control_dt)) {
+      fz_tail += r.total_normal_force;
+      ++tail_count;
+    }
+    if (k == ticks || simulator.status() != sim::RigidSimStatus::running) break;
+    tau = kp.cwiseProduct(q_ref - r.joint_position) - kd.cwiseProduct(r.joint_velocity);
+    simulator.step(tau, c.control_dt);
+    tau = simulator.applied_torque();
+  }
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.simulated_seconds = simulator.time();
+  out.counters = simulator.counters();
+  out.status = simulator.status();
+  robot.update(simulator.q(), simulator.v());
+  nlohmann::json& s = out.summary;
+  s["controller"] = c.controller;
+  s["scenario"] = c.scenario;
+  s["simulator"] = "rigid_body";
+  s["integrator"] = sim::to_string(c.sim.integrator);
+  s["robot"] = model.name;
+  s["mass_kg"] = model.total_mass();
+  s["status"] = status_reason(out.status);
+  s["fell"] = out.status != sim::RigidSimStatus::running;
+  s["fall_time_s"] = out.status != sim::RigidSimStatus::running
+                         ? nlohmann::json(simulator.event_time())
+                         : nlohmann::json(nullptr);
+  s["fall_reason"] =
+      out.status == sim::RigidSimStatus::running ? "none" : status_reason(out.status);
+  s["steps"] = nlohmann::json::array();
+  s["max_step_adjustment_m"] = 0.0;
+  s["solves"] = 0;
+  s["failed_solves"] = 0;
+  s["max_cmp_outside_support_m"] = nullptr;
+  s["simulated_time_s"] = simulator.time();
+  s["final_base_height_m"] = simulator.q()[2];
+  s["final_com"] = {robot.com().x(), robot.com().y(), robot.com().z()};
+  s["weight_n"] = weight;
+  s["mean_normal_force_last_0.1s_n"] = tail_count ? fz_tail / tail_count : 0.0;
+  s["rhs_calls"] = out.counters.rhs_calls;
+  s["jacobian_calls"] = out.counters.jacobian_calls;
+  s["integrator_steps"] = out.counters.steps;
+  s["restarts"] = out.counters.restarts;
+  return out;
+}
+
+void write_rigid_sim(const RigidSimRunResult& r, const std::string& dir) {
+  fs::create_directories(dir);
+  auto open = [&](const std::string& name) {
+    std::ofstream f(fs::path(dir) / name);
+    if (!f) throw std::runtime_error("cannot write " + (fs::path(dir) / name).string());
+    return f;
+  };
+  {
+    std::ofstream f = open("summary.json");
+    f << r.summary.dump(2) << "\n";
+  }
+  {
+    std::ofstream f = open("timeseries.csv");
+    const TimeSeries& ts = r.timeseries;
+    for (std::size_t j = 0; j < ts.columns.size(); ++j) f << (j ? "," : "") << ts.columns[j];
+    f << "\n";
+    for (std::size_t i = 0; i < ts.rows(); ++i) {
+      for (std::size_t j = 0; j < ts.columns.size(); ++j) {
+        const double x = ts.values[i * ts.columns.size() + j];
+        f << (j ? "," : "");
+        if (std::isfinite(x)) f << exact_number(x);
+      }
+      f << "\n";
+    }
+  }
+  {
+    std::ofstream f = open("timings.json");
+    nlohmann::json t;
+    t["wall_s"] = r.wall_seconds;
+    t["simulated_s"] = r.simulated_seconds;
+    t["real_time_factor"] = r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0;
+    t["rhs_calls"] = r.counters.rhs_calls;
+    t["us_per_rhs_call"] = r.counters.rhs_calls
+                               ? 1e6 * r.wall_seconds / static_cast<double>(r.counters.rhs_calls)
+                               : 0.0;
+    f << t.dump(2) << "\n";
+  }
+}
+
+int run_rigid_sim_command(const std::string& config_path, const std::string& out_dir,
+                          std::ostream& out, std::ostream& err) {
+  RigidSimRunConfig c;
+  try {
+    c = load_rigid_sim_config(config_path);
+  } catch (const std::exception& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  }
+  const RigidSimRunResult r = run_rigid_sim(c);
+  try {
+    write_rigid_sim(r, out_dir);
+  } catch (const std::exception& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  }
+  const double rtf = r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0;
+  out << "rigid_body " << c.scenario << " (" << sim::to_string(c.sim.integrator)
+      << "): " << r.summary["status"].get<std::string>() << " after " << r.simulated_seconds
+      << " s simulated; mean normal force over the last 0.1 s "
+      << r.summary["mean_normal_force_last_0.1s_n"].get<double>() << " N (weight "
+      << r.summary["weight_n"].get<double>() << " N)\n"
+      << "real-time factor " << std::setprecision(3) << rtf << " (" << r.simulated_seconds
+      << " s simulated in " << r.wall_seconds << " s wall, " << r.counters.rhs_calls
+      << " dynamics evaluations, "
+      << (r.counters.rhs_calls ? 1e6 * r.wall_seconds / static_cast<double>(r.counters.rhs_calls)
+                               : 0.0)
+      << " us each incl. overhead)\nwrote " << out_dir << "\n";
+  return 0;
+}
+
+ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config, WalkingController& controller,
+                                const RunOptions& /*options*/) {
+  throw std::invalid_argument(
+      "simulator: walking controllers (" + controller.name() + ", scenario " + config.scenario +
+      ") need a whole-body controller to drive the rigid-body humanoid, which is not built yet; "
+      "expected reduced, got rigid_body (rigid-body configs without a plan run a drop or a PD "
+      "posture hold: docs/rigid_sim.md)");
+}
+
+}  // namespace fmpc::experiments
