@@ -1,9 +1,10 @@
 # Passive drop: the Atlas-like humanoid released 5 cm above flat ground with zero joint torques
-# (it lands and collapses), integrated by CVODE. docs/rigid_sim.md.
+# (it lands and starts to fold: joint position limits are not modelled, so a longer passive run
+# folds the limbs until the divergence check stops it), integrated by CVODE. docs/rigid_sim.md.
 # Run: fmpc sim data/sims/drop_atlas.yaml --out DIR
 scenario: drop_atlas
 robot: data/robots/atlas.urdf
-duration: 1.5
+duration: 0.6
 simulator:
   type: rigid_body
   integrator: cvode
