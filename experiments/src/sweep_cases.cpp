@@ -143,6 +143,7 @@ const SweepCaseRegistry& SweepCaseRegistry::builtin() {
   static const SweepCaseRegistry registry = [] {
     SweepCaseRegistry r;
     register_capturability_case(r);
+    register_closed_loop_case(r);
     return r;
   }();
   return registry;

@@ -55,4 +55,9 @@ class SweepCaseRegistry {
 /// and a seeded Monte Carlo estimate of the capturable fraction of a disk of ICP offsets.
 void register_capturability_case(SweepCaseRegistry& registry);
 
+/// `closed_loop`: one closed-loop run (closed_loop.hpp) from a `fmpc sim` configuration, with an
+/// optional single `push` mapping (the keys of a `pushes` element) that a sweep can vary and
+/// bisect on; fields: the run's summary and the capturability bound of its robot and gait.
+void register_closed_loop_case(SweepCaseRegistry& registry);
+
 }  // namespace fmpc::experiments

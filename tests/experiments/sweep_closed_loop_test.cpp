@@ -1,0 +1,109 @@
+// The closed_loop sweep case kind: the engine's generic bisection on push.magnitude brackets the
+// same threshold as the runner's own max_recoverable_push, summary fields are the run's, and a
+// bad scenario key is reported at its line in the spec.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/sweep.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+
+namespace fmpc::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSpecDir = std::string(FMPC_SOURCE_DIR) + "/data/sweeps";
+
+// Fast steps in place, feedback + angular momentum, a lateral push in the middle of step 2's swing.
+std::string spec_text(const std::string& extra_base) {
+  return "kind: closed_loop\n"
+         "base:\n"
+         "  robot: ../robots/atlas.yaml\n"
+         "  plan: {generator: stepping_in_place, steps: 4, step_width: 0.25, swing_time: 0.7,\n"
+         "         transfer_time: 0.25, final_transfer_time: 1.0}\n"
+         "  controller: {type: icp, angular_momentum: true}\n"
+         "  simulator: {control_dt: 0.004}\n" +
+         extra_base +
+         "  push: {magnitude: 0.0, direction_deg: 90.0, step: 2, at: mid_swing, duration: 0.1}\n"
+         "bisection:\n"
+         "  name: max_push_n\n"
+         "  parameter: push.magnitude\n"
+         "  low: 0.0\n"
+         "  high: 3000.0\n"
+         "  tolerance: 2.0\n"
+         "  success: {field: fell, equals: false}\n";
+}
+
+std::string write_spec(const std::string& name, const std::string& text) {
+  // Next to data/sweeps so that the relative robot path resolves as in the shipped specs.
+  const fs::path p = fs::temp_directory_path() / ("fmpc_sweep_cl_" + std::to_string(::getpid()));
+  fs::create_directories(p / "sweeps");
+  fs::create_directories(p / "robots");
+  fs::copy_file(std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.yaml", p / "robots/atlas.yaml",
+                fs::copy_options::overwrite_existing);
+  const fs::path f = p / "sweeps" / name;
+  std::ofstream(f) << text;
+  return f.string();
+}
+
+TEST(SweepClosedLoop, BisectionBracketsTheRunnersMaximumRecoverablePush) {
+  const SweepSpec spec = load_sweep_spec(write_spec("push.yaml", spec_text("")));
+  const SweepCaseKind& kind = *SweepCaseRegistry::builtin().find("closed_loop");
+  const SweepRow row = run_sweep_case(spec, kind, 0);
+  ASSERT_EQ(find_field(row.fields, "error"), nullptr)
+      << std::get<std::string>(*find_field(row.fields, "error"));
+  ASSERT_EQ(std::get<std::string>(*find_field(row.fields, "max_push_n_status")), "bracketed");
+  const double lo = std::get<double>(*find_field(row.fields, "max_push_n"));
+  const double hi = std::get<double>(*find_field(row.fields, "max_push_n_fail"));
+  EXPECT_LE(hi - lo, 2.0);
+  // The kept summary is the recovered run at the found force.
+  EXPECT_EQ(std::get<bool>(*find_field(row.fields, "fell")), false);
+
+  // The runner's own bisection on the same scenario (an independent implementation).
+  YAML::Node base = YAML::Clone(spec.base);
+  base.remove("push");  // max_recoverable_push adds its own
+  const fs::path ref_file = fs::path(spec.file).parent_path() / "ref.yaml";
+  std::ofstream(ref_file) << YAML::Dump(base);
+  const ClosedLoopConfig config = load_closed_loop_config(ref_file.string());
+  PushSearch search;
+  search.direction = std::numbers::pi / 2.0;
+  search.step_index = 2;
+  search.duration = 0.1;
+  search.max_force = 3000.0;
+  search.tolerance = 2.0;
+  const PushSearchResult ref = max_recoverable_push(config, search);
+  ASSERT_FALSE(ref.fell_unpushed);
+  // Two valid brackets of one monotone threshold overlap.
+  EXPECT_LE(lo, ref.min_failing_force_n);
+  EXPECT_LE(ref.max_force_n, hi);
+  EXPECT_GT(lo, 0.0);
+}
+
+TEST(SweepClosedLoop, ABadScenarioKeyIsReportedAtItsLine) {
+  const std::string p = write_spec("bad.yaml", spec_text("  simulatr: {dt: 0.001}\n"));
+  try {
+    validate_sweep(load_sweep_spec(p), SweepCaseRegistry::builtin());
+    ADD_FAILURE() << "accepted an unknown key";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), p);
+    EXPECT_EQ(e.line(), 8) << e.what();  // the simulatr line
+    EXPECT_EQ(e.key(), "base.simulatr") << e.what();
+  }
+}
+
+TEST(SweepClosedLoop, ShippedSpecsAreValid) {
+  for (const char* name :
+       {"fig3_8_push_variants.yaml", "fig3_9_angular_momentum.yaml", "fig3_10_speed_up.yaml",
+        "fig3_11_step_adjustment.yaml", "capturability_atlas.yaml"}) {
+    const std::string path = kSpecDir + "/" + name;
+    EXPECT_NO_THROW(validate_sweep(load_sweep_spec(path), SweepCaseRegistry::builtin())) << path;
+  }
+}
+
+}  // namespace
+}  // namespace fmpc::experiments
