@@ -14,6 +14,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bnb_propagate.hpp"
+#include "bnb_reduce.hpp"
+
 namespace fmpc::miqp {
 namespace {
 
@@ -22,6 +25,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Integer variables without a finite bound get this one so the relaxation's row pattern is
 /// fixed at setup (nodes only move bounds). Reported by presolve when used.
 constexpr double kIntegerBoundCap = 1e7;
+/// Scaled row violation up to which a candidate is accepted without re-optimizing it.
+constexpr double kDirectAcceptViolation = 1e-7;
+/// Sweeps of bound propagation per node (and per SOS1 probe).
+constexpr int kPropagationPasses = 4;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -62,15 +69,21 @@ struct Relaxation {
 }  // namespace
 
 struct BranchAndBound::Impl {
-  Problem prob;  // presolved copy
+  Problem prob;             // reduced (bnb_reduce.hpp) and presolved copy
+  detail::Reduction red;    // maps prob's solutions back to the caller's problem
+  double r_original = 0.0;  // the caller's objective constant (gaps exclude it)
   BnbSettings set;
   Ipm ipm;
   bool ready = false;
   int n = 0;
-  std::vector<int> ints;               // integer variable indices
-  std::vector<int> int_pos;            // variable -> position in ints, -1 if continuous
-  Eigen::VectorXd lb, ub;              // full bounds of the relaxation at the root
-  std::vector<std::vector<int>> sos1;  // groups as positions in ints
+  std::vector<int> ints;                    // integer variable indices
+  std::vector<int> int_pos;                 // variable -> position in ints, -1 if continuous
+  Eigen::VectorXd lb, ub;                   // full bounds of the relaxation at the root
+  std::vector<std::vector<int>> sos1;       // groups as positions in ints
+  std::vector<std::vector<int>> sos1_vars;  // the same groups as variable indices
+  detail::Propagator prop;                  // node bound propagation and SOS1 probing
+  std::vector<double> node_l, node_u;       // scratch bounds of the node being solved
+  Eigen::VectorXd ipm_l, ipm_u;             // bounds handed to the relaxation
 
   std::vector<double> pc_sum[2];
   std::vector<int> pc_count[2];
@@ -86,7 +99,16 @@ struct BranchAndBound::Impl {
   void detect_sos1();
 
   // ------------------------------------------------------------------ relaxations
-  Relaxation solve_node(const std::vector<double>& nlb, const std::vector<double>& nub);
+  /// Propagates the node's bounds (fixings found are written back to nlb/nub so children
+  /// inherit them), then solves its relaxation.
+  Relaxation solve_node(std::vector<double>& nlb, std::vector<double>& nub);
+  /// Propagation and SOS1 probing on full bounds; false when infeasible.
+  bool propagate_bounds(std::vector<double>& l, std::vector<double>& u) const {
+    if (!set.presolve) return true;
+    if (!prop.propagate(l, u, kPropagationPasses)) return false;
+    if (!sos1_vars.empty() && !prop.probe_sos1(l, u, sos1_vars, kPropagationPasses)) return false;
+    return prop.propagate(l, u, kPropagationPasses);
+  }
   std::optional<std::pair<double, Eigen::VectorXd>> evaluate_assignment(
       const Eigen::VectorXd& x_int_full);
   void try_incumbent(const Eigen::VectorXd& x);
@@ -96,7 +118,7 @@ struct BranchAndBound::Impl {
   }
   double gap_of(double lower) const {
     if (!std::isfinite(inc_obj)) return kInf;
-    return (inc_obj - lower) / std::max(1.0, std::abs(inc_obj - prob.r));
+    return (inc_obj - lower) / std::max(1.0, std::abs(inc_obj - r_original));
   }
   bool gap_closed(double lower) const {
     if (!std::isfinite(inc_obj)) return false;
@@ -106,6 +128,10 @@ struct BranchAndBound::Impl {
   bool prunable(double bound) const { return gap_closed(bound); }
   double fractionality(double v) const { return std::abs(v - std::round(v)); }
   int choose_sos1(const Eigen::VectorXd& x, const Node& node) const;
+  /// Rounding heuristic: SOS1 groups (largest relaxation value first) set to their largest
+  /// member that propagation accepts, then the other integers to their nearest value, each
+  /// choice propagated. False when propagation rejects every choice of some group.
+  bool round_with_propagation(const Eigen::VectorXd& x, const Node& node, Eigen::VectorXd& out);
   int choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj);
   double pseudocost(int k, int dir) const;
   void record_pseudocost(const Node& child, double parent_obj, double child_obj);
@@ -299,14 +325,32 @@ void BranchAndBound::Impl::detect_sos1() {
 
 // ==================================================================== relaxations
 
-Relaxation BranchAndBound::Impl::solve_node(const std::vector<double>& nlb,
-                                            const std::vector<double>& nub) {
-  Eigen::VectorXd l = lb, u = ub;
-  for (std::size_t k = 0; k < ints.size(); ++k) {
-    l[ints[k]] = nlb[k];
-    u[ints[k]] = nub[k];
-  }
+Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub) {
   Relaxation out;
+  std::vector<double>& pl = node_l;
+  std::vector<double>& pu = node_u;
+  pl.assign(lb.data(), lb.data() + n);
+  pu.assign(ub.data(), ub.data() + n);
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    pl[ints[k]] = nlb[k];
+    pu[ints[k]] = nub[k];
+  }
+  if (!propagate_bounds(pl, pu)) {
+    ++res.propagation_prunes;
+    out.kind = Relaxation::Kind::infeasible;
+    return out;
+  }
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    nlb[k] = pl[ints[k]];
+    nub[k] = pu[ints[k]];
+  }
+  // Bounds that are infinite at the root stay infinite (the relaxation's row pattern).
+  Eigen::VectorXd& l = ipm_l;
+  Eigen::VectorXd& u = ipm_u;
+  for (int j = 0; j < n; ++j) {
+    l[j] = std::isfinite(lb[j]) ? pl[j] : lb[j];
+    u[j] = std::isfinite(ub[j]) ? pu[j] : ub[j];
+  }
   ipm.update_bounds(l, u);
   const Result& r = ipm.solve();
   ++res.relaxations;
@@ -314,7 +358,9 @@ Relaxation BranchAndBound::Impl::solve_node(const std::vector<double>& nlb,
     case Status::solved:
     case Status::almost_solved:
       out.kind = Relaxation::Kind::solved;
-      out.objective = r.info.objective;
+      // The smaller of the primal and dual objectives: a bound that does not depend on which
+      // side of the (small) duality gap the iterate stopped.
+      out.objective = std::min(r.info.objective, r.info.dual_objective);
       out.x = r.x;
       break;
     case Status::primal_infeasible:
@@ -358,6 +404,14 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
     const double v = std::round(x_in[j]);
     if (v < lb[j] - 1e-9 || v > ub[j] + 1e-9) return std::nullopt;
     xi[j] = v;
+  }
+  {
+    // A relaxation solution that is integral already is optimal for its integers: accept it
+    // as it is (integers rounded) when it satisfies the rows, without another solve.
+    Eigen::VectorXd xr = x_in;
+    for (int j : ints) xr[j] = xi[j];
+    if (prob.constraint_violation(xr).scaled <= kDirectAcceptViolation)
+      return std::make_pair(prob.objective(xr), xr);
   }
   std::vector<int> cont;
   for (int j = 0; j < n; ++j)
@@ -425,6 +479,61 @@ int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node
     }
   }
   return best;
+}
+
+bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, const Node& node,
+                                                  Eigen::VectorXd& out) {
+  std::vector<double> l(lb.data(), lb.data() + n), u(ub.data(), ub.data() + n);
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    l[ints[k]] = node.lb[k];
+    u[ints[k]] = node.ub[k];
+  }
+  if (!propagate_bounds(l, u)) {
+    if (set.verbose) std::cerr << "bnb: rounding: node bounds do not propagate\n";
+    return false;
+  }
+  auto value = [&](int var) { return std::clamp(x[var], l[var], u[var]); };
+  std::vector<std::pair<double, int>> order;  // (largest member value, group)
+  for (std::size_t g = 0; g < sos1_vars.size(); ++g) {
+    double mx = -kInf;
+    for (int v : sos1_vars[g]) mx = std::max(mx, value(v));
+    order.emplace_back(-mx, static_cast<int>(g));
+  }
+  std::stable_sort(order.begin(), order.end());
+  std::vector<double> l2, u2;
+  for (const auto& [neg, g] : order) {
+    std::vector<std::pair<double, int>> members;
+    for (int v : sos1_vars[g])
+      if (u[v] > 0.5) members.emplace_back(-value(v), v);
+    std::stable_sort(members.begin(), members.end());
+    bool ok = false;
+    for (const auto& [negv, v] : members) {
+      l2 = l;
+      u2 = u;
+      l2[v] = 1.0;
+      for (int o : sos1_vars[g])
+        if (o != v) u2[o] = 0.0;
+      if (propagate_bounds(l2, u2)) {
+        l.swap(l2);
+        u.swap(u2);
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) {
+      if (set.verbose) std::cerr << "bnb: rounding: no member of group " << g << " propagates\n";
+      return false;
+    }
+  }
+  for (int j : ints) {
+    if (l[j] == u[j]) continue;
+    const double v = std::clamp(std::round(x[j]), l[j], u[j]);
+    l[j] = u[j] = v;
+    if (!propagate_bounds(l, u)) return false;
+  }
+  out = x;
+  for (int j : ints) out[j] = l[j];
+  return true;
 }
 
 double BranchAndBound::Impl::pseudocost(int k, int dir) const {
@@ -523,13 +632,19 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   // relaxations measured (19 variables, 76 rows: 0.68 ms against 2.6 ms per solve), so
   // "automatic" means sparse for the node relaxations.
   if (d->set.ipm.kkt == KktBackend::automatic) d->set.ipm.kkt = KktBackend::sparse;
-  d->prob = problem;
-  d->n = problem.num_vars();
+  d->r_original = problem.r;
+  d->red = detail::reduce_problem(problem);
+  d->prob = d->red.reduced;
+  d->res.presolve.epigraphs_removed = d->red.epigraphs_removed;
+  d->res.presolve.singleton_rows_removed = d->red.singleton_rows_removed;
+  d->res.presolve.log = d->red.log;
+  if (d->red.infeasible) d->res.presolve.infeasible = true;
+  d->n = d->prob.num_vars();
   const int n = d->n;
-  d->lb = problem.lb.size() == n ? problem.lb : Eigen::VectorXd::Constant(n, -kInf);
-  d->ub = problem.ub.size() == n ? problem.ub : Eigen::VectorXd::Constant(n, kInf);
+  d->lb = d->prob.lb;
+  d->ub = d->prob.ub;
   d->int_pos.assign(n, -1);
-  std::vector<int> ints = problem.integer_vars;
+  std::vector<int> ints = d->prob.integer_vars;
   std::sort(ints.begin(), ints.end());
   ints.erase(std::unique(ints.begin(), ints.end()), ints.end());
   d->ints = ints;
@@ -538,12 +653,37 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
     d->lb[j] = std::ceil(d->lb[j] - 1e-9);
     d->ub[j] = std::floor(d->ub[j] + 1e-9);
   }
-  if (settings.presolve) d->presolve();
+  if (settings.presolve && !d->res.presolve.infeasible) d->presolve();
   for (int j : ints) {
     if (!std::isfinite(d->lb[j])) d->lb[j] = -kIntegerBoundCap;
     if (!std::isfinite(d->ub[j])) d->ub[j] = kIntegerBoundCap;
   }
   d->detect_sos1();
+  for (const auto& g : d->sos1) {
+    std::vector<int> vars;
+    for (int k : g) vars.push_back(ints[k]);
+    d->sos1_vars.push_back(vars);
+  }
+  if (settings.presolve && !d->res.presolve.infeasible) {
+    // Root propagation with SOS1 probing: may give continuous variables finite bounds (the
+    // yaw of a piecewise sin/cos, say), which then become rows of the relaxation.
+    std::vector<char> is_int(n, 0);
+    for (int j : ints) is_int[j] = 1;
+    d->prop.setup(d->prob, is_int);
+    std::vector<double> l(d->lb.data(), d->lb.data() + n), u(d->ub.data(), d->ub.data() + n);
+    if (!d->propagate_bounds(l, u)) {
+      d->res.presolve.infeasible = true;
+      d->res.presolve.log.push_back("root propagation with SOS1 probing: infeasible");
+    } else {
+      for (int j = 0; j < n; ++j) {
+        if (l[j] != d->lb[j] || u[j] != d->ub[j]) ++d->res.presolve.bounds_tightened;
+        d->lb[j] = l[j];
+        d->ub[j] = u[j];
+      }
+    }
+  }
+  d->ipm_l.resize(n);
+  d->ipm_u.resize(n);
   for (int dir = 0; dir < 2; ++dir) {
     d->pc_sum[dir].assign(ints.size(), 0.0);
     d->pc_count[dir].assign(ints.size(), 0);
@@ -567,11 +707,12 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   Impl& d = *impl_;
   if (!d.ready)
     throw std::invalid_argument("BranchAndBound::set_incumbent: expected setup() first, got none");
-  if (x.size() != d.n) refuse("x", "size " + std::to_string(d.n), static_cast<double>(x.size()));
+  if (x.size() != d.red.n_original)
+    refuse("x", "size " + std::to_string(d.red.n_original), static_cast<double>(x.size()));
   if (!x.allFinite()) refuse("x", "finite entries", NAN);
   if (d.res.presolve.infeasible) return false;
   const double before = d.inc_obj;
-  d.try_incumbent(x);
+  d.try_incumbent(d.red.restrict(x));
   return d.inc_obj < before;
 }
 
@@ -588,7 +729,7 @@ const BnbResult& BranchAndBound::solve() {
   res.nodes = 0;
   auto finish = [&](MipStatus st, double lower) -> const BnbResult& {
     res.status = st;
-    res.x = d.inc_x;
+    res.x = d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x) : Eigen::VectorXd();
     res.objective = d.inc_obj;
     res.best_bound = std::isfinite(d.inc_obj) ? std::min(lower, d.inc_obj) : lower;
     res.gap = std::isfinite(d.inc_obj) ? std::max(0.0, d.gap_of(res.best_bound)) : kInf;
@@ -667,16 +808,18 @@ const BnbResult& BranchAndBound::solve() {
         continue;
       }
     }
-    if (first && rel.kind == Relaxation::Kind::solved && d.set.rounding_heuristic) {
-      // Rounding heuristic at the root: nearest integers, SOS1 groups to their largest member.
-      Eigen::VectorXd xr = x;
-      for (const auto& g : d.sos1) {
-        int arg = g.front();
-        for (int k : g)
-          if (x[d.ints[k]] > x[d.ints[arg]]) arg = k;
-        for (int k : g) xr[d.ints[k]] = k == arg ? 1.0 : 0.0;
-      }
-      d.try_incumbent(xr);
+    if (d.set.verbose) {
+      int fixed = 0;
+      for (std::size_t k = 0; k < ni; ++k) fixed += node.lb[k] == node.ub[k] ? 1 : 0;
+      std::cerr << "node " << res.nodes << " depth " << node.depth << " bound " << node.bound
+                << " obj " << node_obj << " inc " << d.inc_obj << " fixed " << fixed << "/" << ni
+                << " iters " << d.ipm.result().info.iterations << "\n";
+    }
+    if (rel.kind == Relaxation::Kind::solved && d.set.rounding_heuristic &&
+        (first || (!std::isfinite(d.inc_obj) && res.nodes % 16 == 0))) {
+      // Rounding with propagation: at the root, and every 16 nodes while there is no incumbent.
+      Eigen::VectorXd xr;
+      if (d.round_with_propagation(x, node, xr)) d.try_incumbent(xr);
     }
     first = false;
 

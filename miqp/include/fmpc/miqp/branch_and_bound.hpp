@@ -47,10 +47,14 @@ struct BnbSettings {
   bool presolve = true;  ///< bound propagation and big-M tightening
   bool rounding_heuristic = true;
   bool verbose = false;
-  IpmSettings ipm;  ///< relaxation settings (tolerances default to 1e-9)
+  /// Relaxation settings. Defaults for the search: tolerances 1e-8 (node bounds are the
+  /// smaller of the primal and dual objectives, accurate far below the 1e-6 gap) and no
+  /// iterative refinement (measured: 26% fewer instructions on footstep relaxations, same nodes).
+  IpmSettings ipm;
   BnbSettings() {
-    ipm.eps_abs = 1e-9;
-    ipm.eps_rel = 1e-9;
+    ipm.eps_abs = 1e-8;
+    ipm.eps_rel = 1e-8;
+    ipm.max_refinement_steps = 0;
   }
 };
 
@@ -59,8 +63,10 @@ struct PresolveReport {
   int bounds_tightened = 0;        ///< variable bounds changed by propagation
   int coefficients_tightened = 0;  ///< big-M coefficients of binaries reduced
   int sos1_groups_detected = 0;
-  bool infeasible = false;       ///< propagation proved the problem infeasible
-  std::vector<std::string> log;  ///< one line per change (capped)
+  int epigraphs_removed = 0;       ///< epigraph cones turned back into a quadratic objective
+  int singleton_rows_removed = 0;  ///< one-variable (or empty) rows turned into bounds
+  bool infeasible = false;         ///< propagation proved the problem infeasible
+  std::vector<std::string> log;    ///< one line per change (capped)
 };
 
 struct BnbResult {
@@ -73,6 +79,7 @@ struct BnbResult {
   long relaxations = 0;     ///< interior-point solves (incl. strong branching, heuristics)
   double solve_time_s = 0.0;
   int incumbent_updates = 0;
+  long propagation_prunes = 0;  ///< nodes found infeasible by bound propagation (no solve)
   PresolveReport presolve;
 };
 

@@ -1,0 +1,164 @@
+#include "bnb_propagate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fmpc::miqp::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Derived bounds beyond this magnitude are not used (they only add ill-conditioned rows).
+constexpr double kMaxDerivedBound = 1e6;
+/// A bound moves only when it improves by more than this (relative), so sweeps end.
+constexpr double kMinImprovement = 1e-7;
+/// Derived continuous bounds are widened by this (relative) against round-off.
+constexpr double kWiden = 1e-9;
+
+}  // namespace
+
+void Propagator::setup(const Problem& p, const std::vector<char>& is_int) {
+  n_ = p.num_vars();
+  is_int_ = is_int;
+  const Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = p.A;
+  rp_.assign(1, 0);
+  ci_.clear();
+  val_.clear();
+  rhs_.clear();
+  two_sided_.clear();
+  int row = 0;
+  for (const Cone& c : p.cones) {
+    for (int i = row; i < row + c.dim; ++i) {
+      if (c.type == ConeType::second_order) continue;
+      for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+        if (it.value() == 0.0) continue;
+        ci_.push_back(static_cast<int>(it.col()));
+        val_.push_back(it.value());
+      }
+      rp_.push_back(static_cast<int>(ci_.size()));
+      rhs_.push_back(p.b[i]);
+      two_sided_.push_back(c.type == ConeType::zero ? 1 : 0);
+    }
+    row += c.dim;
+  }
+  pl_.assign(n_, 0.0);
+  pu_.assign(n_, 0.0);
+  ul_.assign(n_, 0.0);
+  uu_.assign(n_, 0.0);
+}
+
+bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vector<double>& u,
+                          bool& changed) const {
+  const double beta = sign * rhs_[r];
+  double minact = 0.0;
+  int ninf = 0, inf_j = -1;
+  for (int p = rp_[r]; p < rp_[r + 1]; ++p) {
+    const double a = sign * val_[p];
+    const double bnd = a > 0 ? l[ci_[p]] : u[ci_[p]];
+    if (!std::isfinite(bnd)) {
+      if (++ninf > 1) return true;
+      inf_j = ci_[p];
+    } else {
+      minact += a * bnd;
+    }
+  }
+  const double slack = 1e-9 * (1.0 + std::abs(beta));
+  if (ninf == 0 && minact > beta + slack * 10.0 + 1e-9 * std::abs(minact)) return false;
+  for (int p = rp_[r]; p < rp_[r + 1]; ++p) {
+    const int j = ci_[p];
+    const double a = sign * val_[p];
+    if (std::abs(a) < 1e-9) continue;
+    double rest;
+    if (ninf == 1) {
+      if (j != inf_j) continue;
+      rest = minact;
+    } else {
+      rest = minact - a * (a > 0 ? l[j] : u[j]);
+    }
+    double limit = (beta - rest) / a;
+    if (!std::isfinite(limit)) continue;
+    if (a > 0) {
+      if (is_int_[j])
+        limit = std::floor(limit + 1e-6);
+      else
+        limit += kWiden * (1.0 + std::abs(limit));
+      if (std::abs(limit) > kMaxDerivedBound && !is_int_[j]) continue;
+      if (limit < u[j] - kMinImprovement * (1.0 + std::abs(u[j]))) {
+        u[j] = limit;
+        changed = true;
+      }
+    } else {
+      if (is_int_[j])
+        limit = std::ceil(limit - 1e-6);
+      else
+        limit -= kWiden * (1.0 + std::abs(limit));
+      if (std::abs(limit) > kMaxDerivedBound && !is_int_[j]) continue;
+      if (limit > l[j] + kMinImprovement * (1.0 + std::abs(l[j]))) {
+        l[j] = limit;
+        changed = true;
+      }
+    }
+    if (l[j] > u[j]) {
+      if (is_int_[j] || l[j] > u[j] + 1e-9 * (1.0 + std::abs(u[j]))) return false;
+      const double mid = 0.5 * (l[j] + u[j]);
+      l[j] = u[j] = mid;
+    }
+  }
+  return true;
+}
+
+bool Propagator::propagate(std::vector<double>& l, std::vector<double>& u, int passes) const {
+  const int rows = static_cast<int>(rhs_.size());
+  for (int pass = 0; pass < passes; ++pass) {
+    bool changed = false;
+    for (int r = 0; r < rows; ++r) {
+      if (!row_pass(r, 1.0, l, u, changed)) return false;
+      if (two_sided_[r] && !row_pass(r, -1.0, l, u, changed)) return false;
+    }
+    if (!changed) break;
+  }
+  return true;
+}
+
+bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
+                            const std::vector<std::vector<int>>& groups, int passes) const {
+  for (const std::vector<int>& g : groups) {
+    int free_members = 0;
+    for (int k : g)
+      if (u[k] > 0.5) ++free_members;
+    if (free_members == 0) return false;
+    if (free_members == 1) continue;
+    bool any = false;
+    for (int k : g) {
+      if (u[k] <= 0.5) continue;
+      pl_ = l;
+      pu_ = u;
+      pl_[k] = std::max(pl_[k], 1.0);
+      for (int o : g)
+        if (o != k) pu_[o] = std::min(pu_[o], 0.0);
+      if (!propagate(pl_, pu_, passes)) {
+        u[k] = 0.0;  // this member cannot be the one: fixed to zero
+        if (l[k] > 0.5) return false;
+        continue;
+      }
+      if (!any) {
+        ul_ = pl_;
+        uu_ = pu_;
+        any = true;
+      } else {
+        for (int j = 0; j < n_; ++j) {
+          ul_[j] = std::min(ul_[j], pl_[j]);
+          uu_[j] = std::max(uu_[j], pu_[j]);
+        }
+      }
+    }
+    if (!any) return false;
+    for (int j = 0; j < n_; ++j) {
+      l[j] = std::max(l[j], ul_[j]);
+      u[j] = std::min(u[j], uu_[j]);
+    }
+  }
+  return true;
+}
+
+}  // namespace fmpc::miqp::detail

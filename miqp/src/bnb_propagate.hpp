@@ -1,0 +1,46 @@
+#pragma once
+/// @file bnb_propagate.hpp
+/// Bound propagation over the linear rows of a problem and SOS1 probing, used by the
+/// branch-and-bound at the root and at every node (internal; docs/miqp_bnb.md, "Propagation").
+///
+/// A row aᵀx ≤ β (nonnegative cone: b − Ax ≥ 0; zero-cone rows both ways) gives, for each j,
+/// a_j x_j ≤ β − min activity of the other terms. Integer bounds are rounded inward; derived
+/// continuous bounds are widened by a relative 1e-9 so that round-off never cuts off a point
+/// the relaxation would accept. SOS1 probing sets each free member of a group to one (the
+/// others to zero) and propagates: members whose probe fails are fixed to zero, and every
+/// variable's bounds shrink to the union of its bounds over the surviving probes (valid for
+/// every integer-feasible point, since exactly one member is one).
+
+#include <vector>
+
+#include "fmpc/miqp/problem.hpp"
+
+namespace fmpc::miqp::detail {
+
+class Propagator {
+ public:
+  /// Linear rows of `p` (second-order blocks are skipped). is_int has size n.
+  void setup(const Problem& p, const std::vector<char>& is_int);
+
+  /// Tightens [l, u] in place; false when the bounds cross (infeasible). At most `passes`
+  /// sweeps over the rows.
+  bool propagate(std::vector<double>& l, std::vector<double>& u, int passes) const;
+
+  /// SOS1 probing over `groups` (variable indices of binaries); false when some group has no
+  /// feasible member. Tightens [l, u] in place.
+  bool probe_sos1(std::vector<double>& l, std::vector<double>& u,
+                  const std::vector<std::vector<int>>& groups, int passes) const;
+
+ private:
+  int n_ = 0;
+  std::vector<int> rp_, ci_;  // row-major linear rows: row r has entries [rp_[r], rp_[r+1])
+  std::vector<double> val_, rhs_;
+  std::vector<char> two_sided_;  // zero-cone row: also -aᵀx ≤ -β
+  std::vector<char> is_int_;
+  mutable std::vector<double> pl_, pu_, ul_, uu_;  // probing scratch
+
+  bool row_pass(int r, double sign, std::vector<double>& l, std::vector<double>& u,
+                bool& changed) const;
+};
+
+}  // namespace fmpc::miqp::detail

@@ -1,0 +1,61 @@
+#pragma once
+/// @file bnb_reduce.hpp
+/// Problem reductions the branch-and-bound applies before its search, with their postsolve
+/// (internal; see docs/miqp_bnb.md, "Reductions"):
+///
+/// - **Epigraph cones back to a quadratic objective.** A second-order block
+///   ‖(w, e_k)‖ ≤ e_0 in which a continuous, unbounded variable τ with objective weight q_τ > 0
+///   appears only in e_0 = ατ + b_0 and e_k = ατ + b_k (no other variable in those two rows,
+///   d = b_0 − b_k > 0) is the epigraph ‖w‖² ≤ d(2ατ + b_0 + b_k) of a convex quadratic (the
+///   form `epigraph_form` writes, and a common CBLIB form). At any optimum τ sits on the
+///   boundary, so τ and the block are removed and q_τ/(2αd)·‖w‖² − q_τ(b_0 + b_k)/(2α) is
+///   added to the objective. Postsolve recovers τ from the formula.
+/// - **Singleton rows to bounds.** A nonnegative-cone row with one nonzero a·x_j ≤ b becomes a
+///   bound on x_j (rounded inward for integers) and is dropped; an empty row is checked and
+///   dropped.
+/// - **Linked SOS1 families merged.** Two SOS1 rows Σ y = 1 over binaries whose members select
+///   the same contiguous intervals of one continuous variable θ (through big-M rows on θ alone)
+///   and otherwise only switch on interpolation rows v = g_l θ + h_l of their own variables, each
+///   continuous across the shared breakpoints (the separate S and C families of a piecewise
+///   sin/cos, 2.32-2.34): a point using member l of one family and member l' ≠ l of the other
+///   has θ at their shared breakpoint, where both pieces give the same v, so it is the same
+///   point as one using member l in both. The second family's binaries become aliases of the
+///   first's (their columns added to the first's, their sum row dropped); postsolve copies them.
+
+#include <string>
+#include <vector>
+
+#include "fmpc/miqp/problem.hpp"
+
+namespace fmpc::miqp::detail {
+
+struct Reduction {
+  Problem reduced;          ///< the problem the search works on
+  int n_original = 0;       ///< variables of the original problem
+  std::vector<int> kept;    ///< reduced variable -> original variable
+  bool infeasible = false;  ///< an empty or singleton row proved infeasibility
+  int epigraphs_removed = 0;
+  int singleton_rows_removed = 0;
+  int families_merged = 0;
+  std::vector<std::pair<int, int>> aliases;  ///< (removed binary, binary it equals), original
+  std::vector<std::string> log;
+
+  struct Epigraph {
+    int tau = 0;       ///< original index of τ
+    SparseMatrix A_w;  ///< rows of w in original variables (w = b_w − A_w x)
+    Eigen::VectorXd b_w;
+    double alpha = 1.0, d = 1.0, b0 = 0.0, bk = 0.0;
+  };
+  std::vector<Epigraph> epigraphs;
+
+  /// Original x from the reduced one (τ of removed epigraphs from their formula).
+  Eigen::VectorXd postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced) const;
+  /// Reduced x from an original one (drops removed variables).
+  Eigen::VectorXd restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original) const;
+};
+
+/// Applies the reductions to a validated problem (bounds may be empty; integer_vars and
+/// sos1_groups are renumbered).
+Reduction reduce_problem(const Problem& problem);
+
+}  // namespace fmpc::miqp::detail
