@@ -193,11 +193,20 @@ bool solve_with_integers_fixed(const miqp::Problem& p, const Eigen::VectorXd& x_
       c.lb = S.transpose() * p.lb;
       c.ub = S.transpose() * p.ub;
     }
-    const miqp::Result res = miqp::solve_ipm(c, settings);
-    if (!miqp::has_solution(res.status)) return false;
+    // Only a fully converged solve counts: an almost_solved point may violate a reach cone
+    // whose multiplier is large (a step pulled out of reach) and so undercut the optimum.
+    miqp::Result res = miqp::solve_ipm(c, settings);
+    if (res.status != miqp::Status::solved && res.status != miqp::Status::primal_infeasible) {
+      miqp::IpmSettings again = settings;
+      again.equilibrate = !settings.equilibrate;
+      again.kkt = miqp::KktBackend::dense;
+      again.max_iterations = 2 * settings.max_iterations;
+      res = miqp::solve_ipm(c, again);
+    }
+    if (res.status != miqp::Status::solved) return false;
     for (int k = 0; k < nc; ++k) x[cont[k]] = res.x[k];
   }
-  if (p.constraint_violation(x).scaled > 1e-6) return false;
+  if (p.constraint_violation(x).scaled > 1e-8) return false;
   objective = p.objective(x);
   return true;
 }
@@ -256,8 +265,10 @@ std::vector<std::string> generate_footstep_suite(const FootstepGenOptions& o, st
         make_footstep_miqcp(o.spec, seeds[static_cast<std::size_t>(i)], nm.str());
     const std::string path = (fs::path(o.out_dir) / (inst.name + ".cbf")).string();
     miqp::write_cbf(inst.conic, path);
-    // The reference is computed on the problem exactly as a reader of the file sees it.
-    const EnumerationResult ref = enumerate_segments(inst, inst.conic);
+    // The reference is computed on the quadratic form (the file holds its epigraph form, the
+    // same problem): its enumerated solves converge fully, where the epigraph's can stop at
+    // almost_solved points that undercut the optimum (found in session 2, docs/miqp_bnb.md).
+    const EnumerationResult ref = enumerate_segments(inst, inst.qp);
     std::ostringstream obj;
     if (std::isfinite(ref.objective)) obj << std::setprecision(12) << ref.objective;
     csv << inst.name << "," << inst.conic.num_vars() << "," << inst.conic.integer_vars.size() << ","

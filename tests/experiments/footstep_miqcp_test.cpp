@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "fmpc/experiments/footstep_miqcp.hpp"
@@ -13,6 +14,7 @@
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/miqp/cbf_reader.hpp"
 #include "fmpc/miqp/cbf_writer.hpp"
+#include "fmpc/miqp/ipopt_adapter.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -91,6 +93,58 @@ TEST(FootstepMiqcp, SuiteFilesAndReferenceCsv) {
     EXPECT_EQ(r.integers, static_cast<int>(p.integer_vars.size()));
     const miqp::BnbResult b = miqp::solve_bnb(p);
     EXPECT_NEAR(b.objective, *r.objective(), r.match_tolerance * std::max(1.0, *r.objective()));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Ipopt over every segment choice (an independent solver) must agree with the convex-core
+// enumeration that reference.csv is made of. Session 1's references came from the epigraph form
+// and accepted almost_solved points; on footstep5_s1_001 that undercut the optimum by 2.3e-5.
+TEST(FootstepMiqcp, EnumerationAgreesWithIpoptOverEverySegmentChoice) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const FootstepMiqcp f = make_footstep_miqcp(spec(3), seed, "t");
+    const EnumerationResult ref = enumerate_segments(f, f.qp);
+    ASSERT_TRUE(std::isfinite(ref.objective));
+    double best = std::numeric_limits<double>::infinity();
+    const int L = f.segments;
+    for (int code = 0; code < L * L; ++code) {
+      miqp::Problem q = f.qp;
+      q.integer_vars.clear();
+      int c = code;
+      for (int first : f.first_binary) {
+        const int l = c % L;
+        c /= L;
+        for (int k = 0; k < 2 * L; ++k) q.lb[first + k] = q.ub[first + k] = (k % L == l) ? 1 : 0;
+      }
+      const miqp::Result r = miqp::solve_ipopt(q);
+      if (r.status == miqp::Status::solved) best = std::min(best, r.info.objective);
+    }
+    EXPECT_NEAR(ref.objective, best, 1e-6 * std::max(1.0, best)) << "seed " << seed;
+  }
+}
+
+// footstep2_s1_005 of `fmpc gen footstep-miqcp --seed 1 --steps 2` once ended "optimal" at
+// 0.06851 instead of 0.05592 (a node holding the optimum was pruned).
+TEST(FootstepMiqcp, FragilePruneInstanceOfSessionOne) {
+  const auto dir = std::filesystem::temp_directory_path() / "fmpc_footstep_fragile_test";
+  std::filesystem::remove_all(dir);
+  FootstepGenOptions o;
+  o.out_dir = dir.string();
+  o.count = 6;
+  o.seed = 1;
+  o.spec = spec(2);
+  std::ostringstream log;
+  generate_footstep_suite(o, log);
+  const auto refs = read_mip_reference_csv((dir / "reference.csv").string());
+  const MipReference& r = refs.at("footstep2_s1_005");
+  ASSERT_TRUE(r.objective());
+  const miqp::Problem p = miqp::read_cbf((dir / "footstep2_s1_005.cbf").string());
+  for (bool presolve : {true, false}) {
+    miqp::BnbSettings s;
+    s.presolve = presolve;
+    const miqp::BnbResult b = miqp::solve_bnb(p, s);
+    ASSERT_EQ(b.status, miqp::MipStatus::optimal);
+    EXPECT_NEAR(b.objective, *r.objective(), 1e-6) << "presolve " << presolve;
   }
   std::filesystem::remove_all(dir);
 }

@@ -70,7 +70,7 @@ TEST(MipBench, AcceptanceNeedsOptimalityAndAMatchingObjective) {
   FootstepMiqcpSpec spec;
   spec.limits = escher_reach_limits();
   const FootstepMiqcp f = make_footstep_miqcp(spec, 21, "t");
-  const EnumerationResult ref = enumerate_segments(f, f.conic);
+  const EnumerationResult ref = enumerate_segments(f, f.qp);  // as the generator does
   const MipBenchRow good = run_mip_solver(f.conic, MipSolver::bnb, 60.0, ref.objective, 1e-5);
   EXPECT_TRUE(good.success) << good.status;
   EXPECT_EQ(good.status, "optimal");
