@@ -78,7 +78,7 @@ void add_capture_bound(const ClosedLoopConfig& c, SweepSummary& s) {
   const double d_inf = dynamics::capture_margin_infinite(lim);
   s.push_back({"capture_margin_1_m", dynamics::capture_margin(lim, 1)});
   s.push_back({"capture_margin_inf_m", d_inf});
-  s.push_back({"capture_push_bound_n", r.mass * lim.omega * d_inf / duration});
+  s.push_back({"capture_push_estimate_n", r.mass * lim.omega * d_inf / duration});
 }
 
 SweepSummary run_case(const SweepCaseInput& in) {
