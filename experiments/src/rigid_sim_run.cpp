@@ -39,6 +39,7 @@ void read_simulator(YamlMap& root, RigidSimRunConfig& c) {
   if (m.has("fixed_step")) c.sim.fixed_step = m.positive("fixed_step");
   if (m.has("rel_tol")) c.sim.rel_tol = m.positive("rel_tol");
   if (m.has("abs_tol")) c.sim.abs_tol = m.positive("abs_tol");
+  c.sim.initial_step = m.non_negative_or("initial_step", c.sim.initial_step);
   if (m.has("contact_jacobian")) {
     const std::string j = m.choice("contact_jacobian", {"supplied", "finite_difference"});
     c.sim.contact_jacobian = j == "supplied";

@@ -70,6 +70,8 @@ void RigidSimSettings::validate() const {
   check_positive(fixed_step, "fixed_step");
   check_positive(rel_tol, "rel_tol");
   check_positive(abs_tol, "abs_tol");
+  if (!(initial_step >= 0.0) || !std::isfinite(initial_step))
+    refuse("initial_step", "a finite value >= 0", std::to_string(initial_step));
   if (max_steps <= 0) refuse("max_steps", "a count > 0", std::to_string(max_steps));
   contact.validate();
   for (Eigen::Index i = 0; i < torque_limit.size(); ++i)
@@ -311,6 +313,8 @@ void RigidSim::advance(double t_end) {
     flag = CVodeReInit(c.mem, t_, c.y);
   }
   if (flag >= 0) flag = CVodeSetStopTime(c.mem, t_end);
+  if (flag >= 0 && settings_.initial_step > 0.0)
+    flag = CVodeSetInitStep(c.mem, std::min(settings_.initial_step, span));
   ++counters_.restarts;
   realtype t_ret = t_;
   if (flag >= 0) flag = CVode(c.mem, t_end, c.y, &t_ret, CV_NORMAL);

@@ -60,7 +60,10 @@ struct RigidSimSettings {
   double fixed_step = 2.0e-4;  ///< semi-implicit step [s]; a tick is split into equal sub-steps
   double rel_tol = 1e-6;       ///< CVODE tolerances
   double abs_tol = 1e-7;
-  long max_steps = 20000;        ///< CVODE steps per restart interval
+  long max_steps = 20000;  ///< CVODE steps per restart interval
+  /// First CVODE step after each restart [s] (0: CVODE's own estimate, which costs extra
+  /// right-hand sides and starts tiny); clipped to the interval.
+  double initial_step = 0.0;
   bool contact_jacobian = true;  ///< false: CVODE's own finite-difference dense Jacobian
   ContactParameters contact;
   Eigen::VectorXd torque_limit;  ///< per actuated joint, > 0 (empty: no limit)
