@@ -56,6 +56,32 @@ FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, Transf
   }
 }
 
+// Rot(e_k, angle)^T x and the matrix itself, from the cosine and sine of the (signed) angle.
+FMPC_SPATIAL_INLINE Vector3 rot_t(JointAxis t, double c, double s, const Vector3& x) {
+  switch (t) {
+    case JointAxis::x:
+      return {x[0], c * x[1] + s * x[2], c * x[2] - s * x[1]};
+    case JointAxis::y:
+      return {c * x[0] - s * x[2], x[1], s * x[0] + c * x[2]};
+    default:
+      return {c * x[0] + s * x[1], c * x[1] - s * x[0], x[2]};
+  }
+}
+
+FMPC_SPATIAL_INLINE void elementary_rotation(JointAxis t, double c, double s, Matrix3& R) {
+  switch (t) {
+    case JointAxis::x:
+      R << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
+      return;
+    case JointAxis::y:
+      R << c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c;
+      return;
+    default:
+      R << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+      return;
+  }
+}
+
 FMPC_SPATIAL_INLINE void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q,
                                         Transform& out) {
   Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
@@ -101,13 +127,30 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
   for (int i = 1; i < n; ++i) {
     const int p = model.parent[i];
     Transform& X = data.liMi[i];
-    joint_transform(model, i, q[6 + i], X);
     const Vector3 wq = model.axis[i] * v[5 + i];
     Vector6& vi = data.v[i];
-    vi = X.act_inv_motion(data.v[p]);
-    vi.tail<3>() += wq;
     Vector6& ai = data.a[i];
-    ai = X.act_inv_motion(data.a[p]) + cross_axis(vi, wq);
+    if (model.axis_type[i] != JointAxis::general && model.placement_is_translation[i]) {
+      // parentXbody = (Rot(axis, q), p): apply the elementary rotation directly.
+      double sn, cs;
+      ::sincos(q[6 + i], &sn, &cs);
+      sn *= model.axis_sign[i];
+      const JointAxis t = model.axis_type[i];
+      elementary_rotation(t, cs, sn, X.R);
+      X.p = model.joint_placement[i].p;
+      const Vector6& vp = data.v[p];
+      const Vector6& ap = data.a[p];
+      vi.head<3>() = rot_t(t, cs, sn, vp.head<3>() - X.p.cross(vp.tail<3>()));
+      vi.tail<3>() = rot_t(t, cs, sn, vp.tail<3>()) + wq;
+      ai.head<3>() = rot_t(t, cs, sn, ap.head<3>() - X.p.cross(ap.tail<3>()));
+      ai.tail<3>() = rot_t(t, cs, sn, ap.tail<3>());
+      ai += cross_axis(vi, wq);
+    } else {
+      joint_transform(model, i, q[6 + i], X);
+      vi = X.act_inv_motion(data.v[p]);
+      vi.tail<3>() += wq;
+      ai = X.act_inv_motion(data.a[p]) + cross_axis(vi, wq);
+    }
     if constexpr (kWithAcceleration) ai.tail<3>() += model.axis[i] * a[5 + i];
     const Inertia& I = model.inertia[i];
     data.f[i] = I * ai + cross_force(vi, I * vi);

@@ -92,6 +92,7 @@ struct Builder {
       model.axis.push_back(axis);
       model.axis_type.push_back(type);
       model.axis_sign.push_back(sign);
+      model.placement_is_translation.push_back(X.R == Matrix3::Identity() ? 1 : 0);
       model.inertia.emplace_back();
       model.body_names.push_back(child->name);
       model.joint_names.push_back(joint->name);
@@ -134,6 +135,7 @@ Model build(const urdf::ModelInterfaceSharedPtr& urdf_model, const std::string& 
   m.axis = {Vector3::Zero()};
   m.axis_type = {JointAxis::general};
   m.axis_sign = {1.0};
+  m.placement_is_translation = {0};
   m.inertia = {Inertia{}};
   m.body_names = {root->name};
   m.joint_names = {"root"};

@@ -68,8 +68,9 @@ struct Model {
   std::vector<int> subtree_end;            ///< one past the last body of the subtree
   std::vector<Transform> joint_placement;  ///< parentXjoint at zero angle
   std::vector<Vector3> axis;               ///< unit joint axis in the body (= joint) frame
-  std::vector<JointAxis> axis_type;      ///< axis aligned with x, y, z (any sign folded in) or not
-  std::vector<double> axis_sign;         ///< +1 or -1 for aligned axes
+  std::vector<JointAxis> axis_type;  ///< axis aligned with x, y, z (any sign folded in) or not
+  std::vector<double> axis_sign;     ///< +1 or -1 for aligned axes
+  std::vector<char> placement_is_translation;  ///< joint_placement has no rotation (fast path)
   std::vector<Inertia> inertia;          ///< body inertia in the body frame (fixed children merged)
   std::vector<std::string> body_names;   ///< URDF link names
   std::vector<std::string> joint_names;  ///< [0] = "root", then the URDF joint names
