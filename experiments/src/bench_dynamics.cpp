@@ -154,9 +154,9 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
       }
     };
 
-    out << "robot " << model.name << " (nq " << model.nq << ", nv " << model.nv << ", "
-        << model.total_mass() << " kg): median us per call over " << samples << " samples of "
-        << calls << " calls\n";
+    out << std::setprecision(2) << "robot " << model.name << " (nq " << model.nq << ", nv "
+        << model.nv << ", " << model.total_mass() << " kg): median us per call over " << samples
+        << " samples of " << calls << " calls\n";
     out << "  algorithm   engine       median_us   engine/fmpc  work\n";
     for (fp::Kernel kernel : kernels) {
       std::vector<Engine> engines;
