@@ -10,8 +10,10 @@ foreach(lib fmpc_sim fmpc_mpc fmpc_wbc)
     target_link_libraries(fmpc_experiments PUBLIC ${lib})
   endif()
 endforeach()
-# `fmpc plan-icp`, `fmpc timing`, `fmpc sim` and `fmpc figures` run plot scripts from the source tree.
-set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp src/cmd_figures.cpp APPEND
+# `fmpc plan-icp`, `fmpc timing`, `fmpc sim`, `fmpc figures`, `fmpc compare` and `fmpc demo` run
+# plot scripts (and read data/) from the source tree.
+set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp src/cmd_figures.cpp
+                    src/cmd_compare.cpp src/cmd_demo.cpp APPEND
              PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)

@@ -1,31 +1,67 @@
 /// @file cmd_demo.cpp
-/// `fmpc demo`.
+/// `fmpc demo [--out DIR]`: the README's main command. A small `fmpc compare` (the footstep MPC
+/// against the ICP feedback QP on the same pushed walk, data/compare/demo_small.yaml), one
+/// footstep-plan figure (`fmpc plan data/mpc/plan_1.yaml`), and the solver table of the embedded
+/// problems; prints where the report and the figures are.
+#include <filesystem>
 #include <ostream>
 
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/demo.hpp"
 
+#ifndef FMPC_SCRIPTS_DIR
+#define FMPC_SCRIPTS_DIR "scripts"
+#endif
+
 namespace fmpc::experiments {
 namespace {
 
-// ---------------------------------------------------------------------------------- demo
+namespace fs = std::filesystem;
+
 const char* kDemoUsage =
-    "usage: fmpc demo [--help]\n"
-    "Solves a few embedded problems (an ICP-feedback-sized QP, a footstep reachability SOCP,\n"
-    "an infeasible QP) with the interior point, the active set and Ipopt, and prints a\n"
-    "comparison table.\n";
+    "usage: fmpc demo [--out DIR] [--solvers-only]\n"
+    "The main job on embedded defaults (about a minute on 2 cores):\n"
+    "  1. the embedded solver problems (an ICP-feedback-sized QP, a footstep reachability\n"
+    "     SOCP, an infeasible QP) with the interior point, the active set and Ipopt;\n"
+    "  2. `fmpc compare data/compare/demo_small.yaml --out DIR/compare`: the footstep MPC\n"
+    "     against the ICP feedback QP on the same pushed walk, with the largest recoverable\n"
+    "     push in four directions (report.md, compare.csv, max_push.png/.svg);\n"
+    "  3. `fmpc plan data/mpc/plan_1.yaml --out DIR/plan`: one MPC footstep plan and its\n"
+    "     figure (plan.png/.svg).\n"
+    "DIR defaults to fmpc_demo. --solvers-only runs step 1 alone. Reduced-order simulator.\n";
 
 }  // namespace
 
 int cmd_demo(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Args args;
+  args.option("out", true, "output folder (default fmpc_demo)")
+      .option("solvers-only", false, "only the embedded solver comparison")
+      .option("help", false, "show this help");
   if (wants_help(argv)) {
-    out << kDemoUsage;
+    out << kDemoUsage << args.describe();
     return 0;
   }
-  if (!argv.empty()) throw UsageError("unexpected argument '" + argv[0] + "'");
-  (void)err;
-  return run_solver_demo(out);
+  args.parse(argv);
+  if (!args.positional().empty())
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  int rc = run_solver_demo(out);
+  if (args.has("solvers-only")) return rc;
+  const fs::path dir = args.get("out", "fmpc_demo");
+  const fs::path data = fs::path(FMPC_SCRIPTS_DIR).parent_path() / "data";
+  out << "\n== fmpc compare " << (data / "compare/demo_small.yaml").string() << "\n";
+  const int rc_compare = cmd_compare(
+      {(data / "compare/demo_small.yaml").string(), "--out", (dir / "compare").string()}, out, err);
+  out << "\n== fmpc plan " << (data / "mpc/plan_1.yaml").string() << "\n";
+  const int rc_plan =
+      cmd_plan({(data / "mpc/plan_1.yaml").string(), "--out", (dir / "plan").string()}, out, err);
+  out << "\ndemo outputs:\n"
+      << "  comparison report   " << (dir / "compare/report.md").string() << "\n"
+      << "  push polar figure   " << (dir / "compare/max_push.png").string() << " (.svg)\n"
+      << "  footstep plan       " << (dir / "plan").string() << " (JSON, PNG, SVG)\n";
+  for (int r : {rc_compare, rc_plan})
+    if (r > rc) rc = r;
+  return rc;
 }
 
 }  // namespace fmpc::experiments

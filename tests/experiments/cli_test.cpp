@@ -152,7 +152,7 @@ TEST(Cli, SolveInfeasibleProblemRunsAndReportsTheStatus) {
 }
 
 TEST(Cli, DemoSolversAgree) {
-  const CliRun r = run({"demo"});
+  const CliRun r = run({"demo", "--solvers-only"});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("all solvers agree"), std::string::npos) << r.out;
 }
