@@ -4,7 +4,8 @@
 /// double support, ESCHER-like, Table 2.2 weights with m from --steps, a 270 N forward push of
 /// 0.1 s midway through the third step). Our branch-and-bound is timed in the loop (previous
 /// solution as incumbent, as the controller runs it); the peer solves exactly the same MIQCPs
-/// afterwards. See docs/mpc.md for the loop this runs in.
+/// afterwards. The loop is the closed-loop runner (closed_loop.hpp) with the reduced-order
+/// simulator, as `fmpc sim data/sims/escher_mpc_push_forward_270n.yaml` runs it.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,8 +18,10 @@
 #include <sstream>
 
 #include "fmpc/experiments/args.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/mpc_controller.hpp"
 #include "fmpc/miqp/bonmin_adapter.hpp"
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
@@ -40,8 +43,8 @@ const char* kUsage =
     "Prints median, p90 and max solve time, nodes and gap per (m, solver); --json OUT writes\n"
     "{\"results\": [{\"steps\", \"solver\", \"ticks\", \"median_s\", \"p90_s\", \"max_s\",\n"
     "\"max_gap\", \"median_nodes\", ...}]}.\n"
-    "The loop: the controller ticks every 0.01 s on a point-mass LIPM plant integrated in\n"
-    "closed form with the commanded VRP (docs/mpc.md \"bench mpc\"). Solve times are measured\n"
+    "The loop: the closed-loop runner with the reduced-order simulator and the MPC adapter\n"
+    "(as fmpc sim data/sims/escher_mpc_push_forward_270n.yaml). Solve times are measured\n"
     "wall-clock times of the solver only; the loop itself never reads the clock.\n";
 
 Args bench_args() {
@@ -101,30 +104,56 @@ struct RunOut {
   std::vector<double> times, gaps, nodes, tick_times;
   long optimal = 0, failed = 0;
   double max_adjustment = 0.0;
-  double final_dcm_error = 0.0;
+  bool fell = false;
+};
+
+/// Forwards to the MPC adapter and times the ticks in which a solve was recorded.
+class TickTimer : public WalkingController {
+ public:
+  TickTimer(MpcWalkingController& inner, std::vector<double>& times)
+      : inner_(inner), times_(times) {}
+  std::string name() const override { return inner_.name(); }
+  void reset(const ControllerContext& context) override { inner_.reset(context); }
+  std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
+  dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override {
+    const std::size_t before = inner_.controller()->records().size();
+    const auto c0 = std::chrono::steady_clock::now();
+    dynamics::WalkingCommand cmd = inner_.tick(observation);
+    const auto c1 = std::chrono::steady_clock::now();
+    if (inner_.controller()->records().size() > before) {
+      times_.push_back(std::chrono::duration<double>(c1 - c0).count());
+    }
+    return cmd;
+  }
+
+ private:
+  MpcWalkingController& inner_;
+  std::vector<double>& times_;
 };
 
 RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
+  // The closed loop of data/sims/escher_mpc_push_forward_270n.yaml, built in memory: the
+  // committed runner (run_closed_loop) with the reduced-order simulator and the MPC adapter.
   fd::GaitTiming timing;
   timing.swing_time = 1.125;
   timing.transfer_time = 0.375;
-  timing.final_transfer_time = 0.375;
-  const fd::FootstepPlan plan = fd::straight_walking(6, 0.3, 0.25, timing);
-  const fd::RobotDescription robot = fd::escher_like();
-  double t_push = 0.0;
-  for (const fd::Phase& ph : fd::timeline(plan)) {
-    if (ph.kind == fd::PhaseKind::swing && ph.step_index == 2) {
-      t_push = 0.5 * (ph.t_begin + ph.t_end);
-    }
-  }
-  mpc::RecedingHorizonSettings s;
-  s.weights = mpc::table_2_2();
-  s.weights.steps = m;
-  s.bnb.node_limit = node_limit;
-  mpc::RecedingHorizonController ctrl(plan, robot, s);
+  timing.final_transfer_time = 0.5;
+  ClosedLoopConfig config;
+  config.scenario = "bench_mpc_push_forward_270n";
+  config.controller = "mpc";
+  config.robot = fd::escher_like();
+  config.plan = fd::straight_walking(6, 0.3, 0.25, timing);
+  config.pushes.push_back(
+      sim::Push{Eigen::Vector2d(270.0, 0.0), push_start_time(config.plan, 2, "mid_swing"), 0.1});
+  config.validate();
+  MpcControllerOptions options;
+  options.settings.weights = mpc::table_2_2();
+  options.settings.weights.steps = m;
+  options.settings.bnb.node_limit = node_limit;
+  MpcWalkingController controller(options);
   RunOut out;
   if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
-  ctrl.set_observer(
+  controller.set_observer(
       [&](const mpc::MpcProblem& p, const mpc::MpcSolution& sol, const mpc::SolveRecord& rec) {
         out.problems.push_back({p.problem, sol.objective});
         out.times.push_back(rec.solve_time_s);
@@ -141,39 +170,14 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
           mpc::export_cbf(p, (fs::path(cbf_dir) / name).string());
         }
       });
-  const double w = std::sqrt(fd::kGravity / robot.com_height);
-  Eigen::Vector2d x = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
-  const double dt = 0.01;
-  const double t_end = plan.duration() + 1.0;
-  for (int i = 0; i * dt <= t_end + 1e-9; ++i) {
-    const double t = i * dt;
-    // Wall time of a tick that solved (problem build + solve + decode): reported only.
-    const std::size_t before = ctrl.records().size();
-    const auto c0 = std::chrono::steady_clock::now();
-    const mpc::ControllerCommand cmd = ctrl.update(
-        t, Eigen::Vector3d(x.x(), x.y(), robot.com_height), Eigen::Vector3d(v.x(), v.y(), 0.0));
-    const auto c1 = std::chrono::steady_clock::now();
-    if (ctrl.records().size() > before) {
-      out.tick_times.push_back(std::chrono::duration<double>(c1 - c0).count());
-    }
-    const Eigen::Vector2d f = (t >= t_push - 1e-9 && t < t_push + 0.1 - 1e-9)
-                                  ? Eigen::Vector2d(270.0, 0.0)
-                                  : Eigen::Vector2d::Zero();
-    const Eigen::Vector2d eq = cmd.vrp - f / (robot.mass * w * w);
-    const double c = std::cosh(w * dt), sh = std::sinh(w * dt);
-    const Eigen::Vector2d d = x - eq;
-    x = eq + c * d + sh / w * v;
-    v = w * sh * d + c * v;
-  }
-  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-    out.max_adjustment =
-        std::max(out.max_adjustment,
-                 (ctrl.plan().steps[i].position - plan.steps[i].position).head<2>().norm());
-  }
-  const std::size_t n = plan.steps.size();
-  const Eigen::Vector2d rest =
-      0.5 * (ctrl.plan().steps[n - 1].position + ctrl.plan().steps[n - 2].position).head<2>();
-  out.final_dcm_error = (x + v / w - rest).norm();
+  // Wall time of each tick that solved (problem build + solve + decode): reported only.
+  TickTimer timed(controller, out.tick_times);
+  RunOptions run_options;
+  run_options.record_timeseries = false;
+  run_options.measure_timings = false;
+  const ClosedLoopResult result = run_closed_loop(config, timed, run_options);
+  out.max_adjustment = result.summary.max_step_adjustment_m;
+  out.fell = result.summary.fell;
   return out;
 }
 
@@ -221,7 +225,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     notes << run.optimal << " optimal, " << run.failed << " not; tick (build+solve) median "
           << std::setprecision(3) << tick.median * 1e3 << " ms, max " << tick.max * 1e3
           << " ms; max step adjustment " << std::setprecision(3) << run.max_adjustment * 100
-          << " cm; final DCM error " << run.final_dcm_error * 100 << " cm";
+          << " cm; " << (run.fell ? "FELL" : "kept walking");
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
     results.push_back({{"steps", m},
                        {"solver", "bnb"},
@@ -235,6 +239,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"median_tick_s", tick.median},
                        {"max_tick_s", tick.max},
                        {"max_step_adjustment_m", run.max_adjustment},
+                       {"fell", run.fell},
                        {"warm_start", true}});
     if (run.failed > 0) rc = 1;
     {
