@@ -74,6 +74,15 @@ OdeSolution integrate_ode(const OdeRhs& rhs, double t_start, const Eigen::Vector
       breakpoints.end());
   std::sort(breakpoints.begin(), breakpoints.end(),
             [dir](double a, double b) { return dir * a < dir * b; });
+  // CVode refuses an output time within round-off of its current time ("tout too close to
+  // t0"): a breakpoint that close to a sample time is moved onto it, and one that close to the
+  // previous stop is crossed without a step (found with the height-plan knots of 0.95 s plans).
+  auto close = [](double a, double b) {
+    return std::abs(a - b) <= 1e-12 * (1.0 + std::max(std::abs(a), std::abs(b)));
+  };
+  for (double& b : breakpoints)
+    for (double t : times)
+      if (close(b, t)) b = t;
 
   Context context;
   UserData ud;
@@ -110,16 +119,20 @@ OdeSolution integrate_ode(const OdeRhs& rhs, double t_start, const Eigen::Vector
       // Cross every breakpoint before the target: stop there and restart the method.
       while (next_break < breakpoints.size() && dir * (target - breakpoints[next_break]) > 0.0) {
         const double b = breakpoints[next_break];
-        realtype t_ret = t_now;
-        check(CVode(mem, b, y, &t_ret, CV_NORMAL), "CVode");
-        t_now = b;
+        if (!close(b, t_now)) {
+          realtype t_ret = t_now;
+          check(CVode(mem, b, y, &t_ret, CV_NORMAL), "CVode");
+          t_now = b;
+        }
         ++next_break;
         check(CVodeReInit(mem, t_now, y), "CVodeReInit");
         set_stop();
       }
       if (target != t_now) {
-        realtype t_ret = t_now;
-        check(CVode(mem, target, y, &t_ret, CV_NORMAL), "CVode");
+        if (!close(target, t_now)) {
+          realtype t_ret = t_now;
+          check(CVode(mem, target, y, &t_ret, CV_NORMAL), "CVode");
+        }
         t_now = target;
         if (next_break < breakpoints.size() && breakpoints[next_break] == target) {
           ++next_break;
