@@ -52,6 +52,7 @@ const char* kSimUsage =
     "With --max-push DEG[,DEG...]: bisection on the force (to 2 N) of a push of --push-duration\n"
     "(0.1 s) starting at the middle of the swing of step --push-step (2), per direction;\n"
     "writes DIR/max_push.json (the config's own pushes are dropped).\n"
+    "With --export-cbf CBFDIR (controller: mpc only): every MIQCP of the run as CBF files.\n"
     "The reduced-order simulator is a point-mass model, not a full-body robot.\n"
     "Exit code 0 when the run was written (fallen or not), 2 for usage errors or an invalid\n"
     "config, 1 when the figure could not be drawn (the other files are still written).\n";
@@ -66,6 +67,7 @@ Args sim_args() {
               "(degrees, comma-separated) and write max_push.json")
       .option("push-step", true, "step whose mid-swing starts the push (default 2)")
       .option("push-duration", true, "push duration in seconds (default 0.1)")
+      .option("export-cbf", true, "controller mpc: write every MIQCP as CBF into this folder")
       .option("help", false, "show this help");
   return a;
 }
@@ -231,6 +233,14 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   if (args.has("max-push")) return max_push(args, file, dir, out, err);
   try {
     config = load_closed_loop_config(file);
+    if (args.has("export-cbf")) {
+      // The MPC adapter's own export_cbf option (docs/mpc.md).
+      if (config.controller != "mpc") {
+        throw std::invalid_argument("--export-cbf: expected a config with controller: mpc, got " +
+                                    config.controller);
+      }
+      config.controller_options["export_cbf"] = args.get("export-cbf", "");
+    }
     result = run_closed_loop(config);
   } catch (const ConfigError& e) {
     err << "fmpc sim: " << e.what() << "\n";
