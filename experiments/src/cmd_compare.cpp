@@ -5,7 +5,6 @@
 /// of each controller's own run) and report.md with the table.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -15,6 +14,7 @@
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/process.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
 namespace fmpc::experiments {
@@ -99,12 +99,6 @@ double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
   return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
 }
 
 }  // namespace
@@ -200,13 +194,12 @@ int cmd_compare(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     return 2;
   }
   md.close();
-  const std::string cmd =
-      "/usr/bin/python3 " + quoted(std::string(FMPC_SCRIPTS_DIR) + "/plot_push_polar.py") + " " +
-      quoted((out_dir / "compare.csv").string()) + " " + quoted((out_dir / "max_push").string()) +
-      " --angle direction_deg --radius max_push_n --series controller "
-      "--panels '' --title 'largest recoverable push [N]' > " +
-      quoted((out_dir / "plot.log").string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
+  const int rc =
+      run_process({"/usr/bin/python3", std::string(FMPC_SCRIPTS_DIR) + "/plot_push_polar.py",
+                   (out_dir / "compare.csv").string(), (out_dir / "max_push").string(), "--angle",
+                   "direction_deg", "--radius", "max_push_n", "--series", "controller", "--panels",
+                   "", "--title", "largest recoverable push [N]"},
+                  (out_dir / "plot.log").string());
   out << "report: " << (out_dir / "report.md").string() << "\n";
   if (rc != 0) {
     err << "fmpc compare: the figure could not be drawn (see " << (out_dir / "plot.log").string()

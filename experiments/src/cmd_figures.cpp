@@ -3,9 +3,6 @@
 /// the toolkit's own commands (plan, sim, timing, plan-icp, sweep + the polar/capturability
 /// scripts), each in its own folder next to the data it was drawn from, with a markdown index
 /// that lists every figure, its status and the command that made it.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
@@ -20,12 +17,11 @@
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/commands.hpp"
+#include "fmpc/experiments/process.hpp"
 
 #ifndef FMPC_SCRIPTS_DIR
 #define FMPC_SCRIPTS_DIR "scripts"
 #endif
-
-extern char** environ;
 
 namespace fmpc::experiments {
 namespace {
@@ -136,24 +132,6 @@ std::string shell_line(const std::vector<std::string>& args) {
   return s;
 }
 
-// Runs a program (no shell), stdout and stderr appended to `log`; returns its exit code.
-int run_program(const std::vector<std::string>& argv_s, const fs::path& log) {
-  std::vector<char*> argv;
-  for (const std::string& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return 127;
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
-
 std::vector<std::string> files_in(const fs::path& dir) {
   std::vector<std::string> names;
   if (!fs::exists(dir)) return names;
@@ -233,7 +211,7 @@ int cmd_figures(const CommandArgs& args, std::ostream& out, std::ostream& err) {
       std::vector<std::string> plot = substitute(f.plot, dir.string());
       plot.insert(plot.begin(), python);
       { std::ofstream(log, std::ios::app) << "$ " << shell_line(plot) << "\n"; }
-      code = run_program(plot, log);
+      code = run_process(plot, log.string());
       command += " && " + shell_line(plot);
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

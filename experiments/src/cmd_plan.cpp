@@ -3,9 +3,6 @@
 /// mpc::solve) for a footstep plan, written as JSON (nominal and optimized steps and yaws, DCM,
 /// VRP, references and CoM trajectories, solver information) and drawn as PNG and SVG by a
 /// matplotlib script (written into DIR and run with /usr/bin/python3). Config format: docs/mpc.md.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -19,12 +16,11 @@
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/mpc_controller.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/process.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/mpc/mpc_problem.hpp"
 #include "fmpc/mpc/polish.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
-
-extern char** environ;
 
 namespace fmpc::experiments {
 namespace {
@@ -164,24 +160,6 @@ json steps_json(const fd::FootstepPlan& plan, const fd::RobotDescription& robot)
     foot(std::to_string(i), plan.steps[i].side, plan.steps[i].position, plan.steps[i].yaw);
   }
   return a;
-}
-
-int run_process(const std::vector<std::string>& argv, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> cargv;
-  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // The figure script (written into DIR so that the figure can be redrawn from plan.json).

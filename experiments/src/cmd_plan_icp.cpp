@@ -1,9 +1,6 @@
 /// @file cmd_plan_icp.cpp
 /// `fmpc plan-icp PLAN.yaml --out DIR`: the ICP/CMP/CoM reference of dynamics::IcpPlanner for a
 /// footstep plan, as CSV, and its picture (PNG and SVG) drawn by scripts/plot_icp.py.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -19,12 +16,11 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/process.hpp"
 
 #ifndef FMPC_SCRIPTS_DIR
 #define FMPC_SCRIPTS_DIR "scripts"
 #endif
-
-extern char** environ;
 
 namespace fmpc::experiments {
 namespace {
@@ -126,25 +122,6 @@ void write_footsteps(const fd::FootstepPlan& plan, const fd::IcpPlanner& planner
     row(std::to_string(i), "step", s.side, s.position, s.yaw, planner.swing_start(i),
         planner.transfer_start(i + 1));
   }
-}
-
-// Runs argv with stdout and stderr appended to `log`; returns the exit status (-1: not run).
-int run_process(const std::vector<std::string>& argv, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> cargv;
-  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::string tail(const fs::path& log, std::size_t max_chars) {

@@ -2,9 +2,6 @@
 /// `fmpc sim CONFIG.yaml --out DIR`: one closed-loop run (docs/closed_loop.md) writing
 /// summary.json, timeseries.csv, timings.json, sim_meta.json and a figure (sim.png/.svg by
 /// scripts/plot_sim.py).
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -18,6 +15,7 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/process.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
 #if __has_include("fmpc/experiments/rigid_sim_run.hpp")
@@ -28,8 +26,6 @@
 #ifndef FMPC_SCRIPTS_DIR
 #define FMPC_SCRIPTS_DIR "scripts"
 #endif
-
-extern char** environ;
 
 namespace fmpc::experiments {
 namespace {
@@ -70,24 +66,6 @@ Args sim_args() {
       .option("export-cbf", true, "controller mpc: write every MIQCP as CBF into this folder")
       .option("help", false, "show this help");
   return a;
-}
-
-int run_process(const std::vector<std::string>& argv, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> cargv;
-  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // Draws DIR/sim.{png,svg}; returns "" or the reason it could not.

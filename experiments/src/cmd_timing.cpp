@@ -3,9 +3,6 @@
 /// adjusted for a maximum knee bend at touchdown (dissertation chapter 4, wbc/step_timing.hpp),
 /// by the QP loop and, side by side, by NLopt on the same nonlinear problem; CSV, JSON and a
 /// figure like Figure 4.7 (scripts/plot_timing.py).
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -24,13 +21,12 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/process.hpp"
 #include "fmpc/wbc/step_timing.hpp"
 
 #ifndef FMPC_SCRIPTS_DIR
 #define FMPC_SCRIPTS_DIR "scripts"
 #endif
-
-extern char** environ;
 
 namespace fmpc::experiments {
 namespace {
@@ -102,25 +98,6 @@ std::vector<double> parse_bends(const std::string& list, double min_bend) {
   }
   if (out.empty()) throw UsageError("--max-knee-bend: expected at least one value");
   return out;
-}
-
-// Runs argv with stdout and stderr appended to `log`; returns the exit status (-1: not run).
-int run_process(const std::vector<std::string>& argv, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> cargv;
-  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::string draw(const std::string& python, const fs::path& dir) {
