@@ -56,32 +56,6 @@ FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, Transf
   }
 }
 
-// Rot(e_k, angle)^T x and the matrix itself, from the cosine and sine of the (signed) angle.
-FMPC_SPATIAL_INLINE Vector3 rot_t(JointAxis t, double c, double s, const Vector3& x) {
-  switch (t) {
-    case JointAxis::x:
-      return {x[0], c * x[1] + s * x[2], c * x[2] - s * x[1]};
-    case JointAxis::y:
-      return {c * x[0] - s * x[2], x[1], s * x[0] + c * x[2]};
-    default:
-      return {c * x[0] + s * x[1], c * x[1] - s * x[0], x[2]};
-  }
-}
-
-FMPC_SPATIAL_INLINE void elementary_rotation(JointAxis t, double c, double s, Matrix3& R) {
-  switch (t) {
-    case JointAxis::x:
-      R << 1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c;
-      return;
-    case JointAxis::y:
-      R << c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c;
-      return;
-    default:
-      R << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-      return;
-  }
-}
-
 FMPC_SPATIAL_INLINE void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q,
                                         Transform& out) {
   Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
@@ -105,13 +79,144 @@ inline Vector6 shift_force_to(const Vector6& f, const Vector3& c) {
   return out;
 }
 
-// Forward pass shared by rnea / nonlinear_effects: accelerations include the fictitious
-// acceleration -g of the world (so gravity needs no per-body term), forces are f = I a + v x* I v.
+// ------------------------------------------------------------------------------------- RNEA
+//
+// The RNEA kernel works on raw 6-vectors ([linear; angular], spatial.hpp) so that every
+// per-body step is inlined into the traversal and its temporaries stay in registers. Joints
+// whose axis is a signed coordinate axis e_K and whose zero-angle placement is a pure
+// translation p (every joint of the two humanoids) take a specialized path: parentXbody =
+// (Rot(e_K, theta), p), so the rotation only mixes the two coordinates K1 = K+1, K2 = K+2 (mod 3)
+// with the cosine and sine of the signed angle, and products with the motion subspace S = e_K
+// are component picks. Other joints go through the generic (R, p) transforms.
+
+#define FMPC_RNEA_INLINE [[gnu::always_inline]] inline
+
+// y = Rot(e_K)^T x (parent coordinates to body coordinates).
+template <int K>
+FMPC_RNEA_INLINE void rot_t_k(double c, double s, const double* x, double* y) {
+  constexpr int K1 = (K + 1) % 3, K2 = (K + 2) % 3;
+  y[K] = x[K];
+  y[K1] = c * x[K1] + s * x[K2];
+  y[K2] = c * x[K2] - s * x[K1];
+}
+
+// y = Rot(e_K) x (body coordinates to parent coordinates).
+template <int K>
+FMPC_RNEA_INLINE void rot_k(double c, double s, const double* x, double* y) {
+  constexpr int K1 = (K + 1) % 3, K2 = (K + 2) % 3;
+  y[K] = x[K];
+  y[K1] = c * x[K1] - s * x[K2];
+  y[K2] = s * x[K1] + c * x[K2];
+}
+
+// y = x - p x w (a motion's linear part moved from the parent origin to the joint origin).
+FMPC_RNEA_INLINE void shift_linear(const double* x, const double* p, const double* w, double* y) {
+  y[0] = x[0] - (p[1] * w[2] - p[2] * w[1]);
+  y[1] = x[1] - (p[2] * w[0] - p[0] * w[2]);
+  y[2] = x[2] - (p[0] * w[1] - p[1] * w[0]);
+}
+
+// f = I a + v x* (I v) with I = {m, h, Ic} (spatial.hpp): I v = (m v_l + w x h, h x v_l + Ic w).
+FMPC_RNEA_INLINE void body_force(const Inertia& I, const double* v, const double* a, double* f) {
+  const double m = I.mass;
+  const double* h = I.h.data();
+  const double* J = I.I.data();  // column-major, symmetric
+  // Momentum of v.
+  const double p0 = m * v[0] + (v[4] * h[2] - v[5] * h[1]);
+  const double p1 = m * v[1] + (v[5] * h[0] - v[3] * h[2]);
+  const double p2 = m * v[2] + (v[3] * h[1] - v[4] * h[0]);
+  const double l0 = (h[1] * v[2] - h[2] * v[1]) + J[0] * v[3] + J[3] * v[4] + J[6] * v[5];
+  const double l1 = (h[2] * v[0] - h[0] * v[2]) + J[1] * v[3] + J[4] * v[4] + J[7] * v[5];
+  const double l2 = (h[0] * v[1] - h[1] * v[0]) + J[2] * v[3] + J[5] * v[4] + J[8] * v[5];
+  // I a.
+  const double g0 = m * a[0] + (a[4] * h[2] - a[5] * h[1]);
+  const double g1 = m * a[1] + (a[5] * h[0] - a[3] * h[2]);
+  const double g2 = m * a[2] + (a[3] * h[1] - a[4] * h[0]);
+  const double n0 = (h[1] * a[2] - h[2] * a[1]) + J[0] * a[3] + J[3] * a[4] + J[6] * a[5];
+  const double n1 = (h[2] * a[0] - h[0] * a[2]) + J[1] * a[3] + J[4] * a[4] + J[7] * a[5];
+  const double n2 = (h[0] * a[1] - h[1] * a[0]) + J[2] * a[3] + J[5] * a[4] + J[8] * a[5];
+  // v x* (p, l) = (w x p, w x l + v_l x p).
+  f[0] = g0 + (v[4] * p2 - v[5] * p1);
+  f[1] = g1 + (v[5] * p0 - v[3] * p2);
+  f[2] = g2 + (v[3] * p1 - v[4] * p0);
+  f[3] = n0 + (v[4] * l2 - v[5] * l1) + (v[1] * p2 - v[2] * p1);
+  f[4] = n1 + (v[5] * l0 - v[3] * l2) + (v[2] * p0 - v[0] * p2);
+  f[5] = n2 + (v[3] * l1 - v[4] * l0) + (v[0] * p1 - v[1] * p0);
+}
+
+// Forward step of a joint about the signed axis e_K (the sign folded into s, qd and qdd) with a
+// pure-translation placement p: the body twist and acceleration from the parent's (table 5.1),
+// parentXbody into X.
+template <int K>
+FMPC_RNEA_INLINE void rnea_forward_aligned(const double* p, double c, double s, double qd,
+                                           double qdd, const double* vp, const double* ap,
+                                           double* vi, double* ai, Transform& X) {
+  constexpr int K1 = (K + 1) % 3, K2 = (K + 2) % 3;
+  double t[3];
+  shift_linear(vp, p, vp + 3, t);
+  rot_t_k<K>(c, s, t, vi);
+  rot_t_k<K>(c, s, vp + 3, vi + 3);
+  vi[3 + K] += qd;
+  shift_linear(ap, p, ap + 3, t);
+  rot_t_k<K>(c, s, t, ai);
+  rot_t_k<K>(c, s, ap + 3, ai + 3);
+  // + v x (S qd): with S qd = qd e_K on the angular part, (x x e_K) = (0 at K, x_K2, -x_K1).
+  ai[K1] += vi[K2] * qd;
+  ai[K2] -= vi[K1] * qd;
+  ai[3 + K1] += vi[3 + K2] * qd;
+  ai[3 + K2] -= vi[3 + K1] * qd;
+  ai[3 + K] += qdd;
+  // parentXbody = (Rot(e_K, theta), p), stored for the backward pass and the caller.
+  double* R = X.R.data();  // column-major
+  R[3 * K + K] = 1.0;
+  R[3 * K + K1] = 0.0;
+  R[3 * K + K2] = 0.0;
+  R[3 * K1 + K] = 0.0;
+  R[3 * K1 + K1] = c;
+  R[3 * K1 + K2] = s;
+  R[3 * K2 + K] = 0.0;
+  R[3 * K2 + K1] = -s;
+  R[3 * K2 + K2] = c;
+  X.p = Eigen::Map<const Vector3>(p);
+}
+
+// Backward step of an aligned joint: f_parent += parentXbody f (force transform, (R, p)).
+template <int K>
+FMPC_RNEA_INLINE void rnea_backward_aligned(const Transform& X, const double* f, double* fp) {
+  constexpr int K1 = (K + 1) % 3, K2 = (K + 2) % 3;
+  const double* R = X.R.data();
+  const double c = R[3 * K1 + K1], s = R[3 * K1 + K2];
+  const double* p = X.p.data();
+  double fl[3], fn[3];
+  rot_k<K>(c, s, f, fl);
+  rot_k<K>(c, s, f + 3, fn);
+  fp[0] += fl[0];
+  fp[1] += fl[1];
+  fp[2] += fl[2];
+  fp[3] += fn[0] + (p[1] * fl[2] - p[2] * fl[1]);
+  fp[4] += fn[1] + (p[2] * fl[0] - p[0] * fl[2]);
+  fp[5] += fn[2] + (p[0] * fl[1] - p[1] * fl[0]);
+}
+
+// Which forward/backward step a body takes: 0, 1, 2 aligned with x, y, z and a pure-translation
+// placement; 3 generic.
+FMPC_RNEA_INLINE int rnea_kind(const Model& model, int i) {
+  const JointAxis t = model.axis_type[i];
+  if (t == JointAxis::general || !model.placement_is_translation[i]) return 3;
+  return t == JointAxis::x ? 0 : (t == JointAxis::y ? 1 : 2);
+}
+
+// RNEA (table 5.1) in body frames, shared by rnea / nonlinear_effects: accelerations include the
+// fictitious acceleration -g of the world (so gravity needs no per-body term), forces are
+// f = I a + v x* I v, and the backward pass moves each body's force to its parent.
 template <bool kWithAcceleration>
 void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                  const Eigen::Ref<const Eigen::VectorXd>& v, const double* a,
                  Eigen::VectorXd& tau) {
   const int n = model.nbodies;
+  const double* qj = q.data() + 6;  // qj[i] = angle of body i's joint
+  const double* vj = v.data() + 5;  // vj[i] = its rate
+  const double* aj = kWithAcceleration ? a + 5 : nullptr;
   base_transform(q, data.liMi[0]);
   data.v[0] = v.head<6>();
   Vector6& a0 = data.a[0];
@@ -120,44 +225,66 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
   if constexpr (kWithAcceleration) {
     for (int k = 0; k < 6; ++k) a0[k] += a[k];
   }
-  {
-    const Inertia& I = model.inertia[0];
-    data.f[0] = I * a0 + cross_force(data.v[0], I * data.v[0]);
-  }
+  body_force(model.inertia[0], data.v[0].data(), a0.data(), data.f[0].data());
   for (int i = 1; i < n; ++i) {
     const int p = model.parent[i];
     Transform& X = data.liMi[i];
-    const Vector3 wq = model.axis[i] * v[5 + i];
-    Vector6& vi = data.v[i];
-    Vector6& ai = data.a[i];
-    if (model.axis_type[i] != JointAxis::general && model.placement_is_translation[i]) {
-      // parentXbody = (Rot(axis, q), p): apply the elementary rotation directly.
-      double sn, cs;
-      ::sincos(q[6 + i], &sn, &cs);
-      sn *= model.axis_sign[i];
-      const JointAxis t = model.axis_type[i];
-      elementary_rotation(t, cs, sn, X.R);
-      X.p = model.joint_placement[i].p;
-      const Vector6& vp = data.v[p];
-      const Vector6& ap = data.a[p];
-      vi.head<3>() = rot_t(t, cs, sn, vp.head<3>() - X.p.cross(vp.tail<3>()));
-      vi.tail<3>() = rot_t(t, cs, sn, vp.tail<3>()) + wq;
-      ai.head<3>() = rot_t(t, cs, sn, ap.head<3>() - X.p.cross(ap.tail<3>()));
-      ai.tail<3>() = rot_t(t, cs, sn, ap.tail<3>());
-      ai += cross_axis(vi, wq);
+    double* vi = data.v[i].data();
+    double* ai = data.a[i].data();
+    const double qdd = kWithAcceleration ? aj[i] : 0.0;
+    const int kind = rnea_kind(model, i);
+    if (kind < 3) {
+      double s, c;
+      ::sincos(qj[i], &s, &c);
+      const double sg = model.axis_sign[i];
+      const double* pp = model.joint_placement[i].p.data();
+      const double* vp = data.v[p].data();
+      const double* ap = data.a[p].data();
+      switch (kind) {
+        case 0:
+          rnea_forward_aligned<0>(pp, c, sg * s, sg * vj[i], sg * qdd, vp, ap, vi, ai, X);
+          break;
+        case 1:
+          rnea_forward_aligned<1>(pp, c, sg * s, sg * vj[i], sg * qdd, vp, ap, vi, ai, X);
+          break;
+        default:
+          rnea_forward_aligned<2>(pp, c, sg * s, sg * vj[i], sg * qdd, vp, ap, vi, ai, X);
+          break;
+      }
     } else {
-      joint_transform(model, i, q[6 + i], X);
-      vi = X.act_inv_motion(data.v[p]);
-      vi.tail<3>() += wq;
-      ai = X.act_inv_motion(data.a[p]) + cross_axis(vi, wq);
+      joint_transform(model, i, qj[i], X);
+      const Vector3 wq = model.axis[i] * vj[i];
+      Vector6& vv = data.v[i];
+      Vector6& aa = data.a[i];
+      vv = X.act_inv_motion(data.v[p]);
+      vv.tail<3>() += wq;
+      aa = X.act_inv_motion(data.a[p]) + cross_axis(vv, wq);
+      if constexpr (kWithAcceleration) aa.tail<3>() += model.axis[i] * qdd;
     }
-    if constexpr (kWithAcceleration) ai.tail<3>() += model.axis[i] * a[5 + i];
-    const Inertia& I = model.inertia[i];
-    data.f[i] = I * ai + cross_force(vi, I * vi);
+    body_force(model.inertia[i], vi, ai, data.f[i].data());
   }
   for (int i = n - 1; i >= 1; --i) {
-    tau[5 + i] = model.axis[i].dot(data.f[i].tail<3>());
-    data.f[model.parent[i]] += data.liMi[i].act_force(data.f[i]);
+    const Vector6& fi = data.f[i];
+    double* fp = data.f[model.parent[i]].data();
+    const Transform& X = data.liMi[i];
+    switch (rnea_kind(model, i)) {
+      case 0:
+        tau[5 + i] = model.axis_sign[i] * fi[3];
+        rnea_backward_aligned<0>(X, fi.data(), fp);
+        break;
+      case 1:
+        tau[5 + i] = model.axis_sign[i] * fi[4];
+        rnea_backward_aligned<1>(X, fi.data(), fp);
+        break;
+      case 2:
+        tau[5 + i] = model.axis_sign[i] * fi[5];
+        rnea_backward_aligned<2>(X, fi.data(), fp);
+        break;
+      default:
+        tau[5 + i] = model.axis[i].dot(fi.tail<3>());
+        Eigen::Map<Vector6>(fp) += X.act_force(fi);
+        break;
+    }
   }
   tau.head<6>() = data.f[0];
 }

@@ -69,6 +69,38 @@ TEST_P(RigidAlgorithms, RneaEqualsMassMatrixTimesAccelerationPlusNonlinearEffect
   }
 }
 
+// Every joint of the humanoids is about a signed coordinate axis with a pure-translation
+// placement, so RNEA takes its specialized path (component picks, elementary rotations). The same
+// model with every joint flagged general goes through the generic (R, p) transforms instead.
+TEST_P(RigidAlgorithms, RneaAlignedAxisPathEqualsGenericTransforms) {
+  fd::Model generic = model;
+  int aligned = 0;
+  for (int i = 1; i < model.nbodies; ++i) {
+    if (model.axis_type[i] != fd::JointAxis::general && model.placement_is_translation[i])
+      ++aligned;
+    generic.axis_type[i] = fd::JointAxis::general;
+  }
+  EXPECT_EQ(aligned, model.njoints());
+  fd::Data d1(model), d2(generic);
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 4; ++trial) {
+    Eigen::VectorXd q = fd::testing::random_q(model, rng);
+    if (trial == 3) q.tail(model.njoints()).array() += 40.0;  // angles far outside [-pi, pi]
+    const Eigen::VectorXd v = fd::testing::random_v(model, rng, 2.0);
+    const Eigen::VectorXd a = fd::testing::random_v(model, rng, 5.0);
+    EXPECT_LT(rel_err(fd::rnea(model, d1, q, v, a), fd::rnea(generic, d2, q, v, a)), 1e-13);
+    for (int i = 0; i < model.nbodies; ++i) {
+      EXPECT_LT(rel_err(d1.liMi[i].R, d2.liMi[i].R), 1e-14) << "body " << i;
+      EXPECT_LT(rel_err(d1.liMi[i].p, d2.liMi[i].p), 1e-15) << "body " << i;
+      EXPECT_LT(rel_err(d1.v[i], d2.v[i]), 1e-13) << "body " << i;
+      EXPECT_LT(rel_err(d1.a[i], d2.a[i]), 1e-13) << "body " << i;
+    }
+    EXPECT_LT(
+        rel_err(fd::nonlinear_effects(model, d1, q, v), fd::nonlinear_effects(generic, d2, q, v)),
+        1e-13);
+  }
+}
+
 TEST_P(RigidAlgorithms, AbaInvertsRnea) {
   fd::Data data(model);
   std::mt19937 rng(12);
