@@ -25,7 +25,8 @@ def main():
     ap.add_argument("--panels", default="speed,plan.step_length")
     ap.add_argument("--scale", type=float, default=1.0, help="divide the radius by this")
     ap.add_argument("--unit", default="N")
-    ap.add_argument("--bound", default="", help="column drawn dashed (e.g. capture_push_bound_n)")
+    ap.add_argument("--bound", default="",
+                    help="column drawn dashed per series (e.g. capture_bound_push_n)")
     ap.add_argument("--title", default="")
     a = ap.parse_args()
 
@@ -48,7 +49,8 @@ def main():
 
     # One radial scale for every panel, so that panels compare.
     rmax = max([num(r[a.radius]) for r in rows if not math.isnan(num(r[a.radius]))] +
-               ([num(r[a.bound]) for r in rows] if a.bound and a.bound in rows[0] else []) +
+               ([num(r[a.bound]) for r in rows if not math.isnan(num(r[a.bound]))]
+                if a.bound and a.bound in rows[0] else []) +
                [1e-9]) / a.scale * 1.05
     n = len(panels)
     cols = min(n, 2)
@@ -63,12 +65,15 @@ def main():
             pts = sorted((float(r[a.angle]), r[a.radius]) for r in srs)
             th = [math.radians(p[0]) for p in pts]
             rad = [num(p[1]) / a.scale for p in pts]  # an empty cell (error row) is a gap
-            ax.plot(th + th[:1], rad + rad[:1], marker="o", ms=3, label=name)
-        if a.bound and a.bound in prs[0]:
-            pts = sorted((float(r[a.angle]), float(r[a.bound])) for r in prs)
-            th = [math.radians(p[0]) for p in pts]
-            rad = [p[1] / a.scale for p in pts]
-            ax.plot(th + th[:1], rad + rad[:1], "k--", lw=0.8, label=a.bound)
+            line, = ax.plot(th + th[:1], rad + rad[:1], marker="o", ms=3, label=name)
+            if a.bound and a.bound in srs[0]:
+                # The series' own bound (it depends on the variant's limits), dashed in its
+                # colour; an empty cell is a gap.
+                pts = sorted((float(r[a.angle]), num(r[a.bound])) for r in srs)
+                bth = [math.radians(p[0]) for p in pts]
+                brad = [p[1] / a.scale for p in pts]
+                ax.plot(bth + bth[:1], brad + brad[:1], "--", lw=0.8, color=line.get_color(),
+                        label=name + " bound")
         ax.set_rmax(rmax)
         ax.set_title(", ".join("%s=%s" % kv for kv in zip(panel_keys, key)), fontsize=9)
         ax.tick_params(labelsize=7)

@@ -26,3 +26,4 @@ bisection:
   high: 4000.0
   tolerance: 2.0
   success: {field: fell, equals: false}
+  fraction_of: capture_bound_push_n   # column max_push_n_fraction = max push / bound

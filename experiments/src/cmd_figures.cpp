@@ -86,13 +86,13 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
        "variant", "speed,plan.step_length"},
   };
   for (const auto& s : sweeps)
-    f.push_back(
-        {s[0],
-         s[1],
-         {"sweep", data + "/sweeps/" + s[0] + ".yaml", "--out", "{OUT}", "--resume", "--progress",
-          "lines"},
-         {scripts + "/plot_push_polar.py", "{OUT}/results.csv", "{OUT}/" + s[0], "--series", s[2],
-          "--panels", s[3], "--scale", atlas_weight, "--unit", "body weights", "--title", s[1]}});
+    f.push_back({s[0],
+                 s[1],
+                 {"sweep", data + "/sweeps/" + s[0] + ".yaml", "--out", "{OUT}", "--resume",
+                  "--progress", "lines"},
+                 {scripts + "/plot_push_polar.py", "{OUT}/results.csv", "{OUT}/" + s[0], "--series",
+                  s[2], "--panels", s[3], "--scale", atlas_weight, "--unit", "body weights",
+                  "--bound", "capture_bound_push_n", "--title", s[1]}});
   f.push_back({"fig4_7_timing",
                "Figure 4.7: step timing for a knee bound, 0.2/0.4/0.6 m steps",
                {"timing", data + "/timing/slow_0.2m.yaml", data + "/timing/slow_0.4m.yaml",

@@ -214,6 +214,7 @@ ojson manifest_json(const SweepSpec& spec, int shard, int shards, std::size_t sh
     m["bisection"] = {
         {"name", b.name}, {"parameter", b.parameter}, {"low", b.low},
         {"high", b.high}, {"tolerance", b.tolerance}, {"success_field", b.success.field}};
+    if (!b.fraction_of.empty()) m["bisection"]["fraction_of"] = b.fraction_of;
   }
   m["revision"] = project_revision();
   m["machine"] = machine_info();
@@ -513,6 +514,15 @@ SweepRow run_sweep_case(const SweepSpec& spec, const SweepCaseKind& kind, std::s
       row.fields.push_back({b.name + "_fail", fail});
       row.fields.push_back({b.name + "_status", status});
       row.fields.push_back({b.name + "_evaluations", evaluations});
+      if (!b.fraction_of.empty()) {
+        const SweepValue* of = find_field(kept, b.fraction_of);
+        const double num = sweep_value_number(value).value_or(std::nan(""));
+        const double den = of ? sweep_value_number(*of).value_or(std::nan("")) : std::nan("");
+        row.fields.push_back(
+            {b.name + "_fraction", std::isfinite(num) && std::isfinite(den) && den > 0.0
+                                       ? SweepValue(num / den)
+                                       : SweepValue()});
+      }
       row.fields.insert(row.fields.end(), kept.begin(), kept.end());
     }
     std::set<std::string> names;

@@ -1,13 +1,24 @@
 // The `closed_loop` sweep case kind: one closed-loop run (closed_loop.hpp) from a `fmpc sim`
 // configuration, with an optional single `push` mapping that the sweep can vary (and bisect on).
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
 
-#include "fmpc/dynamics/capturability.hpp"
+#include "fmpc/dynamics/capturability_push_bound.hpp"
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep_cases.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "fmpc/reachability/polygon.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -44,41 +55,204 @@ ClosedLoopConfig case_config(const SweepCaseInput& in) {
   }
 }
 
-// The capturability bound for the run's robot and gait (issue 6): the CoP disk is the sole's
-// inscribed circle about the ankle grown by the CMP margin when angular momentum is on, the reach
-// is the robot's forward reach, the step time the swing time of the pushed step (the minimum
-// swing time when a speed-up may shorten it). The push bound converts the margin into the force
-// of a push of the configured duration that moves the ICP by d_inf from the ankle (impulse
-// approximation: dxi = F dt / (m omega)), a bound that ignores where the ICP was.
-void add_capture_bound(const ClosedLoopConfig& c, SweepSummary& s) {
-  const dynamics::RobotDescription& r = c.robot;
-  dynamics::CaptureLimits lim;
-  lim.omega = std::sqrt(dynamics::kGravity / r.com_height);
-  const double inscribed =
-      std::max(0.0, std::min({-r.sole_x_min, r.sole_x_max, -r.sole_y_min, r.sole_y_max}));
-  double margin = 0.0;
-  if (c.controller == "icp" && c.icp.angular_momentum)
-    margin = c.icp.cmp_expand >= 0.0 ? c.icp.cmp_expand
+// Direction of the case's single push [rad] from its YAML (a bisection starts at magnitude 0,
+// where the force vector has no direction), or nullopt.
+std::optional<double> push_direction(const YAML::Node& cfg) {
+  YAML::Node p = cfg["push"];
+  if (!p.IsDefined() && cfg["pushes"].IsSequence() && cfg["pushes"].size() == 1)
+    p = cfg["pushes"][0];
+  if (!p.IsDefined() || !p.IsMap()) return std::nullopt;
+  if (p["direction_deg"].IsDefined())
+    return p["direction_deg"].as<double>() * std::numbers::pi / 180;
+  if (p["force"].IsSequence() && p["force"].size() == 2) {
+    const double fx = p["force"][0].as<double>(), fy = p["force"][1].as<double>();
+    if (fx != 0.0 || fy != 0.0) return std::atan2(fy, fx);
+  }
+  return std::nullopt;
+}
+
+std::string number_text(double v) {
+  std::array<char, 32> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), r.ptr);
+}
+
+// The capture problem of the run's push (issue 6; docs/capturability_push_bound.md): the ICP
+// reference at the push start about the stance ankle, the sole rectangles grown by the CMP bound
+// the run may use, the reach box with the left/right alternation, the plan's later timing, the
+// footholds fixed when the controller does not adjust steps, and the pushed step's touchdown
+// anywhere from the minimum swing time (speed-up) to the nominal one on the simulator's steps.
+// nullopt (empty fields) when the run has no single push during a swing or its feet do not
+// share one yaw.
+std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig& c,
+                                                          const YAML::Node& cfg,
+                                                          std::size_t* pushed_step) {
+  namespace fd = dynamics;
+  const fd::RobotDescription& r = c.robot;
+  if (c.pushes.size() != 1 || c.plan.steps.empty()) return std::nullopt;
+  const sim::Push& push = c.pushes.front();
+  const std::optional<double> dir = push_direction(cfg);
+  if (!dir) return std::nullopt;
+  std::optional<fd::Phase> swing;
+  for (const fd::Phase& ph : fd::timeline(c.plan))
+    if (ph.kind == fd::PhaseKind::swing && ph.t_begin <= push.start && push.start < ph.t_end)
+      swing = ph;
+  if (!swing) return std::nullopt;
+  const std::size_t k0 = swing->step_index;
+  *pushed_step = k0;
+  const double yaw = swing->stance.yaw;
+  for (std::size_t k = k0; k < c.plan.steps.size(); ++k)
+    if (std::abs(c.plan.steps[k].yaw - yaw) > 1e-12) return std::nullopt;
+  const Eigen::Matrix2d rt = reachability::rotation(yaw).transpose();
+
+  // The CMP bound the run may use: the controller's (ICP with angular momentum: cmp_expand or
+  // the robot's margin for the variant; without angular momentum the CMP is the CoP), never
+  // more than the simulator's clipping; other controllers: the simulator's.
+  const double sim_margin = c.sim.cmp_margin >= 0.0
+                                ? c.sim.cmp_margin
+                                : std::max(r.cmp_margin, r.cmp_margin_plan_inversion);
+  double margin = sim_margin;
+  if (c.controller == "icp") {
+    margin = !c.icp.angular_momentum   ? 0.0
+             : c.icp.cmp_expand >= 0.0 ? c.icp.cmp_expand
              : c.icp.step_adjustment == StepAdjustmentMode::plan_inversion
                  ? r.cmp_margin_plan_inversion
                  : r.cmp_margin;
-  lim.cop_radius = inscribed + margin;
-  lim.max_step_length = r.reach_x_max;
-  std::size_t step = 0;
-  double duration = 0.1;
-  if (!c.pushes.empty()) {
-    duration = c.pushes.front().duration;
-    for (std::size_t k = 0; k < c.plan.steps.size(); ++k)
-      if (push_start_time(c.plan, k, "swing_start") <= c.pushes.front().start) step = k;
+    margin = std::min(margin, sim_margin);
   }
-  double swing = c.plan.steps.empty() ? 0.6 : c.plan.steps[step].swing_time;
+  const auto sole = [&](fd::Side side) {
+    fd::Box2 b;
+    b.lo = Eigen::Vector2d(r.sole_x_min, side == fd::Side::left ? r.sole_y_min : -r.sole_y_max);
+    b.hi = Eigen::Vector2d(r.sole_x_max, side == fd::Side::left ? r.sole_y_max : -r.sole_y_min);
+    return b.grown(margin);
+  };
+  const auto reach = [&](fd::Side side) {
+    fd::Box2 b;
+    b.lo = Eigen::Vector2d(r.reach_x_min, side == fd::Side::left ? r.reach_y_min : -r.reach_y_max);
+    b.hi = Eigen::Vector2d(r.reach_x_max, side == fd::Side::left ? r.reach_y_max : -r.reach_y_min);
+    return b.grown(c.sim.reach_tolerance);
+  };
+
+  fd::PushBoundProblem p;
+  p.omega = std::sqrt(fd::kGravity / r.com_height);
+  p.mass = r.mass;
+  p.direction = rt * Eigen::Vector2d(std::cos(*dir), std::sin(*dir));
+  p.duration = push.duration;
+  // The reference the controller tracks, from the simulator's initial CoM at rest.
+  const auto centre = [&](fd::Side side, const fd::FootPose& f) {
+    const double cy = side == fd::Side::left ? r.sole_center_y() : -r.sole_center_y();
+    return Eigen::Vector2d(f.position.head<2>() +
+                           reachability::rotation(f.yaw) * Eigen::Vector2d(r.sole_center_x(), cy));
+  };
+  const Eigen::Vector2d start = 0.5 * (centre(fd::Side::left, c.plan.initial_left) +
+                                       centre(fd::Side::right, c.plan.initial_right));
+  const fd::IcpPlanner planner(c.plan, fd::IcpPlannerSettings::for_robot(r), start);
+  const Eigen::Vector2d stance = swing->stance.position.head<2>();
+  p.icp = rt * (planner.sample(push.start).dcm - stance);
+  p.stance_cop = sole(swing->stance_side);
+  p.touchdown_max = swing->t_end - push.start;
+  p.touchdown_min = p.touchdown_max;
   if (c.controller == "icp" && c.icp.speed_up != SpeedUpMode::none)
-    swing = std::min(swing, c.icp.min_swing_time);
-  lim.min_step_time = swing;
-  const double d_inf = dynamics::capture_margin_infinite(lim);
-  s.push_back({"capture_margin_1_m", dynamics::capture_margin(lim, 1)});
-  s.push_back({"capture_margin_inf_m", d_inf});
-  s.push_back({"capture_push_estimate_n", r.mass * lim.omega * d_inf / duration});
+    p.touchdown_min =
+        std::clamp(swing->t_begin + c.icp.min_swing_time - push.start, 0.0, p.touchdown_max);
+  p.touchdown_grid = c.sim.dt;
+  Eigen::Vector2d previous = stance;
+  for (std::size_t k = k0; k < c.plan.steps.size(); ++k) {
+    const fd::Step& st = c.plan.steps[k];
+    fd::PushBoundStep b;
+    b.transfer_time = st.transfer_time;
+    b.swing_time = st.swing_time;
+    b.reach = reach(st.side);
+    b.cop = sole(st.side);
+    if (c.controller == "icp" && c.icp.step_adjustment == StepAdjustmentMode::none)
+      b.fixed_offset = rt * (st.position.head<2>() - previous);
+    previous = st.position.head<2>();
+    p.steps.push_back(b);
+  }
+  p.validate();
+  return p;
+}
+
+// Key of a problem: every number in shortest round-trip form.
+std::string problem_key(const dynamics::PushBoundProblem& p) {
+  std::string k;
+  const auto add = [&](double v) { k += number_text(v) + ","; };
+  const auto add_box = [&](const dynamics::Box2& b) {
+    add(b.lo.x()), add(b.lo.y()), add(b.hi.x()), add(b.hi.y());
+  };
+  add(p.omega), add(p.mass), add(p.direction.x()), add(p.direction.y()), add(p.duration);
+  add(p.icp.x()), add(p.icp.y()), add_box(p.stance_cop);
+  add(p.touchdown_min), add(p.touchdown_max), add(p.touchdown_grid);
+  for (const dynamics::PushBoundStep& s : p.steps) {
+    add(s.transfer_time), add(s.swing_time), add_box(s.reach), add_box(s.cop);
+    k += s.fixed_offset
+             ? number_text(s.fixed_offset->x()) + ":" + number_text(s.fixed_offset->y()) + ";"
+             : std::string("free;");
+  }
+  return k;
+}
+
+// The bound fields (issue 6): capture_bound_push_n for the run's remaining steps (the pushed
+// one and every later one of the plan: the run takes them all), capture_bound_push_N_n for the
+// first N = 1, 2, 3 of them (how the bound converges as steps are added), the pushed swing's
+// duration at the best touchdown, the step count and the LP count. A bisection runs ~13 cases
+// with the same problem, so results are cached (the bound does not depend on the magnitude).
+void add_capture_bound(const ClosedLoopConfig& c, const YAML::Node& cfg, SweepSummary& s) {
+  std::size_t k0 = 0;
+  std::optional<dynamics::PushBoundProblem> p;
+  std::string why;
+  try {
+    p = capture_problem(c, cfg, &k0);
+  } catch (const std::invalid_argument& e) {
+    why = e.what();
+  }
+  const std::vector<std::string> names{"capture_bound_push_n",   "capture_bound_push_1_n",
+                                       "capture_bound_push_2_n", "capture_bound_push_3_n",
+                                       "capture_bound_steps",    "capture_bound_swing_time_s",
+                                       "capture_bound_lp_solves"};
+  if (!p) {
+    for (const std::string& n : names) s.push_back({n, SweepValue()});
+    return;
+  }
+  static std::mutex mutex;
+  static std::map<std::string, SweepSummary> cache;
+  const std::string key = problem_key(*p);
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(key);
+    if (it != cache.end()) {
+      s.insert(s.end(), it->second.begin(), it->second.end());
+      return;
+    }
+  }
+  const int n_run = static_cast<int>(p->steps.size());
+  SweepSummary out;
+  std::int64_t solves = 0;
+  const auto bound = [&](int n) {
+    const dynamics::PushBound b = dynamics::max_capturable_push(*p, n);
+    solves += b.lp_solves;
+    return b;
+  };
+  const dynamics::PushBound run = bound(n_run);
+  const double swing_elapsed = c.plan.steps[k0].swing_time - p->touchdown_max;
+  out.push_back({"capture_bound_push_n", run.capturable ? SweepValue(run.force) : SweepValue()});
+  for (int n = 1; n <= 3; ++n) {
+    SweepValue v;
+    if (n <= n_run) {
+      const dynamics::PushBound b = n == n_run ? run : bound(n);
+      if (b.capturable) v = b.force;
+    }
+    out.push_back({names[static_cast<std::size_t>(n)], v});
+  }
+  out.push_back({"capture_bound_steps", static_cast<std::int64_t>(n_run)});
+  out.push_back({"capture_bound_swing_time_s",
+                 run.capturable ? SweepValue(swing_elapsed + run.touchdown) : SweepValue()});
+  out.push_back({"capture_bound_lp_solves", solves});
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    cache.emplace(key, out);
+  }
+  s.insert(s.end(), out.begin(), out.end());
 }
 
 SweepSummary run_case(const SweepCaseInput& in) {
@@ -98,7 +272,7 @@ SweepSummary run_case(const SweepCaseInput& in) {
   s.push_back({"failed_solves", static_cast<std::int64_t>(r.failed_solves)});
   s.push_back({"max_cmp_outside_support_m", r.max_cmp_outside_support_m});
   s.push_back({"simulated_time_s", r.simulated_time_s});
-  add_capture_bound(c, s);
+  add_capture_bound(c, in.config, s);
   return s;
 }
 

@@ -403,6 +403,7 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& file) {
              "expected high > low (" + exact_number(bis.low) + "), got " + exact_number(bis.high));
     bis.tolerance = b.positive("tolerance");
     bis.success = parse_predicate(b.map("success"), b.path("success"));
+    if (b.has("fraction_of")) bis.fraction_of = b.string("fraction_of");
     b.finish();
     spec.bisection = bis;
   }

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep.hpp"
@@ -36,7 +39,8 @@ std::string spec_text(const std::string& extra_base) {
          "  low: 0.0\n"
          "  high: 3000.0\n"
          "  tolerance: 2.0\n"
-         "  success: {field: fell, equals: false}\n";
+         "  success: {field: fell, equals: false}\n"
+         "  fraction_of: capture_bound_push_n\n";
 }
 
 std::string write_spec(const std::string& name, const std::string& text) {
@@ -82,6 +86,40 @@ TEST(SweepClosedLoop, BisectionBracketsTheRunnersMaximumRecoverablePush) {
   EXPECT_LE(lo, ref.min_failing_force_n);
   EXPECT_LE(ref.max_force_n, hi);
   EXPECT_GT(lo, 0.0);
+}
+
+// The capturability bound of each row is an upper bound of what the run recovers (the
+// simulator is the LIPM the bound models, with the same CoP/CMP, reach and timing limits), and
+// the fraction column is the maximum push over it.
+TEST(SweepClosedLoop, RecoveredPushesStayWithinTheCaptureBound) {
+  const std::vector<std::pair<std::string, double>> cases{
+      {"  controller: {type: icp, angular_momentum: true}\n", 90.0},
+      {"  controller: {type: icp, angular_momentum: true, speed_up: dynamics,\n"
+       "               step_adjustment: plan_inversion}\n",
+       0.0},
+      {"  controller: {type: icp, step_adjustment: plan_inversion}\n", 90.0}};
+  for (const auto& [controller, deg] : cases) {
+    std::string text = spec_text("");
+    const std::string old_controller = "  controller: {type: icp, angular_momentum: true}\n";
+    text.replace(text.find(old_controller), old_controller.size(), controller);
+    const std::string old_dir = "direction_deg: 90.0";
+    text.replace(text.find(old_dir), old_dir.size(), "direction_deg: " + std::to_string(deg));
+    const SweepSpec spec = load_sweep_spec(write_spec("bound.yaml", text));
+    const SweepCaseKind& kind = *SweepCaseRegistry::builtin().find("closed_loop");
+    const SweepRow row = run_sweep_case(spec, kind, 0);
+    ASSERT_EQ(find_field(row.fields, "error"), nullptr)
+        << std::get<std::string>(*find_field(row.fields, "error"));
+    ASSERT_EQ(std::get<std::string>(*find_field(row.fields, "max_push_n_status")), "bracketed");
+    const double push = std::get<double>(*find_field(row.fields, "max_push_n"));
+    const double bound = std::get<double>(*find_field(row.fields, "capture_bound_push_n"));
+    const double one = std::get<double>(*find_field(row.fields, "capture_bound_push_1_n"));
+    EXPECT_EQ(std::get<std::int64_t>(*find_field(row.fields, "capture_bound_steps")), 2);
+    EXPECT_GT(push, 0.0) << controller;
+    EXPECT_LE(push, bound) << controller << " at " << deg << " deg";
+    EXPECT_GT(one, 0.0);
+    EXPECT_NEAR(std::get<double>(*find_field(row.fields, "max_push_n_fraction")), push / bound,
+                1e-12);
+  }
 }
 
 TEST(SweepClosedLoop, ABadScenarioKeyIsReportedAtItsLine) {

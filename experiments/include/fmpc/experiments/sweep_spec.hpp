@@ -72,6 +72,9 @@ struct SweepBisection {
   double high = 0.0;
   double tolerance = 0.0;
   SweepPredicate success;
+  /// Optional summary field F: adds the column NAME_fraction = NAME / F (F of the run at NAME;
+  /// empty unless both are numbers and F > 0), e.g. the maximum push over its bound.
+  std::string fraction_of;
   int line = 0;
 };
 
