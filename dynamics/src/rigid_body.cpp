@@ -2,6 +2,8 @@
 // and table numbers refer to Featherstone, "Rigid Body Dynamics Algorithms" (2008).
 #include "fmpc/dynamics/rigid_body.hpp"
 
+#include "fmpc/dynamics/rigid_sincos.hpp"
+
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <sstream>
@@ -17,34 +19,29 @@ void check_size(const char* name, Eigen::Index got, int expected) {
   throw std::invalid_argument(os.str());
 }
 
-// parentXbody of a revolute joint at angle q: joint_placement * Rot(axis, q). The rotation only
-// changes two columns of R, so the aligned cases cost 12 multiplications.
-FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, Transform& out) {
+// parentXbody of a revolute joint at angle q (sine sq, cosine cq): joint_placement * Rot(axis,
+// q). The rotation only changes two columns of R, so the aligned cases cost 12 multiplications.
+FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, double sq, double cq,
+                                         Transform& out) {
   const Transform& J = m.joint_placement[i];
   out.p = J.p;
   switch (m.axis_type[i]) {
     case JointAxis::x: {
-      double s, c;
-      ::sincos(q, &s, &c);
-      s *= m.axis_sign[i];
+      const double c = cq, s = sq * m.axis_sign[i];
       out.R.col(0) = J.R.col(0);
       out.R.col(1) = c * J.R.col(1) + s * J.R.col(2);
       out.R.col(2) = c * J.R.col(2) - s * J.R.col(1);
       break;
     }
     case JointAxis::y: {
-      double s, c;
-      ::sincos(q, &s, &c);
-      s *= m.axis_sign[i];
+      const double c = cq, s = sq * m.axis_sign[i];
       out.R.col(1) = J.R.col(1);
       out.R.col(2) = c * J.R.col(2) + s * J.R.col(0);
       out.R.col(0) = c * J.R.col(0) - s * J.R.col(2);
       break;
     }
     case JointAxis::z: {
-      double s, c;
-      ::sincos(q, &s, &c);
-      s *= m.axis_sign[i];
+      const double c = cq, s = sq * m.axis_sign[i];
       out.R.col(2) = J.R.col(2);
       out.R.col(0) = c * J.R.col(0) + s * J.R.col(1);
       out.R.col(1) = c * J.R.col(1) - s * J.R.col(0);
@@ -54,6 +51,19 @@ FMPC_SPATIAL_INLINE void joint_transform(const Model& m, int i, double q, Transf
       out.R = J.R * Eigen::AngleAxisd(q, m.axis[i]).toRotationMatrix();
       break;
   }
+}
+
+// data.sin_q, data.cos_q of every joint angle, before a traversal: independent of it, so they
+// pipeline (and vectorize) instead of sitting on each body's dependency chain.
+void joint_sincos_pass(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  joint_sincos(q.data() + 7, model.njoints(), data.sin_q.data(), data.cos_q.data());
+}
+
+// parentXbody of body i >= 1 after joint_sincos_pass.
+FMPC_SPATIAL_INLINE void joint_transform(const Model& m, const Data& d, int i,
+                                         const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         Transform& out) {
+  joint_transform(m, i, q[6 + i], d.sin_q[i - 1], d.cos_q[i - 1], out);
 }
 
 FMPC_SPATIAL_INLINE void base_transform(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -214,7 +224,6 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
                  const Eigen::Ref<const Eigen::VectorXd>& v, const double* a,
                  Eigen::VectorXd& tau) {
   const int n = model.nbodies;
-  const double* qj = q.data() + 6;  // qj[i] = angle of body i's joint
   const double* vj = v.data() + 5;  // vj[i] = its rate
   const double* aj = kWithAcceleration ? a + 5 : nullptr;
   base_transform(q, data.liMi[0]);
@@ -226,6 +235,7 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
     for (int k = 0; k < 6; ++k) a0[k] += a[k];
   }
   body_force(model.inertia[0], data.v[0].data(), a0.data(), data.f[0].data());
+  joint_sincos_pass(model, data, q);
   for (int i = 1; i < n; ++i) {
     const int p = model.parent[i];
     Transform& X = data.liMi[i];
@@ -234,8 +244,7 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
     const double qdd = kWithAcceleration ? aj[i] : 0.0;
     const int kind = rnea_kind(model, i);
     if (kind < 3) {
-      double s, c;
-      ::sincos(qj[i], &s, &c);
+      const double s = data.sin_q[i - 1], c = data.cos_q[i - 1];
       const double sg = model.axis_sign[i];
       const double* pp = model.joint_placement[i].p.data();
       const double* vp = data.v[p].data();
@@ -252,7 +261,7 @@ void rnea_passes(const Model& model, Data& data, const Eigen::Ref<const Eigen::V
           break;
       }
     } else {
-      joint_transform(model, i, qj[i], X);
+      joint_transform(model, data, i, q, X);
       const Vector3 wq = model.axis[i] * vj[i];
       Vector6& vv = data.v[i];
       Vector6& aa = data.a[i];
@@ -371,6 +380,8 @@ Data::Data(const Model& model)
       c(model.nbodies, Vector6::Zero()),
       D(model.nbodies, 0.0),
       u(model.nbodies, 0.0),
+      sin_q(static_cast<std::size_t>(model.njoints()), 0.0),
+      cos_q(static_cast<std::size_t>(model.njoints()), 0.0),
       J6(Eigen::MatrixXd::Zero(6, model.nv)) {}
 
 // ------------------------------------------------------------------------------ configuration
@@ -406,10 +417,11 @@ void normalize(const Model& model, Eigen::Ref<Eigen::VectorXd> q) {
 void forward_kinematics(const Model& model, Data& data,
                         const Eigen::Ref<const Eigen::VectorXd>& q) {
   check_size("q", q.size(), model.nq);
+  joint_sincos_pass(model, data, q);
   base_transform(q, data.liMi[0]);
   data.oMi[0] = data.liMi[0];
   for (int i = 1; i < model.nbodies; ++i) {
-    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    joint_transform(model, data, i, q, data.liMi[i]);
     data.oMi[i] = data.oMi[model.parent[i]] * data.liMi[i];
   }
 }
@@ -417,13 +429,14 @@ void forward_kinematics(const Model& model, Data& data,
 void forward_kinematics(const Model& model, Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                         const Eigen::Ref<const Eigen::VectorXd>& v) {
   check_qv(model, q, v);
+  joint_sincos_pass(model, data, q);
   base_transform(q, data.liMi[0]);
   data.oMi[0] = data.liMi[0];
   data.v[0] = v.head<6>();
   data.a[0].setZero();
   for (int i = 1; i < model.nbodies; ++i) {
     const int p = model.parent[i];
-    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    joint_transform(model, data, i, q, data.liMi[i]);
     data.oMi[i] = data.oMi[p] * data.liMi[i];
     const Vector3 wq = model.axis[i] * v[5 + i];
     data.v[i] = data.liMi[i].act_inv_motion(data.v[p]);
@@ -437,13 +450,14 @@ void forward_kinematics(const Model& model, Data& data, const Eigen::Ref<const E
                         const Eigen::Ref<const Eigen::VectorXd>& a) {
   check_qv(model, q, v);
   check_size("a", a.size(), model.nv);
+  joint_sincos_pass(model, data, q);
   base_transform(q, data.liMi[0]);
   data.oMi[0] = data.liMi[0];
   data.v[0] = v.head<6>();
   data.a[0] = a.head<6>();
   for (int i = 1; i < model.nbodies; ++i) {
     const int p = model.parent[i];
-    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    joint_transform(model, data, i, q, data.liMi[i]);
     data.oMi[i] = data.oMi[p] * data.liMi[i];
     const Vector3 wq = model.axis[i] * v[5 + i];
     data.v[i] = data.liMi[i].act_inv_motion(data.v[p]);
@@ -634,6 +648,7 @@ const Eigen::VectorXd& aba(const Model& model, Data& data,
   // inertias then add to their parent's without a 6x6 congruence transform. Gravity is handled
   // at the end: uniform gravity moves the whole tree like a free-falling frame, so it only adds
   // (g, 0) to the base's spatial acceleration.
+  joint_sincos_pass(model, data, q);
   base_transform(q, data.liMi[0]);
   data.oMi[0] = data.liMi[0];
   data.ov[0] = data.oMi[0].act_motion(v.head<6>());
@@ -646,7 +661,7 @@ const Eigen::VectorXd& aba(const Model& model, Data& data,
   // Pass 1: placements, world motion axes, twists, velocity-product accelerations, bias forces.
   for (int i = 1; i < n; ++i) {
     const int p = model.parent[i];
-    joint_transform(model, i, q[6 + i], data.liMi[i]);
+    joint_transform(model, data, i, q, data.liMi[i]);
     const Transform& oMi = (data.oMi[i] = data.oMi[p] * data.liMi[i]);
     Vector6& S = data.S_world[i];
     S.tail<3>() = oMi.R * model.axis[i];

@@ -1,5 +1,6 @@
 // Rigid-body algorithms checked against each other, closed forms and finite differences.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/dynamics/rigid_sincos.hpp"
 #include "rigid_test_util.hpp"
 
 namespace fd = fmpc::dynamics;
@@ -67,6 +69,54 @@ TEST_P(RigidAlgorithms, RneaEqualsMassMatrixTimesAccelerationPlusNonlinearEffect
     }
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
   }
+}
+
+// The inline joint sine/cosine against libm: within 2 units of 2^-52 |reference| (about one ulp),
+// plus |x| 2^-100 for the three-piece pi/2 of the range reduction (it matters only next to the
+// zeros of sin and cos at large |x|); libm beyond 1e5, for infinities and NaN.
+TEST(RigidSincos, MatchesLibmToAboutOneUlp) {
+  const auto check = [](double x) {
+    double s = 0.0, c = 0.0;
+    fd::joint_sincos(x, s, c);
+    const double rs = std::sin(x), rc = std::cos(x);
+    const double slack = std::fabs(x) * 0x1p-100 + 0x1p-1074;
+    EXPECT_LE(std::fabs(s - rs), 2.0 * 0x1p-52 * std::fabs(rs) + slack) << "sin at " << x;
+    EXPECT_LE(std::fabs(c - rc), 2.0 * 0x1p-52 * std::fabs(rc) + slack) << "cos at " << x;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> small(-10.0, 10.0), large(-1e5, 1e5);
+  for (int k = 0; k < 100000; ++k) check(small(rng));
+  for (int k = 0; k < 100000; ++k) check(large(rng));
+  // Next to the multiples of pi/2 (the zeros and the quadrant boundaries) and pi/4.
+  for (int k = -2000; k <= 2000; ++k) {
+    const double x = k * (M_PI / 2.0) * (std::abs(k) > 1000 ? 31.0 : 1.0);
+    for (double d : {0.0, 1e-12, -1e-9, 1e-5, M_PI / 4.0, -M_PI / 4.0}) check(x + d);
+    check(std::nextafter(x, 1e300));
+    check(std::nextafter(x, -1e300));
+  }
+  for (double x = 1e-300; x < 1.0; x *= 1.1) {
+    check(x);
+    check(-x);
+  }
+  for (double x : {0.0, -0.0, 1e5, -1e5, 1.5e5, -3e7, 1e300}) check(x);
+  double s = 0.0, c = 0.0;
+  fd::joint_sincos(std::numeric_limits<double>::infinity(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  fd::joint_sincos(std::numeric_limits<double>::quiet_NaN(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  // The batch form: same values as the scalar one, and all of libm when one angle is out of range.
+  std::vector<double> x(9), bs(9), bc(9);
+  for (double& xi : x) xi = small(rng);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) x[4] = 2e6;
+    fd::joint_sincos(x.data(), 9, bs.data(), bc.data());
+    for (int k = 0; k < 9; ++k) {
+      fd::joint_sincos(x[k], s, c);
+      EXPECT_EQ(bs[k], s) << k;
+      EXPECT_EQ(bc[k], c) << k;
+    }
+  }
+  EXPECT_EQ(bs[4], std::sin(2e6));
 }
 
 // Every joint of the humanoids is about a signed coordinate axis with a pure-translation

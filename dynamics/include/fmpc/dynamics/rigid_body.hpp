@@ -119,14 +119,15 @@ struct Data {
   Vector3 vcom = Vector3::Zero();   ///< CoM velocity (centroidal_momentum, centroidal)
 
   // Workspaces (internal to the algorithms).
-  std::vector<Inertia> Ycrb;     ///< composite inertias (CRBA: world frame)
-  std::vector<Vector6> S_world;  ///< joint motion axes in the world frame
-  std::vector<Matrix6> IA;       ///< ABA articulated inertias
-  std::vector<Vector6> pA;       ///< ABA bias forces
-  std::vector<Vector6> U;        ///< ABA IA S
-  std::vector<Vector6> c;        ///< ABA velocity-product accelerations
-  std::vector<double> D, u;      ///< ABA
-  Eigen::MatrixXd J6;            ///< 6 x nv scratch for frame Jacobians
+  std::vector<Inertia> Ycrb;         ///< composite inertias (CRBA: world frame)
+  std::vector<Vector6> S_world;      ///< joint motion axes in the world frame
+  std::vector<Matrix6> IA;           ///< ABA articulated inertias
+  std::vector<Vector6> pA;           ///< ABA bias forces
+  std::vector<Vector6> U;            ///< ABA IA S
+  std::vector<Vector6> c;            ///< ABA velocity-product accelerations
+  std::vector<double> D, u;          ///< ABA
+  std::vector<double> sin_q, cos_q;  ///< per joint: sine and cosine of its angle (RNEA)
+  Eigen::MatrixXd J6;                ///< 6 x nv scratch for frame Jacobians
 };
 
 // ---------------------------------------------------------------------------------- loading
