@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Markdown table of a push sweep's results.csv (Figures 3.8-3.11 analogs): per group of the
 --group columns, the maximum recoverable push over the directions (min / mean / max, forward 0
-deg, left 90 deg, right 270 deg), the capturability bound (capture_bound_push_n) and the fraction
+deg, left 90, backward 180, right 270 deg), the capturability bound (capture_bound_push_n) and the fraction
 max_push_n / bound (min / mean / max), in body weights (--scale). Rows whose push exceeds the
 bound are listed after the table. Standard library only."""
 import argparse
@@ -40,26 +40,28 @@ def main():
     groups = OrderedDict()
     for r in rows:
         groups.setdefault(tuple(r[k] for k in keys), []).append(r)
-    print("| " + " | ".join(keys) + " | max push min/mean/max | 0° | 90° | 270° | bound "
-          "min/mean/max | bound 0° | bound 90° | bound 270° | fraction min/mean/max |")
-    print("|" + "---|" * (len(keys) + 9))
+    print("| " + " | ".join(keys) + " | max push min / mean / max | at 0 / 90 / 180 / 270° | "
+          "bound min / mean / max | bound at 0 / 90 / 180 / 270° | fraction min / mean / max |")
+    print("|" + "---|" * (len(keys) + 5))
     over = []
     for key, rs in groups.items():
         by_dir = {int(round(num(r["push.direction_deg"]))): r for r in rs}
 
-        def at(d, col):
-            r = by_dir.get(d)
-            v = num(r[col]) / a.scale if r else float("nan")
-            return "%.2f" % v if v == v else "-"
+        def at(col):
+            out = []
+            for d in (0, 90, 180, 270):
+                r = by_dir.get(d)
+                v = num(r[col]) / a.scale if r else float("nan")
+                out.append("%.2f" % v if v == v else "-")
+            return " / ".join(out)
 
         pushes = [num(r[a.push]) / a.scale for r in rs]
         bounds = [num(r[a.bound]) / a.scale for r in rs]
         fr = [num(r[a.push]) / num(r[a.bound]) for r in rs if num(r[a.bound]) > 0]
         high = [r for r in rs if r.get(a.push + "_status") == "succeeds_at_high"]
-        print("| " + " | ".join(key) + " | %s%s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            stats(pushes), " (%d at top)" % len(high) if high else "", at(0, a.push),
-            at(90, a.push), at(270, a.push), stats(bounds), at(0, a.bound), at(90, a.bound),
-            at(270, a.bound), stats(fr)))
+        print("| " + " | ".join(key) + " | %s%s | %s | %s | %s | %s |" % (
+            stats(pushes), " (%d at top)" % len(high) if high else "", at(a.push),
+            stats(bounds), at(a.bound), stats(fr)))
         for r in rs:
             if num(r[a.push]) > num(r[a.bound]):
                 over.append((key, r["push.direction_deg"], num(r[a.push]), num(r[a.bound])))
