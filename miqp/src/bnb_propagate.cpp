@@ -83,7 +83,8 @@ bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vecto
       else
         limit += kWiden * (1.0 + std::abs(limit));
       if (std::abs(limit) > kMaxDerivedBound && !is_int_[j]) continue;
-      if (limit < u[j] - kMinImprovement * (1.0 + std::abs(u[j]))) {
+      // (From an infinite bound the improvement test would read inf - inf: always improve.)
+      if (!std::isfinite(u[j]) || limit < u[j] - kMinImprovement * (1.0 + std::abs(u[j]))) {
         u[j] = limit;
         changed = true;
       }
@@ -93,7 +94,7 @@ bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vecto
       else
         limit -= kWiden * (1.0 + std::abs(limit));
       if (std::abs(limit) > kMaxDerivedBound && !is_int_[j]) continue;
-      if (limit > l[j] + kMinImprovement * (1.0 + std::abs(l[j]))) {
+      if (!std::isfinite(l[j]) || limit > l[j] + kMinImprovement * (1.0 + std::abs(l[j]))) {
         l[j] = limit;
         changed = true;
       }

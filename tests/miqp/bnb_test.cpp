@@ -244,6 +244,101 @@ TEST(BranchAndBound, Sos1GroupsAreDetectedAndBranchedOn) {
   expect_matches_enumeration(p, L);
 }
 
+// A small service-system design problem of the CBLIB sssd-* form (Elhedhli 2006): customers
+// i with demand λ_i are assigned (a_ij, Σ_j a_ij = 1) to facilities j, each opened at one
+// capacity level k (y_jk, Σ_k y_jk <= `levels_per_facility`), load Σ_i λ_i a_ij = Σ_k μ_k x_jk
+// with x_jk <= y_jk, and a congestion t_j bounded below by one rotated cone per level,
+// (y_jk + t_j)(t_j - x_jk) >= t_j² (t_j >= x/(1 - x) when the level is open), cost w t_j.
+// Variables: t (F), x (F K), then the binaries a (C F), y (F K) last (for enumerate()).
+Problem service_system(int levels_per_facility) {
+  const int C = 3, F = 2, K = 2;
+  const int nt = F, nx = F * K, na = C * F, ny = F * K;
+  const int n = nt + nx + na + ny;
+  auto T = [&](int j) { return j; };
+  auto X = [&](int j, int k) { return nt + j * K + k; };
+  auto Aij = [&](int i, int j) { return nt + nx + i * F + j; };
+  auto Y = [&](int j, int k) { return nt + nx + na + j * K + k; };
+  const double lambda[C] = {0.9, 1.3, 0.7};
+  const double mu[K] = {1.5, 3.0};
+  const double cost[C][F] = {{1.0, 2.5}, {2.0, 0.8}, {1.2, 1.1}};
+  const double open[K] = {1.0, 1.6};
+  const double w = 4.0;
+  ProblemBuilder b(n);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < F; ++j) {
+    q[T(j)] = w;
+    for (int k = 0; k < K; ++k) q[Y(j, k)] = open[k];
+    for (int i = 0; i < C; ++i) q[Aij(i, j)] = cost[i][j];
+  }
+  b.set_objective(SparseMatrix(n, n), q);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(C + F, n);
+  for (int i = 0; i < C; ++i)
+    for (int j = 0; j < F; ++j) E(i, Aij(i, j)) = 1.0;
+  for (int j = 0; j < F; ++j) {
+    for (int i = 0; i < C; ++i) E(C + j, Aij(i, j)) = lambda[i];
+    for (int k = 0; k < K; ++k) E(C + j, X(j, k)) = -mu[k];
+  }
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(C + F);
+  e.head(C).setOnes();
+  b.add_rows(ConeType::zero, E.sparseView(), e);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(F + F * K, n);  // G x <= g
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(F + F * K);
+  for (int j = 0; j < F; ++j) {
+    for (int k = 0; k < K; ++k) {
+      G(j, Y(j, k)) = 1.0;
+      G(F + j * K + k, X(j, k)) = 1.0;
+      G(F + j * K + k, Y(j, k)) = -1.0;
+    }
+    g[j] = levels_per_facility;
+  }
+  b.add_rows(ConeType::nonnegative, G.sparseView(), g);
+  for (int j = 0; j < F; ++j)
+    for (int k = 0; k < K; ++k) {
+      // (u, v, w) = (y + t, (t - x)/2, t) = b - A x with b = 0: 2uv >= w².
+      Eigen::MatrixXd R = Eigen::MatrixXd::Zero(3, n);
+      R(0, Y(j, k)) = -1.0;
+      R(0, T(j)) = -1.0;
+      R(1, T(j)) = -0.5;
+      R(1, X(j, k)) = 0.5;
+      R(2, T(j)) = -1.0;
+      b.add_rotated_soc(R.sparseView(), Eigen::VectorXd::Zero(3));
+    }
+  Eigen::VectorXd lb = Eigen::VectorXd::Zero(n), ub = Eigen::VectorXd::Constant(n, kInf);
+  ub.tail(na + ny).setOnes();
+  b.set_bounds(lb, ub);
+  for (int v = nt + nx; v < n; ++v) b.set_integer(v);
+  return b.build();
+}
+
+TEST(BranchAndBound, SharedCongestionVariableIsDisaggregatedOverExclusiveLevels) {
+  const Problem p = service_system(1);
+  const BnbResult r = solve_bnb(p);
+  EXPECT_EQ(r.presolve.epigraphs_disaggregated, 2);  // one t per facility
+  expect_matches_enumeration(p, 10);
+  BnbSettings plain;
+  plain.disaggregate = false;
+  const BnbResult rp = solve_bnb(p, plain);
+  EXPECT_EQ(rp.presolve.epigraphs_disaggregated, 0);
+  expect_matches_enumeration(p, 10, plain);
+  // The root relaxation (the bound after one node, no heuristic) is tighter: a fractional
+  // level split no longer lowers every cone's bound on t at once.
+  BnbSettings one = BnbSettings{}, one_plain = plain;
+  one.node_limit = one_plain.node_limit = 1;
+  one.rounding_heuristic = one_plain.rounding_heuristic = false;
+  const BnbResult a = solve_bnb(p, one), c = solve_bnb(p, one_plain);
+  EXPECT_GT(a.best_bound, c.best_bound + 1e-3);
+  EXPECT_LE(a.best_bound, r.objective + 1e-7);
+}
+
+TEST(BranchAndBound, SharedVariableIsKeptWhenTheLevelsAreNotExclusive) {
+  // Two levels may be open at once: then max over the cones is not their sum, and splitting t
+  // would cut off optima. The disaggregation must not apply.
+  const Problem p = service_system(2);
+  const BnbResult r = solve_bnb(p);
+  EXPECT_EQ(r.presolve.epigraphs_disaggregated, 0);
+  expect_matches_enumeration(p, 10);
+}
+
 TEST(BranchAndBound, DeterministicNodesAndAnswer) {
   const Problem p = random_mip(6, 10, 6, true, 4242);
   const BnbResult a = solve_bnb(p), b = solve_bnb(p);

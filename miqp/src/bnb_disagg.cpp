@@ -1,0 +1,297 @@
+#include "bnb_disagg.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bnb_propagate.hpp"
+
+namespace fmpc::miqp::detail {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kPasses = 4;
+/// Largest number of blocks sharing one variable that is checked (pairwise exclusivity).
+constexpr int kMaxBlocks = 64;
+
+using RowMajor = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+bool fixed(double l, double u) { return u - l <= 1e-7 * std::max(1.0, std::abs(l)); }
+
+}  // namespace
+
+Eigen::VectorXd Disaggregation::extend(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  Eigen::VectorXd out(n_before + static_cast<int>(copies.size()));
+  out.head(n_before) = x;
+  for (std::size_t k = 0; k < copies.size(); ++k)
+    out[n_before + static_cast<int>(k)] =
+        std::round(x[copies[k].binary]) == 1.0 ? std::max(0.0, x[copies[k].t]) : 0.0;
+  return out;
+}
+
+Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int) {
+  Disaggregation out;
+  const int n = p.num_vars();
+  const int m = p.num_rows();
+  out.n_before = n;
+  if (n == 0 || m == 0 || p.lb.size() != n || p.ub.size() != n) return out;
+
+  // Row kinds and the SOC block of each row.
+  std::vector<int> kind(m), block(m, -1);   // kind 0 zero, 1 nonnegative, 2 second-order
+  std::vector<std::pair<int, int>> blocks;  // (first row, dim) of each second-order block
+  {
+    int row = 0;
+    for (const Cone& c : p.cones) {
+      const int k = c.type == ConeType::zero ? 0 : (c.type == ConeType::nonnegative ? 1 : 2);
+      if (k == 2) blocks.emplace_back(row, c.dim);
+      for (int i = row; i < row + c.dim; ++i) {
+        kind[i] = k;
+        if (k == 2) block[i] = static_cast<int>(blocks.size()) - 1;
+      }
+      row += c.dim;
+    }
+  }
+  if (blocks.size() < 2) return out;
+  const RowMajor R = p.A;
+  const SparseMatrix& A = p.A;
+
+  // Per variable: its zero rows, nonnegative rows and second-order blocks.
+  std::vector<std::vector<int>> zero_rows(n);
+  std::vector<int> nonneg_count(n, 0);
+  std::vector<std::set<int>> var_blocks(n);
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
+      if (it.value() == 0.0) continue;
+      const int i = static_cast<int>(it.row());
+      if (kind[i] == 0)
+        zero_rows[j].push_back(i);
+      else if (kind[i] == 1)
+        ++nonneg_count[j];
+      else
+        var_blocks[j].insert(block[i]);
+    }
+  // w is an auxiliary of block c: continuous, one defining zero row, otherwise only in c.
+  auto aux_of = [&](int w) -> int {
+    if (is_int[w] || zero_rows[w].size() != 1 || nonneg_count[w] != 0) return -1;
+    if (var_blocks[w].size() != 1) return -1;
+    return *var_blocks[w].begin();
+  };
+  auto coef = [&](int i, int j) { return R.coeff(i, j); };
+
+  Propagator prop;
+  prop.setup(p, is_int);
+  const std::vector<double> l0(p.lb.data(), p.lb.data() + n), u0(p.ub.data(), p.ub.data() + n);
+
+  std::vector<Triplet> moved;                          // (row, copy index, value)
+  std::vector<std::pair<int, int>> remove;             // (row, t) entries taken out of A
+  std::vector<std::pair<int, std::vector<int>>> sums;  // t and its copies
+
+  for (int t = 0; t < n; ++t) {
+    if (is_int[t] || !(p.q[t] > 0.0) || !(l0[t] >= 0.0) || std::isfinite(u0[t])) continue;
+    if (p.P.col(t).nonZeros() != 0 || nonneg_count[t] != 0) continue;
+    // Group t's rows by the second-order block they feed.
+    std::map<int, std::vector<int>> rows_of;  // block -> rows of t (cone rows and definitions)
+    std::map<int, int> aux_in_row;            // definition row -> its auxiliary
+    bool ok = true;
+    for (SparseMatrix::InnerIterator it(A, t); it && ok; ++it) {
+      if (it.value() == 0.0) continue;
+      const int i = static_cast<int>(it.row());
+      if (kind[i] == 2) {
+        rows_of[block[i]].push_back(i);
+        continue;
+      }
+      // A zero row with exactly one auxiliary of some block.
+      int c = -1, w = -1, count = 0;
+      for (RowMajor::InnerIterator jt(R, i); jt; ++jt) {
+        const int j = static_cast<int>(jt.col());
+        if (j == t || jt.value() == 0.0) continue;
+        const int cj = aux_of(j);
+        if (cj >= 0) {
+          ++count;
+          c = cj;
+          w = j;
+        }
+      }
+      if (kind[i] != 0 || count != 1) {
+        ok = false;
+        break;
+      }
+      rows_of[c].push_back(i);
+      aux_in_row[i] = w;
+    }
+    if (!ok || rows_of.size() < 2 || rows_of.size() > static_cast<std::size_t>(kMaxBlocks))
+      continue;
+
+    // Per block: the direction of t in the cone, the switching binary.
+    std::vector<int> bin;
+    for (const auto& [c, rows] : rows_of) {
+      const auto [first, dim] = blocks[c];
+      // dw/dt of the auxiliaries defined through t.
+      std::map<int, double> dw;
+      for (int i : rows)
+        if (kind[i] == 0) {
+          const int w = aux_in_row[i];
+          dw[w] = -coef(i, t) / coef(i, w);
+          if ((dw[w] > 0.0 && std::isfinite(u0[w])) || (dw[w] < 0.0 && std::isfinite(l0[w])))
+            ok = false;  // the auxiliary's own bound would stop t from growing
+        }
+      Eigen::VectorXd d(dim);
+      for (int r = 0; r < dim; ++r) {
+        const int i = first + r;
+        double v = -coef(i, t);
+        for (const auto& [w, g] : dw) v -= coef(i, w) * g;
+        d[r] = v;
+      }
+      const double dn = d.tail(dim - 1).norm();
+      if (!ok || d[0] < dn - 1e-12 * std::max(1.0, dn)) {
+        ok = false;
+        break;
+      }
+      // Base variables of the block: those of its cone rows and of the auxiliaries' definition
+      // rows, other than t and the auxiliaries themselves.
+      std::set<int> aux, base;
+      std::vector<int> def_rows;
+      for (int r = 0; r < dim; ++r)
+        for (RowMajor::InnerIterator jt(R, first + r); jt; ++jt) {
+          const int j = static_cast<int>(jt.col());
+          if (jt.value() == 0.0) continue;
+          if (aux_of(j) == c) {
+            aux.insert(j);
+            def_rows.push_back(zero_rows[j][0]);
+          } else {
+            base.insert(j);
+          }
+        }
+      for (int i : def_rows)
+        for (RowMajor::InnerIterator jt(R, i); jt; ++jt)
+          if (jt.value() != 0.0 && !aux.count(static_cast<int>(jt.col())))
+            base.insert(static_cast<int>(jt.col()));
+      base.erase(t);
+      // Candidate binaries: in the block, or sharing a linear row with a base variable.
+      std::set<int> cand;
+      for (int j : base) {
+        if (is_int[j] && l0[j] == 0.0 && u0[j] == 1.0) cand.insert(j);
+        for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
+          if (kind[it.row()] == 2) continue;
+          for (RowMajor::InnerIterator jt(R, static_cast<int>(it.row())); jt; ++jt) {
+            const int y = static_cast<int>(jt.col());
+            if (is_int[y] && l0[y] == 0.0 && u0[y] == 1.0) cand.insert(y);
+          }
+        }
+      }
+      int found = -1;
+      for (int y : cand) {
+        std::vector<double> l = l0, u = u0;
+        u[y] = 0.0;
+        if (!prop.propagate(l, u, kPasses)) continue;
+        bool all_fixed = true;
+        for (int j : base)
+          if (!fixed(l[j], u[j])) all_fixed = false;
+        if (!all_fixed) continue;
+        // The block at t = 0 with its base variables at their fixed values.
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+        for (int j : base) x[j] = l[j];
+        x[t] = 0.0;
+        bool in_bounds = true;
+        for (int i : def_rows) {
+          int w = -1;
+          double rest = 0.0;
+          for (RowMajor::InnerIterator jt(R, i); jt; ++jt) {
+            const int j = static_cast<int>(jt.col());
+            if (aux.count(j))
+              w = j;
+            else
+              rest += jt.value() * x[j];
+          }
+          x[w] = (p.b[i] - rest) / coef(i, w);
+          const double tol = 1e-9 * std::max(1.0, std::abs(x[w]));
+          if (x[w] < l0[w] - tol || x[w] > u0[w] + tol) in_bounds = false;
+        }
+        Eigen::VectorXd s(dim);
+        for (int r = 0; r < dim; ++r) {
+          double v = p.b[first + r];
+          for (RowMajor::InnerIterator jt(R, first + r); jt; ++jt) v -= jt.value() * x[jt.col()];
+          s[r] = v;
+        }
+        const double sn = s.tail(dim - 1).norm();
+        if (in_bounds && s[0] >= sn - 1e-9 * std::max(1.0, sn)) {
+          found = y;
+          break;
+        }
+      }
+      if (found < 0) {
+        ok = false;
+        break;
+      }
+      bin.push_back(found);
+    }
+    if (!ok) continue;
+    // At most one switching binary is one.
+    for (std::size_t a = 0; a < bin.size() && ok; ++a) {
+      std::vector<double> l = l0, u = u0;
+      l[bin[a]] = 1.0;
+      if (!prop.propagate(l, u, kPasses)) continue;  // y_a = 1 is impossible: trivially fine
+      for (std::size_t b = 0; b < bin.size() && ok; ++b)
+        if (b != a && (bin[b] == bin[a] || u[bin[b]] > 0.0)) ok = false;
+    }
+    if (!ok) continue;
+
+    std::vector<int> idx;
+    std::size_t k = 0;
+    for (const auto& [c, rows] : rows_of) {
+      const int s_var = n + static_cast<int>(out.copies.size());
+      out.copies.push_back({t, bin[k++]});
+      idx.push_back(s_var);
+      for (int i : rows) {
+        moved.emplace_back(i, s_var, coef(i, t));
+        remove.emplace_back(i, t);
+      }
+    }
+    sums.emplace_back(t, idx);
+    ++out.shared;
+    std::ostringstream os;
+    os << "x" << t << " shared by " << idx.size() << " switched cones: split into copies";
+    out.log.push_back(os.str());
+  }
+  if (out.copies.empty()) return out;
+
+  // Rebuild A: t's entries in the blocks move to the copies; one row t - Σ s_k ≥ 0 per t.
+  const int nc = static_cast<int>(out.copies.size());
+  const int ns = static_cast<int>(sums.size());
+  std::set<std::pair<int, int>> removed(remove.begin(), remove.end());
+  std::vector<Triplet> trip;
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it)
+      if (!removed.count({static_cast<int>(it.row()), j}))
+        trip.emplace_back(static_cast<int>(it.row()), j, it.value());
+  trip.insert(trip.end(), moved.begin(), moved.end());
+  for (int r = 0; r < ns; ++r) {
+    trip.emplace_back(m + r, sums[r].first, -1.0);
+    for (int s_var : sums[r].second) trip.emplace_back(m + r, s_var, 1.0);
+  }
+  SparseMatrix A2(m + ns, n + nc);
+  A2.setFromTriplets(trip.begin(), trip.end());
+  A2.makeCompressed();
+  p.A = A2;
+  p.b.conservativeResize(m + ns);
+  p.b.tail(ns).setZero();
+  p.cones.push_back({ConeType::nonnegative, ns});
+  p.q.conservativeResize(n + nc);
+  p.q.tail(nc).setZero();
+  p.P.conservativeResize(n + nc, n + nc);
+  p.lb.conservativeResize(n + nc);
+  p.lb.tail(nc).setZero();
+  p.ub.conservativeResize(n + nc);
+  p.ub.tail(nc).setConstant(kInf);
+  if (!p.var_names.empty())
+    for (int k = 0; k < nc; ++k)
+      p.var_names.push_back(p.var_names[out.copies[k].t] + "_copy" + std::to_string(k));
+  if (!p.row_names.empty())
+    for (int r = 0; r < ns; ++r) p.row_names.push_back("disagg_" + std::to_string(sums[r].first));
+  return out;
+}
+
+}  // namespace fmpc::miqp::detail

@@ -1,0 +1,44 @@
+#pragma once
+/// @file bnb_disagg.hpp
+/// Disaggregation of an epigraph variable shared by switched cones (internal; docs/miqp_bnb.md,
+/// "Session 3: CBLIB").
+///
+/// A continuous t ≥ 0 with a positive objective weight that is bounded below by several
+/// second-order blocks C_1..C_K (t enters them directly or through auxiliary variables w
+/// defined by one equality row each) means t ≥ max_k g_k. When every block k has a binary y_k
+/// with (i) y_k = 0 fixing, by bound propagation, every other variable of the block so that the
+/// block holds at t = 0, (ii) the direction of t inside the block lying in the cone (the block
+/// stays satisfied when t grows), and (iii) at most one y_k = 1 at a time (propagation from
+/// y_k = 1 fixes the others to zero), then on integer-feasible points max_k g_k = Σ_k g_k, and
+/// t is replaced inside block k by a copy s_k ≥ 0 with one row t ≥ Σ_k s_k. Both formulations
+/// have the same integer-feasible points (projected on the original variables); the new one's
+/// relaxation is the disaggregated (perspective-hull) one of Ceria and Soares (1999) and
+/// Günlük and Linderoth (2010) instead of the max, which a fractional y exploits by spreading a
+/// load over several blocks. The CBLIB sssd-* (service system design) instances have exactly
+/// this form: one congestion variable per facility, one cone per capacity level.
+
+#include <string>
+#include <vector>
+
+#include "fmpc/miqp/problem.hpp"
+
+namespace fmpc::miqp::detail {
+
+struct Disaggregation {
+  int n_before = 0;  ///< variables before; the copies s_k are appended after them
+  int shared = 0;    ///< shared variables t split
+  struct Copy {
+    int t = 0;       ///< the shared variable
+    int binary = 0;  ///< y_k: s_k = t when y_k = 1, else 0
+  };
+  std::vector<Copy> copies;  ///< copy k is variable n_before + k
+  std::vector<std::string> log;
+
+  /// Extends a point of the problem before the transformation (s_k = t when y_k rounds to 1).
+  Eigen::VectorXd extend(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+};
+
+/// Applies the disaggregation to `p` in place (p.lb and p.ub of size n; is_int of size n).
+Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int);
+
+}  // namespace fmpc::miqp::detail
