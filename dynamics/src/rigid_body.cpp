@@ -208,6 +208,37 @@ FMPC_RNEA_INLINE void rnea_backward_aligned(const Transform& X, const double* f,
   fp[5] += fn[2] + (p[0] * fl[1] - p[1] * fl[0]);
 }
 
+// The inertia in frame a when `in` is expressed in frame b (X = aXb): Inertia::transformed with
+// the symmetry of R I R^T and of the parallel-axis terms used (6 unique entries each).
+FMPC_RNEA_INLINE void transform_inertia(const Inertia& in, const Transform& X, Inertia& out) {
+  const Matrix3& R = X.R;
+  const double* p = X.p.data();
+  const double m = in.mass;
+  const Vector3 hr = R * in.h;
+  const Matrix3 A = R * in.I;
+  double B[6];  // (0,0) (1,1) (2,2) (0,1) (0,2) (1,2) of A R^T
+  B[0] = A(0, 0) * R(0, 0) + A(0, 1) * R(0, 1) + A(0, 2) * R(0, 2);
+  B[1] = A(1, 0) * R(1, 0) + A(1, 1) * R(1, 1) + A(1, 2) * R(1, 2);
+  B[2] = A(2, 0) * R(2, 0) + A(2, 1) * R(2, 1) + A(2, 2) * R(2, 2);
+  B[3] = A(0, 0) * R(1, 0) + A(0, 1) * R(1, 1) + A(0, 2) * R(1, 2);
+  B[4] = A(0, 0) * R(2, 0) + A(0, 1) * R(2, 1) + A(0, 2) * R(2, 2);
+  B[5] = A(1, 0) * R(2, 0) + A(1, 1) * R(2, 1) + A(1, 2) * R(2, 2);
+  // I_a = R I R^T + s 1 - (hr p^T + p hr^T + m p p^T), s = m |p|^2 + 2 p.hr.
+  const double mp0 = m * p[0], mp1 = m * p[1], mp2 = m * p[2];
+  const double s =
+      mp0 * p[0] + mp1 * p[1] + mp2 * p[2] + 2.0 * (p[0] * hr[0] + p[1] * hr[1] + p[2] * hr[2]);
+  const double q0 = 2.0 * hr[0] + mp0, q1 = 2.0 * hr[1] + mp1, q2 = 2.0 * hr[2] + mp2;
+  out.mass = m;
+  out.h = hr + m * X.p;
+  Matrix3& I = out.I;
+  I(0, 0) = B[0] + s - q0 * p[0];
+  I(1, 1) = B[1] + s - q1 * p[1];
+  I(2, 2) = B[2] + s - q2 * p[2];
+  I(0, 1) = I(1, 0) = B[3] - (hr[0] * p[1] + p[0] * hr[1] + mp0 * p[1]);
+  I(0, 2) = I(2, 0) = B[4] - (hr[0] * p[2] + p[0] * hr[2] + mp0 * p[2]);
+  I(1, 2) = I(2, 1) = B[5] - (hr[1] * p[2] + p[1] * hr[2] + mp1 * p[2]);
+}
+
 // Which forward/backward step a body takes: 0, 1, 2 aligned with x, y, z and a pure-translation
 // placement; 3 generic.
 FMPC_RNEA_INLINE int rnea_kind(const Model& model, int i) {
@@ -597,7 +628,7 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data,
   forward_kinematics(model, data, q);
   const int n = model.nbodies;
   // Composite inertias in the world frame: Ycrb_parent += Ycrb_child needs no transform.
-  for (int i = 0; i < n; ++i) data.Ycrb[i] = model.inertia[i].transformed(data.oMi[i]);
+  for (int i = 0; i < n; ++i) transform_inertia(model.inertia[i], data.oMi[i], data.Ycrb[i]);
   for (int i = n - 1; i >= 1; --i) data.Ycrb[model.parent[i]] += data.Ycrb[i];
   Eigen::MatrixXd& M = data.M;
   const Transform& oM0 = data.oMi[0];
@@ -653,7 +684,8 @@ const Eigen::VectorXd& aba(const Model& model, Data& data,
   data.oMi[0] = data.liMi[0];
   data.ov[0] = data.oMi[0].act_motion(v.head<6>());
   {
-    const Inertia Y = model.inertia[0].transformed(data.oMi[0]);
+    Inertia Y;
+    transform_inertia(model.inertia[0], data.oMi[0], Y);
     data.IA[0] = Y.matrix();
     data.pA[0] = cross_force(data.ov[0], Y * data.ov[0]) - data.oMi[0].act_force(tau.head<6>());
     if (!f_ext.empty()) data.pA[0] -= data.oMi[0].act_force(f_ext[0]);
@@ -670,7 +702,8 @@ const Eigen::VectorXd& aba(const Model& model, Data& data,
     Vector6& ov = data.ov[i];
     ov = data.ov[p] + S * qd;
     data.c[i] = cross_motion(ov, S * qd);
-    const Inertia Y = model.inertia[i].transformed(oMi);
+    Inertia Y;
+    transform_inertia(model.inertia[i], oMi, Y);
     data.IA[i] = Y.matrix();
     data.pA[i] = cross_force(ov, Y * ov);
     if (!f_ext.empty()) data.pA[i] -= oMi.act_force(f_ext[i]);
@@ -732,7 +765,7 @@ const Eigen::MatrixXd& centroidal_map(const Model& model, Data& data,
                                       const Eigen::Ref<const Eigen::VectorXd>& q) {
   forward_kinematics(model, data, q);
   const int n = model.nbodies;
-  for (int i = 0; i < n; ++i) data.Ycrb[i] = model.inertia[i].transformed(data.oMi[i]);
+  for (int i = 0; i < n; ++i) transform_inertia(model.inertia[i], data.oMi[i], data.Ycrb[i]);
   for (int i = n - 1; i >= 1; --i) data.Ycrb[model.parent[i]] += data.Ycrb[i];
   const Inertia& Y = data.Ycrb[0];
   data.com = Y.h / Y.mass;
