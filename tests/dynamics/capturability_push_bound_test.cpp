@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -247,14 +246,17 @@ TEST(CapturePushBound, OneStepEqualsBruteForceOverCopAndFootholds) {
   }
 }
 
-TEST(CapturePushBound, TwoStepsWithDoubleSupportEqualsBruteForce) {
+// Two steps, by enumeration; `touchdown` < the push duration puts part of the push into the
+// double support.
+void two_steps_against_brute_force(double touchdown) {
   // The second step needs the double support (a CoP switch between the feet at a free time):
   // the LP's perspective variables against an enumeration of switch times.
   for (int deg = 0; deg < 360; deg += 45) {
-    const Atlas a(deg, 0.0);
+    Atlas a(deg, 0.0);
+    a.p.touchdown_min = a.p.touchdown_max = touchdown;
     const fd::PushBound lp = fd::max_capturable_push(a.p, 2);
     ASSERT_TRUE(lp.capturable);
-    const double w = a.p.omega;
+    const double w = a.p.omega, D = a.p.duration;
     const Vector2d push = a.p.direction.normalized() / (a.p.mass * w * w);
     const State s0{a.p.icp, Vector2d::Zero()};
     const std::vector<Vector2d> cops = box_points(a.sole, 2);
@@ -268,20 +270,23 @@ TEST(CapturePushBound, TwoStepsWithDoubleSupportEqualsBruteForce) {
       hulls.push_back(hull(pts));
     }
     const double Td = a.p.steps[1].transfer_time, Ts = a.p.steps[1].swing_time;
+    // Push time inside a hold starting at t0 of length T (the push covers [0, D]).
+    const auto overlap = [&](double t0, double T) { return std::clamp(D - t0, 0.0, T); };
     double best = -std::numeric_limits<double>::infinity();
     for (const Vector2d& p0 : cops) {
-      const State s1 = hold(s0, p0, a.p.touchdown_max, w, push, a.p.duration);
+      const State s1 = hold(s0, p0, touchdown, w, push, overlap(0.0, touchdown));
       for (const Vector2d& d1 : d1s) {
         for (double frac : {0.0, 0.25, 0.5, 0.75, 1.0}) {
           for (const Vector2d& qa : cops) {
             // Double support, in the frame of the first stance foot: CoP qa on it for frac Td,
             // then qb on the landed foot (at d1); then move to the landed foot's frame.
-            const State s2 = hold(s1, qa, frac * Td, w, push, 0.0);
+            const State s2 = hold(s1, qa, frac * Td, w, push, overlap(touchdown, frac * Td));
             for (const Vector2d& qb : cops) {
-              State s3 = hold(s2, d1 + qb, (1 - frac) * Td, w, push, 0.0);
+              const double t2 = touchdown + frac * Td;
+              State s3 = hold(s2, d1 + qb, (1 - frac) * Td, w, push, overlap(t2, (1 - frac) * Td));
               s3.a -= d1;
               for (const Vector2d& p1 : cops) {
-                const State s4 = hold(s3, p1, Ts, w, push, 0.0);
+                const State s4 = hold(s3, p1, Ts, w, push, overlap(touchdown + Td, Ts));
                 for (const auto& h : hulls) best = std::max(best, max_force_inside(s4, h));
               }
             }
@@ -292,6 +297,30 @@ TEST(CapturePushBound, TwoStepsWithDoubleSupportEqualsBruteForce) {
     EXPECT_LE(best, lp.force * (1 + 1e-7) + 1e-6) << deg;
     EXPECT_GE(best, lp.force * 0.99) << deg;
   }
+}
+
+TEST(CapturePushBound, TwoStepsWithDoubleSupportEqualsBruteForce) {
+  two_steps_against_brute_force(0.25);
+}
+
+TEST(CapturePushBound, PushIntoTheDoubleSupportEqualsBruteForce) {
+  two_steps_against_brute_force(0.05);
+}
+
+TEST(CapturePushBound, PushOutlastingTheLastTouchdownMatchesClosedForm) {
+  // 1-D, one step at tau < D: after the touchdown the CoP may use the whole hull [-r, d + r]
+  // while the push goes on; best is d = l and the CoP at l + r, and the ICP must end in the hull:
+  // xi(tau) = E1 xi0 - (E1 - 1)(r - f), xi(D) = E2 xi(tau) - (E2 - 1)(l + r - f) <= l + r.
+  const double r = 0.05, l = 0.4, tau = 0.04;
+  fd::PushBoundProblem p = one_dimensional(r, l, 0.3, 1);
+  p.touchdown_min = p.touchdown_max = tau;
+  const double w = p.omega, E1 = std::exp(w * tau), E2 = std::exp(w * (p.duration - tau));
+  // xi(D) = E2 E1 xi0 - E2 (E1 - 1) r - (E2 - 1)(l + r) + f (E2 (E1 - 1) + E2 - 1)
+  const double f = (l + r - E2 * E1 * p.icp.x() + E2 * (E1 - 1) * r + (E2 - 1) * (l + r)) /
+                   (E2 * (E1 - 1) + E2 - 1);
+  const fd::PushBound b = fd::max_capturable_push(p, 1);
+  ASSERT_TRUE(b.capturable);
+  EXPECT_NEAR(b.force, f * p.mass * w * w, 1e-6 * b.force);
 }
 
 TEST(CapturePushBound, TouchdownWindowIsTheBestGridTime) {
@@ -321,10 +350,9 @@ TEST(CapturePushBound, ConvergesAsStepsAreAdded) {
     a.p.steps = {left, right, left, right, left, right};
     std::vector<double> f;
     for (int n = 1; n <= 6; ++n) f.push_back(fd::max_capturable_push(a.p, n).force);
-    std::printf("%3d deg: %.2f %.2f %.2f %.2f %.2f %.2f\n", deg, f[0], f[1], f[2], f[3], f[4],
                 f[5]);
-    // Each step changes the bound by about e^{-w 0.95} ~ 5 % of the previous change.
-    EXPECT_LT(std::abs(f[5] - f[4]), 1e-3 * f[5]) << deg;
+                // Each step changes the bound by about e^{-w 0.95} ~ 5 % of the previous change.
+                EXPECT_LT(std::abs(f[5] - f[4]), 1e-3 * f[5]) << deg;
   }
 }
 
