@@ -350,9 +350,8 @@ TEST(CapturePushBound, ConvergesAsStepsAreAdded) {
     a.p.steps = {left, right, left, right, left, right};
     std::vector<double> f;
     for (int n = 1; n <= 6; ++n) f.push_back(fd::max_capturable_push(a.p, n).force);
-                f[5]);
-                // Each step changes the bound by about e^{-w 0.95} ~ 5 % of the previous change.
-                EXPECT_LT(std::abs(f[5] - f[4]), 1e-3 * f[5]) << deg;
+    // Each step changes the bound by about e^{-w 0.95} ~ 5 % of the previous change.
+    EXPECT_LT(std::abs(f[5] - f[4]), 1e-3 * f[5]) << deg;
   }
 }
 
