@@ -141,6 +141,8 @@ int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std:
       .option("time-limit", true, "seconds per instance and solver (default 60)")
       .option("peer", true, "peer solver run side by side: bonmin")
       .option("filter", true, "only instances whose name contains this")
+      .option("no-hull", false,
+              "bnb: keep big-M piecewise-linear disjunctions as they are (no hull reformulation)")
       .option("json", true, "write the report as JSON to this file")
       .option("help", false, "show this help");
   if (!parse_suite_args(args, argv, kBenchMiqpUsage, out)) return 0;
@@ -152,6 +154,7 @@ int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std:
   o.time_limit_s = args.get_double("time-limit", 60.0);
   if (!(o.time_limit_s > 0.0)) throw UsageError("--time-limit: expected seconds > 0");
   o.filter = args.get("filter", "");
+  o.bnb_hull = !args.has("no-hull");
   if (args.has("peer")) {
     std::stringstream ss(args.get("peer", ""));
     std::string item;

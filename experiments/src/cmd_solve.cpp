@@ -34,6 +34,8 @@ Args solve_args() {
               "write the primal solution x (the incumbent with integers) as a JSON array")
       .option("relax", false, "solve the continuous relaxation of a problem with integers")
       .option("verbose", false, "print the solver's iteration log")
+      .option("no-hull", false,
+              "bnb: keep big-M piecewise-linear disjunctions as they are (no hull reformulation)")
       .option("help", false, "show this help");
   return a;
 }
@@ -66,6 +68,7 @@ int solve_mip(const miqp::Problem& problem, const std::string& file, MipSolver s
       miqp::BnbSettings s;
       s.time_limit_s = opts.time_limit_s;
       s.verbose = opts.verbose;
+      s.hull_disjunctions = !args.has("no-hull");
       r = miqp::solve_bnb(problem, s);
     } else {
       miqp::BonminSettings s;
@@ -100,6 +103,16 @@ int solve_mip(const miqp::Problem& problem, const std::string& file, MipSolver s
     j["num_vars"] = problem.num_vars();
     j["num_rows"] = problem.num_rows();
     j["num_integers"] = static_cast<int>(problem.integer_vars.size());
+    if (solver == MipSolver::bnb) {
+      const miqp::PresolveReport& pr = r.presolve;
+      j["presolve"] = {{"bounds_tightened", pr.bounds_tightened},
+                       {"coefficients_tightened", pr.coefficients_tightened},
+                       {"sos1_groups_detected", pr.sos1_groups_detected},
+                       {"epigraphs_removed", pr.epigraphs_removed},
+                       {"singleton_rows_removed", pr.singleton_rows_removed},
+                       {"families_merged", pr.families_merged},
+                       {"disjunctions_hulled", pr.disjunctions_hulled}};
+    }
     out << j.dump() << "\n";
   } else {
     out << "problem     " << name << " (" << problem.num_vars() << " variables, "

@@ -95,7 +95,8 @@ std::map<std::string, MipReference> read_mip_reference_csv(const std::string& pa
 }
 
 MipBenchRow run_mip_solver(const miqp::Problem& problem, MipSolver solver, double time_limit_s,
-                           const std::optional<double>& reference, double match_tolerance) {
+                           const std::optional<double>& reference, double match_tolerance,
+                           bool bnb_hull) {
   MipBenchRow row;
   row.solver = std::string(to_string(solver));
   row.has_reference = reference.has_value();
@@ -107,6 +108,7 @@ MipBenchRow run_mip_solver(const miqp::Problem& problem, MipSolver solver, doubl
     if (solver == MipSolver::bnb) {
       miqp::BnbSettings s;
       s.time_limit_s = time_limit_s;
+      s.hull_disjunctions = bnb_hull;
       r = miqp::solve_bnb(problem, s);
     } else {
       miqp::BonminSettings s;
@@ -189,7 +191,7 @@ MipBenchReport run_mip_bench(const MipBenchOptions& o, std::ostream& log) {
         row.has_reference = reference.has_value();
         if (reference) row.reference = *reference;
       } else {
-        row = run_mip_solver(problem, solver, o.time_limit_s, reference, tol);
+        row = run_mip_solver(problem, solver, o.time_limit_s, reference, tol, o.bnb_hull);
       }
       row.name = name;
       log << "[" << index << "/" << files.size() << "] " << name << " " << row.solver << ": "

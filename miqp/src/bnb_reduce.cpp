@@ -25,12 +25,33 @@ Eigen::VectorXd Reduction::postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_
 }
 
 Eigen::VectorXd Reduction::restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original) const {
-  Eigen::VectorXd x(static_cast<int>(kept.size()));
+  Eigen::VectorXd x(reduced.num_vars());
   for (std::size_t i = 0; i < kept.size(); ++i) x[static_cast<int>(i)] = x_original[kept[i]];
+  for (const Hull& h : hulls)
+    for (std::size_t l = 0; l < h.z.size(); ++l)
+      x[h.first + static_cast<int>(l)] = x_original[h.z[l]] * x_original[h.theta];
   return x;
 }
 
-Reduction reduce_problem(const Problem& p) {
+bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {
+  for (const Hull& h : hulls) {
+    const double th = x[h.theta_r];
+    const int L = static_cast<int>(h.z_r.size());
+    int pick = L - 1;
+    for (int l = 0; l < L; ++l)
+      if (th <= h.hi[l]) {
+        pick = l;
+        break;
+      }
+    for (int l = 0; l < L; ++l) {
+      x[h.z_r[l]] = l == pick ? 1.0 : 0.0;
+      x[h.first + l] = l == pick ? std::clamp(th, h.lo[l], h.hi[l]) : 0.0;
+    }
+  }
+  return !hulls.empty();
+}
+
+Reduction reduce_problem(const Problem& p, bool hull) {
   Reduction red;
   const int n = p.num_vars();
   const int m = p.num_rows();
@@ -175,6 +196,13 @@ Reduction reduce_problem(const Problem& p) {
 
   // ---- linked SOS1 families
   std::vector<int> alias(n, -1);  // removed binary -> the binary whose column takes its entries
+  struct HullPlan {
+    int theta = -1;
+    std::vector<int> z;
+    std::vector<double> lo, hi;
+    std::vector<std::pair<int, std::vector<std::pair<double, double>>>> pieces;  // v -> (g, h)_l
+  };
+  std::vector<HullPlan> hull_plans;
   {
     struct Member {
       int var = -1;
@@ -328,7 +356,8 @@ Reduction reduce_problem(const Problem& p) {
       }
       if (ok) fams.push_back(std::move(f));
     }
-    std::vector<char> taken(fams.size(), 0);
+    std::vector<char> taken(fams.size(), 0), secondary(fams.size(), 0);
+    std::vector<int> partner(fams.size(), -1);
     for (std::size_t a = 0; a < fams.size(); ++a) {
       if (taken[a]) continue;
       for (std::size_t b = a + 1; b < fams.size(); ++b) {
@@ -355,6 +384,8 @@ Reduction reduce_problem(const Problem& p) {
         }
         drop_row[fams[b].sum_row] = 1;
         taken[a] = taken[b] = 1;
+        partner[a] = static_cast<int>(b);
+        secondary[b] = 1;
         ++red.families_merged;
         std::ostringstream os;
         os << "rows " << fams[a].sum_row << " and " << fams[b].sum_row
@@ -362,6 +393,88 @@ Reduction reduce_problem(const Problem& p) {
         log(os.str());
         break;
       }
+    }
+
+    // Big-M disjunctions to their hull (see bnb_reduce.hpp).
+    for (std::size_t a = 0; a < fams.size() && hull; ++a) {
+      if (secondary[a]) continue;
+      std::vector<const Family*> parts{&fams[a]};
+      if (partner[a] >= 0) parts.push_back(&fams[static_cast<std::size_t>(partner[a])]);
+      const std::size_t L = fams[a].members.size();
+      HullPlan h;
+      h.theta = fams[a].theta;
+      for (std::size_t l = 0; l < L; ++l) {
+        h.z.push_back(fams[a].members[l].var);
+        h.lo.push_back(fams[a].members[l].lo);
+        h.hi.push_back(fams[a].members[l].hi);
+      }
+      std::vector<int> pieced;
+      for (const Family* f : parts)
+        for (const auto& pc : f->members[0].pieces) {
+          pieced.push_back(pc.first);
+          std::vector<std::pair<double, double>> gh;
+          for (std::size_t l = 0; l < L; ++l) {
+            const auto& ps = f->members[l].pieces;
+            auto it = std::find_if(ps.begin(), ps.end(),
+                                   [&](const auto& x) { return x.first == pc.first; });
+            gh.push_back(it == ps.end() ? std::pair<double, double>{0.0, 0.0} : it->second);
+          }
+          h.pieces.push_back({pc.first, gh});
+        }
+      // Every member row must be slack at z = 0 on every other member's piece (both ends of
+      // it: the row is linear along the piece); otherwise the rows cut the union and the hull
+      // of the union would be a relaxation of them, not a reformulation.
+      bool valid = !drop_var[h.theta];
+      for (int v : pieced)
+        if (drop_var[v]) valid = false;
+      std::vector<int> member_rows;
+      for (const Family* f : parts)
+        for (std::size_t k = 0; k < L && valid; ++k) {
+          const int zk = f->members[k].var;
+          for (int rr : rows_of[zk]) {
+            if (rr == f->sum_row) continue;
+            member_rows.push_back(rr);
+            for (std::size_t l = 0; l < L && valid; ++l) {
+              if (l == k) continue;
+              for (const double th : {h.lo[l], h.hi[l]}) {
+                double lhs = 0.0;
+                for (decltype(R)::InnerIterator it(R, rr); it; ++it) {
+                  const int j = static_cast<int>(it.col());
+                  if (j == zk) continue;  // z_k = 0
+                  if (j == h.theta) {
+                    lhs += it.value() * th;
+                    continue;
+                  }
+                  const auto pit = std::find(pieced.begin(), pieced.end(), j);
+                  if (pit == pieced.end()) {
+                    valid = false;
+                    break;
+                  }
+                  const auto& gh =
+                      h.pieces[static_cast<std::size_t>(pit - pieced.begin())].second[l];
+                  lhs += it.value() * (gh.first * th + gh.second);
+                }
+                if (!valid || lhs > p.b[rr] + 1e-9 * (1.0 + std::abs(p.b[rr]))) {
+                  valid = false;
+                  break;
+                }
+              }
+            }
+          }
+        }
+      std::ostringstream os;
+      if (!valid) {
+        os << "row " << fams[a].sum_row << ": big-M rows of the disjunction on x" << h.theta
+           << " cut into another member's piece; left as they are";
+        log(os.str());
+        continue;
+      }
+      for (int rr : member_rows) drop_row[rr] = 1;
+      os << "row " << fams[a].sum_row << ": disjunction on x" << h.theta << " (" << L
+         << " pieces of " << pieced.size() << " variables) replaced by its hull, "
+         << member_rows.size() << " big-M rows removed";
+      log(os.str());
+      hull_plans.push_back(std::move(h));
     }
   }
 
@@ -388,24 +501,85 @@ Reduction reduce_problem(const Problem& p) {
     for (SparseMatrix::InnerIterator it(P, j); it; ++it)
       if (new_index[it.row()] >= 0) tp.emplace_back(new_index[it.row()], new_index[j], it.value());
   }
-  out.A.resize(mr, nr);
+  // Hull rows: θ − Σ θ_l = 0 and v − Σ (g_l θ_l + h_l z_l) = 0 (zero cone), then
+  // φ_l z_l − θ_l ≤ 0 and θ_l − φ_{l+1} z_l ≤ 0 (nonnegative cone).
+  int n_extra = 0, zero_rows = 0, nonneg_rows = 0;
+  for (const HullPlan& h : hull_plans) {
+    n_extra += static_cast<int>(h.z.size());
+    zero_rows += 1 + static_cast<int>(h.pieces.size());
+    nonneg_rows += 2 * static_cast<int>(h.z.size());
+  }
+  std::vector<double> b_extra;
+  {
+    int row = mr, col = nr;
+    for (const HullPlan& h : hull_plans) {
+      const int L = static_cast<int>(h.z.size());
+      Reduction::Hull rec;
+      rec.theta = h.theta;
+      rec.z = h.z;
+      rec.first = col;
+      rec.theta_r = new_index[h.theta];
+      for (int z : h.z) rec.z_r.push_back(new_index[z]);
+      rec.lo = h.lo;
+      rec.hi = h.hi;
+      for (const auto& [v, gh] : h.pieces) {
+        rec.v_r.push_back(new_index[v]);
+        rec.gh.push_back(gh);
+      }
+      ta.emplace_back(row, new_index[h.theta], 1.0);
+      for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
+      b_extra.push_back(0.0);
+      ++row;
+      for (const auto& [v, gh] : h.pieces) {
+        ta.emplace_back(row, new_index[v], 1.0);
+        for (int l = 0; l < L; ++l) {
+          if (gh[l].first != 0.0) ta.emplace_back(row, col + l, -gh[l].first);
+          if (gh[l].second != 0.0) ta.emplace_back(row, new_index[h.z[l]], -gh[l].second);
+        }
+        b_extra.push_back(0.0);
+        ++row;
+      }
+      col += L;
+      red.hulls.push_back(std::move(rec));
+    }
+    col = nr;
+    for (const HullPlan& h : hull_plans) {
+      const int L = static_cast<int>(h.z.size());
+      for (int l = 0; l < L; ++l) {
+        ta.emplace_back(row, new_index[h.z[l]], h.lo[l]);
+        ta.emplace_back(row, col + l, -1.0);
+        b_extra.push_back(0.0);
+        ++row;
+        ta.emplace_back(row, col + l, 1.0);
+        ta.emplace_back(row, new_index[h.z[l]], -h.hi[l]);
+        b_extra.push_back(0.0);
+        ++row;
+      }
+      col += L;
+    }
+  }
+  red.disjunctions_hulled = static_cast<int>(hull_plans.size());
+  const int nr_all = nr + n_extra;
+  const int mr_all = mr + zero_rows + nonneg_rows;
+  out.A.resize(mr_all, nr_all);
   out.A.setFromTriplets(ta.begin(), ta.end());
   out.A.makeCompressed();
-  out.P.resize(nr, nr);
+  out.P.resize(nr_all, nr_all);
   out.P.setFromTriplets(tp.begin(), tp.end());
   out.P.makeCompressed();
-  out.q.resize(nr);
-  out.lb.resize(nr);
-  out.ub.resize(nr);
+  out.q = Eigen::VectorXd::Zero(nr_all);
+  out.lb = Eigen::VectorXd::Constant(nr_all, -kInf);
+  out.ub = Eigen::VectorXd::Constant(nr_all, kInf);
   for (int k = 0; k < nr; ++k) {
     out.q[k] = q[red.kept[k]];
     out.lb[k] = lb[red.kept[k]];
     out.ub[k] = ub[red.kept[k]];
   }
   out.r = r;
-  out.b.resize(mr);
+  out.b.resize(mr_all);
   for (int i = 0; i < m; ++i)
     if (row_index[i] >= 0) out.b[row_index[i]] = p.b[i];
+  for (std::size_t i = 0; i < b_extra.size(); ++i) out.b[mr + static_cast<int>(i)] = b_extra[i];
   row0 = 0;
   for (const Cone& c : p.cones) {
     int dim = 0;
@@ -417,6 +591,15 @@ Reduction reduce_problem(const Problem& p) {
     else
       out.cones.push_back({c.type, dim});
   }
+  auto append_cone = [&out](ConeType t, int dim) {
+    if (dim == 0) return;
+    if (!out.cones.empty() && out.cones.back().type == t)
+      out.cones.back().dim += dim;
+    else
+      out.cones.push_back({t, dim});
+  };
+  append_cone(ConeType::zero, zero_rows);
+  append_cone(ConeType::nonnegative, nonneg_rows);
   for (int j : p.integer_vars)
     if (new_index[j] >= 0) out.integer_vars.push_back(new_index[j]);
   for (const auto& g : p.sos1_groups) {
@@ -425,11 +608,17 @@ Reduction reduce_problem(const Problem& p) {
       if (new_index[j] >= 0) ng.push_back(new_index[j]);
     out.sos1_groups.push_back(ng);
   }
-  if (p.var_names.size() == static_cast<std::size_t>(n))
+  if (p.var_names.size() == static_cast<std::size_t>(n)) {
     for (int j : red.kept) out.var_names.push_back(p.var_names[j]);
-  if (p.row_names.size() == static_cast<std::size_t>(m))
+    for (const Reduction::Hull& h : red.hulls)
+      for (std::size_t l = 0; l < h.z.size(); ++l)
+        out.var_names.push_back(p.var_names[h.theta] + "_hull" + std::to_string(l));
+  }
+  if (p.row_names.size() == static_cast<std::size_t>(m)) {
     for (int i = 0; i < m; ++i)
       if (row_index[i] >= 0) out.row_names.push_back(p.row_names[i]);
+    for (int i = mr; i < mr_all; ++i) out.row_names.push_back("hull" + std::to_string(i - mr));
+  }
   out.name = p.name;
   return red;
 }

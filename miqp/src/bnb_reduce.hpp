@@ -21,6 +21,16 @@
 ///   has θ at their shared breakpoint, where both pieces give the same v, so it is the same
 ///   point as one using member l in both. The second family's binaries become aliases of the
 ///   first's (their columns added to the first's, their sum row dropped); postsolve copies them.
+/// - **Big-M disjunctions given their hull.** Such a family (merged or not) selects, through
+///   big-M rows, one of the pieces {θ ∈ [φ_l, φ_{l+1}], v = g_l θ + h_l for each pieced v}. Once
+///   it is checked that every member's rows are slack at z = 0 on every other member's piece
+///   (the big-M is valid, so the rows describe exactly the union of the pieces), the rows are
+///   replaced by the disaggregated (convex-hull) formulation of that union (Balas 1979; Jeroslow
+///   and Lowe 1984; for piecewise-linear functions, Vielma, Ahmed and Nemhauser 2010, "DCC"):
+///   θ = Σ_l θ_l, φ_l z_l ≤ θ_l ≤ φ_{l+1} z_l, v = Σ_l (g_l θ_l + h_l z_l). Its relaxation is
+///   the convex hull of the pieces' union (of the breakpoints (φ_k, v(φ_k))) instead of the much
+///   larger set the big-M rows leave at fractional z; the integer-feasible points are the same.
+///   Postsolve drops the θ_l.
 
 #include <string>
 #include <vector>
@@ -37,6 +47,7 @@ struct Reduction {
   int epigraphs_removed = 0;
   int singleton_rows_removed = 0;
   int families_merged = 0;
+  int disjunctions_hulled = 0;
   std::vector<std::pair<int, int>> aliases;  ///< (removed binary, binary it equals), original
   std::vector<std::string> log;
 
@@ -48,6 +59,26 @@ struct Reduction {
   };
   std::vector<Epigraph> epigraphs;
 
+  /// A disjunction given its hull: reduced variables first..first+z.size()-1 are the copies
+  /// θ_l of θ (θ_l = θ when z_l = 1, else 0).
+  struct Hull {
+    int theta = 0;       ///< original index of θ
+    std::vector<int> z;  ///< original indices of the members
+    int first = 0;       ///< reduced index of θ_1
+    // The same in reduced indices, with the pieces.
+    int theta_r = 0;
+    std::vector<int> z_r;
+    std::vector<double> lo, hi;
+    std::vector<int> v_r;                                    ///< pieced variables
+    std::vector<std::vector<std::pair<double, double>>> gh;  ///< per pieced v, per member
+  };
+  std::vector<Hull> hulls;
+
+  /// Rounding guided by θ: each disjunction's z set to the member whose interval holds θ (the
+  /// copies θ_l accordingly), pieced variables left as they are (an incumbent candidate whose
+  /// continuous part is re-optimized by the caller). Returns false without disjunctions.
+  bool round_disjunctions(Eigen::VectorXd& x) const;
+
   /// Original x from the reduced one (τ of removed epigraphs from their formula).
   Eigen::VectorXd postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced) const;
   /// Reduced x from an original one (drops removed variables).
@@ -55,7 +86,7 @@ struct Reduction {
 };
 
 /// Applies the reductions to a validated problem (bounds may be empty; integer_vars and
-/// sos1_groups are renumbered).
-Reduction reduce_problem(const Problem& problem);
+/// sos1_groups are renumbered). `hull` switches the hull reformulation of disjunctions.
+Reduction reduce_problem(const Problem& problem, bool hull = true);
 
 }  // namespace fmpc::miqp::detail

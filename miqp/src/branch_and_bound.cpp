@@ -14,7 +14,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "bnb_disagg.hpp"
 #include "bnb_propagate.hpp"
 #include "bnb_reduce.hpp"
 
@@ -70,10 +69,9 @@ struct Relaxation {
 }  // namespace
 
 struct BranchAndBound::Impl {
-  Problem prob;                   // reduced (bnb_reduce.hpp) and presolved copy
-  detail::Reduction red;          // maps prob's solutions back to the caller's problem
-  detail::Disaggregation disagg;  // copies of shared epigraph variables appended to red's
-  double r_original = 0.0;        // the caller's objective constant (gaps exclude it)
+  Problem prob;             // reduced (bnb_reduce.hpp) and presolved copy
+  detail::Reduction red;    // maps prob's solutions back to the caller's problem
+  double r_original = 0.0;  // the caller's objective constant (gaps exclude it)
   BnbSettings set;
   Ipm ipm;
   bool ready = false;
@@ -83,6 +81,7 @@ struct BranchAndBound::Impl {
   Eigen::VectorXd lb, ub;                   // full bounds of the relaxation at the root
   std::vector<std::vector<int>> sos1;       // groups as positions in ints
   std::vector<std::vector<int>> sos1_vars;  // the same groups as variable indices
+  std::vector<char> sos1_bisect;            // group is a hulled disjunction: bisect it
   detail::Propagator prop;                  // node bound propagation and SOS1 probing
   std::vector<double> node_l, node_u;       // scratch bounds of the node being solved
   Eigen::VectorXd ipm_l, ipm_u;             // bounds handed to the relaxation
@@ -635,23 +634,14 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   // "automatic" means sparse for the node relaxations.
   if (d->set.ipm.kkt == KktBackend::automatic) d->set.ipm.kkt = KktBackend::sparse;
   d->r_original = problem.r;
-  d->red = detail::reduce_problem(problem);
+  d->red = detail::reduce_problem(problem, d->set.hull_disjunctions);
   d->prob = d->red.reduced;
   d->res.presolve.epigraphs_removed = d->red.epigraphs_removed;
   d->res.presolve.singleton_rows_removed = d->red.singleton_rows_removed;
+  d->res.presolve.families_merged = d->red.families_merged;
+  d->res.presolve.disjunctions_hulled = d->red.disjunctions_hulled;
   d->res.presolve.log = d->red.log;
   if (d->red.infeasible) d->res.presolve.infeasible = true;
-  {
-    std::vector<char> is_int(d->prob.num_vars(), 0);
-    for (int j : d->prob.integer_vars) is_int[j] = 1;
-    if (settings.presolve && settings.disaggregate && !d->res.presolve.infeasible) {
-      d->disagg = detail::disaggregate_shared_epigraphs(d->prob, is_int);
-    } else {
-      d->disagg.n_before = d->prob.num_vars();
-    }
-    d->res.presolve.epigraphs_disaggregated = d->disagg.shared;
-    for (const std::string& s : d->disagg.log) d->res.presolve.log.push_back(s);
-  }
   d->n = d->prob.num_vars();
   const int n = d->n;
   d->lb = d->prob.lb;
@@ -676,6 +666,20 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
     std::vector<int> vars;
     for (int k : g) vars.push_back(ints[k]);
     d->sos1_vars.push_back(vars);
+  }
+  // Groups that are hulled disjunctions take the order of their intervals and are bisected.
+  d->sos1_bisect.assign(d->sos1.size(), 0);
+  for (const detail::Reduction::Hull& h : d->red.hulls) {
+    std::vector<int> key = h.z_r;
+    std::sort(key.begin(), key.end());
+    for (std::size_t g = 0; g < d->sos1.size(); ++g) {
+      std::vector<int> vars = d->sos1_vars[g];
+      std::sort(vars.begin(), vars.end());
+      if (vars != key) continue;
+      d->sos1_vars[g] = h.z_r;
+      for (std::size_t i = 0; i < h.z_r.size(); ++i) d->sos1[g][i] = d->int_pos[h.z_r[i]];
+      d->sos1_bisect[g] = 1;
+    }
   }
   if (settings.presolve && !d->res.presolve.infeasible) {
     // Root propagation with SOS1 probing: may give continuous variables finite bounds (the
@@ -725,7 +729,7 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (!x.allFinite()) refuse("x", "finite entries", NAN);
   if (d.res.presolve.infeasible) return false;
   const double before = d.inc_obj;
-  d.try_incumbent(d.disagg.extend(d.red.restrict(x)));
+  d.try_incumbent(d.red.restrict(x));
   return d.inc_obj < before;
 }
 
@@ -742,8 +746,7 @@ const BnbResult& BranchAndBound::solve() {
   res.nodes = 0;
   auto finish = [&](MipStatus st, double lower) -> const BnbResult& {
     res.status = st;
-    res.x =
-        d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x.head(d.disagg.n_before)) : Eigen::VectorXd();
+    res.x = d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x) : Eigen::VectorXd();
     res.objective = d.inc_obj;
     res.best_bound = std::isfinite(d.inc_obj) ? std::min(lower, d.inc_obj) : lower;
     res.gap = std::isfinite(d.inc_obj) ? std::max(0.0, d.gap_of(res.best_bound)) : kInf;
@@ -835,6 +838,13 @@ const BnbResult& BranchAndBound::solve() {
       Eigen::VectorXd xr;
       if (d.round_with_propagation(x, node, xr)) d.try_incumbent(xr);
     }
+    if (rel.kind == Relaxation::Kind::solved && d.set.rounding_heuristic && first &&
+        !d.red.hulls.empty()) {
+      // Rounding guided by the yaw: each hulled disjunction to the member whose interval holds
+      // θ (20 five-step footstep instances of seed 1: 1083 -> 891 nodes in total).
+      Eigen::VectorXd xr = x;
+      if (d.red.round_disjunctions(xr)) d.try_incumbent(xr);
+    }
     first = false;
 
     // Integral? Then it is a candidate incumbent.
@@ -874,6 +884,11 @@ const BnbResult& BranchAndBound::solve() {
         split = i;
         if (cum >= 0.5 * total) break;
       }
+      // A hulled piecewise-linear family is ordered by interval: bisect its free members
+      // (the relaxation's mass is typically on the two ends of the range, where the half-mass
+      // rule splits off one end member only; 20 five-step footstep instances: 891 -> 696
+      // nodes, 20 two-step ones: 138 -> 102).
+      if (d.sos1_bisect[g]) split = (grp.size() - 1) / 2;
       for (std::size_t i = 0; i < grp.size(); ++i) {
         if (i > split)
           down.ub[grp[i]] = 0.0;  // left child: only [0, split] may be nonzero

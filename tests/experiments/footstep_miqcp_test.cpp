@@ -60,11 +60,20 @@ TEST_P(FootstepBnb, BranchAndBoundMatchesSegmentEnumeration) {
   EXPECT_NEAR(ref_qp.objective, ref.objective, 1e-6 * std::max(1.0, std::abs(ref.objective)));
   // The pulled step is out of reach: the optimum costs something.
   EXPECT_GT(ref.objective, 1e-4);
-  const miqp::BnbResult r = miqp::solve_bnb(back);
-  ASSERT_EQ(r.status, miqp::MipStatus::optimal) << to_string(r.status);
-  EXPECT_NEAR(r.objective, ref.objective, 1e-5 * std::max(1.0, std::abs(ref.objective)));
-  EXPECT_LE(back.constraint_violation(r.x).scaled, 1e-6);
-  for (int j : back.integer_vars) EXPECT_NEAR(r.x[j], std::round(r.x[j]), 1e-6);
+  // With the hull reformulation of the piecewise sin/cos (one per rotating step: its S and C
+  // families merged) and with the big-M rows as written.
+  for (bool hull : {true, false}) {
+    miqp::BnbSettings s;
+    s.hull_disjunctions = hull;
+    const miqp::BnbResult r = miqp::solve_bnb(back, s);
+    ASSERT_EQ(r.status, miqp::MipStatus::optimal) << to_string(r.status) << " hull " << hull;
+    EXPECT_NEAR(r.objective, ref.objective, 1e-5 * std::max(1.0, std::abs(ref.objective)))
+        << "hull " << hull;
+    EXPECT_EQ(r.presolve.families_merged, steps - 1);
+    EXPECT_EQ(r.presolve.disjunctions_hulled, hull ? steps - 1 : 0);
+    EXPECT_LE(back.constraint_violation(r.x).scaled, 1e-6);
+    for (int j : back.integer_vars) EXPECT_NEAR(r.x[j], std::round(r.x[j]), 1e-6);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Instances, FootstepBnb,
@@ -139,13 +148,15 @@ TEST(FootstepMiqcp, FragilePruneInstanceOfSessionOne) {
   const MipReference& r = refs.at("footstep2_s1_005");
   ASSERT_TRUE(r.objective());
   const miqp::Problem p = miqp::read_cbf((dir / "footstep2_s1_005.cbf").string());
-  for (bool presolve : {true, false}) {
-    miqp::BnbSettings s;
-    s.presolve = presolve;
-    const miqp::BnbResult b = miqp::solve_bnb(p, s);
-    ASSERT_EQ(b.status, miqp::MipStatus::optimal);
-    EXPECT_NEAR(b.objective, *r.objective(), 1e-6) << "presolve " << presolve;
-  }
+  for (bool presolve : {true, false})
+    for (bool hull : {true, false}) {
+      miqp::BnbSettings s;
+      s.presolve = presolve;
+      s.hull_disjunctions = hull;
+      const miqp::BnbResult b = miqp::solve_bnb(p, s);
+      ASSERT_EQ(b.status, miqp::MipStatus::optimal);
+      EXPECT_NEAR(b.objective, *r.objective(), 1e-6) << "presolve " << presolve << " hull " << hull;
+    }
   std::filesystem::remove_all(dir);
 }
 

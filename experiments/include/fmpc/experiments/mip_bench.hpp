@@ -68,7 +68,8 @@ struct MipBenchOptions {
   bool trusted_only = false;
   double time_limit_s = 60.0;
   std::vector<MipSolver> solvers{MipSolver::bnb};
-  std::string filter;  ///< only instances whose name contains this
+  std::string filter;    ///< only instances whose name contains this
+  bool bnb_hull = true;  ///< BnbSettings::hull_disjunctions for our solver
 };
 
 struct MipBenchReport {
@@ -80,8 +81,10 @@ struct MipBenchReport {
 /// rule: success when the status is optimal, x is integral (1e-5) and violates no constraint by
 /// more than 1e-6 (scaled), and its objective (evaluated here) is within match_tolerance ·
 /// max(1, |reference|) of the reference (without a reference, proven optimality suffices).
+/// `bnb_hull` is BnbSettings::hull_disjunctions (ignored for Bonmin).
 MipBenchRow run_mip_solver(const miqp::Problem& problem, MipSolver solver, double time_limit_s,
-                           const std::optional<double>& reference, double match_tolerance);
+                           const std::optional<double>& reference, double match_tolerance,
+                           bool bnb_hull = true);
 
 /// Summary per solver: shifted geometric mean with shift 1 s, failures charged at the limit.
 MipBenchSummary summarize_mip(const std::vector<MipBenchRow>& rows, const std::string& solver,
