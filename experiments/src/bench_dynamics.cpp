@@ -63,6 +63,15 @@ struct Engine {
   std::function<void()> call;
 };
 
+// The 1, 5 and 15 minute load averages from /proc/loadavg ("" where unavailable): the machine is
+// shared, so a timing is only meaningful next to the load it was taken under.
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  if (!(f >> a >> b >> c)) return "";
+  return a + " " + b + " " + c;
+}
+
 double median(std::vector<double> x) {
   std::sort(x.begin(), x.end());
   const std::size_t n = x.size();
@@ -119,6 +128,8 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
   }
 
   json results = json::array();
+  const std::string load_before = load_average();
+  if (!load_before.empty()) out << "load average (1, 5, 15 min) at start: " << load_before << "\n";
   const fp::Kernel kernels[] = {fp::Kernel::rnea, fp::Kernel::crba, fp::Kernel::aba,
                                 fp::Kernel::centroidal};
   out << std::fixed;
@@ -218,6 +229,8 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
       }
     }
   }
+  const std::string load_after = load_average();
+  if (!load_after.empty()) out << "load average (1, 5, 15 min) at end: " << load_after << "\n";
   if (args.has("json")) {
     const std::string file = args.get("json", "");
     std::ofstream f(file);
