@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bnb_disagg.hpp"
 #include "bnb_propagate.hpp"
 #include "bnb_reduce.hpp"
 
@@ -69,9 +70,10 @@ struct Relaxation {
 }  // namespace
 
 struct BranchAndBound::Impl {
-  Problem prob;             // reduced (bnb_reduce.hpp) and presolved copy
-  detail::Reduction red;    // maps prob's solutions back to the caller's problem
-  double r_original = 0.0;  // the caller's objective constant (gaps exclude it)
+  Problem prob;                   // reduced (bnb_reduce.hpp) and presolved copy
+  detail::Reduction red;          // maps prob's solutions back to the caller's problem
+  detail::Disaggregation disagg;  // copies of shared epigraph variables appended to red's
+  double r_original = 0.0;        // the caller's objective constant (gaps exclude it)
   BnbSettings set;
   Ipm ipm;
   bool ready = false;
@@ -642,6 +644,17 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   d->res.presolve.disjunctions_hulled = d->red.disjunctions_hulled;
   d->res.presolve.log = d->red.log;
   if (d->red.infeasible) d->res.presolve.infeasible = true;
+  {
+    std::vector<char> is_int(d->prob.num_vars(), 0);
+    for (int j : d->prob.integer_vars) is_int[j] = 1;
+    if (settings.presolve && settings.disaggregate && !d->res.presolve.infeasible) {
+      d->disagg = detail::disaggregate_shared_epigraphs(d->prob, is_int);
+    } else {
+      d->disagg.n_before = d->prob.num_vars();
+    }
+    d->res.presolve.epigraphs_disaggregated = d->disagg.shared;
+    for (const std::string& s : d->disagg.log) d->res.presolve.log.push_back(s);
+  }
   d->n = d->prob.num_vars();
   const int n = d->n;
   d->lb = d->prob.lb;
@@ -729,7 +742,7 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (!x.allFinite()) refuse("x", "finite entries", NAN);
   if (d.res.presolve.infeasible) return false;
   const double before = d.inc_obj;
-  d.try_incumbent(d.red.restrict(x));
+  d.try_incumbent(d.disagg.extend(d.red.restrict(x)));
   return d.inc_obj < before;
 }
 
@@ -746,7 +759,8 @@ const BnbResult& BranchAndBound::solve() {
   res.nodes = 0;
   auto finish = [&](MipStatus st, double lower) -> const BnbResult& {
     res.status = st;
-    res.x = d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x) : Eigen::VectorXd();
+    res.x =
+        d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x.head(d.disagg.n_before)) : Eigen::VectorXd();
     res.objective = d.inc_obj;
     res.best_bound = std::isfinite(d.inc_obj) ? std::min(lower, d.inc_obj) : lower;
     res.gap = std::isfinite(d.inc_obj) ? std::max(0.0, d.gap_of(res.best_bound)) : kInf;
@@ -917,7 +931,8 @@ const BnbResult& BranchAndBound::solve() {
     Node& first_child = prefer_up ? up : down;
     Node& second_child = prefer_up ? down : up;
     open.push(second_child);
-    if (dive_left > 0) {
+    // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
+    if (dive_left > 0 || !std::isfinite(d.inc_obj)) {
       --dive_left;
       dive = std::move(first_child);
     } else {

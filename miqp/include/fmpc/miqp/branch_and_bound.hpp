@@ -48,6 +48,9 @@ struct BnbSettings {
   /// Big-M piecewise-linear disjunctions (recognized SOS1 families selecting pieces of one
   /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").
   bool hull_disjunctions = true;
+  /// A continuous epigraph variable shared by switched cones (at most one on at a time) is
+  /// split into one copy per cone (docs/miqp_bnb.md, "Session 3: CBLIB"); needs presolve.
+  bool disaggregate = true;
   bool rounding_heuristic = true;
   bool verbose = false;
   /// Relaxation settings. Defaults for the search: tolerances 1e-8 (node bounds are the
@@ -66,12 +69,13 @@ struct PresolveReport {
   int bounds_tightened = 0;        ///< variable bounds changed by propagation
   int coefficients_tightened = 0;  ///< big-M coefficients of binaries reduced
   int sos1_groups_detected = 0;
-  int epigraphs_removed = 0;       ///< epigraph cones turned back into a quadratic objective
-  int singleton_rows_removed = 0;  ///< one-variable (or empty) rows turned into bounds
-  int families_merged = 0;         ///< linked SOS1 families (S and C of one yaw) merged
-  int disjunctions_hulled = 0;     ///< big-M piecewise-linear disjunctions given their hull
-  bool infeasible = false;         ///< propagation proved the problem infeasible
-  std::vector<std::string> log;    ///< one line per change (capped)
+  int epigraphs_removed = 0;        ///< epigraph cones turned back into a quadratic objective
+  int singleton_rows_removed = 0;   ///< one-variable (or empty) rows turned into bounds
+  int families_merged = 0;          ///< linked SOS1 families (S and C of one yaw) merged
+  int disjunctions_hulled = 0;      ///< big-M piecewise-linear disjunctions given their hull
+  int epigraphs_disaggregated = 0;  ///< shared epigraph variables split over switched cones
+  bool infeasible = false;          ///< propagation proved the problem infeasible
+  std::vector<std::string> log;     ///< one line per change (capped)
 };
 
 struct BnbResult {
