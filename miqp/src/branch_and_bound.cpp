@@ -931,8 +931,7 @@ const BnbResult& BranchAndBound::solve() {
     Node& first_child = prefer_up ? up : down;
     Node& second_child = prefer_up ? down : up;
     open.push(second_child);
-    // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
-    if (dive_left > 0 || !std::isfinite(d.inc_obj)) {
+    if (dive_left > 0) {
       --dive_left;
       dive = std::move(first_child);
     } else {

@@ -45,12 +45,12 @@ struct BnbSettings {
   int strong_branching_candidates = 8;
   int dive_depth = 8;    ///< depth-first steps after each best-bound pick
   bool presolve = true;  ///< bound propagation and big-M tightening
-  /// Big-M piecewise-linear disjunctions (recognized SOS1 families selecting pieces of one
-  /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").
-  bool hull_disjunctions = true;
   /// A continuous epigraph variable shared by switched cones (at most one on at a time) is
   /// split into one copy per cone (docs/miqp_bnb.md, "Session 3: CBLIB"); needs presolve.
   bool disaggregate = true;
+  /// Big-M piecewise-linear disjunctions (recognized SOS1 families selecting pieces of one
+  /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").
+  bool hull_disjunctions = true;
   bool rounding_heuristic = true;
   bool verbose = false;
   /// Relaxation settings. Defaults for the search: tolerances 1e-8 (node bounds are the
