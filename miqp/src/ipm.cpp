@@ -229,7 +229,8 @@ void Ipm::Impl::build(const Problem& problem) {
   kkt.setup(P, A, cones, dense, settings.static_regularization, settings.dynamic_regularization_eps,
             settings.dynamic_regularization_delta, settings.max_refinement_steps,
             settings.refinement_reltol,
-            /*pick_cheaper=*/settings.kkt == KktBackend::automatic);
+            /*pick_cheaper=*/settings.kkt == KktBackend::automatic,
+            /*num_bound_rows=*/nub + nlb);
 
   x.setZero(n);
   z.setZero(M);
@@ -460,7 +461,7 @@ void Ipm::Impl::run() {
 
   if (st.verbose) {
     std::printf("ipm: n %d, rows %d (bounds %d), %s KKT dim %d, nnz(K) %ld, nnz(L) %ld\n", n, M,
-                M - m, kkt.dense() ? "dense" : "sparse", kkt.dim(), kkt.nnz_kkt(),
+                M - m, kkt.dense() ? "dense" : "sparse", kkt.factored_dim(), kkt.nnz_kkt(),
                 kkt.nnz_factor());
   }
   const Clock::time_point deadline = st.time_limit_s > 0.0

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 extern "C" {
 #include <amd.h>
@@ -41,63 +42,29 @@ double inf_norm(const double* v, int n) {
 // Dense LDLᵀ
 // ---------------------------------------------------------------------------------------------
 
-void DenseLdl::setup(int dim, const std::vector<int>& perm, int lead,
-                     const std::vector<int>& seg_end) {
+void DenseLdl::setup(int dim) {
   n_ = dim;
-  lead_ = lead;
-  seg_end_ = seg_end;
-  seg_start_.assign(dim, 0);
-  for (int k = 0; k < lead; ++k)
-    seg_start_[k] = (k > 0 && seg_end_[k - 1] == seg_end_[k]) ? seg_start_[k - 1] : k;
   L_.setZero(dim, dim);
   d_.setZero(dim);
   w_.setZero(dim);
-  perm_ = perm;
-  pinv_.assign(dim, 0);
-  for (int k = 0; k < dim; ++k) pinv_[perm_[k]] = k;
-  psign_.assign(dim, 1.0);
-  xw_.assign(dim, 0.0);
 }
 
-int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
-                     const std::vector<double>& val, const std::vector<double>& sign,
-                     double reg_eps, double reg_delta) {
+int DenseLdl::factor(const double* sign, double reg_eps, double reg_delta) {
   const int n = n_;
   double* L = L_.data();
-  L_.setZero();
-  for (int j = 0; j < n; ++j) {
-    const int b = pinv_[j];
-    for (int p = colptr[j]; p < colptr[j + 1]; ++p) {
-      const int a = pinv_[rowidx[p]];
-      // Permuted entry (a, b) of the symmetric matrix, stored in the lower triangle.
-      L[static_cast<size_t>(std::min(a, b)) * n + std::max(a, b)] = val[p];
-    }
-  }
-  for (int k = 0; k < n; ++k) psign_[k] = sign[perm_[k]];
-  int bumped = 0;
   double* w = w_.data();
   double* d = d_.data();
-  // Left-looking column LDLᵀ: column j of L from the columns k < j. In the leading block the
-  // row j of L is zero outside j's cone block, so the zero multipliers are skipped; after it
-  // the update of column j is one dense matrix-vector product.
+  int bumped = 0;
+  // Left-looking column LDLᵀ: column j of L from the columns k < j (one matrix-vector product).
   for (int j = 0; j < n; ++j) {
     double* colj = L + static_cast<size_t>(j) * n;
     double dj = colj[j];
-    // In the leading block, row j of L is zero left of its cone block's first pivot.
-    const int k0 = j < lead_ ? seg_start_[j] : 0;
-    for (int k = k0; k < j; ++k) {
+    for (int k = 0; k < j; ++k) {
       const double ljk = L[static_cast<size_t>(k) * n + j];
       w[k] = ljk * d[k];
       dj -= ljk * w[k];
     }
-    if (j < lead_) {
-      for (int k = k0; k < j; ++k) {
-        const double wk = w[k];
-        if (wk == 0.0) continue;
-        const double* colk = L + static_cast<size_t>(k) * n;
-        for (int i = j + 1; i < n; ++i) colj[i] -= colk[i] * wk;
-      }
-    } else if (j > 0 && j + 1 < n) {
+    if (j > 0 && j + 1 < n) {
       const int rows = n - j - 1;
       Eigen::Map<Eigen::VectorXd> tail(colj + j + 1, rows);
       const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> left(
@@ -105,7 +72,7 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
       tail.noalias() -= left * Eigen::Map<const Eigen::VectorXd>(w, j);
     }
     if (!std::isfinite(dj)) return -1;
-    if (regularize_pivot(dj, psign_[j], reg_eps, reg_delta)) ++bumped;
+    if (regularize_pivot(dj, sign[j], reg_eps, reg_delta)) ++bumped;
     d[j] = dj;
     const double inv = 1.0 / dj;
     for (int i = j + 1; i < n; ++i) colj[i] *= inv;
@@ -113,36 +80,22 @@ int DenseLdl::factor(const std::vector<int>& colptr, const std::vector<int>& row
   return bumped;
 }
 
-void DenseLdl::solve(double* xo) const {
+void DenseLdl::solve(double* x) const {
   const int n = n_;
   const double* L = L_.data();
-  double* x = xw_.data();
-  for (int k = 0; k < n; ++k) x[k] = xo[perm_[k]];
-  // Column j < lead_ of L is nonzero only on rows (j, seg_end_[j]) and [lead_, n).
   for (int j = 0; j < n; ++j) {
     const double xj = x[j];
     if (xj == 0.0) continue;
     const double* col = L + static_cast<size_t>(j) * n;
-    if (j < lead_) {
-      for (int i = j + 1; i < seg_end_[j]; ++i) x[i] -= col[i] * xj;
-      for (int i = lead_; i < n; ++i) x[i] -= col[i] * xj;
-    } else {
-      for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
-    }
+    for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
   }
   for (int j = 0; j < n; ++j) x[j] /= d_[j];
   for (int j = n - 1; j >= 0; --j) {
     const double* col = L + static_cast<size_t>(j) * n;
     double acc = x[j];
-    if (j < lead_) {
-      for (int i = j + 1; i < seg_end_[j]; ++i) acc -= col[i] * x[i];
-      for (int i = lead_; i < n; ++i) acc -= col[i] * x[i];
-    } else {
-      for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
-    }
+    for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
     x[j] = acc;
   }
-  for (int k = 0; k < n; ++k) xo[perm_[k]] = x[k];
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -198,6 +151,36 @@ bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector
   lx_.assign(lp_[n], 0.0);
   d_.assign(n, 0.0);
   y_.assign(n, 0.0);
+  // The nonzero pattern of every row of L is fixed by the elimination tree: record it once (in
+  // the topological order the up-looking factorization needs) together with the position of
+  // the entry L(k, i) in column i, so the numeric factorization does no tree walk.
+  rowptr_.assign(n + 1, 0);
+  rowcol_.clear();
+  rowpos_.clear();
+  rowcol_.reserve(lp_[n]);
+  rowpos_.reserve(lp_[n]);
+  std::vector<int> filled(n, 0);
+  for (int k = 0; k < n; ++k) {
+    int top = n;
+    flag_[k] = k;
+    for (int p = cp_[k]; p < cp_[k + 1]; ++p) {
+      int i = ci_[p];
+      int len = 0;
+      for (; flag_[i] != k; i = parent_[i]) {
+        pattern_[len++] = i;
+        flag_[i] = k;
+      }
+      while (len > 0) pattern_[--top] = pattern_[--len];
+    }
+    for (; top < n; ++top) {
+      const int i = pattern_[top];
+      const int pos = lp_[i] + filled[i]++;
+      li_[pos] = k;
+      rowcol_.push_back(i);
+      rowpos_.push_back(pos);
+    }
+    rowptr_[k + 1] = static_cast<int>(rowcol_.size());
+  }
   psign_.assign(n, 1.0);
   work_.assign(n, 0.0);
   return true;
@@ -211,37 +194,26 @@ int SparseLdl::factor(const std::vector<double>& val, const std::vector<double>&
   for (size_t p = 0; p < map_.size(); ++p) cx_[map_[p]] = val[p];
   for (int k = 0; k < n; ++k) psign_[k] = sign[perm_[k]];
   int bumped = 0;
-  // Up-looking LDLᵀ (row k of L by a sparse triangular solve along the elimination tree), the
-  // algorithm of Davis' LDL (ldl_numeric) with the pivot regularized before it is used.
+  // Up-looking LDLᵀ (row k of L by a sparse triangular solve over the precomputed row pattern),
+  // the algorithm of Davis' LDL (ldl_numeric) with the pivot regularized before it is used.
+  double* y = y_.data();
+  std::fill(y_.begin(), y_.end(), 0.0);  // an aborted factorization may have left entries
+  const int* li = li_.data();
+  double* lx = lx_.data();
   for (int k = 0; k < n; ++k) {
     if (timed && (k & 255) == 255 && std::chrono::steady_clock::now() > deadline) return -2;
-    y_[k] = 0.0;
-    int top = n;
-    flag_[k] = k;
-    lnz_[k] = 0;
-    for (int p = cp_[k]; p < cp_[k + 1]; ++p) {
-      int i = ci_[p];
-      y_[i] += cx_[p];
-      int len = 0;
-      for (; flag_[i] != k; i = parent_[i]) {
-        pattern_[len++] = i;
-        flag_[i] = k;
-      }
-      while (len > 0) pattern_[--top] = pattern_[--len];
-    }
-    double dk = y_[k];
-    y_[k] = 0.0;
-    for (; top < n; ++top) {
-      const int i = pattern_[top];
-      const double yi = y_[i];
-      y_[i] = 0.0;
-      const int p2 = lp_[i] + lnz_[i];
-      for (int p = lp_[i]; p < p2; ++p) y_[li_[p]] -= lx_[p] * yi;
+    for (int p = cp_[k]; p < cp_[k + 1]; ++p) y[ci_[p]] += cx_[p];
+    double dk = y[k];
+    y[k] = 0.0;
+    for (int r = rowptr_[k]; r < rowptr_[k + 1]; ++r) {
+      const int i = rowcol_[r];
+      const int pos = rowpos_[r];
+      const double yi = y[i];
+      y[i] = 0.0;
+      for (int p = lp_[i]; p < pos; ++p) y[li[p]] -= lx[p] * yi;
       const double lki = yi / d_[i];
       dk -= lki * yi;
-      li_[p2] = k;
-      lx_[p2] = lki;
-      ++lnz_[i];
+      lx[pos] = lki;
     }
     if (!std::isfinite(dk)) return -1;
     if (regularize_pivot(dk, psign_[k], reg_eps, reg_delta)) ++bumped;
@@ -257,12 +229,12 @@ void SparseLdl::solve(double* x) const {
   for (int j = 0; j < n; ++j) {
     const double wj = w[j];
     if (wj == 0.0) continue;
-    for (int p = lp_[j]; p < lp_[j] + lnz_[j]; ++p) w[li_[p]] -= lx_[p] * wj;
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) w[li_[p]] -= lx_[p] * wj;
   }
   for (int j = 0; j < n; ++j) w[j] /= d_[j];
   for (int j = n - 1; j >= 0; --j) {
     double acc = w[j];
-    for (int p = lp_[j]; p < lp_[j] + lnz_[j]; ++p) acc -= lx_[p] * w[li_[p]];
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) acc -= lx_[p] * w[li_[p]];
     w[j] = acc;
   }
   for (int k = 0; k < n; ++k) x[perm_[k]] = w[k];
@@ -274,20 +246,48 @@ void SparseLdl::solve(double* x) const {
 
 void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones,
                       bool dense, double static_reg, double reg_eps, double reg_delta,
-                      int max_refine, double refine_reltol, bool pick_cheaper) {
+                      int max_refine, double refine_reltol, bool pick_cheaper, int num_bound_rows) {
   n_ = static_cast<int>(P.cols());
   m_ = static_cast<int>(A.rows());
   N_ = n_ + m_;
+  // The bound rows are eliminated only when they form the last (nonnegative) cone block.
+  nb_ = std::clamp(num_bound_rows, 0, m_);
+  if (nb_ > 0) {
+    const auto& blocks = cones.blocks();
+    if (blocks.empty() || blocks.back().type != ConeType::nonnegative ||
+        blocks.back().offset != m_ - nb_ || blocks.back().dim != nb_) {
+      nb_ = 0;
+    }
+  }
+  mr_ = m_ - nb_;
+  Nr_ = n_ + mr_;
   dense_ = dense;
   static_reg_ = static_reg;
   reg_eps_ = reg_eps;
   reg_delta_ = reg_delta;
   max_refine_ = max_refine;
   refine_reltol_ = refine_reltol;
-  cones_layout_ = &cones;
+  cones_ = &cones;
+  identity_ = true;
+  rblocks_.clear();
+  for (const ConeBlock& blk : cones.blocks()) {
+    if (blk.offset < mr_) rblocks_.push_back(blk);
+  }
 
   const SparseMatrix At = A.transpose();  // column i = row i of A
-  colptr_.assign(N_ + 1, 0);
+  // Bound rows: one entry each (checked; a row with another pattern is a caller's bug).
+  bvar_.assign(nb_, 0);
+  bval_.assign(nb_, 0.0);
+  bh_.assign(nb_, 1.0);
+  bhreg_inv_.assign(nb_, 0.0);
+  for (int t = 0; t < nb_; ++t) {
+    SparseMatrix::InnerIterator it(At, mr_ + t);
+    if (it) {
+      bvar_[t] = static_cast<int>(it.row());
+      bval_[t] = it.value();
+    }
+  }
+  colptr_.assign(Nr_ + 1, 0);
   rowidx_.clear();
   val_.clear();
   // Columns of x: strict upper part of P, then the diagonal (always present, last).
@@ -306,12 +306,12 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
     colptr_[j + 1] = static_cast<int>(rowidx_.size());
   }
   // Columns of z: Aᵀ entries, then the upper part of the (2,2) block, diagonal last.
-  std::vector<int> soc_start(m_, -1);  // row -> offset of its SOC block, -1 otherwise
-  for (const ConeBlock& blk : cones.blocks()) {
+  std::vector<int> soc_start(mr_, -1);  // row -> offset of its SOC block, -1 otherwise
+  for (const ConeBlock& blk : rblocks_) {
     if (blk.type != ConeType::second_order) continue;
     for (int i = 0; i < blk.dim; ++i) soc_start[blk.offset + i] = blk.offset;
   }
-  for (int i = 0; i < m_; ++i) {
+  for (int i = 0; i < mr_; ++i) {
     for (SparseMatrix::InnerIterator it(At, i); it; ++it) {
       rowidx_.push_back(it.row());
       val_.push_back(it.value());
@@ -324,73 +324,196 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
     colptr_[n_ + i + 1] = static_cast<int>(rowidx_.size());
   }
   regval_ = val_;
-  sign_.assign(N_, 1.0);
-  for (int i = n_; i < N_; ++i) sign_[i] = -1.0;
+  sign_.assign(Nr_, 1.0);
+  for (int i = n_; i < Nr_; ++i) sign_[i] = -1.0;
   r_.assign(N_, 0.0);
   dx_.assign(N_, 0.0);
   tmp_.assign(N_, 0.0);
+  red_.assign(Nr_, 0.0);
   if (dense_ && pick_cheaper) {
-    const double dense_work = setup_dense(cones);
-    if (sparse_ldl_.setup(N_, colptr_, rowidx_)) {
+    const double dense_work = setup_dense(P, A, cones);
+    if (sparse_ldl_.setup(Nr_, colptr_, rowidx_)) {
       const double sparse_work =
           sparse_ldl_.factor_flops() + 8.0 * static_cast<double>(sparse_ldl_.factor_nnz());
       if (kSparseOverhead * sparse_work < dense_work) {
         dense_ = false;
         dense_ldl_ = DenseLdl();  // release the dense storage
+        groups_.clear();
+        gA_.clear();
+        gB_.clear();
       }
     }
   } else if (dense_) {
-    setup_dense(cones);
-  } else if (!sparse_ldl_.setup(N_, colptr_, rowidx_)) {
+    setup_dense(P, A, cones);
+  } else if (!sparse_ldl_.setup(Nr_, colptr_, rowidx_)) {
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
     dense_ = true;
-    setup_dense(cones);
+    setup_dense(P, A, cones);
   }
 }
 
-std::vector<int> KktSystem::dense_ordering(const ConeSet& cones, int& lead,
-                                           std::vector<int>& seg_end) const {
-  // Inequality rows of the (2,2) block (block diagonal: no fill among them), then x, then the
-  // equality (zero-cone) rows, whose (2,2) diagonal is only the static regularization.
-  std::vector<int> perm;
-  perm.reserve(N_);
-  seg_end.assign(N_, N_);
-  for (const ConeBlock& blk : cones.blocks()) {
-    if (blk.type == ConeType::zero) continue;
-    const int start = static_cast<int>(perm.size());
-    for (int i = 0; i < blk.dim; ++i) perm.push_back(n_ + blk.offset + i);
-    const int one_block_end = blk.type == ConeType::second_order ? start + blk.dim : -1;
-    for (int i = 0; i < blk.dim; ++i) {
-      seg_end[start + i] = one_block_end >= 0 ? one_block_end : start + i + 1;
+double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones) {
+  const SparseMatrix Ar = SparseMatrix(A.transpose());  // column i = row i of A
+  groups_.clear();
+  gcol_.clear();
+  gA_.clear();
+  socblk_.clear();
+  keep_.clear();
+  kptr_.assign(1, 0);
+  kcol_.clear();
+  kval_.clear();
+  // Rows kept in F: second-order rows (pivoted first, as -(H + δI) blocks) and equality rows.
+  auto keep_row = [&](int r) {
+    keep_.push_back(r);
+    for (SparseMatrix::InnerIterator it(Ar, r); it; ++it) {
+      kcol_.push_back(static_cast<int>(it.row()));
+      kval_.push_back(it.value());
     }
-  }
-  lead = static_cast<int>(perm.size());
-  for (int j = 0; j < n_; ++j) perm.push_back(j);
-  for (const ConeBlock& blk : cones.blocks()) {
-    if (blk.type != ConeType::zero) continue;
-    for (int i = 0; i < blk.dim; ++i) perm.push_back(n_ + blk.offset + i);
-  }
-  return perm;
-}
-
-double KktSystem::setup_dense(const ConeSet& cones) {
-  int lead = 0;
-  std::vector<int> seg_end;
-  const std::vector<int> perm = dense_ordering(cones, lead, seg_end);
-  dense_ldl_.setup(N_, perm, lead, seg_end);
-  // Work of DenseLdl: column updates after the leading block, the leading block's columns, and
-  // four triangular solve pairs.
-  const double N = N_, r = N_ - lead;
-  double work = lead * r;
-  for (int j = lead; j < N_; ++j) work += static_cast<double>(j) * (N - j);
-  work += 8.0 * (lead * r + r * r / 2.0);
-  return work;
-}
-
-void KktSystem::update_scaling(const ConeSet& cones) {
+    kptr_.push_back(static_cast<int>(kcol_.size()));
+  };
   const auto& blocks = cones.blocks();
   for (size_t b = 0; b < blocks.size(); ++b) {
     const ConeBlock& blk = blocks[b];
+    if (blk.type != ConeType::second_order) continue;
+    socblk_.push_back({static_cast<int>(keep_.size()), blk.dim, static_cast<int>(b)});
+    for (int r = blk.offset; r < blk.offset + blk.dim; ++r) keep_row(r);
+  }
+  nsoc_ = static_cast<int>(keep_.size());
+  for (const ConeBlock& blk : blocks) {
+    if (blk.type != ConeType::zero) continue;
+    for (int r = blk.offset; r < blk.offset + blk.dim; ++r) keep_row(r);
+  }
+  const int neq = static_cast<int>(keep_.size()) - nsoc_;
+  // Orthant rows: eliminated through their columns.
+  for (const ConeBlock& blk : blocks) {
+    if (blk.type != ConeType::nonnegative) continue;
+    for (int r = blk.offset; r < blk.offset + blk.dim; ++r) {
+      Group g;
+      g.row = r;
+      g.coff = static_cast<int>(gcol_.size());
+      for (SparseMatrix::InnerIterator it(Ar, r); it; ++it) {
+        gcol_.push_back(static_cast<int>(it.row()));
+        gA_.push_back(it.value());
+      }
+      g.cols = static_cast<int>(gcol_.size()) - g.coff;
+      groups_.push_back(g);
+    }
+  }
+  gB_ = gA_;
+  gscale_.assign(groups_.size(), 1.0);
+  gv_.assign(groups_.size(), 0.0);
+  prow_.clear();
+  pcol_.clear();
+  pval_.clear();
+  for (int j = 0; j < n_; ++j) {
+    for (SparseMatrix::InnerIterator it(P, j); it; ++it) {
+      if (it.row() >= j) {
+        prow_.push_back(static_cast<int>(it.row()));
+        pcol_.push_back(j);
+        pval_.push_back(it.value());
+      }
+    }
+  }
+  ddim_ = nsoc_ + n_ + neq;
+  dsign_.assign(ddim_, 1.0);
+  for (int k = 0; k < nsoc_; ++k) dsign_[k] = -1.0;
+  for (int e = 0; e < neq; ++e) dsign_[nsoc_ + n_ + e] = -1.0;
+  dw_.assign(ddim_, 0.0);
+  dense_ldl_.setup(ddim_);
+  // Work: the orthant rows' outer products, the dense factorization, four solve pairs.
+  double gram = 0.0, apply = 0.0;
+  for (const Group& g : groups_) {
+    apply += g.cols;
+    gram += static_cast<double>(g.cols) * (g.cols + 1) / 2.0;
+  }
+  double fac = 0.0;
+  for (int j = 0; j < ddim_; ++j) fac += static_cast<double>(j) * (ddim_ - j);
+  const double D = ddim_;
+  return apply + gram + fac + 8.0 * (D * D / 2.0 + 2.0 * apply);
+}
+
+int KktSystem::factor_dense() {
+  const int D = ddim_;
+  const int xo = nsoc_;  // dense index of x_0
+  double* F = dense_ldl_.matrix();
+  std::fill(F, F + static_cast<size_t>(D) * D, 0.0);
+  auto at = [&](int row, int col) -> double& { return F[static_cast<size_t>(col) * D + row]; };
+  for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
+  for (int j = 0; j < n_; ++j) at(xo + j, xo + j) += static_reg_;
+  // Orthant rows: F_xx += a aᵀ / (h + δ).
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const Group& g = groups_[gi];
+    const double h = identity_ ? 1.0 : cones_->h_diag(g.row);
+    const double sc = 1.0 / std::sqrt(h + static_reg_);
+    gscale_[gi] = sc;
+    const double* a = gA_.data() + g.coff;
+    double* bm = gB_.data() + g.coff;
+    const int* cols = gcol_.data() + g.coff;
+    const int u = g.cols;
+    for (int c = 0; c < u; ++c) bm[c] = sc * a[c];
+    for (int c1 = 0; c1 < u; ++c1) {
+      for (int c2 = 0; c2 < u; ++c2) {
+        if (cols[c2] >= cols[c1]) at(xo + cols[c2], xo + cols[c1]) += bm[c1] * bm[c2];
+      }
+    }
+  }
+  // Second-order blocks: -(H + δI), lower triangle.
+  for (const SocBlock& sb : socblk_) {
+    for (int i = 0; i < sb.dim; ++i) {
+      for (int j = i; j < sb.dim; ++j) {
+        const double h = identity_ ? (i == j ? 1.0 : 0.0) : cones_->h_soc(sb.blk, i, j);
+        at(sb.start + j, sb.start + i) = -h - (i == j ? static_reg_ : 0.0);
+      }
+    }
+  }
+  // Kept rows' entries of A (second-order rows before x, equality rows after).
+  const int nk = static_cast<int>(keep_.size());
+  for (int k = 0; k < nk; ++k) {
+    const int kd = k < nsoc_ ? k : n_ + k;
+    if (k >= nsoc_) at(kd, kd) = -static_reg_;
+    for (int p = kptr_[k]; p < kptr_[k + 1]; ++p) {
+      if (k < nsoc_) {
+        at(xo + kcol_[p], kd) += kval_[p];
+      } else {
+        at(kd, xo + kcol_[p]) += kval_[p];
+      }
+    }
+  }
+  return dense_ldl_.factor(dsign_.data(), reg_eps_, reg_delta_);
+}
+
+void KktSystem::dense_solve(double* x) const {
+  double* w = dw_.data();
+  const int xo = nsoc_;
+  std::copy(x, x + n_, w + xo);
+  const double* z = x + n_;
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const Group& g = groups_[gi];
+    const double* bm = gB_.data() + g.coff;
+    const int* cols = gcol_.data() + g.coff;
+    const double v = gscale_[gi] * z[g.row];
+    gv_[gi] = v;
+    for (int c = 0; c < g.cols; ++c) w[xo + cols[c]] += bm[c] * v;
+  }
+  const int nk = static_cast<int>(keep_.size());
+  for (int k = 0; k < nk; ++k) w[k < nsoc_ ? k : n_ + k] = z[keep_[k]];
+  dense_ldl_.solve(w);
+  double* zo = x + n_;
+  for (int k = 0; k < nk; ++k) zo[keep_[k]] = w[k < nsoc_ ? k : n_ + k];
+  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+    const Group& g = groups_[gi];
+    const double* bm = gB_.data() + g.coff;
+    const int* cols = gcol_.data() + g.coff;
+    double acc = -gv_[gi];  // Δz = (aᵀΔx - r) / (h + δ)
+    for (int c = 0; c < g.cols; ++c) acc += bm[c] * w[xo + cols[c]];
+    zo[g.row] = gscale_[gi] * acc;
+  }
+  std::copy(w + xo, w + xo + n_, x);
+}
+
+void KktSystem::update_scaling(const ConeSet& cones) {
+  for (size_t b = 0; b < rblocks_.size(); ++b) {
+    const ConeBlock& blk = rblocks_[b];
     for (int k = 0; k < blk.dim; ++k) {
       const int row = blk.offset + k;
       const int end = colptr_[n_ + row + 1];
@@ -411,10 +534,12 @@ void KktSystem::update_scaling(const ConeSet& cones) {
       }
     }
   }
+  for (int t = 0; t < nb_; ++t) bh_[t] = cones.h_diag(mr_ + t);
+  identity_ = false;
 }
 
-void KktSystem::set_identity_scaling(const ConeSet& cones) {
-  for (const ConeBlock& blk : cones.blocks()) {
+void KktSystem::set_identity_scaling(const ConeSet& /*cones*/) {
+  for (const ConeBlock& blk : rblocks_) {
     for (int k = 0; k < blk.dim; ++k) {
       const int end = colptr_[n_ + blk.offset + k + 1];
       const int count = (blk.type == ConeType::second_order) ? k + 1 : 1;
@@ -422,14 +547,26 @@ void KktSystem::set_identity_scaling(const ConeSet& cones) {
       val_[end - 1] = (blk.type == ConeType::zero) ? 0.0 : -1.0;
     }
   }
+  std::fill(bh_.begin(), bh_.end(), 1.0);
+  identity_ = true;
 }
 
 KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point deadline) {
+  if (dense_) {
+    const int bumped = factor_dense();
+    if (bumped < 0) return FactorStatus::breakdown;
+    last_dyn_ = bumped;
+    return FactorStatus::ok;
+  }
   std::copy(val_.begin(), val_.end(), regval_.begin());
-  for (int j = 0; j < N_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
-  const int bumped = dense_
-                         ? dense_ldl_.factor(colptr_, rowidx_, regval_, sign_, reg_eps_, reg_delta_)
-                         : sparse_ldl_.factor(regval_, sign_, reg_eps_, reg_delta_, deadline);
+  for (int j = 0; j < Nr_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
+  // Eliminated bound rows: -(h_t + δ) pivots folded into the x diagonal.
+  for (int t = 0; t < nb_; ++t) {
+    const double inv = 1.0 / (bh_[t] + static_reg_);
+    bhreg_inv_[t] = inv;
+    regval_[colptr_[bvar_[t] + 1] - 1] += bval_[t] * bval_[t] * inv;
+  }
+  const int bumped = sparse_ldl_.factor(regval_, sign_, reg_eps_, reg_delta_, deadline);
   if (bumped == -2) return FactorStatus::deadline;
   if (bumped < 0) return FactorStatus::breakdown;
   last_dyn_ = bumped;
@@ -439,7 +576,7 @@ KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point 
 void KktSystem::multiply(const double* x, double* y) const {
   std::fill(y, y + N_, 0.0);
   // Every column of the upper triangle ends with its (always stored) diagonal entry.
-  for (int j = 0; j < N_; ++j) {
+  for (int j = 0; j < Nr_; ++j) {
     const double xj = x[j];
     const int last = colptr_[j + 1] - 1;
     double acc = 0.0;
@@ -451,14 +588,41 @@ void KktSystem::multiply(const double* x, double* y) const {
     }
     y[j] += acc + val_[last] * xj;
   }
+  // Bound rows: a_t x_{j_t} - h_t z_t, and their a_t z_t in the x rows.
+  for (int t = 0; t < nb_; ++t) {
+    const int j = bvar_[t];
+    const double zt = x[Nr_ + t];
+    y[j] += bval_[t] * zt;
+    y[Nr_ + t] = bval_[t] * x[j] - bh_[t] * zt;
+  }
+}
+
+void KktSystem::ldl_solve(double* x) const {
+  if (dense_) {
+    dense_solve(x);
+    return;
+  }
+  if (nb_ == 0) {
+    sparse_ldl_.solve(x);
+    return;
+  }
+  double* w = red_.data();
+  std::copy(x, x + Nr_, w);
+  for (int t = 0; t < nb_; ++t) w[bvar_[t]] += bval_[t] * bhreg_inv_[t] * x[Nr_ + t];
+  sparse_ldl_.solve(w);
+  for (int t = 0; t < nb_; ++t) {
+    x[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x[Nr_ + t]) * bhreg_inv_[t];
+  }
+  std::copy(w, w + Nr_, x);
 }
 
 int KktSystem::solve(const double* rhs, double* sol) {
   std::copy(rhs, rhs + N_, sol);
-  if (dense_) {
-    dense_ldl_.solve(sol);
-  } else {
-    sparse_ldl_.solve(sol);
+  ldl_solve(sol);
+  if (max_refine_ == 0) {
+    // No refinement: the residual would only be reported, not used; skip the multiply.
+    last_err_ = std::numeric_limits<double>::quiet_NaN();
+    return 0;
   }
   const double normb = inf_norm(rhs, N_);
   const double tol = 1e-12 + refine_reltol_ * normb;
@@ -469,11 +633,7 @@ int KktSystem::solve(const double* rhs, double* sol) {
   // Iterative refinement against the unregularized K (stop when the error stops halving).
   for (int k = 0; k < max_refine_ && err > tol && std::isfinite(err); ++k) {
     std::copy(r_.begin(), r_.end(), dx_.begin());
-    if (dense_) {
-      dense_ldl_.solve(dx_.data());
-    } else {
-      sparse_ldl_.solve(dx_.data());
-    }
+    ldl_solve(dx_.data());
     for (int i = 0; i < N_; ++i) tmp_[i] = sol[i] + dx_[i];
     multiply(tmp_.data(), dx_.data());
     double new_err = 0.0;

@@ -20,37 +20,25 @@
 
 namespace fmpc::miqp::detail {
 
-/// Dense LDLᵀ of a quasi-definite matrix, no pivoting, in a fixed symmetric ordering.
-///
-/// The ordering puts the inequality (nonnegative / SOC) rows of the (2,2) block first, then the
-/// x rows, then the equality rows: the (2,2) block of those rows is diagonal or SOC-block
-/// diagonal, so eliminating them first creates no fill among them and the factorization costs
-/// about m·n²/2 + n³/6 flops instead of (n + m)³/3 (any symmetric ordering of a quasi-definite
-/// matrix is strongly factorizable, Vanderbei 1995, Thm 2.1).
+/// Dense LDLᵀ without pivoting of a small quasi-definite matrix on contiguous column-major
+/// storage (any symmetric order of a quasi-definite matrix is strongly factorizable, Vanderbei
+/// 1995, Thm 2.1): left-looking, one matrix-vector product per column.
 class DenseLdl {
  public:
-  /// perm[k] = original index of the k-th pivot (size dim); the first `lead` pivots form a
-  /// block-diagonal leading block, seg_end[k] (k < lead) is the end of pivot k's diagonal block.
-  void setup(int dim, const std::vector<int>& perm, int lead, const std::vector<int>& seg_end);
-  /// Factors the symmetric matrix given by its upper-triangle CSC (values already regularized
-  /// statically). Returns the number of dynamically regularized pivots, or -1 on NaN/Inf.
-  int factor(const std::vector<int>& colptr, const std::vector<int>& rowidx,
-             const std::vector<double>& val, const std::vector<double>& sign, double reg_eps,
-             double reg_delta);
+  void setup(int dim);
+  /// dim x dim column-major storage; the caller writes the lower triangle (diagonal included).
+  double* matrix() { return L_.data(); }
+  /// Factors the lower triangle in place; a pivot with sign·d ≤ reg_eps becomes sign·reg_delta.
+  /// Returns the number of such pivots, or -1 on NaN/Inf.
+  int factor(const double* sign, double reg_eps, double reg_delta);
   /// Solves L D Lᵀ x = b in place.
   void solve(double* x) const;
 
  private:
   int n_ = 0;
-  Eigen::MatrixXd L_;  ///< strictly lower part holds L (permuted indices)
+  Eigen::MatrixXd L_;  ///< strictly lower part holds L
   Eigen::VectorXd d_;
   Eigen::VectorXd w_;
-  std::vector<int> perm_, pinv_;
-  int lead_ = 0;                ///< size of the block-diagonal leading block
-  std::vector<int> seg_end_;    ///< k < lead_: end of the diagonal block holding pivot k
-  std::vector<int> seg_start_;  ///< k < lead_: first pivot of that block
-  std::vector<double> psign_;
-  mutable std::vector<double> xw_;  ///< permuted right-hand side in solve()
 };
 
 /// Sparse LDLᵀ: AMD ordering, elimination tree from ldl_symbolic, own numeric factorization.
@@ -74,6 +62,7 @@ class SparseLdl {
   std::vector<int> map_;      ///< entry of K (natural CSC order) -> position in cp_/ci_
   std::vector<double> cx_;    ///< permuted values
   std::vector<int> lp_, parent_, lnz_, flag_, pattern_, li_;
+  std::vector<int> rowptr_, rowcol_, rowpos_;  ///< row k of L: columns i and positions of L(k, i)
   std::vector<double> lx_, d_, y_;
   std::vector<double> psign_;
   double factor_flops_ = 0.0;
@@ -81,6 +70,24 @@ class SparseLdl {
 };
 
 /// The KKT system of one Ipm workspace.
+///
+/// Dense back end (condensed): the orthant rows (inequalities and bounds), whose NT scaling is
+/// diagonal, are eliminated first, as a quasi-definite matrix allows in any order: with
+/// h the scaling of row aᵀ, the x block gets a aᵀ / (h + δ), the x right-hand side a r / (h + δ),
+/// and Δz = (aᵀΔx - r) / (h + δ) is recovered row by row. The remaining matrix
+///
+///   F = [ -(H_soc + δI)   A_soc            0    ]     (second-order rows, x, equality rows;
+///       [ A_socᵀ          P + δI + Σ aaᵀ/(h+δ)  A_eqᵀ ]   dense LDLᵀ in this order)
+///       [ 0               A_eq             -δI  ]
+///
+/// is small for the problems this path is chosen for; it is built from the sparse rows of A.
+///
+/// The last `num_bound_rows` rows of A must be single-entry rows of the last (nonnegative) cone
+/// block: the variable bounds. Their NT scaling is diagonal, so they are eliminated from the
+/// factored matrix: with h_t the (regularized) scaling of bound row t on variable j_t with entry
+/// a_t, the x-block diagonal gets a_t² / h_t, the right-hand side of x_{j_t} gets a_t r_t / h_t,
+/// and Δz_t = (a_t Δx_{j_t} - r_t) / h_t is recovered elementwise. The interface (dimension,
+/// solve, refinement against the unregularized full K) is that of the full system.
 class KktSystem {
  public:
   /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows. With
@@ -88,7 +95,7 @@ class KktSystem {
   /// iteration is clearly smaller.
   void setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones, bool dense,
              double static_reg, double reg_eps, double reg_delta, int max_refine,
-             double refine_reltol, bool pick_cheaper = false);
+             double refine_reltol, bool pick_cheaper = false, int num_bound_rows = 0);
   /// Writes -WᵀW of the current scaling into the (2,2) block.
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
@@ -104,28 +111,72 @@ class KktSystem {
   /// refinement steps. rhs and sol have size n + m and must not alias.
   int solve(const double* rhs, double* sol);
   int dim() const { return N_; }
+  /// Dimension of the factored matrix (bound rows eliminated; dense: n + equality rows).
+  int factored_dim() const { return dense_ ? ddim_ : Nr_; }
   long nnz_kkt() const { return static_cast<long>(rowidx_.size()); }
   /// Entries of L (sparse path) or of its dense lower triangle.
   long nnz_factor() const {
-    return dense_ ? static_cast<long>(N_) * (N_ - 1) / 2 : sparse_ldl_.factor_nnz();
+    return dense_ ? static_cast<long>(ddim_) * (ddim_ - 1) / 2 : sparse_ldl_.factor_nnz();
   }
   bool dense() const { return dense_; }
   int last_dynamic_regularizations() const { return last_dyn_; }
-  /// ∞-norm of the residual of the last solve after refinement, relative to 1 + ‖rhs‖∞.
+  /// ∞-norm of the residual of the last solve after refinement, relative to 1 + ‖rhs‖∞ (NaN when
+  /// max_refine is 0: the residual is then not computed).
   double last_residual() const { return last_err_; }
   double static_regularization() const { return static_reg_; }
 
  private:
-  /// Symmetric pivot order of the dense back end (see DenseLdl).
-  /// Returns perm, sets lead (number of leading inequality pivots) and seg_end (their blocks).
-  std::vector<int> dense_ordering(const ConeSet& cones, int& lead, std::vector<int>& seg_end) const;
-  /// Sets up the dense back end in the order of dense_ordering(); returns the estimated
-  /// multiply-adds of one factorization plus four solves.
-  double setup_dense(const ConeSet& cones);
-  /// y = K0 x with K0 the unregularized matrix.
+  /// Sets up the condensed dense back end; returns the estimated multiply-adds of one
+  /// factorization plus four solves.
+  double setup_dense(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones);
+  /// Builds and factors F (dense back end); returns DenseLdl::factor's count.
+  int factor_dense();
+  /// Dense back end: x = F-based solve of the full system, in place.
+  void dense_solve(double* x) const;
+  /// y = K0 x with K0 the unregularized full matrix (bound rows included).
   void multiply(const double* x, double* y) const;
+  /// x = (K0 + regularization)⁻¹ x in place (full dimension), through the reduced factor.
+  void ldl_solve(double* x) const;
 
   int n_ = 0, m_ = 0, N_ = 0;
+  int mr_ = 0, Nr_ = 0;              ///< rows kept in the factored matrix, its dimension
+  int nb_ = 0;                       ///< eliminated bound rows (rows mr_ .. m_ - 1)
+  std::vector<int> bvar_;            ///< bound row t: its variable
+  std::vector<double> bval_;         ///< bound row t: its (scaled) entry a_t
+  std::vector<double> bh_;           ///< bound row t: current scaling h_t (unregularized)
+  std::vector<double> bhreg_inv_;    ///< 1 / (h_t + δ) of the last factorization
+  std::vector<ConeBlock> rblocks_;   ///< cone blocks of the kept rows
+  mutable std::vector<double> red_;  ///< reduced right-hand side / solution
+
+  /// Dense back end: one orthant row, eliminated through its columns.
+  struct Group {
+    int row = 0;   ///< row of A
+    int cols = 0;  ///< its entries
+    int coff = 0;  ///< offset into gcol_ / gA_ / gB_
+  };
+  /// Dense back end: a second-order block kept as a -(H + δI) block of F.
+  struct SocBlock {
+    int start = 0;  ///< dense index of its first row
+    int dim = 0;
+    int blk = 0;  ///< index in ConeSet::blocks()
+  };
+  std::vector<Group> groups_;
+  std::vector<int> gcol_;           ///< columns of each orthant row
+  std::vector<double> gA_, gB_;     ///< its entries, and them divided by √(h + δ)
+  std::vector<double> gscale_;      ///< 1/√(h + δ) of the last factorization
+  mutable std::vector<double> gv_;  ///< r / √(h + δ) during a solve
+  std::vector<SocBlock> socblk_;
+  std::vector<int> keep_;         ///< rows kept in F: second-order rows, then equality rows
+  std::vector<int> kptr_, kcol_;  ///< their entries of A, by rows
+  std::vector<double> kval_;
+  int nsoc_ = 0;                  ///< second-order rows (dense indices 0 .. nsoc_ - 1)
+  std::vector<int> prow_, pcol_;  ///< lower triangle of P (row ≥ col)
+  std::vector<double> pval_;
+  std::vector<double> dsign_;       ///< +1 on x, -1 on equality rows
+  mutable std::vector<double> dw_;  ///< dense right-hand side
+  int ddim_ = 0;                    ///< n + equality rows
+  bool identity_ = true;            ///< initial point: W = I
+  const ConeSet* cones_ = nullptr;
   bool dense_ = true;
   double static_reg_ = 0.0, reg_eps_ = 0.0, reg_delta_ = 0.0;
   int max_refine_ = 0;
@@ -139,7 +190,6 @@ class KktSystem {
   double last_err_ = 0.0;
   DenseLdl dense_ldl_;
   SparseLdl sparse_ldl_;
-  const ConeSet* cones_layout_ = nullptr;
 };
 
 }  // namespace fmpc::miqp::detail
