@@ -23,6 +23,16 @@ bool fixed(double l, double u) { return u - l <= 1e-7 * std::max(1.0, std::abs(l
 
 }  // namespace
 
+Eigen::VectorXd Disaggregation::restore(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  Eigen::VectorXd out = x.head(n_before);
+  for (const Definition& d : definitions) {
+    double rest = 0.0;
+    for (const auto& [j, a] : d.terms) rest += a * out[j];
+    out[d.w] = (d.b - rest) / d.a_w;
+  }
+  return out;
+}
+
 Eigen::VectorXd Disaggregation::extend(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   Eigen::VectorXd out(n_before + static_cast<int>(copies.size()));
   out.head(n_before) = x;
@@ -85,7 +95,9 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
   prop.setup(p, is_int);
   const std::vector<double> l0(p.lb.data(), p.lb.data() + n), u0(p.ub.data(), p.ub.data() + n);
 
-  std::vector<Triplet> moved;                          // (row, copy index, value)
+  std::set<int> used_blocks;   // blocks already split (each belongs to one shared variable)
+  std::vector<int> zero_rhs;   // rows whose constant moved onto the switching binary
+  std::vector<Triplet> moved;  // (row, copy index, value)
   std::vector<std::pair<int, int>> remove;             // (row, t) entries taken out of A
   std::vector<std::pair<int, std::vector<int>>> sums;  // t and its copies
 
@@ -127,7 +139,13 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
 
     // Per block: the direction of t in the cone, the switching binary.
     std::vector<int> bin;
+    std::vector<std::vector<int>> persp;  // per block: rows whose constant becomes b_i y
+    std::vector<std::vector<int>> defs;   // per block: definition rows of its auxiliaries
     for (const auto& [c, rows] : rows_of) {
+      if (used_blocks.count(c)) {
+        ok = false;
+        break;
+      }
       const auto [first, dim] = blocks[c];
       // dw/dt of the auxiliaries defined through t.
       std::map<int, double> dw;
@@ -165,6 +183,9 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
             base.insert(j);
           }
         }
+      // (An auxiliary appears in several cone rows: its definition row once.)
+      std::sort(def_rows.begin(), def_rows.end());
+      def_rows.erase(std::unique(def_rows.begin(), def_rows.end()), def_rows.end());
       for (int i : def_rows)
         for (RowMajor::InnerIterator jt(R, i); jt; ++jt)
           if (jt.value() != 0.0 && !aux.count(static_cast<int>(jt.col())))
@@ -219,6 +240,23 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
         const double sn = s.tail(dim - 1).norm();
         if (in_bounds && s[0] >= sn - 1e-9 * std::max(1.0, sn)) {
           found = y;
+          // Perspective: when y = 0 fixes every base variable at zero, the block at y = 0
+          // holds for t·d (d in the cone) with its constants dropped, so the constants may be
+          // multiplied by y (the block at y = 1 is unchanged).
+          bool zero = true;
+          for (int j : base)
+            if (std::abs(l[j]) > 1e-12 || std::abs(u[j]) > 1e-7) zero = false;
+          for (int w : aux)
+            if (l0[w] > 0.0 || u0[w] < 0.0) zero = false;
+          std::vector<int> rows_b;
+          if (zero) {
+            for (int r = 0; r < dim; ++r)
+              if (p.b[first + r] != 0.0) rows_b.push_back(first + r);
+            for (int i : def_rows)
+              if (p.b[i] != 0.0) rows_b.push_back(i);
+          }
+          persp.push_back(rows_b);
+          defs.push_back(def_rows);
           break;
         }
       }
@@ -242,6 +280,28 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
     std::vector<int> idx;
     std::size_t k = 0;
     for (const auto& [c, rows] : rows_of) {
+      used_blocks.insert(c);
+      const int y = bin[k];
+      if (!persp[k].empty()) ++out.perspectives;
+      for (int i : defs[k]) {  // postsolve recomputes the auxiliaries from the original rows
+        Disaggregation::Definition def;
+        def.b = p.b[i];
+        for (RowMajor::InnerIterator jt(R, i); jt; ++jt) {
+          if (jt.value() == 0.0) continue;
+          const int j = static_cast<int>(jt.col());
+          if (aux_of(j) == c && def.w < 0) {
+            def.w = j;
+            def.a_w = jt.value();
+          } else {
+            def.terms.emplace_back(j, jt.value());
+          }
+        }
+        out.definitions.push_back(def);
+      }
+      for (int i : persp[k]) {
+        moved.emplace_back(i, y, -p.b[i]);
+        zero_rhs.push_back(i);
+      }
       const int s_var = n + static_cast<int>(out.copies.size());
       out.copies.push_back({t, bin[k++]});
       idx.push_back(s_var);
@@ -276,6 +336,7 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
   A2.setFromTriplets(trip.begin(), trip.end());
   A2.makeCompressed();
   p.A = A2;
+  for (int i : zero_rhs) p.b[i] = 0.0;
   p.b.conservativeResize(m + ns);
   p.b.tail(ns).setZero();
   p.cones.push_back({ConeType::nonnegative, ns});

@@ -16,6 +16,12 @@
 /// Günlük and Linderoth (2010) instead of the max, which a fractional y exploits by spreading a
 /// load over several blocks. The CBLIB sssd-* (service system design) instances have exactly
 /// this form: one congestion variable per facility, one cone per capacity level.
+///
+/// Perspective: when y_k = 0 fixes every other variable of block k at zero, the block at
+/// y_k = 0 reduces to t·d ∈ K (true) once its constants are dropped, so the constants b are
+/// replaced by b·y_k: the block is unchanged at y_k = 1 and still satisfied at y_k = 0, and
+/// the relaxation is the perspective (the strong formulation of the sssd-weak instances,
+/// (1 + t)(t - x) ≥ t² becoming (y + t)(t - x) ≥ t²).
 
 #include <string>
 #include <vector>
@@ -25,14 +31,29 @@
 namespace fmpc::miqp::detail {
 
 struct Disaggregation {
-  int n_before = 0;  ///< variables before; the copies s_k are appended after them
-  int shared = 0;    ///< shared variables t split
+  int n_before = 0;      ///< variables before; the copies s_k are appended after them
+  int shared = 0;        ///< shared variables t split
+  int perspectives = 0;  ///< blocks whose constants were multiplied by their binary
   struct Copy {
     int t = 0;       ///< the shared variable
     int binary = 0;  ///< y_k: s_k = t when y_k = 1, else 0
   };
   std::vector<Copy> copies;  ///< copy k is variable n_before + k
+  /// Definition rows (as before the transformation) of the split blocks' auxiliaries
+  /// w = (b - Σ a_j x_j) / a_w: in the new problem they are defined through s_k (and b y_k).
+  struct Definition {
+    int w = -1;
+    double a_w = 1.0, b = 0.0;
+    std::vector<std::pair<int, double>> terms;  ///< the row's other entries
+  };
+  std::vector<Definition> definitions;
   std::vector<std::string> log;
+
+  /// A point of the problem before the transformation from one of the new problem: the
+  /// copies dropped, the auxiliaries recomputed from their original definitions with t (the
+  /// blocks stay satisfied: t >= s_k and t's direction lies in the cone; at y_k = 0 the block
+  /// holds for every t >= 0).
+  Eigen::VectorXd restore(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   /// Extends a point of the problem before the transformation (s_k = t when y_k rounds to 1).
   Eigen::VectorXd extend(const Eigen::Ref<const Eigen::VectorXd>& x) const;

@@ -653,6 +653,7 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
       d->disagg.n_before = d->prob.num_vars();
     }
     d->res.presolve.epigraphs_disaggregated = d->disagg.shared;
+    d->res.presolve.perspectives = d->disagg.perspectives;
     for (const std::string& s : d->disagg.log) d->res.presolve.log.push_back(s);
   }
   d->n = d->prob.num_vars();
@@ -706,6 +707,13 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
       d->res.presolve.log.push_back("root propagation with SOS1 probing: infeasible");
     } else {
       for (int j = 0; j < n; ++j) {
+        // A continuous variable unbounded on a side stays so in the relaxation: the bound
+        // propagation derives there serves the propagation (fixings) only. Measured: handing
+        // such bounds to the relaxation turned robust_30_0 from 158 into 571 nodes.
+        if (!is_int[j]) {
+          if (!std::isfinite(d->lb[j])) l[j] = d->lb[j];
+          if (!std::isfinite(d->ub[j])) u[j] = d->ub[j];
+        }
         if (l[j] != d->lb[j] || u[j] != d->ub[j]) ++d->res.presolve.bounds_tightened;
         d->lb[j] = l[j];
         d->ub[j] = u[j];
@@ -759,8 +767,7 @@ const BnbResult& BranchAndBound::solve() {
   res.nodes = 0;
   auto finish = [&](MipStatus st, double lower) -> const BnbResult& {
     res.status = st;
-    res.x =
-        d.inc_x.size() > 0 ? d.red.postsolve(d.inc_x.head(d.disagg.n_before)) : Eigen::VectorXd();
+    res.x = d.inc_x.size() > 0 ? d.red.postsolve(d.disagg.restore(d.inc_x)) : Eigen::VectorXd();
     res.objective = d.inc_obj;
     res.best_bound = std::isfinite(d.inc_obj) ? std::min(lower, d.inc_obj) : lower;
     res.gap = std::isfinite(d.inc_obj) ? std::max(0.0, d.gap_of(res.best_bound)) : kInf;
@@ -931,7 +938,8 @@ const BnbResult& BranchAndBound::solve() {
     Node& first_child = prefer_up ? up : down;
     Node& second_child = prefer_up ? down : up;
     open.push(second_child);
-    if (dive_left > 0) {
+    // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
+    if (dive_left > 0 || !std::isfinite(d.inc_obj)) {
       --dive_left;
       dive = std::move(first_child);
     } else {

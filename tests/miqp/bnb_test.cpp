@@ -249,15 +249,19 @@ TEST(BranchAndBound, Sos1GroupsAreDetectedAndBranchedOn) {
 // capacity level k (y_jk, Σ_k y_jk <= `levels_per_facility`), load Σ_i λ_i a_ij = Σ_k μ_k x_jk
 // with x_jk <= y_jk, and a congestion t_j bounded below by one rotated cone per level,
 // (y_jk + t_j)(t_j - x_jk) >= t_j² (t_j >= x/(1 - x) when the level is open), cost w t_j.
-// Variables: t (F), x (F K), then the binaries a (C F), y (F K) last (for enumerate()).
-Problem service_system(int levels_per_facility) {
+// Variables: t (F), x (F K), [w (3 F K)], then the binaries a (C F), y (F K) last (for
+// enumerate()). With `aux` the cone is on auxiliaries w defined by equality rows, as CBLIB
+// writes it; with `weak` the first cone entry is 1 + t instead of y + t (the sssd-weak form,
+// no perspective).
+Problem service_system(int levels_per_facility, bool aux = false, bool weak = false) {
   const int C = 3, F = 2, K = 2;
-  const int nt = F, nx = F * K, na = C * F, ny = F * K;
-  const int n = nt + nx + na + ny;
+  const int nt = F, nx = F * K, nw = aux ? 3 * F * K : 0, na = C * F, ny = F * K;
+  const int n = nt + nx + nw + na + ny;
   auto T = [&](int j) { return j; };
   auto X = [&](int j, int k) { return nt + j * K + k; };
-  auto Aij = [&](int i, int j) { return nt + nx + i * F + j; };
-  auto Y = [&](int j, int k) { return nt + nx + na + j * K + k; };
+  auto W = [&](int j, int k, int e) { return nt + nx + 3 * (j * K + k) + e; };
+  auto Aij = [&](int i, int j) { return nt + nx + nw + i * F + j; };
+  auto Y = [&](int j, int k) { return nt + nx + nw + na + j * K + k; };
   const double lambda[C] = {0.9, 1.3, 0.7};
   const double mu[K] = {1.5, 3.0};
   const double cost[C][F] = {{1.0, 2.5}, {2.0, 0.8}, {1.2, 1.1}};
@@ -294,19 +298,32 @@ Problem service_system(int levels_per_facility) {
   b.add_rows(ConeType::nonnegative, G.sparseView(), g);
   for (int j = 0; j < F; ++j)
     for (int k = 0; k < K; ++k) {
-      // (u, v, w) = (y + t, (t - x)/2, t) = b - A x with b = 0: 2uv >= w².
+      // (u, v, w) = (y + t, (t - x)/2, t) (or 1 + t first): 2uv >= w², as b - A x.
       Eigen::MatrixXd R = Eigen::MatrixXd::Zero(3, n);
-      R(0, Y(j, k)) = -1.0;
+      if (!weak) R(0, Y(j, k)) = -1.0;
       R(0, T(j)) = -1.0;
       R(1, T(j)) = -0.5;
       R(1, X(j, k)) = 0.5;
       R(2, T(j)) = -1.0;
-      b.add_rotated_soc(R.sparseView(), Eigen::VectorXd::Zero(3));
+      Eigen::VectorXd r0 = Eigen::VectorXd::Zero(3);
+      if (weak) r0[0] = 1.0;
+      if (!aux) {
+        b.add_rotated_soc(R.sparseView(), r0);
+        continue;
+      }
+      // w_e = (b - A x)_e as equality rows, the cone on w.
+      Eigen::MatrixXd D = R;
+      for (int e = 0; e < 3; ++e) D(e, W(j, k, e)) = 1.0;
+      b.add_rows(ConeType::zero, D.sparseView(), r0);
+      Eigen::MatrixXd S = Eigen::MatrixXd::Zero(3, n);
+      for (int e = 0; e < 3; ++e) S(e, W(j, k, e)) = -1.0;
+      b.add_rotated_soc(S.sparseView(), Eigen::VectorXd::Zero(3));
     }
   Eigen::VectorXd lb = Eigen::VectorXd::Zero(n), ub = Eigen::VectorXd::Constant(n, kInf);
+  for (int v = nt + nx; v < nt + nx + nw; ++v) lb[v] = -kInf;
   ub.tail(na + ny).setOnes();
   b.set_bounds(lb, ub);
-  for (int v = nt + nx; v < n; ++v) b.set_integer(v);
+  for (int v = nt + nx + nw; v < n; ++v) b.set_integer(v);
   return b.build();
 }
 
@@ -328,6 +345,23 @@ TEST(BranchAndBound, SharedCongestionVariableIsDisaggregatedOverExclusiveLevels)
   const BnbResult a = solve_bnb(p, one), c = solve_bnb(p, one_plain);
   EXPECT_GT(a.best_bound, c.best_bound + 1e-3);
   EXPECT_LE(a.best_bound, r.objective + 1e-7);
+}
+
+TEST(BranchAndBound, DisaggregationThroughAuxiliariesReturnsAFeasiblePointOfTheOriginal) {
+  // Cones on auxiliaries defined by equality rows (the CBF form): the reported x must satisfy
+  // the original definitions w = y + t etc., not the ones through the copies
+  // (expect_matches_enumeration checks the violation on the caller's problem).
+  for (bool weak : {false, true}) {
+    const Problem p = service_system(1, true, weak);
+    const BnbResult r = solve_bnb(p);
+    EXPECT_EQ(r.presolve.epigraphs_disaggregated, 2) << "weak " << weak;
+    // The weak form's constant 1 becomes y (perspective) in each of the four cones.
+    EXPECT_EQ(r.presolve.perspectives, weak ? 4 : 0);
+    expect_matches_enumeration(p, 10);
+    BnbSettings plain;
+    plain.disaggregate = false;
+    expect_matches_enumeration(p, 10, plain);
+  }
 }
 
 TEST(BranchAndBound, SharedVariableIsKeptWhenTheLevelsAreNotExclusive) {

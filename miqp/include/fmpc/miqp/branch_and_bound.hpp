@@ -74,6 +74,7 @@ struct PresolveReport {
   int families_merged = 0;          ///< linked SOS1 families (S and C of one yaw) merged
   int disjunctions_hulled = 0;      ///< big-M piecewise-linear disjunctions given their hull
   int epigraphs_disaggregated = 0;  ///< shared epigraph variables split over switched cones
+  int perspectives = 0;             ///< switched cones given their perspective (constants times y)
   bool infeasible = false;          ///< propagation proved the problem infeasible
   std::vector<std::string> log;     ///< one line per change (capped)
 };
