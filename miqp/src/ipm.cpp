@@ -141,7 +141,7 @@ struct Ipm::Impl {
   double tau = 1.0, kappa = 1.0;
   Eigen::VectorXd Px, Ax, Atz, rx, rz;
   double rtau = 0.0;
-  Eigen::VectorXd rhs, sol1, sol2;
+  Eigen::VectorXd rhs, rhs2, sol1, sol2;
   Eigen::VectorXd dx, dz, ds;
   double dtau = 0.0, dkappa = 0.0;
   Eigen::VectorXd dz_aff_w, ds_aff_winv, dvec, wlds, t1, t2, zaug, saug;
@@ -162,7 +162,8 @@ struct Ipm::Impl {
   bool primal_infeasible() const;
   bool dual_infeasible() const;
   void initial_point();
-  double solve_direction(double f, double dkap, double denom);
+  /// solved: sol2 already holds K⁻¹ of the direction's right-hand side.
+  double solve_direction(double f, double dkap, double denom, bool solved = false);
   double step_to_boundary(double amax) const;
   void finish(Status status, int iters, int refine, int dyn, Clock::time_point t0);
   void run();
@@ -252,6 +253,7 @@ void Ipm::Impl::build(const Problem& problem) {
   zaug.setZero(M);
   saug.setZero(M);
   rhs.setZero(N);
+  rhs2.setZero(N);
   sol1.setZero(N);
   sol2.setZero(N);
   result = Result{};
@@ -376,10 +378,12 @@ void Ipm::Impl::initial_point() {
 /// One Newton direction of the embedding (Clarabel sec. 4): with sol1 = K⁻¹[-q; b] and
 /// wlds = W(λ \ d_s) already set, solves K [x2; z2] = [-f rx; -f rz + wlds] and recovers
 /// Δτ from the τ-row; Δs = -W(λ\d_s + WΔz), Δκ = -(d_κ + κΔτ)/τ. Returns Δτ.
-double Ipm::Impl::solve_direction(double f, double dkap, double denom) {
-  rhs.head(n) = -f * rx;
-  rhs.tail(M) = -f * rz + wlds;
-  kkt.solve(rhs.data(), sol2.data());
+double Ipm::Impl::solve_direction(double f, double dkap, double denom, bool solved) {
+  if (!solved) {
+    rhs.head(n) = -f * rx;
+    rhs.tail(M) = -f * rz + wlds;
+    kkt.solve(rhs.data(), sol2.data());
+  }
   // τ-row: (q + 2Pξ)ᵀΔx + bᵀΔz - ξᵀPξ Δτ + Δκ = -f rτ, ξ = x/τ.
   const double num = -f * rtau + dkap / tau - q.dot(sol2.head(n)) -
                      2.0 * Px.dot(sol2.head(n)) / tau - b.dot(sol2.tail(M));
@@ -552,9 +556,17 @@ void Ipm::Impl::run() {
         return true;
       }
       dyn += kkt.last_dynamic_regularizations();
+      // sol1 = K⁻¹ [-q; b] and the predictor's K⁻¹ [-r_x; -r_z + s] in one pass over the factor.
+      // Predictor (affine) step: d_s = λ∘λ, so W(λ\d_s) = Wλ = s; d_κ = κτ.
+      wlds = s;
+      for (const ConeBlock& blk : cones.blocks()) {
+        if (blk.type == ConeType::zero) wlds.segment(blk.offset, blk.dim).setZero();
+      }
       rhs.head(n) = -q;
       rhs.tail(M) = b;
-      refine += kkt.solve(rhs.data(), sol1.data());
+      rhs2.head(n) = -rx;
+      rhs2.tail(M) = wlds - rz;
+      refine += kkt.solve2(rhs.data(), sol1.data(), rhs2.data(), sol2.data());
 
       // Denominator of the τ-row after eliminating (Δx, Δz): always negative in exact arithmetic,
       // -(‖x1 - ξ‖²_P + z1ᵀHz1 + κ/τ); fall back to that form when rounding flips its sign.
@@ -576,12 +588,7 @@ void Ipm::Impl::run() {
         if (!(denom < 0.0)) denom = -kappa / tau - 1e-300;
       }
 
-      // Predictor (affine) step: d_s = λ∘λ, so W(λ\d_s) = Wλ = s; d_κ = κτ.
-      wlds = s;
-      for (const ConeBlock& blk : cones.blocks()) {
-        if (blk.type == ConeType::zero) wlds.segment(blk.offset, blk.dim).setZero();
-      }
-      solve_direction(1.0, kappa * tau, denom);
+      solve_direction(1.0, kappa * tau, denom, /*solved=*/true);
       const double alpha_aff = std::min(1.0, step_to_boundary(1.0));
       const double sigma = std::pow(1.0 - alpha_aff, 3);
       const double dtau_aff = dtau, dkappa_aff = dkappa;

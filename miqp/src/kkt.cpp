@@ -183,6 +183,7 @@ bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector
   }
   psign_.assign(n, 1.0);
   work_.assign(n, 0.0);
+  work2_.assign(n, 0.0);
   return true;
 }
 
@@ -238,6 +239,42 @@ void SparseLdl::solve(double* x) const {
     w[j] = acc;
   }
   for (int k = 0; k < n; ++k) x[perm_[k]] = w[k];
+}
+
+void SparseLdl::solve2(double* x1, double* x2) const {
+  const int n = n_;
+  double* w = work_.data();
+  double* v = work2_.data();
+  for (int k = 0; k < n; ++k) {
+    w[k] = x1[perm_[k]];
+    v[k] = x2[perm_[k]];
+  }
+  for (int j = 0; j < n; ++j) {
+    const double wj = w[j], vj = v[j];
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) {
+      const int i = li_[p];
+      w[i] -= lx_[p] * wj;
+      v[i] -= lx_[p] * vj;
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    w[j] /= d_[j];
+    v[j] /= d_[j];
+  }
+  for (int j = n - 1; j >= 0; --j) {
+    double a = w[j], b = v[j];
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) {
+      const int i = li_[p];
+      a -= lx_[p] * w[i];
+      b -= lx_[p] * v[i];
+    }
+    w[j] = a;
+    v[j] = b;
+  }
+  for (int k = 0; k < n; ++k) {
+    x1[perm_[k]] = w[k];
+    x2[perm_[k]] = v[k];
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -330,6 +367,7 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   dx_.assign(N_, 0.0);
   tmp_.assign(N_, 0.0);
   red_.assign(Nr_, 0.0);
+  red2_.assign(Nr_, 0.0);
   if (dense_ && pick_cheaper) {
     const double dense_work = setup_dense(P, A, cones);
     if (sparse_ldl_.setup(Nr_, colptr_, rowidx_)) {
@@ -614,6 +652,43 @@ void KktSystem::ldl_solve(double* x) const {
     x[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x[Nr_ + t]) * bhreg_inv_[t];
   }
   std::copy(w, w + Nr_, x);
+}
+
+void KktSystem::ldl_solve2(double* x1, double* x2) const {
+  if (dense_) {
+    dense_solve(x1);
+    dense_solve(x2);
+    return;
+  }
+  if (nb_ == 0) {
+    sparse_ldl_.solve2(x1, x2);
+    return;
+  }
+  double* w = red_.data();
+  double* v = red2_.data();
+  std::copy(x1, x1 + Nr_, w);
+  std::copy(x2, x2 + Nr_, v);
+  for (int t = 0; t < nb_; ++t) {
+    const double g = bval_[t] * bhreg_inv_[t];
+    w[bvar_[t]] += g * x1[Nr_ + t];
+    v[bvar_[t]] += g * x2[Nr_ + t];
+  }
+  sparse_ldl_.solve2(w, v);
+  for (int t = 0; t < nb_; ++t) {
+    x1[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x1[Nr_ + t]) * bhreg_inv_[t];
+    x2[Nr_ + t] = (bval_[t] * v[bvar_[t]] - x2[Nr_ + t]) * bhreg_inv_[t];
+  }
+  std::copy(w, w + Nr_, x1);
+  std::copy(v, v + Nr_, x2);
+}
+
+int KktSystem::solve2(const double* rhs1, double* sol1, const double* rhs2, double* sol2) {
+  if (max_refine_ > 0) return solve(rhs1, sol1) + solve(rhs2, sol2);
+  std::copy(rhs1, rhs1 + N_, sol1);
+  std::copy(rhs2, rhs2 + N_, sol2);
+  ldl_solve2(sol1, sol2);
+  last_err_ = std::numeric_limits<double>::quiet_NaN();
+  return 0;
 }
 
 int KktSystem::solve(const double* rhs, double* sol) {

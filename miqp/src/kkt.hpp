@@ -51,6 +51,8 @@ class SparseLdl {
   int factor(const std::vector<double>& val, const std::vector<double>& sign, double reg_eps,
              double reg_delta, std::chrono::steady_clock::time_point deadline);
   void solve(double* x) const;
+  /// Two right-hand sides in one pass over the factor.
+  void solve2(double* x1, double* x2) const;
   long factor_nnz() const { return static_cast<long>(li_.size()); }
   /// Multiply-adds of one numeric factorization (sum of squared column counts of L).
   double factor_flops() const { return factor_flops_; }
@@ -66,7 +68,7 @@ class SparseLdl {
   std::vector<double> lx_, d_, y_;
   std::vector<double> psign_;
   double factor_flops_ = 0.0;
-  mutable std::vector<double> work_;
+  mutable std::vector<double> work_, work2_;
 };
 
 /// The KKT system of one Ipm workspace.
@@ -110,6 +112,9 @@ class KktSystem {
   /// sol = K⁻¹ rhs with iterative refinement against the unregularized K; returns the number of
   /// refinement steps. rhs and sol have size n + m and must not alias.
   int solve(const double* rhs, double* sol);
+  /// Two solves; without refinement (max_refine 0) both right-hand sides share one pass over
+  /// the factor. Returns the refinement steps of both.
+  int solve2(const double* rhs1, double* sol1, const double* rhs2, double* sol2);
   int dim() const { return N_; }
   /// Dimension of the factored matrix (bound rows eliminated; dense: n + equality rows).
   int factored_dim() const { return dense_ ? ddim_ : Nr_; }
@@ -137,16 +142,18 @@ class KktSystem {
   void multiply(const double* x, double* y) const;
   /// x = (K0 + regularization)⁻¹ x in place (full dimension), through the reduced factor.
   void ldl_solve(double* x) const;
+  /// ldl_solve of two vectors (one pass over the sparse factor).
+  void ldl_solve2(double* x1, double* x2) const;
 
   int n_ = 0, m_ = 0, N_ = 0;
-  int mr_ = 0, Nr_ = 0;              ///< rows kept in the factored matrix, its dimension
-  int nb_ = 0;                       ///< eliminated bound rows (rows mr_ .. m_ - 1)
-  std::vector<int> bvar_;            ///< bound row t: its variable
-  std::vector<double> bval_;         ///< bound row t: its (scaled) entry a_t
-  std::vector<double> bh_;           ///< bound row t: current scaling h_t (unregularized)
-  std::vector<double> bhreg_inv_;    ///< 1 / (h_t + δ) of the last factorization
-  std::vector<ConeBlock> rblocks_;   ///< cone blocks of the kept rows
-  mutable std::vector<double> red_;  ///< reduced right-hand side / solution
+  int mr_ = 0, Nr_ = 0;                     ///< rows kept in the factored matrix, its dimension
+  int nb_ = 0;                              ///< eliminated bound rows (rows mr_ .. m_ - 1)
+  std::vector<int> bvar_;                   ///< bound row t: its variable
+  std::vector<double> bval_;                ///< bound row t: its (scaled) entry a_t
+  std::vector<double> bh_;                  ///< bound row t: current scaling h_t (unregularized)
+  std::vector<double> bhreg_inv_;           ///< 1 / (h_t + δ) of the last factorization
+  std::vector<ConeBlock> rblocks_;          ///< cone blocks of the kept rows
+  mutable std::vector<double> red_, red2_;  ///< reduced right-hand sides / solutions
 
   /// Dense back end: one orthant row, eliminated through its columns.
   struct Group {

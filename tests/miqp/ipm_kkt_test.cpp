@@ -1,6 +1,6 @@
-// The KKT system of the interior point on both back ends, with the bound rows eliminated from
-// the factored matrix (and, on the dense back end, every orthant row condensed into the x block):
-// its solutions must be those of the full regularized matrix
+// The KKT system of the interior point on both back ends (one and two right-hand sides), with the
+// bound rows eliminated from the factored matrix (and, on the dense back end, every orthant row
+// condensed into the x block): its solutions must be those of the full regularized matrix
 //
 //   [ P + δI   Aᵀ         ]
 //   [ A        -(H + δI)  ]     (zero-cone rows: -δ)
@@ -161,6 +161,14 @@ TEST_P(IpmKkt, EliminatedAndCondensedSolvesMatchTheFullRegularizedMatrix) {
           << (dense ? "dense" : "sparse") << ", " << nbound << " bound rows";
       EXPECT_LT((K * sol - rhs).lpNorm<Eigen::Infinity>(), 1e-8 * (1.0 + K.norm()))
           << (dense ? "dense" : "sparse") << ", " << nbound << " bound rows";
+      // Two right-hand sides in one pass: the same solutions.
+      const Eigen::VectorXd rhs2 = K * Eigen::VectorXd::LinSpaced(c.n + c.m, -1.0, 2.0);
+      const Eigen::VectorXd ref2 = K.fullPivLu().solve(rhs2);
+      Eigen::VectorXd s1(c.n + c.m), s2(c.n + c.m);
+      kkt.solve2(rhs.data(), s1.data(), rhs2.data(), s2.data());
+      EXPECT_LT((s1 - ref).lpNorm<Eigen::Infinity>(), 1e-7 * scale);
+      EXPECT_LT((s2 - ref2).lpNorm<Eigen::Infinity>(),
+                1e-7 * (1.0 + ref2.lpNorm<Eigen::Infinity>()));
     }
   }
 }
