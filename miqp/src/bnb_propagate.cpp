@@ -45,6 +45,18 @@ void Propagator::setup(const Problem& p, const std::vector<char>& is_int) {
   pu_.assign(n_, 0.0);
   ul_.assign(n_, 0.0);
   uu_.assign(n_, 0.0);
+  // Column structure.
+  const int rows = static_cast<int>(rhs_.size());
+  cp_.assign(n_ + 1, 0);
+  for (int j : ci_) ++cp_[j + 1];
+  for (int j = 0; j < n_; ++j) cp_[j + 1] += cp_[j];
+  ri_.assign(ci_.size(), 0);
+  std::vector<int> fill(cp_.begin(), cp_.end() - 1);
+  for (int r = 0; r < rows; ++r)
+    for (int p = rp_[r]; p < rp_[r + 1]; ++p) ri_[fill[ci_[p]]++] = r;
+  dirty_.assign(rows, 0);
+  pending_.assign(rows, 0);
+  last_valid_ = false;
 }
 
 bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vector<double>& u,
@@ -87,6 +99,7 @@ bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vecto
       if (!std::isfinite(u[j]) || limit < u[j] - kMinImprovement * (1.0 + std::abs(u[j]))) {
         u[j] = limit;
         changed = true;
+        mark_var(j);
       }
     } else {
       if (is_int_[j])
@@ -97,6 +110,7 @@ bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vecto
       if (!std::isfinite(l[j]) || limit > l[j] + kMinImprovement * (1.0 + std::abs(l[j]))) {
         l[j] = limit;
         changed = true;
+        mark_var(j);
       }
     }
     if (l[j] > u[j]) {
@@ -108,21 +122,48 @@ bool Propagator::row_pass(int r, double sign, std::vector<double>& l, std::vecto
   return true;
 }
 
-bool Propagator::propagate(std::vector<double>& l, std::vector<double>& u, int passes) const {
+bool Propagator::run(std::vector<double>& l, std::vector<double>& u, int passes) const {
   const int rows = static_cast<int>(rhs_.size());
   for (int pass = 0; pass < passes; ++pass) {
-    bool changed = false;
+    bool any = false;
     for (int r = 0; r < rows; ++r) {
+      if (!dirty_[r]) continue;
+      dirty_[r] = 0;
+      any = true;
+      bool changed = false;
       if (!row_pass(r, 1.0, l, u, changed)) return false;
       if (two_sided_[r] && !row_pass(r, -1.0, l, u, changed)) return false;
     }
-    if (!changed) break;
+    if (!any) break;
   }
   return true;
 }
 
+bool Propagator::propagate(std::vector<double>& l, std::vector<double>& u, int passes) const {
+  std::fill(dirty_.begin(), dirty_.end(), 1);
+  const bool ok = run(l, u, passes);
+  last_valid_ = ok;
+  if (ok) {
+    pending_ = dirty_;
+    last_l_ = l;
+    last_u_ = u;
+  }
+  std::fill(dirty_.begin(), dirty_.end(), 0);
+  return ok;
+}
+
 bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
                             const std::vector<std::vector<int>>& groups, int passes) const {
+  // Rows that a probe must visit besides those of the group's members: the ones propagate()
+  // left unvisited for exactly these bounds, else all; plus those of variables moved since.
+  if (last_valid_ && l == last_l_ && u == last_u_)
+    base_ = pending_;
+  else
+    base_.assign(rhs_.size(), 1);
+  auto mark_base = [&](int j) {
+    for (int p = cp_[j]; p < cp_[j + 1]; ++p) base_[ri_[p]] = 1;
+  };
+  last_valid_ = false;
   for (const std::vector<int>& g : groups) {
     int free_members = 0;
     for (int k : g)
@@ -137,8 +178,13 @@ bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
       pl_[k] = std::max(pl_[k], 1.0);
       for (int o : g)
         if (o != k) pu_[o] = std::min(pu_[o], 0.0);
-      if (!propagate(pl_, pu_, passes)) {
+      dirty_ = base_;
+      for (int o : g) mark_var(o);
+      const bool ok = run(pl_, pu_, passes);
+      std::fill(dirty_.begin(), dirty_.end(), 0);
+      if (!ok) {
         u[k] = 0.0;  // this member cannot be the one: fixed to zero
+        mark_base(k);
         if (l[k] > 0.5) return false;
         continue;
       }
@@ -155,8 +201,10 @@ bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
     }
     if (!any) return false;
     for (int j = 0; j < n_; ++j) {
-      l[j] = std::max(l[j], ul_[j]);
-      u[j] = std::min(u[j], uu_[j]);
+      const double nl = std::max(l[j], ul_[j]), nu = std::min(u[j], uu_[j]);
+      if (nl != l[j] || nu != u[j]) mark_base(j);
+      l[j] = nl;
+      u[j] = nu;
     }
   }
   return true;

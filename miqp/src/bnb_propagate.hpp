@@ -34,11 +34,25 @@ class Propagator {
  private:
   int n_ = 0;
   std::vector<int> rp_, ci_;  // row-major linear rows: row r has entries [rp_[r], rp_[r+1])
+  std::vector<int> cp_, ri_;  // the same by column: variable j is in rows [cp_[j], cp_[j+1])
   std::vector<double> val_, rhs_;
   std::vector<char> two_sided_;  // zero-cone row: also -aᵀx ≤ -β
   std::vector<char> is_int_;
   mutable std::vector<double> pl_, pu_, ul_, uu_;  // probing scratch
+  // Event-driven sweeps: a row is visited again only when one of its variables' bounds
+  // moved. `dirty_` marks rows still to visit; `pending_` the rows left dirty when the last
+  // propagate() stopped at its pass limit, for the bounds `last_l_`, `last_u_` it returned.
+  mutable std::vector<char> dirty_, pending_, base_;
+  mutable std::vector<double> last_l_, last_u_;
+  mutable bool last_valid_ = false;
 
+  /// Processes the rows r in order; a bound change of variable j marks j's rows dirty (those
+  /// after r in this round, those before in the next), so each round does what a full sweep
+  /// would (a row whose bounds did not move derives nothing new). At most `passes` rounds.
+  bool run(std::vector<double>& l, std::vector<double>& u, int passes) const;
+  void mark_var(int j) const {
+    for (int p = cp_[j]; p < cp_[j + 1]; ++p) dirty_[ri_[p]] = 1;
+  }
   bool row_pass(int r, double sign, std::vector<double>& l, std::vector<double>& u,
                 bool& changed) const;
 };

@@ -62,7 +62,8 @@ struct NodeOrder {
 };
 
 struct Relaxation {
-  enum class Kind { solved, infeasible, unbounded, failed } kind = Kind::failed;
+  /// cutoff: stopped early with a dual bound (objective) at which the node is pruned.
+  enum class Kind { solved, infeasible, unbounded, failed, cutoff } kind = Kind::failed;
   double objective = kInf;
   Eigen::VectorXd x;
 };
@@ -104,7 +105,15 @@ struct BranchAndBound::Impl {
   // ------------------------------------------------------------------ relaxations
   /// Propagates the node's bounds (fixings found are written back to nlb/nub so children
   /// inherit them), then solves its relaxation.
-  Relaxation solve_node(std::vector<double>& nlb, std::vector<double>& nub);
+  /// `cutoff`: objective at which the node would be pruned (the IPM may stop once a dual
+  /// bound exceeds it); +inf for solves whose solution is needed (strong branching).
+  Relaxation solve_node(std::vector<double>& nlb, std::vector<double>& nub, double cutoff = kInf);
+  /// The relaxation value from which a node is pruned by the current incumbent (gap_closed).
+  double cutoff_value() const {
+    if (!std::isfinite(inc_obj)) return kInf;
+    return inc_obj -
+           std::max(set.abs_gap, set.rel_gap * std::max(1.0, std::abs(inc_obj - r_original)));
+  }
   /// Propagation and SOS1 probing on full bounds; false when infeasible.
   bool propagate_bounds(std::vector<double>& l, std::vector<double>& u) const {
     if (!set.presolve) return true;
@@ -328,7 +337,8 @@ void BranchAndBound::Impl::detect_sos1() {
 
 // ==================================================================== relaxations
 
-Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub) {
+Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub,
+                                            double cutoff) {
   Relaxation out;
   std::vector<double>& pl = node_l;
   std::vector<double>& pu = node_u;
@@ -355,9 +365,18 @@ Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vecto
     u[j] = std::isfinite(ub[j]) ? pu[j] : ub[j];
   }
   ipm.update_bounds(l, u);
+  // Early termination (issue 3): a margin keeps the cutoff strictly inside the prune region.
+  ipm.set_dual_cutoff(std::isfinite(cutoff) && set.early_termination
+                          ? cutoff + 1e-9 * std::max(1.0, std::abs(cutoff))
+                          : kInf);
   const Result& r = ipm.solve();
   ++res.relaxations;
   switch (r.status) {
+    case Status::cutoff:
+      ++res.early_terminations;
+      out.kind = Relaxation::Kind::cutoff;
+      out.objective = r.info.dual_objective;
+      break;
     case Status::solved:
     case Status::almost_solved:
       out.kind = Relaxation::Kind::solved;
@@ -811,7 +830,11 @@ const BnbResult& BranchAndBound::solve() {
       continue;
     }
     ++res.nodes;
-    const Relaxation rel = d.solve_node(node.lb, node.ub);
+    const Relaxation rel = d.solve_node(node.lb, node.ub, d.cutoff_value());
+    if (rel.kind == Relaxation::Kind::cutoff) {
+      pruned_min = std::min(pruned_min, std::max(rel.objective, node.bound));
+      continue;
+    }
     if (rel.kind == Relaxation::Kind::unbounded) {
       // Integer bounds are finite: an unbounded relaxation means an unbounded continuous ray.
       return finish(MipStatus::unbounded, -kInf);

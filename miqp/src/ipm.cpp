@@ -62,6 +62,8 @@ void validate_settings(const IpmSettings& s) {
   nonneg("reduced_eps_rel", s.reduced_eps_rel);
   if (s.max_iterations < 0) fail("IpmSettings::max_iterations", "a value >= 0", s.max_iterations);
   if (std::isnan(s.time_limit_s)) fail("IpmSettings::time_limit_s", "a number", s.time_limit_s);
+  if (std::isnan(s.dual_cutoff))
+    fail("IpmSettings::dual_cutoff", "a number or +inf", s.dual_cutoff);
   if (s.equilibrate_iterations < 0) {
     fail("IpmSettings::equilibrate_iterations", "a value >= 0", s.equilibrate_iterations);
   }
@@ -506,6 +508,10 @@ void Ipm::Impl::run() {
             "%3d  pobj % .8e  dobj % .8e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  k/t %.1e\n",
             iter, met.pobj + r, met.dobj + r, met.pres, met.dres, met.gap, mu, kappa / tau);
       }
+      if (met.dobj + r > st.dual_cutoff && met.dres <= st.eps_abs + st.eps_rel * met.dres_ref) {
+        finish(Status::cutoff, iter, refine, dyn, t0);
+        return false;
+      }
       if (converged(st.eps_abs, st.eps_rel)) {
         finish(Status::solved, iter, refine, dyn, t0);
         return false;
@@ -735,6 +741,14 @@ const Result& Ipm::solve() {
 const Result& Ipm::result() const { return impl_->result; }
 
 const IpmSettings& Ipm::settings() const { return impl_->settings; }
+
+void Ipm::set_dual_cutoff(double cutoff) {
+  if (!impl_ || !impl_->ready)
+    throw std::invalid_argument("Ipm::set_dual_cutoff: expected setup() first, got none");
+  if (std::isnan(cutoff))
+    throw std::invalid_argument("Ipm::set_dual_cutoff: expected a number or +inf, got nan");
+  impl_->settings.dual_cutoff = cutoff;
+}
 
 Result solve_ipm(const Problem& problem, const IpmSettings& settings) {
   Ipm ipm;

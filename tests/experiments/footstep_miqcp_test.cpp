@@ -65,6 +65,7 @@ TEST_P(FootstepBnb, BranchAndBoundMatchesSegmentEnumeration) {
   for (bool hull : {true, false}) {
     miqp::BnbSettings s;
     s.hull_disjunctions = hull;
+    s.early_termination = hull;  // with the hull: node solves may stop at their dual bound
     const miqp::BnbResult r = miqp::solve_bnb(back, s);
     ASSERT_EQ(r.status, miqp::MipStatus::optimal) << to_string(r.status) << " hull " << hull;
     EXPECT_NEAR(r.objective, ref.objective, 1e-5 * std::max(1.0, std::abs(ref.objective)))

@@ -52,6 +52,9 @@ struct BnbSettings {
   /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").
   bool hull_disjunctions = true;
   bool rounding_heuristic = true;
+  /// A node's interior-point solve stops once a dual-feasible iterate's objective proves the
+  /// node prunable by the incumbent (IpmSettings::dual_cutoff).
+  bool early_termination = true;
   bool verbose = false;
   /// Relaxation settings. Defaults for the search: tolerances 1e-8 (node bounds are the
   /// smaller of the primal and dual objectives, accurate far below the 1e-6 gap) and no
@@ -90,6 +93,7 @@ struct BnbResult {
   double solve_time_s = 0.0;
   int incumbent_updates = 0;
   long propagation_prunes = 0;  ///< nodes found infeasible by bound propagation (no solve)
+  long early_terminations = 0;  ///< node solves stopped early by their dual bound (cutoff)
   PresolveReport presolve;
 };
 

@@ -2,6 +2,7 @@
 /// @file ipm.hpp
 /// Primal-dual interior-point solver for QPs with second-order cones (see docs/miqp.md).
 
+#include <limits>
 #include <memory>
 
 #include "fmpc/miqp/problem.hpp"
@@ -45,6 +46,10 @@ struct IpmSettings {
   KktBackend kkt = KktBackend::automatic;
   int dense_threshold = 300;  ///< automatic: dense when n + m is at most this
   bool verbose = false;
+  /// Early termination for branch-and-bound nodes: stop with Status::cutoff as soon as an
+  /// iterate's dual residual meets the tolerances and its dual objective (incl. r) exceeds
+  /// this (weak duality: every feasible point costs at least that much). +inf: never.
+  double dual_cutoff = std::numeric_limits<double>::infinity();
 };
 
 /// Interior-point solver. setup() validates, scales and allocates; solve() runs the iterations.
@@ -67,6 +72,8 @@ class Ipm {
   void update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
                      const Eigen::Ref<const Eigen::VectorXd>& ub);
   const Result& solve();
+  /// Changes IpmSettings::dual_cutoff for the following solves.
+  void set_dual_cutoff(double cutoff);
   const Result& result() const;
   const IpmSettings& settings() const;
 

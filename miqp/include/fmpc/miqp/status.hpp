@@ -15,6 +15,9 @@ enum class Status {
   max_iterations,     ///< iteration limit reached
   time_limit,         ///< wall-clock limit reached
   numerical_error,    ///< the KKT system could not be factored or the iterates broke down
+  /// Stopped early on request: a dual-feasible iterate (dual residual within the tolerances)
+  /// proved the optimum above IpmSettings::dual_cutoff (info.dual_objective is that bound).
+  cutoff,
 };
 
 /// Outcome of a mixed-integer solve.
@@ -45,6 +48,8 @@ constexpr std::string_view to_string(Status s) {
       return "time_limit";
     case Status::numerical_error:
       return "numerical_error";
+    case Status::cutoff:
+      return "cutoff";
   }
   return "unknown";
 }
