@@ -121,8 +121,11 @@ struct BranchAndBound::Impl {
     if (!sos1_vars.empty() && !prop.probe_sos1(l, u, sos1_vars, kPropagationPasses)) return false;
     return prop.propagate(l, u, kPropagationPasses);
   }
+  /// `status` (optional) receives the outcome of the continuous solve (solved when the
+  /// candidate was accepted without one, primal_infeasible when the assignment has none) and
+  /// `bound` the smaller of its primal and dual objectives (+inf when infeasible).
   std::optional<std::pair<double, Eigen::VectorXd>> evaluate_assignment(
-      const Eigen::VectorXd& x_int_full);
+      const Eigen::VectorXd& x_int_full, Status* status = nullptr, double* bound = nullptr);
   void try_incumbent(const Eigen::VectorXd& x);
   bool out_of_time() {
     if (set.time_limit_s > 0.0 && seconds_since(t0) >= set.time_limit_s) time_up = true;
@@ -418,7 +421,9 @@ Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vecto
 }
 
 std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate_assignment(
-    const Eigen::VectorXd& x_in) {
+    const Eigen::VectorXd& x_in, Status* status, double* bound) {
+  if (status) *status = Status::numerical_error;
+  if (bound) *bound = -kInf;
   // Fix the integers at their rounded values and optimize the continuous part of the problem
   // with them substituted out (an exact, interior-rich problem instead of lb = ub rows).
   Eigen::VectorXd xi = Eigen::VectorXd::Zero(n);
@@ -432,8 +437,10 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
     // as it is (integers rounded) when it satisfies the rows, without another solve.
     Eigen::VectorXd xr = x_in;
     for (int j : ints) xr[j] = xi[j];
-    if (prob.constraint_violation(xr).scaled <= kDirectAcceptViolation)
+    if (prob.constraint_violation(xr).scaled <= kDirectAcceptViolation) {
+      if (status) *status = Status::solved;
       return std::make_pair(prob.objective(xr), xr);
+    }
   }
   std::vector<int> cont;
   for (int j = 0; j < n; ++j)
@@ -459,6 +466,11 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
     s.time_limit_s = 0.0;
     const Result r = solve_ipm(p, s);
     ++res.relaxations;
+    if (status) *status = r.status;
+    if (bound)
+      *bound = r.status == Status::primal_infeasible
+                   ? kInf
+                   : std::min(r.info.objective, r.info.dual_objective);
     if (!has_solution(r.status)) return std::nullopt;
     for (int c = 0; c < nc; ++c) x[cont[c]] = r.x[c];
   }
@@ -855,6 +867,42 @@ const BnbResult& BranchAndBound::solve() {
           break;
         }
       if (k < 0) {
+        // Every integer is fixed: the node is the convex problem of its continuous part.
+        // Solve that directly (integers substituted out, a fresh workspace) before giving up:
+        // its optimum is then known exactly, or it is proven infeasible.
+        Eigen::VectorXd xl = Eigen::VectorXd::Zero(d.n);
+        for (std::size_t i = 0; i < ni; ++i) xl[d.ints[i]] = node.lb[i];
+        Status leaf = Status::numerical_error;
+        double leaf_bound = -kInf;
+        const auto e = d.evaluate_assignment(xl, &leaf, &leaf_bound);
+        if (e) {
+          ++res.leaves_solved_directly;
+          if (e->first < d.inc_obj) {
+            d.inc_obj = e->first;
+            d.inc_x = e->second;
+            ++res.incumbent_updates;
+          }
+          continue;
+        }
+        if (leaf == Status::primal_infeasible) {
+          ++res.leaves_solved_directly;
+          continue;
+        }
+        // Solved only to the reduced tolerances (its point violates the rows by more than
+        // 1e-6): still prunable when its bound clears the incumbent by far more than the
+        // reduced tolerances (IpmSettings::reduced_eps_rel) could move it.
+        const double slack =
+            10.0 * (d.set.ipm.reduced_eps_abs +
+                    d.set.ipm.reduced_eps_rel * std::max(1.0, std::abs(leaf_bound)));
+        if (has_solution(leaf) && std::isfinite(leaf_bound) &&
+            leaf_bound - slack > d.cutoff_value()) {
+          ++res.leaves_solved_directly;
+          pruned_min = std::min(pruned_min, leaf_bound - slack);
+          continue;
+        }
+        if (d.set.verbose)
+          std::cerr << "bnb: leaf unresolved (direct solve: " << to_string(leaf) << ", bound "
+                    << leaf_bound << ", incumbent " << d.inc_obj << ")\n";
         unresolved = true;
         continue;
       }

@@ -50,5 +50,10 @@ INSTANTIATE_TEST_SUITE_P(Smallest, CblibSubset,
                          ::testing::Values("classical_20_0", "estein4_A", "estein4_B",
                                            "estein4_C"));
 
+// clay0203h (139 variables, under a second): a leaf whose node relaxation fails in both
+// attempts; the search then solves it directly with its integers substituted out (reduced
+// tolerances only, pruned by a clear margin). Before that fallback it ended in numerical_error.
+INSTANTIATE_TEST_SUITE_P(FailedLeaf, CblibSubset, ::testing::Values("clay0203h"));
+
 }  // namespace
 }  // namespace fmpc::miqp

@@ -94,6 +94,9 @@ struct BnbResult {
   int incumbent_updates = 0;
   long propagation_prunes = 0;  ///< nodes found infeasible by bound propagation (no solve)
   long early_terminations = 0;  ///< node solves stopped early by their dual bound (cutoff)
+  /// Leaves (every integer fixed) whose relaxation failed and that were solved directly with
+  /// the integers substituted out (optimum or infeasibility), instead of ending unresolved.
+  long leaves_solved_directly = 0;
   PresolveReport presolve;
 };
 
