@@ -160,9 +160,6 @@ bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
     base_ = pending_;
   else
     base_.assign(rhs_.size(), 1);
-  auto mark_base = [&](int j) {
-    for (int p = cp_[j]; p < cp_[j + 1]; ++p) base_[ri_[p]] = 1;
-  };
   last_valid_ = false;
   for (const std::vector<int>& g : groups) {
     int free_members = 0;
@@ -184,7 +181,7 @@ bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
       std::fill(dirty_.begin(), dirty_.end(), 0);
       if (!ok) {
         u[k] = 0.0;  // this member cannot be the one: fixed to zero
-        mark_base(k);
+        mark_rows(k, base_);
         if (l[k] > 0.5) return false;
         continue;
       }
@@ -202,7 +199,7 @@ bool Propagator::probe_sos1(std::vector<double>& l, std::vector<double>& u,
     if (!any) return false;
     for (int j = 0; j < n_; ++j) {
       const double nl = std::max(l[j], ul_[j]), nu = std::min(u[j], uu_[j]);
-      if (nl != l[j] || nu != u[j]) mark_base(j);
+      if (nl != l[j] || nu != u[j]) mark_rows(j, base_);
       l[j] = nl;
       u[j] = nu;
     }

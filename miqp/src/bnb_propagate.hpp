@@ -50,9 +50,11 @@ class Propagator {
   /// after r in this round, those before in the next), so each round does what a full sweep
   /// would (a row whose bounds did not move derives nothing new). At most `passes` rounds.
   bool run(std::vector<double>& l, std::vector<double>& u, int passes) const;
-  void mark_var(int j) const {
-    for (int p = cp_[j]; p < cp_[j + 1]; ++p) dirty_[ri_[p]] = 1;
+  /// Flags every row of variable j in `rows` (dirty_ or base_).
+  void mark_rows(int j, std::vector<char>& rows) const {
+    for (int p = cp_[j]; p < cp_[j + 1]; ++p) rows[ri_[p]] = 1;
   }
+  void mark_var(int j) const { mark_rows(j, dirty_); }
   bool row_pass(int r, double sign, std::vector<double>& l, std::vector<double>& u,
                 bool& changed) const;
 };

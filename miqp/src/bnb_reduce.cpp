@@ -522,10 +522,6 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       for (int z : h.z) rec.z_r.push_back(new_index[z]);
       rec.lo = h.lo;
       rec.hi = h.hi;
-      for (const auto& [v, gh] : h.pieces) {
-        rec.v_r.push_back(new_index[v]);
-        rec.gh.push_back(gh);
-      }
       ta.emplace_back(row, new_index[h.theta], 1.0);
       for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
       b_extra.push_back(0.0);

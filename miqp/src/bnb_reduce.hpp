@@ -65,12 +65,10 @@ struct Reduction {
     int theta = 0;       ///< original index of θ
     std::vector<int> z;  ///< original indices of the members
     int first = 0;       ///< reduced index of θ_1
-    // The same in reduced indices, with the pieces.
+    // θ and the members in reduced indices, with the members' intervals [lo, hi].
     int theta_r = 0;
     std::vector<int> z_r;
     std::vector<double> lo, hi;
-    std::vector<int> v_r;                                    ///< pieced variables
-    std::vector<std::vector<std::pair<double, double>>> gh;  ///< per pieced v, per member
   };
   std::vector<Hull> hulls;
 

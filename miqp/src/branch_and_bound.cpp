@@ -127,6 +127,8 @@ struct BranchAndBound::Impl {
   std::optional<std::pair<double, Eigen::VectorXd>> evaluate_assignment(
       const Eigen::VectorXd& x_int_full, Status* status = nullptr, double* bound = nullptr);
   void try_incumbent(const Eigen::VectorXd& x);
+  /// Takes an evaluated feasible point as the incumbent when it improves on it.
+  void accept_incumbent(double objective, const Eigen::VectorXd& x);
   bool out_of_time() {
     if (set.time_limit_s > 0.0 && seconds_since(t0) >= set.time_limit_s) time_up = true;
     return time_up;
@@ -480,10 +482,13 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
 }
 
 void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
-  const auto e = evaluate_assignment(x);
-  if (!e || e->first >= inc_obj) return;
-  inc_obj = e->first;
-  inc_x = e->second;
+  if (const auto e = evaluate_assignment(x)) accept_incumbent(e->first, e->second);
+}
+
+void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::VectorXd& x) {
+  if (objective >= inc_obj) return;
+  inc_obj = objective;
+  inc_x = x;
   ++res.incumbent_updates;
   if (set.verbose)
     std::cerr << "bnb: incumbent " << inc_obj << " after " << res.nodes << " nodes\n";
@@ -877,11 +882,7 @@ const BnbResult& BranchAndBound::solve() {
         const auto e = d.evaluate_assignment(xl, &leaf, &leaf_bound);
         if (e) {
           ++res.leaves_solved_directly;
-          if (e->first < d.inc_obj) {
-            d.inc_obj = e->first;
-            d.inc_x = e->second;
-            ++res.incumbent_updates;
-          }
+          d.accept_incumbent(e->first, e->second);
           continue;
         }
         if (leaf == Status::primal_infeasible) {
