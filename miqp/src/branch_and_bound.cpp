@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -28,6 +29,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kIntegerBoundCap = 1e7;
 /// Scaled row violation up to which a candidate is accepted without re-optimizing it.
 constexpr double kDirectAcceptViolation = 1e-7;
+/// Tolerance of the second attempt at a directly solved leaf whose first solve failed.
+constexpr double kLeafRetryTolerance = 1e-7;
 /// Sweeps of bound propagation per node (and per SOS1 probe).
 constexpr int kPropagationPasses = 4;
 
@@ -41,6 +44,13 @@ double seconds_since(Clock::time_point t0) {
   throw std::invalid_argument(os.str());
 }
 
+struct Relaxation {
+  /// cutoff: stopped early with a dual bound (objective) at which the node is pruned.
+  enum class Kind { solved, infeasible, unbounded, failed, cutoff } kind = Kind::failed;
+  double objective = kInf;
+  Eigen::VectorXd x;
+};
+
 /// One open node: bounds of the integer variables (in the order of Impl::ints) and the lower
 /// bound inherited from its parent's relaxation.
 struct Node {
@@ -50,8 +60,11 @@ struct Node {
   std::vector<double> lb, ub;
   // Pseudocost bookkeeping: the branching that created this node.
   int branch_int = -1;    // index into ints, -1 for SOS1 / root
-  int direction = 0;      // -1 down, +1 up
-  double fraction = 0.0;  // distance the branching moved the variable
+  int branch_group = -1;  // SOS1 group of the branching, -1 for a variable / root
+  int direction = 0;      // -1 down (left part of a group), +1 up (right part)
+  double fraction = 0.0;  // distance the branching moved the variable (group: mass removed)
+  /// The node's relaxation when strong branching solved it already (bounds propagated).
+  std::shared_ptr<const Relaxation> pre;
 };
 
 struct NodeOrder {
@@ -59,13 +72,6 @@ struct NodeOrder {
     if (a.bound != b.bound) return a.bound > b.bound;  // smallest bound first
     return a.id > b.id;                                // then oldest: deterministic
   }
-};
-
-struct Relaxation {
-  /// cutoff: stopped early with a dual bound (objective) at which the node is pruned.
-  enum class Kind { solved, infeasible, unbounded, failed, cutoff } kind = Kind::failed;
-  double objective = kInf;
-  Eigen::VectorXd x;
 };
 
 }  // namespace
@@ -91,6 +97,8 @@ struct BranchAndBound::Impl {
 
   std::vector<double> pc_sum[2];
   std::vector<int> pc_count[2];
+  std::vector<double> gpc_sum[2];  // SOS1 group pseudocosts: [0] left child, [1] right child
+  std::vector<int> gpc_count[2];
 
   Eigen::VectorXd inc_x;
   double inc_obj = kInf;
@@ -144,7 +152,24 @@ struct BranchAndBound::Impl {
   /// A node whose bound cannot beat the incumbent by more than the gap tolerances is pruned.
   bool prunable(double bound) const { return gap_closed(bound); }
   double fractionality(double v) const { return std::abs(v - std::round(v)); }
-  int choose_sos1(const Eigen::VectorXd& x, const Node& node) const;
+  /// The SOS1 group to branch on, -1 for none. With BnbSettings::sos1_pseudocost the group
+  /// whose two children are predicted to raise the bound most (product of group pseudocosts
+  /// times the mass each child removes; strong branching until reliable), else the one with
+  /// the most relaxation mass outside its largest member.
+  /// `child` receives what strong branching solved of the chosen group's left and right child:
+  /// the relaxation (null when not solved) and the bounds it was solved on.
+  struct SolvedChild {
+    std::shared_ptr<const Relaxation> rel;
+    std::vector<double> lb, ub;
+  };
+  int choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
+                  SolvedChild child[2]);
+  /// Splits group g's free members at the node into a left part [0, split] and the rest;
+  /// returns false when the group is not a branching candidate (fewer than two free or
+  /// nonzero members). mass_left/right: the relaxation's mass on each part.
+  bool sos1_split(int g, const Eigen::VectorXd& x, const Node& node, std::vector<int>& grp,
+                  std::size_t& split, double& mass_left, double& mass_right) const;
+  double group_pseudocost(int g, int dir) const;
   /// Rounding heuristic: SOS1 groups (largest relaxation value first) set to their largest
   /// member that propagation accepts, then the other integers to their nearest value, each
   /// choice propagated. False when propagation rejects every choice of some group.
@@ -466,8 +491,18 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
     p.ub = S.transpose() * ub;
     IpmSettings s = set.ipm;
     s.time_limit_s = 0.0;
-    const Result r = solve_ipm(p, s);
+    Result r = solve_ipm(p, s);
     ++res.relaxations;
+    if (!has_solution(r.status) && r.status != Status::primal_infeasible &&
+        r.status != Status::dual_infeasible) {
+      // A nearly degenerate continuous part (clay0204h: a rectangle that just fits its
+      // circle) can defeat the search's settings (1e-8, no refinement): one retry at 1e-7 with
+      // iterative refinement (that leaf: numerical_error -> solved, objective 9460 as Ipopt).
+      s.eps_abs = s.eps_rel = kLeafRetryTolerance;
+      s.max_refinement_steps = IpmSettings{}.max_refinement_steps;
+      r = solve_ipm(p, s);
+      ++res.relaxations;
+    }
     if (status) *status = r.status;
     if (bound)
       *bound = r.status == Status::primal_infeasible
@@ -496,28 +531,121 @@ void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::Vecto
 
 // ==================================================================== branching
 
-int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node) const {
-  int best = -1;
-  double best_score = 0.0;
-  for (std::size_t g = 0; g < sos1.size(); ++g) {
-    int free_members = 0, nonzero = 0;
-    double maxv = 0.0, total = 0.0;
-    for (int k : sos1[g]) {
-      if (node.ub[k] <= 0.5) continue;  // fixed to zero: its (round-off) value does not count
-      ++free_members;
-      const double v = std::max(0.0, x[ints[k]]);
-      if (v > set.integrality_tol) ++nonzero;
-      maxv = std::max(maxv, v);
-      total += v;
+bool BranchAndBound::Impl::sos1_split(int g, const Eigen::VectorXd& x, const Node& node,
+                                      std::vector<int>& grp, std::size_t& split, double& mass_left,
+                                      double& mass_right) const {
+  // Only the members not yet fixed to zero take part, so that both children have fewer
+  // free members than the node (a split among fixed members would repeat the node).
+  grp.clear();
+  int nonzero = 0;
+  double total = 0.0;
+  for (int k : sos1[g]) {
+    if (node.ub[k] <= 0.5) continue;  // fixed to zero: its (round-off) value does not count
+    grp.push_back(k);
+    const double v = std::max(0.0, x[ints[k]]);
+    if (v > set.integrality_tol) ++nonzero;
+    total += v;
+  }
+  if (grp.size() < 2 || nonzero < 2) return false;
+  // Split the group's order where the cumulative value passes half of the total.
+  double cum = 0.0;
+  split = 0;  // members [0, split] on the "left"
+  for (std::size_t i = 0; i + 1 < grp.size(); ++i) {
+    cum += std::max(0.0, x[ints[grp[i]]]);
+    split = i;
+    if (cum >= 0.5 * total) break;
+  }
+  // A hulled piecewise-linear family is ordered by interval: bisect its free members
+  // (the relaxation's mass is typically on the two ends of the range, where the half-mass
+  // rule splits off one end member only; 20 five-step footstep instances: 891 -> 696
+  // nodes, 20 two-step ones: 138 -> 102).
+  if (sos1_bisect[g]) split = (grp.size() - 1) / 2;
+  mass_left = 0.0;
+  for (std::size_t i = 0; i <= split; ++i) mass_left += std::max(0.0, x[ints[grp[i]]]);
+  mass_right = total - mass_left;
+  return true;
+}
+
+double BranchAndBound::Impl::group_pseudocost(int g, int dir) const {
+  const int d = dir > 0 ? 1 : 0;
+  if (gpc_count[d][g] > 0) return gpc_sum[d][g] / gpc_count[d][g];
+  double s = 0.0;
+  int c = 0;
+  for (std::size_t i = 0; i < sos1.size(); ++i)
+    if (gpc_count[d][i] > 0) {
+      s += gpc_sum[d][i] / gpc_count[d][i];
+      ++c;
     }
-    if (free_members < 2 || nonzero < 2) continue;
-    const double score = total - maxv;  // mass outside the largest member
-    if (score > best_score + 1e-12) {
-      best_score = score;
-      best = static_cast<int>(g);
+  return c > 0 ? s / c : 1.0;
+}
+
+int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
+                                      SolvedChild child[2]) {
+  struct Cand {
+    double spread;  // mass outside the largest member
+    int g;
+    std::size_t split;
+    double left, right;
+    std::vector<int> grp;
+    SolvedChild sb[2];  // strong branching's solves of the two children
+  };
+  std::vector<Cand> cand;
+  std::vector<int> grp;
+  for (std::size_t g = 0; g < sos1.size(); ++g) {
+    std::size_t split = 0;
+    double left = 0.0, right = 0.0;
+    if (!sos1_split(static_cast<int>(g), x, node, grp, split, left, right)) continue;
+    double maxv = 0.0;
+    for (int k : grp) maxv = std::max(maxv, x[ints[k]]);
+    cand.push_back({left + right - maxv, static_cast<int>(g), split, left, right, grp, {}});
+  }
+  if (cand.empty()) return -1;
+  std::stable_sort(cand.begin(), cand.end(),
+                   [](const Cand& a, const Cand& b) { return a.spread > b.spread + 1e-12; });
+  if (!set.sos1_pseudocost) return cand.front().g;
+
+  // Reliability branching on groups: strong-branch the widest unreliable candidates.
+  // (With one candidate there is nothing to choose: no strong branching.)
+  if (cand.size() == 1) return cand.front().g;
+  int strong = 0;
+  for (Cand& c : cand) {
+    if (strong >= set.strong_branching_candidates || out_of_time()) break;
+    if (gpc_count[0][c.g] >= set.sos1_reliability && gpc_count[1][c.g] >= set.sos1_reliability)
+      continue;
+    ++strong;
+    for (int dir : {-1, 1}) {
+      std::vector<double> l = node.lb, u = node.ub;
+      for (std::size_t i = 0; i < c.grp.size(); ++i)
+        if ((dir < 0) == (i > c.split)) u[c.grp[i]] = 0.0;
+      const Relaxation r = solve_node(l, u);
+      if (r.kind == Relaxation::Kind::solved || r.kind == Relaxation::Kind::infeasible) {
+        SolvedChild& sc = c.sb[dir > 0 ? 1 : 0];
+        sc.rel = std::make_shared<const Relaxation>(r);
+        sc.lb = std::move(l);
+        sc.ub = std::move(u);
+      }
+      Node probe;
+      probe.branch_group = c.g;
+      probe.direction = dir;
+      probe.fraction = dir < 0 ? c.right : c.left;
+      // An infeasible side counts as a large gain (no bound to measure it by).
+      if (r.kind == Relaxation::Kind::solved) record_pseudocost(probe, node_obj, r.objective);
     }
   }
-  return best;
+  const Cand* best = &cand.front();
+  double best_score = -1.0;
+  for (const Cand& c : cand) {
+    const double down = group_pseudocost(c.g, -1) * c.right;
+    const double up = group_pseudocost(c.g, 1) * c.left;
+    const double score = std::max(down, 1e-6) * std::max(up, 1e-6);
+    if (score > best_score * (1.0 + 1e-12)) {
+      best_score = score;
+      best = &c;
+    }
+  }
+  child[0] = best->sb[0];
+  child[1] = best->sb[1];
+  return best->g;
 }
 
 bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, const Node& node,
@@ -591,8 +719,14 @@ double BranchAndBound::Impl::pseudocost(int k, int dir) const {
 
 void BranchAndBound::Impl::record_pseudocost(const Node& child, double parent_obj,
                                              double child_obj) {
-  if (child.branch_int < 0 || child.fraction <= 0.0 || !std::isfinite(child_obj)) return;
+  if (child.fraction <= 0.0 || !std::isfinite(child_obj)) return;
   const int d = child.direction > 0 ? 1 : 0;
+  if (child.branch_group >= 0) {
+    gpc_sum[d][child.branch_group] += std::max(0.0, child_obj - parent_obj) / child.fraction;
+    ++gpc_count[d][child.branch_group];
+    return;
+  }
+  if (child.branch_int < 0) return;
   pc_sum[d][child.branch_int] += std::max(0.0, child_obj - parent_obj) / child.fraction;
   ++pc_count[d][child.branch_int];
 }
@@ -663,6 +797,10 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   if (std::isnan(settings.time_limit_s)) refuse("BnbSettings::time_limit_s", "a number", NAN);
   if (settings.dive_depth < 0)
     refuse("BnbSettings::dive_depth", "a value >= 0", settings.dive_depth);
+  if (settings.reliability < 0)
+    refuse("BnbSettings::reliability", "a value >= 0", settings.reliability);
+  if (settings.sos1_reliability < 0)
+    refuse("BnbSettings::sos1_reliability", "a value >= 0", settings.sos1_reliability);
 
   auto d = std::make_unique<Impl>();
   d->t0 = Clock::now();
@@ -761,6 +899,8 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   for (int dir = 0; dir < 2; ++dir) {
     d->pc_sum[dir].assign(ints.size(), 0.0);
     d->pc_count[dir].assign(ints.size(), 0);
+    d->gpc_sum[dir].assign(d->sos1.size(), 0.0);
+    d->gpc_count[dir].assign(d->sos1.size(), 0);
   }
   if (!d->res.presolve.infeasible) {
     Problem relax = d->prob;
@@ -847,7 +987,7 @@ const BnbResult& BranchAndBound::solve() {
       continue;
     }
     ++res.nodes;
-    const Relaxation rel = d.solve_node(node.lb, node.ub, d.cutoff_value());
+    const Relaxation rel = node.pre ? *node.pre : d.solve_node(node.lb, node.ub, d.cutoff_value());
     if (rel.kind == Relaxation::Kind::cutoff) {
       pruned_min = std::min(pruned_min, std::max(rel.objective, node.bound));
       continue;
@@ -960,35 +1100,39 @@ const BnbResult& BranchAndBound::solve() {
     down.lb = up.lb = node.lb;
     down.ub = up.ub = node.ub;
     bool prefer_up = false;
-    const int g = d.set.sos1_branching ? d.choose_sos1(x, node) : -1;
+    Impl::SolvedChild solved[2];
+    const int g = d.set.sos1_branching ? d.choose_sos1(x, node, node_obj, solved) : -1;
     if (g >= 0) {
-      // Split the group's order where the cumulative value passes half of the total.
-      // Only the members not yet fixed to zero take part, so that both children have fewer
-      // free members than the node (a split among fixed members would repeat the node).
       std::vector<int> grp;
-      for (int k : d.sos1[g])
-        if (node.ub[k] > 0.5) grp.push_back(k);
-      double total = 0.0;
-      for (int k : grp) total += std::max(0.0, x[d.ints[k]]);
-      double cum = 0.0;
-      std::size_t split = 0;  // members [0, split] on the "left"
-      for (std::size_t i = 0; i + 1 < grp.size(); ++i) {
-        cum += std::max(0.0, x[d.ints[grp[i]]]);
-        split = i;
-        if (cum >= 0.5 * total) break;
-      }
-      // A hulled piecewise-linear family is ordered by interval: bisect its free members
-      // (the relaxation's mass is typically on the two ends of the range, where the half-mass
-      // rule splits off one end member only; 20 five-step footstep instances: 891 -> 696
-      // nodes, 20 two-step ones: 138 -> 102).
-      if (d.sos1_bisect[g]) split = (grp.size() - 1) / 2;
+      std::size_t split = 0;
+      double left = 0.0, right = 0.0;
+      d.sos1_split(g, x, node, grp, split, left, right);
       for (std::size_t i = 0; i < grp.size(); ++i) {
         if (i > split)
           down.ub[grp[i]] = 0.0;  // left child: only [0, split] may be nonzero
         else
           up.ub[grp[i]] = 0.0;  // right child: only (split, end) may be nonzero
       }
-      prefer_up = cum < 0.5 * total;
+      down.branch_group = up.branch_group = g;
+      down.direction = -1;
+      up.direction = 1;
+      down.fraction = right;
+      up.fraction = left;
+      prefer_up = left < right;
+      // A child that strong branching solved keeps that solve: its objective is its bound
+      // (+inf when infeasible: dropped below), its relaxation is not solved again, and its
+      // pseudocost is recorded already (fraction 0).
+      for (int side = 0; side < 2; ++side) {
+        if (!solved[side].rel) continue;
+        Node& ch = side == 0 ? down : up;
+        ch.bound = solved[side].rel->kind == Relaxation::Kind::infeasible
+                       ? kInf
+                       : std::max(ch.bound, solved[side].rel->objective);
+        ch.lb = std::move(solved[side].lb);
+        ch.ub = std::move(solved[side].ub);
+        ch.pre = std::move(solved[side].rel);
+        ch.fraction = 0.0;
+      }
     } else {
       const int k = d.choose_variable(x, node, node_obj);
       if (k < 0) {  // every fractional variable is fixed: numerical trouble
@@ -1009,7 +1153,9 @@ const BnbResult& BranchAndBound::solve() {
     up.id = next_id++;
     Node& first_child = prefer_up ? up : down;
     Node& second_child = prefer_up ? down : up;
-    open.push(second_child);
+    // (A child that strong branching found infeasible has bound +inf: it is dropped.)
+    if (second_child.bound < kInf) open.push(second_child);
+    if (first_child.bound == kInf) continue;
     // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
     if (dive_left > 0 || !std::isfinite(d.inc_obj)) {
       --dive_left;

@@ -244,6 +244,89 @@ TEST(BranchAndBound, Sos1GroupsAreDetectedAndBranchedOn) {
   expect_matches_enumeration(p, L);
 }
 
+// Three points, each placed near one of four candidate locations (one SOS1 group of four
+// binaries per point, big-M boxes), pulled towards their own targets and towards each other,
+// the first two at most ρ apart (a second-order cone): 12 binaries, enumerated.
+Problem three_point_layout(std::uint64_t seed) {
+  const int pts = 3, L = 4, nc = 2 * pts, nb = pts * L, n = nc + nb;
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  std::uniform_real_distribution<double> C(0.0, 0.6);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  double r = 0.0;
+  for (int a = 0; a < pts; ++a) {
+    const Eigen::Vector2d target(U(gen), U(gen));
+    for (int d = 0; d < 2; ++d) {
+      P(2 * a + d, 2 * a + d) += 2.0;  // ‖x_a - target_a‖²
+      q[2 * a + d] -= 2.0 * target[d];
+    }
+    r += target.squaredNorm();
+    for (int b = a + 1; b < pts; ++b)
+      for (int d = 0; d < 2; ++d) {  // 0.5 ‖x_a - x_b‖²
+        P(2 * a + d, 2 * a + d) += 1.0;
+        P(2 * b + d, 2 * b + d) += 1.0;
+        P(2 * a + d, 2 * b + d) -= 1.0;
+        P(2 * b + d, 2 * a + d) -= 1.0;
+      }
+    for (int i = 0; i < L; ++i) q[nc + a * L + i] = C(gen);
+  }
+  ProblemBuilder b(n);
+  b.set_objective(P.sparseView(), q, r);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(pts, n);
+  for (int a = 0; a < pts; ++a) E.block(a, nc + a * L, 1, L).setOnes();
+  b.add_rows(ConeType::zero, E.sparseView(), Eigen::VectorXd::Ones(pts));
+  const double M = 10.0;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(4 * nb, n);
+  Eigen::VectorXd rhs(4 * nb);
+  for (int a = 0; a < pts; ++a)
+    for (int i = 0; i < L; ++i) {
+      const Eigen::Vector2d c(U(gen), U(gen));
+      const int row = 4 * (a * L + i), y = nc + a * L + i;
+      for (int d = 0; d < 2; ++d) {
+        // ±(x_ad - c_d) <= 0.4 + M (1 - y_ai)
+        A(row + 2 * d, 2 * a + d) = 1.0;
+        A(row + 2 * d, y) = M;
+        rhs[row + 2 * d] = 0.4 + M + c[d];
+        A(row + 2 * d + 1, 2 * a + d) = -1.0;
+        A(row + 2 * d + 1, y) = M;
+        rhs[row + 2 * d + 1] = 0.4 + M - c[d];
+      }
+    }
+  b.add_rows(ConeType::nonnegative, A.sparseView(), rhs);
+  // ‖x_0 - x_1‖ <= 2.5:  s = (2.5, x_0 - x_1) = b - A x.
+  Eigen::MatrixXd Ac = Eigen::MatrixXd::Zero(3, n);
+  for (int d = 0; d < 2; ++d) {
+    Ac(1 + d, d) = -1.0;
+    Ac(1 + d, 2 + d) = 1.0;
+  }
+  b.add_rows(ConeType::second_order, Ac.sparseView(), Eigen::Vector3d(2.5, 0.0, 0.0));
+  Eigen::VectorXd lb(n), ub(n);
+  lb << Eigen::VectorXd::Constant(nc, -5.0), Eigen::VectorXd::Zero(nb);
+  ub << Eigen::VectorXd::Constant(nc, 5.0), Eigen::VectorXd::Ones(nb);
+  b.set_bounds(lb, ub);
+  for (int i = 0; i < nb; ++i) b.set_integer(nc + i);
+  return b.build();
+}
+
+TEST(BranchAndBound, SeveralSos1GroupsMatchEnumerationWithEitherGroupRule) {
+  // The group to branch on chosen by the mass outside its largest member, or by group
+  // pseudocosts with 0, 1 or 4 strong-branching samples (children solved by strong branching
+  // are not solved again): every rule reaches the enumerated optimum.
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const Problem p = three_point_layout(seed);
+    EXPECT_EQ(solve_bnb(p).presolve.sos1_groups_detected, 3);
+    BnbSettings s;
+    s.sos1_pseudocost = false;
+    expect_matches_enumeration(p, 12, s);
+    for (int rel : {0, 1, 4}) {
+      s.sos1_pseudocost = true;
+      s.sos1_reliability = rel;
+      expect_matches_enumeration(p, 12, s);
+    }
+  }
+}
+
 // A small service-system design problem of the CBLIB sssd-* form (Elhedhli 2006): customers
 // i with demand λ_i are assigned (a_ij, Σ_j a_ij = 1) to facilities j, each opened at one
 // capacity level k (y_jk, Σ_k y_jk <= `levels_per_facility`), load Σ_i λ_i a_ij = Σ_k μ_k x_jk
@@ -414,6 +497,9 @@ TEST(BranchAndBound, InvalidSettingsAreRefused) {
   EXPECT_THROW(solve_bnb(p, s), std::invalid_argument);
   s = BnbSettings{};
   s.integrality_tol = 0.7;
+  EXPECT_THROW(solve_bnb(p, s), std::invalid_argument);
+  s = BnbSettings{};
+  s.sos1_reliability = -1;
   EXPECT_THROW(solve_bnb(p, s), std::invalid_argument);
 }
 

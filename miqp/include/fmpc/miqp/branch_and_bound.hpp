@@ -41,7 +41,12 @@ struct BnbSettings {
   Branching branching = Branching::pseudocost;
   bool sos1_branching = true;  ///< branch on SOS1 groups (given or detected) first
   bool detect_sos1 = true;     ///< rows Σ y_i = 1 over binaries become SOS1 groups
-  int reliability = 4;         ///< strong-branching samples before a pseudocost is trusted
+  /// Choose among SOS1 groups by pseudocosts of their two children (reliability branching as
+  /// for variables, the strong-branching solves kept for the chosen group's children) instead
+  /// of by the relaxation mass outside the largest member (docs/miqp_bnb.md, "Session 4").
+  bool sos1_pseudocost = true;
+  int sos1_reliability = 1;  ///< strong-branching samples before a group pseudocost is trusted
+  int reliability = 4;       ///< strong-branching samples before a pseudocost is trusted
   int strong_branching_candidates = 8;
   int dive_depth = 8;    ///< depth-first steps after each best-bound pick
   bool presolve = true;  ///< bound propagation and big-M tightening
