@@ -67,6 +67,20 @@ struct Node {
   std::shared_ptr<const Relaxation> pre;
 };
 
+/// Pseudocost of entry k of a table: its mean gain; uninitialized, the average over the
+/// initialized entries, or 1.
+double average_gain(const std::vector<double>& sum, const std::vector<int>& count, int k) {
+  if (count[k] > 0) return sum[k] / count[k];
+  double s = 0.0;
+  int c = 0;
+  for (std::size_t i = 0; i < sum.size(); ++i)
+    if (count[i] > 0) {
+      s += sum[i] / count[i];
+      ++c;
+    }
+  return c > 0 ? s / c : 1.0;
+}
+
 struct NodeOrder {
   bool operator()(const Node& a, const Node& b) const {
     if (a.bound != b.bound) return a.bound > b.bound;  // smallest bound first
@@ -91,6 +105,8 @@ struct BranchAndBound::Impl {
   std::vector<std::vector<int>> sos1;       // groups as positions in ints
   std::vector<std::vector<int>> sos1_vars;  // the same groups as variable indices
   std::vector<char> sos1_bisect;            // group is a hulled disjunction: bisect it
+  std::vector<char> in_group;               // per position in ints: member of a hulled group
+  bool any_outside_groups = false;          // some integer is not in a hulled group
   detail::Propagator prop;                  // node bound propagation and SOS1 probing
   std::vector<double> node_l, node_u;       // scratch bounds of the node being solved
   Eigen::VectorXd ipm_l, ipm_u;             // bounds handed to the relaxation
@@ -145,10 +161,9 @@ struct BranchAndBound::Impl {
     if (!std::isfinite(inc_obj)) return kInf;
     return (inc_obj - lower) / std::max(1.0, std::abs(inc_obj - r_original));
   }
-  bool gap_closed(double lower) const {
-    if (!std::isfinite(inc_obj)) return false;
-    return inc_obj - lower <= set.abs_gap || gap_of(lower) <= set.rel_gap;
-  }
+  /// The gap is closed once the lower bound reaches cutoff_value(): upper - lower <= abs_gap
+  /// or (upper - lower) / max(1, |upper - r|) <= rel_gap.
+  bool gap_closed(double lower) const { return std::isfinite(inc_obj) && lower >= cutoff_value(); }
   /// A node whose bound cannot beat the incumbent by more than the gap tolerances is pruned.
   bool prunable(double bound) const { return gap_closed(bound); }
   double fractionality(double v) const { return std::abs(v - std::round(v)); }
@@ -162,8 +177,8 @@ struct BranchAndBound::Impl {
     std::shared_ptr<const Relaxation> rel;
     std::vector<double> lb, ub;
   };
-  int choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
-                  SolvedChild child[2]);
+  int choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj, SolvedChild child[2],
+                  double* score = nullptr);
   /// Splits group g's free members at the node into a left part [0, split] and the rest;
   /// returns false when the group is not a branching candidate (fewer than two free or
   /// nonzero members). mass_left/right: the relaxation's mass on each part.
@@ -174,7 +189,9 @@ struct BranchAndBound::Impl {
   /// member that propagation accepts, then the other integers to their nearest value, each
   /// choice propagated. False when propagation rejects every choice of some group.
   bool round_with_propagation(const Eigen::VectorXd& x, const Node& node, Eigen::VectorXd& out);
-  int choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj);
+  /// `outside_groups`: only integers outside the hulled SOS1 groups are candidates.
+  int choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj,
+                      double* score = nullptr, bool outside_groups = false);
   double pseudocost(int k, int dir) const;
   void record_pseudocost(const Node& child, double parent_obj, double child_obj);
 };
@@ -568,19 +585,11 @@ bool BranchAndBound::Impl::sos1_split(int g, const Eigen::VectorXd& x, const Nod
 
 double BranchAndBound::Impl::group_pseudocost(int g, int dir) const {
   const int d = dir > 0 ? 1 : 0;
-  if (gpc_count[d][g] > 0) return gpc_sum[d][g] / gpc_count[d][g];
-  double s = 0.0;
-  int c = 0;
-  for (std::size_t i = 0; i < sos1.size(); ++i)
-    if (gpc_count[d][i] > 0) {
-      s += gpc_sum[d][i] / gpc_count[d][i];
-      ++c;
-    }
-  return c > 0 ? s / c : 1.0;
+  return average_gain(gpc_sum[d], gpc_count[d], g);
 }
 
 int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
-                                      SolvedChild child[2]) {
+                                      SolvedChild child[2], double* score) {
   struct Cand {
     double spread;  // mass outside the largest member
     int g;
@@ -606,8 +615,7 @@ int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node
 
   // Reliability branching on groups: strong-branch the widest unreliable candidates.
   // (With one candidate there is nothing to choose: no strong branching.)
-  if (cand.size() == 1) return cand.front().g;
-  int strong = 0;
+  int strong = cand.size() == 1 ? set.strong_branching_candidates : 0;
   for (Cand& c : cand) {
     if (strong >= set.strong_branching_candidates || out_of_time()) break;
     if (gpc_count[0][c.g] >= set.sos1_reliability && gpc_count[1][c.g] >= set.sos1_reliability)
@@ -645,6 +653,7 @@ int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node
   }
   child[0] = best->sb[0];
   child[1] = best->sb[1];
+  if (score) *score = best_score;
   return best->g;
 }
 
@@ -705,16 +714,7 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
 
 double BranchAndBound::Impl::pseudocost(int k, int dir) const {
   const int d = dir > 0 ? 1 : 0;
-  if (pc_count[d][k] > 0) return pc_sum[d][k] / pc_count[d][k];
-  // Uninitialized: the average over initialized variables, or 1.
-  double s = 0.0;
-  int c = 0;
-  for (std::size_t i = 0; i < ints.size(); ++i)
-    if (pc_count[d][i] > 0) {
-      s += pc_sum[d][i] / pc_count[d][i];
-      ++c;
-    }
-  return c > 0 ? s / c : 1.0;
+  return average_gain(pc_sum[d], pc_count[d], k);
 }
 
 void BranchAndBound::Impl::record_pseudocost(const Node& child, double parent_obj,
@@ -731,9 +731,11 @@ void BranchAndBound::Impl::record_pseudocost(const Node& child, double parent_ob
   ++pc_count[d][child.branch_int];
 }
 
-int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj) {
+int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, Node& node, double node_obj,
+                                          double* score_out, bool outside_groups) {
   std::vector<std::pair<double, int>> cand;  // (fractionality, k)
   for (std::size_t k = 0; k < ints.size(); ++k) {
+    if (outside_groups && in_group[k]) continue;
     const double f = fractionality(x[ints[k]]);
     if (f > set.integrality_tol && node.lb[k] < node.ub[k])
       cand.emplace_back(f, static_cast<int>(k));
@@ -777,6 +779,7 @@ int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, Node& node, 
       best = k;
     }
   }
+  if (score_out) *score_out = best_score;
   return best;
 }
 
@@ -869,6 +872,13 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
       d->sos1_bisect[g] = 1;
     }
   }
+  // Members of hulled groups are branched only through their group (bisection in interval
+  // order); every other integer may compete with the groups (BnbSettings::sos1_compete).
+  d->in_group.assign(ints.size(), 0);
+  for (std::size_t g = 0; g < d->sos1.size(); ++g)
+    if (d->sos1_bisect[g])
+      for (int k : d->sos1[g]) d->in_group[k] = 1;
+  d->any_outside_groups = std::find(d->in_group.begin(), d->in_group.end(), 0) != d->in_group.end();
   if (settings.presolve && !d->res.presolve.infeasible) {
     // Root propagation with SOS1 probing: may give continuous variables finite bounds (the
     // yaw of a piecewise sin/cos, say), which then become rows of the relaxation.
@@ -1101,7 +1111,16 @@ const BnbResult& BranchAndBound::solve() {
     down.ub = up.ub = node.ub;
     bool prefer_up = false;
     Impl::SolvedChild solved[2];
-    const int g = d.set.sos1_branching ? d.choose_sos1(x, node, node_obj, solved) : -1;
+    double group_score = 0.0, var_score = 0.0;
+    int g = d.set.sos1_branching ? d.choose_sos1(x, node, node_obj, solved, &group_score) : -1;
+    int kvar = -2;  // not chosen yet
+    if (g >= 0 && d.set.sos1_compete && d.any_outside_groups && d.set.sos1_pseudocost &&
+        d.set.branching == Branching::pseudocost) {
+      // Integers outside the hulled groups compete with the chosen group by pseudocost score
+      // (sssd and clay: single assignment binaries against their groups' splits).
+      kvar = d.choose_variable(x, node, node_obj, &var_score, true);
+      if (kvar >= 0 && var_score > group_score) g = -1;
+    }
     if (g >= 0) {
       std::vector<int> grp;
       std::size_t split = 0;
@@ -1134,7 +1153,7 @@ const BnbResult& BranchAndBound::solve() {
         ch.fraction = 0.0;
       }
     } else {
-      const int k = d.choose_variable(x, node, node_obj);
+      const int k = kvar >= -1 ? kvar : d.choose_variable(x, node, node_obj);
       if (k < 0) {  // every fractional variable is fixed: numerical trouble
         unresolved = true;
         continue;

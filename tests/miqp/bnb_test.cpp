@@ -55,6 +55,15 @@ Enumerated enumerate(const Problem& p, int nb) {
   return best;
 }
 
+// Continuous variables (the first nc) in [-5, 5], the last nb binary.
+void set_box_and_binaries(ProblemBuilder& b, int nc, int nb) {
+  Eigen::VectorXd lb(nc + nb), ub(nc + nb);
+  lb << Eigen::VectorXd::Constant(nc, -5.0), Eigen::VectorXd::Zero(nb);
+  ub << Eigen::VectorXd::Constant(nc, 5.0), Eigen::VectorXd::Ones(nb);
+  b.set_bounds(lb, ub);
+  for (int i = 0; i < nb; ++i) b.set_integer(nc + i);
+}
+
 // Random MIQP / MISOCP: nc continuous variables in [-5, 5] (strictly convex there), nb
 // binaries (last), m random linear rows, big-M rows x_i <= 1 + M (1 - y_i), and optionally SOC
 // rows ‖x_S - c‖ <= ρ + g y with a planted feasible point.
@@ -112,11 +121,7 @@ Problem random_mip(int nc, int nb, int m, bool with_cones, std::uint64_t seed, d
       b.add_rows(ConeType::second_order, Ac.sparseView(), bc);
     }
   }
-  Eigen::VectorXd lb(n), ub(n);
-  lb << Eigen::VectorXd::Constant(nc, -5.0), Eigen::VectorXd::Zero(nb);
-  ub << Eigen::VectorXd::Constant(nc, 5.0), Eigen::VectorXd::Ones(nb);
-  b.set_bounds(lb, ub);
-  for (int i = 0; i < nb; ++i) b.set_integer(nc + i);
+  set_box_and_binaries(b, nc, nb);
   return b.build();
 }
 
@@ -301,29 +306,28 @@ Problem three_point_layout(std::uint64_t seed) {
     Ac(1 + d, 2 + d) = 1.0;
   }
   b.add_rows(ConeType::second_order, Ac.sparseView(), Eigen::Vector3d(2.5, 0.0, 0.0));
-  Eigen::VectorXd lb(n), ub(n);
-  lb << Eigen::VectorXd::Constant(nc, -5.0), Eigen::VectorXd::Zero(nb);
-  ub << Eigen::VectorXd::Constant(nc, 5.0), Eigen::VectorXd::Ones(nb);
-  b.set_bounds(lb, ub);
-  for (int i = 0; i < nb; ++i) b.set_integer(nc + i);
+  set_box_and_binaries(b, nc, nb);
   return b.build();
 }
 
 TEST(BranchAndBound, SeveralSos1GroupsMatchEnumerationWithEitherGroupRule) {
   // The group to branch on chosen by the mass outside its largest member, or by group
   // pseudocosts with 0, 1 or 4 strong-branching samples (children solved by strong branching
-  // are not solved again): every rule reaches the enumerated optimum.
+  // are not solved again), with or without single binaries competing with the groups: every
+  // rule reaches the enumerated optimum.
   for (std::uint64_t seed : {1, 2, 3}) {
     const Problem p = three_point_layout(seed);
     EXPECT_EQ(solve_bnb(p).presolve.sos1_groups_detected, 3);
     BnbSettings s;
     s.sos1_pseudocost = false;
     expect_matches_enumeration(p, 12, s);
-    for (int rel : {0, 1, 4}) {
-      s.sos1_pseudocost = true;
-      s.sos1_reliability = rel;
-      expect_matches_enumeration(p, 12, s);
-    }
+    for (int rel : {0, 1, 4})
+      for (bool compete : {false, true}) {
+        s.sos1_pseudocost = true;
+        s.sos1_reliability = rel;
+        s.sos1_compete = compete;
+        expect_matches_enumeration(p, 12, s);
+      }
   }
 }
 

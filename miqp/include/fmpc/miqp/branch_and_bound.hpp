@@ -46,7 +46,11 @@ struct BnbSettings {
   /// of by the relaxation mass outside the largest member (docs/miqp_bnb.md, "Session 4").
   bool sos1_pseudocost = true;
   int sos1_reliability = 1;  ///< strong-branching samples before a group pseudocost is trusted
-  int reliability = 4;       ///< strong-branching samples before a pseudocost is trusted
+  /// With group pseudocosts: an integer (other than a member of a hulled disjunction's group)
+  /// is branched on instead of the chosen group when its pseudocost score is larger (else
+  /// groups always come first).
+  bool sos1_compete = true;
+  int reliability = 4;  ///< strong-branching samples before a pseudocost is trusted
   int strong_branching_candidates = 8;
   int dive_depth = 8;    ///< depth-first steps after each best-bound pick
   bool presolve = true;  ///< bound propagation and big-M tightening
