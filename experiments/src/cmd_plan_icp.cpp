@@ -124,30 +124,9 @@ void write_footsteps(const fd::FootstepPlan& plan, const fd::IcpPlanner& planner
   }
 }
 
-std::string tail(const fs::path& log, std::size_t max_chars) {
-  std::ifstream in(log);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return text.size() > max_chars ? "..." + text.substr(text.size() - max_chars) : text;
-}
-
 // Draws DIR/plan_icp.{png,svg}; returns an empty string or the reason it could not.
 std::string draw(const std::string& python, const fs::path& dir) {
-  const std::string script = std::string(FMPC_SCRIPTS_DIR) + "/plot_icp.py";
-  const fs::path log = dir / "plot_icp.log";
-  fs::remove(log);
-  if (::access(python.c_str(), X_OK) != 0)
-    return python +
-           " not found or not executable (install Debian's python3 and "
-           "python3-matplotlib: scripts/setup.sh)";
-  if (run_process({python, "-c", "import matplotlib"}, log) != 0)
-    return python + " has no matplotlib (install python3-matplotlib: scripts/setup.sh)";
-  if (!fs::exists(script)) return "the plot script " + script + " is missing";
-  if (run_process({python, script, dir.string()}, log) != 0)
-    return script + " failed:\n" + tail(log, 2000);
-  for (const char* f : {"plan_icp.png", "plan_icp.svg"})
-    if (!fs::exists(dir / f)) return script + " did not write " + (dir / f).string();
-  fs::remove(log);
-  return "";
+  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_icp.py", dir, "plan_icp");
 }
 
 }  // namespace

@@ -70,23 +70,7 @@ Args sim_args() {
 
 // Draws DIR/sim.{png,svg}; returns "" or the reason it could not.
 std::string draw(const std::string& python, const fs::path& dir) {
-  const std::string script = std::string(FMPC_SCRIPTS_DIR) + "/plot_sim.py";
-  const fs::path log = dir / "plot_sim.log";
-  fs::remove(log);
-  if (::access(python.c_str(), X_OK) != 0)
-    return python + " not found (install python3 and python3-matplotlib: scripts/setup.sh)";
-  if (run_process({python, "-c", "import matplotlib"}, log) != 0)
-    return python + " has no matplotlib (install python3-matplotlib: scripts/setup.sh)";
-  if (!fs::exists(script)) return "the plot script " + script + " is missing";
-  if (run_process({python, script, dir.string()}, log) != 0) {
-    std::ifstream in(log);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return script + " failed:\n" + text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
-  }
-  for (const char* f : {"sim.png", "sim.svg"})
-    if (!fs::exists(dir / f)) return script + " did not write " + (dir / f).string();
-  fs::remove(log);
-  return "";
+  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_sim.py", dir, "sim");
 }
 
 nlohmann::json meta_json(const ClosedLoopConfig& c, const std::string& file) {

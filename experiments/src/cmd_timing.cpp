@@ -101,23 +101,7 @@ std::vector<double> parse_bends(const std::string& list, double min_bend) {
 }
 
 std::string draw(const std::string& python, const fs::path& dir) {
-  const std::string script = std::string(FMPC_SCRIPTS_DIR) + "/plot_timing.py";
-  const fs::path log = dir / "plot_timing.log";
-  fs::remove(log);
-  if (::access(python.c_str(), X_OK) != 0)
-    return python + " not found or not executable (install python3-matplotlib: scripts/setup.sh)";
-  if (run_process({python, "-c", "import matplotlib"}, log) != 0)
-    return python + " has no matplotlib (install python3-matplotlib: scripts/setup.sh)";
-  if (!fs::exists(script)) return "the plot script " + script + " is missing";
-  if (run_process({python, script, dir.string()}, log) != 0) {
-    std::ifstream in(log);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return script + " failed:\n" + text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
-  }
-  for (const char* f : {"timing.png", "timing.svg"})
-    if (!fs::exists(dir / f)) return script + " did not write " + (dir / f).string();
-  fs::remove(log);
-  return "";
+  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_timing.py", dir, "timing");
 }
 
 // The six durations around a touchdown: this step's transfer and swing, the next transfer.
