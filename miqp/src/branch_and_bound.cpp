@@ -81,6 +81,10 @@ double average_gain(const std::vector<double>& sum, const std::vector<int>& coun
   return c > 0 ? s / c : 1.0;
 }
 
+/// Product rule of reliability branching (Achterberg, Koch & Martin 2005): predicted gains of
+/// the two children, each floored so that one zero side does not hide the other.
+double product_score(double down, double up) { return std::max(down, 1e-6) * std::max(up, 1e-6); }
+
 struct NodeOrder {
   bool operator()(const Node& a, const Node& b) const {
     if (a.bound != b.bound) return a.bound > b.bound;  // smallest bound first
@@ -167,23 +171,35 @@ struct BranchAndBound::Impl {
   /// A node whose bound cannot beat the incumbent by more than the gap tolerances is pruned.
   bool prunable(double bound) const { return gap_closed(bound); }
   double fractionality(double v) const { return std::abs(v - std::round(v)); }
-  /// The SOS1 group to branch on, -1 for none. With BnbSettings::sos1_pseudocost the group
-  /// whose two children are predicted to raise the bound most (product of group pseudocosts
-  /// times the mass each child removes; strong branching until reliable), else the one with
-  /// the most relaxation mass outside its largest member.
-  /// `child` receives what strong branching solved of the chosen group's left and right child:
-  /// the relaxation (null when not solved) and the bounds it was solved on.
-  struct SolvedChild {
-    std::shared_ptr<const Relaxation> rel;
-    std::vector<double> lb, ub;
+  /// A branching on an SOS1 group: its free members `grp` at the node, split into a left part
+  /// [0, split] and the rest, the relaxation's mass on each part, and what strong branching
+  /// solved of the two children (index 0 left, 1 right): the relaxation (null when not solved)
+  /// and the bounds it was solved on.
+  struct GroupBranch {
+    int g = -1;
+    std::vector<int> grp;
+    std::size_t split = 0;
+    double left = 0.0, right = 0.0;
+    struct Solved {
+      std::shared_ptr<const Relaxation> rel;
+      std::vector<double> lb, ub;
+    } child[2];
+    /// Fixes to zero, in `ub`, the members outside child `side`'s part.
+    void close_other_part(int side, std::vector<double>& ub) const {
+      for (std::size_t i = 0; i < grp.size(); ++i)
+        if ((side == 0) == (i > split)) ub[grp[i]] = 0.0;
+    }
   };
-  int choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj, SolvedChild child[2],
-                  double* score = nullptr);
-  /// Splits group g's free members at the node into a left part [0, split] and the rest;
-  /// returns false when the group is not a branching candidate (fewer than two free or
-  /// nonzero members). mass_left/right: the relaxation's mass on each part.
-  bool sos1_split(int g, const Eigen::VectorXd& x, const Node& node, std::vector<int>& grp,
-                  std::size_t& split, double& mass_left, double& mass_right) const;
+  /// The SOS1 group to branch on (false for none), written to `out`. With
+  /// BnbSettings::sos1_pseudocost the group whose two children are predicted to raise the bound
+  /// most (product of group pseudocosts times the mass each child removes; strong branching
+  /// until reliable), else the one with the most relaxation mass outside its largest member.
+  /// `score` (optional) receives the chosen group's pseudocost score.
+  bool choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj, GroupBranch& out,
+                   double* score = nullptr);
+  /// Group g as a branching at the node (grp, split, masses); false when it is not a candidate
+  /// (fewer than two free or nonzero members).
+  bool sos1_split(int g, const Eigen::VectorXd& x, const Node& node, GroupBranch& out) const;
   double group_pseudocost(int g, int dir) const;
   /// Rounding heuristic: SOS1 groups (largest relaxation value first) set to their largest
   /// member that propagation accepts, then the other integers to their nearest value, each
@@ -549,8 +565,10 @@ void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::Vecto
 // ==================================================================== branching
 
 bool BranchAndBound::Impl::sos1_split(int g, const Eigen::VectorXd& x, const Node& node,
-                                      std::vector<int>& grp, std::size_t& split, double& mass_left,
-                                      double& mass_right) const {
+                                      GroupBranch& out) const {
+  out.g = g;
+  std::vector<int>& grp = out.grp;
+  std::size_t& split = out.split;
   // Only the members not yet fixed to zero take part, so that both children have fewer
   // free members than the node (a split among fixed members would repeat the node).
   grp.clear();
@@ -577,9 +595,9 @@ bool BranchAndBound::Impl::sos1_split(int g, const Eigen::VectorXd& x, const Nod
   // rule splits off one end member only; 20 five-step footstep instances: 891 -> 696
   // nodes, 20 two-step ones: 138 -> 102).
   if (sos1_bisect[g]) split = (grp.size() - 1) / 2;
-  mass_left = 0.0;
-  for (std::size_t i = 0; i <= split; ++i) mass_left += std::max(0.0, x[ints[grp[i]]]);
-  mass_right = total - mass_left;
+  out.left = 0.0;
+  for (std::size_t i = 0; i <= split; ++i) out.left += std::max(0.0, x[ints[grp[i]]]);
+  out.right = total - out.left;
   return true;
 }
 
@@ -588,73 +606,68 @@ double BranchAndBound::Impl::group_pseudocost(int g, int dir) const {
   return average_gain(gpc_sum[d], gpc_count[d], g);
 }
 
-int BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
-                                      SolvedChild child[2], double* score) {
+bool BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
+                                       GroupBranch& out, double* score) {
   struct Cand {
     double spread;  // mass outside the largest member
-    int g;
-    std::size_t split;
-    double left, right;
-    std::vector<int> grp;
-    SolvedChild sb[2];  // strong branching's solves of the two children
+    GroupBranch b;
   };
   std::vector<Cand> cand;
-  std::vector<int> grp;
   for (std::size_t g = 0; g < sos1.size(); ++g) {
-    std::size_t split = 0;
-    double left = 0.0, right = 0.0;
-    if (!sos1_split(static_cast<int>(g), x, node, grp, split, left, right)) continue;
+    GroupBranch b;
+    if (!sos1_split(static_cast<int>(g), x, node, b)) continue;
     double maxv = 0.0;
-    for (int k : grp) maxv = std::max(maxv, x[ints[k]]);
-    cand.push_back({left + right - maxv, static_cast<int>(g), split, left, right, grp, {}});
+    for (int k : b.grp) maxv = std::max(maxv, x[ints[k]]);
+    cand.push_back({b.left + b.right - maxv, std::move(b)});
   }
-  if (cand.empty()) return -1;
+  if (cand.empty()) return false;
   std::stable_sort(cand.begin(), cand.end(),
                    [](const Cand& a, const Cand& b) { return a.spread > b.spread + 1e-12; });
-  if (!set.sos1_pseudocost) return cand.front().g;
+  if (!set.sos1_pseudocost) {
+    out = std::move(cand.front().b);
+    return true;
+  }
 
   // Reliability branching on groups: strong-branch the widest unreliable candidates.
   // (With one candidate there is nothing to choose: no strong branching.)
   int strong = cand.size() == 1 ? set.strong_branching_candidates : 0;
   for (Cand& c : cand) {
     if (strong >= set.strong_branching_candidates || out_of_time()) break;
-    if (gpc_count[0][c.g] >= set.sos1_reliability && gpc_count[1][c.g] >= set.sos1_reliability)
+    const int g = c.b.g;
+    if (gpc_count[0][g] >= set.sos1_reliability && gpc_count[1][g] >= set.sos1_reliability)
       continue;
     ++strong;
-    for (int dir : {-1, 1}) {
+    for (int side = 0; side < 2; ++side) {
       std::vector<double> l = node.lb, u = node.ub;
-      for (std::size_t i = 0; i < c.grp.size(); ++i)
-        if ((dir < 0) == (i > c.split)) u[c.grp[i]] = 0.0;
+      c.b.close_other_part(side, u);
       const Relaxation r = solve_node(l, u);
       if (r.kind == Relaxation::Kind::solved || r.kind == Relaxation::Kind::infeasible) {
-        SolvedChild& sc = c.sb[dir > 0 ? 1 : 0];
+        GroupBranch::Solved& sc = c.b.child[side];
         sc.rel = std::make_shared<const Relaxation>(r);
         sc.lb = std::move(l);
         sc.ub = std::move(u);
       }
       Node probe;
-      probe.branch_group = c.g;
-      probe.direction = dir;
-      probe.fraction = dir < 0 ? c.right : c.left;
-      // An infeasible side counts as a large gain (no bound to measure it by).
+      probe.branch_group = g;
+      probe.direction = side == 0 ? -1 : 1;
+      probe.fraction = side == 0 ? c.b.right : c.b.left;
+      // An infeasible side records nothing (there is no bound to measure its gain by).
       if (r.kind == Relaxation::Kind::solved) record_pseudocost(probe, node_obj, r.objective);
     }
   }
-  const Cand* best = &cand.front();
+  Cand* best = &cand.front();
   double best_score = -1.0;
-  for (const Cand& c : cand) {
-    const double down = group_pseudocost(c.g, -1) * c.right;
-    const double up = group_pseudocost(c.g, 1) * c.left;
-    const double score = std::max(down, 1e-6) * std::max(up, 1e-6);
-    if (score > best_score * (1.0 + 1e-12)) {
-      best_score = score;
+  for (Cand& c : cand) {
+    const double sc = product_score(group_pseudocost(c.b.g, -1) * c.b.right,
+                                    group_pseudocost(c.b.g, 1) * c.b.left);
+    if (sc > best_score * (1.0 + 1e-12)) {
+      best_score = sc;
       best = &c;
     }
   }
-  child[0] = best->sb[0];
-  child[1] = best->sb[1];
+  out = std::move(best->b);
   if (score) *score = best_score;
-  return best->g;
+  return true;
 }
 
 bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, const Node& node,
@@ -771,9 +784,8 @@ int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, Node& node, 
   double best_score = -1.0;
   for (const auto& [f, k] : cand) {
     const double v = x[ints[k]];
-    const double down = pseudocost(k, -1) * (v - std::floor(v));
-    const double up = pseudocost(k, 1) * (std::ceil(v) - v);
-    const double score = std::max(down, 1e-6) * std::max(up, 1e-6);
+    const double score = product_score(pseudocost(k, -1) * (v - std::floor(v)),
+                                       pseudocost(k, 1) * (std::ceil(v) - v));
     if (score > best_score * (1.0 + 1e-12)) {
       best_score = score;
       best = k;
@@ -1110,46 +1122,39 @@ const BnbResult& BranchAndBound::solve() {
     down.lb = up.lb = node.lb;
     down.ub = up.ub = node.ub;
     bool prefer_up = false;
-    Impl::SolvedChild solved[2];
+    Impl::GroupBranch gb;
     double group_score = 0.0, var_score = 0.0;
-    int g = d.set.sos1_branching ? d.choose_sos1(x, node, node_obj, solved, &group_score) : -1;
+    bool by_group = d.set.sos1_branching && d.choose_sos1(x, node, node_obj, gb, &group_score);
     int kvar = -2;  // not chosen yet
-    if (g >= 0 && d.set.sos1_compete && d.any_outside_groups && d.set.sos1_pseudocost &&
+    if (by_group && d.set.sos1_compete && d.any_outside_groups && d.set.sos1_pseudocost &&
         d.set.branching == Branching::pseudocost) {
       // Integers outside the hulled groups compete with the chosen group by pseudocost score
       // (sssd and clay: single assignment binaries against their groups' splits).
       kvar = d.choose_variable(x, node, node_obj, &var_score, true);
-      if (kvar >= 0 && var_score > group_score) g = -1;
+      if (kvar >= 0 && var_score > group_score) by_group = false;
     }
-    if (g >= 0) {
-      std::vector<int> grp;
-      std::size_t split = 0;
-      double left = 0.0, right = 0.0;
-      d.sos1_split(g, x, node, grp, split, left, right);
-      for (std::size_t i = 0; i < grp.size(); ++i) {
-        if (i > split)
-          down.ub[grp[i]] = 0.0;  // left child: only [0, split] may be nonzero
-        else
-          up.ub[grp[i]] = 0.0;  // right child: only (split, end) may be nonzero
-      }
-      down.branch_group = up.branch_group = g;
+    if (by_group) {
+      gb.close_other_part(0, down.ub);  // left child: only [0, split] may be nonzero
+      gb.close_other_part(1, up.ub);    // right child: only (split, end) may be nonzero
+      down.branch_group = up.branch_group = gb.g;
       down.direction = -1;
       up.direction = 1;
-      down.fraction = right;
-      up.fraction = left;
-      prefer_up = left < right;
+      down.fraction = gb.right;
+      up.fraction = gb.left;
+      prefer_up = gb.left < gb.right;
       // A child that strong branching solved keeps that solve: its objective is its bound
       // (+inf when infeasible: dropped below), its relaxation is not solved again, and its
       // pseudocost is recorded already (fraction 0).
       for (int side = 0; side < 2; ++side) {
-        if (!solved[side].rel) continue;
+        Impl::GroupBranch::Solved& sc = gb.child[side];
+        if (!sc.rel) continue;
         Node& ch = side == 0 ? down : up;
-        ch.bound = solved[side].rel->kind == Relaxation::Kind::infeasible
+        ch.bound = sc.rel->kind == Relaxation::Kind::infeasible
                        ? kInf
-                       : std::max(ch.bound, solved[side].rel->objective);
-        ch.lb = std::move(solved[side].lb);
-        ch.ub = std::move(solved[side].ub);
-        ch.pre = std::move(solved[side].rel);
+                       : std::max(ch.bound, sc.rel->objective);
+        ch.lb = std::move(sc.lb);
+        ch.ub = std::move(sc.ub);
+        ch.pre = std::move(sc.rel);
         ch.fraction = 0.0;
       }
     } else {
