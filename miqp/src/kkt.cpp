@@ -635,6 +635,18 @@ void KktSystem::multiply(const double* x, double* y) const {
   }
 }
 
+void KktSystem::fold_bound_rows(const double* x, double* w) const {
+  std::copy(x, x + Nr_, w);
+  for (int t = 0; t < nb_; ++t) w[bvar_[t]] += bval_[t] * bhreg_inv_[t] * x[Nr_ + t];
+}
+
+void KktSystem::unfold_bound_rows(const double* w, double* x) const {
+  for (int t = 0; t < nb_; ++t) {
+    x[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x[Nr_ + t]) * bhreg_inv_[t];
+  }
+  std::copy(w, w + Nr_, x);
+}
+
 void KktSystem::ldl_solve(double* x) const {
   if (dense_) {
     dense_solve(x);
@@ -645,13 +657,9 @@ void KktSystem::ldl_solve(double* x) const {
     return;
   }
   double* w = red_.data();
-  std::copy(x, x + Nr_, w);
-  for (int t = 0; t < nb_; ++t) w[bvar_[t]] += bval_[t] * bhreg_inv_[t] * x[Nr_ + t];
+  fold_bound_rows(x, w);
   sparse_ldl_.solve(w);
-  for (int t = 0; t < nb_; ++t) {
-    x[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x[Nr_ + t]) * bhreg_inv_[t];
-  }
-  std::copy(w, w + Nr_, x);
+  unfold_bound_rows(w, x);
 }
 
 void KktSystem::ldl_solve2(double* x1, double* x2) const {
@@ -666,20 +674,11 @@ void KktSystem::ldl_solve2(double* x1, double* x2) const {
   }
   double* w = red_.data();
   double* v = red2_.data();
-  std::copy(x1, x1 + Nr_, w);
-  std::copy(x2, x2 + Nr_, v);
-  for (int t = 0; t < nb_; ++t) {
-    const double g = bval_[t] * bhreg_inv_[t];
-    w[bvar_[t]] += g * x1[Nr_ + t];
-    v[bvar_[t]] += g * x2[Nr_ + t];
-  }
+  fold_bound_rows(x1, w);
+  fold_bound_rows(x2, v);
   sparse_ldl_.solve2(w, v);
-  for (int t = 0; t < nb_; ++t) {
-    x1[Nr_ + t] = (bval_[t] * w[bvar_[t]] - x1[Nr_ + t]) * bhreg_inv_[t];
-    x2[Nr_ + t] = (bval_[t] * v[bvar_[t]] - x2[Nr_ + t]) * bhreg_inv_[t];
-  }
-  std::copy(w, w + Nr_, x1);
-  std::copy(v, v + Nr_, x2);
+  unfold_bound_rows(w, x1);
+  unfold_bound_rows(v, x2);
 }
 
 int KktSystem::solve2(const double* rhs1, double* sol1, const double* rhs2, double* sol2) {

@@ -144,6 +144,12 @@ class KktSystem {
   void ldl_solve(double* x) const;
   /// ldl_solve of two vectors (one pass over the sparse factor).
   void ldl_solve2(double* x1, double* x2) const;
+  /// Sparse path with bound rows: w = x's first Nr_ entries with the bound rows' entries
+  /// eliminated into their variables' rows (the reduced right-hand side).
+  void fold_bound_rows(const double* x, double* w) const;
+  /// From the reduced solution w, the full solution in x (x's bound entries read, then
+  /// replaced by the recovered bound-row duals).
+  void unfold_bound_rows(const double* w, double* x) const;
 
   int n_ = 0, m_ = 0, N_ = 0;
   int mr_ = 0, Nr_ = 0;                     ///< rows kept in the factored matrix, its dimension
