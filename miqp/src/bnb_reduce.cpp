@@ -197,9 +197,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
   // ---- linked SOS1 families
   std::vector<int> alias(n, -1);  // removed binary -> the binary whose column takes its entries
   struct HullPlan {
-    int theta = -1;
-    std::vector<int> z;
-    std::vector<double> lo, hi;
+    Reduction::Hull rec;  // θ, the members and their intervals (reduced indices filled later)
     std::vector<std::pair<int, std::vector<std::pair<double, double>>>> pieces;  // v -> (g, h)_l
   };
   std::vector<HullPlan> hull_plans;
@@ -402,11 +400,11 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       if (partner[a] >= 0) parts.push_back(&fams[static_cast<std::size_t>(partner[a])]);
       const std::size_t L = fams[a].members.size();
       HullPlan h;
-      h.theta = fams[a].theta;
+      h.rec.theta = fams[a].theta;
       for (std::size_t l = 0; l < L; ++l) {
-        h.z.push_back(fams[a].members[l].var);
-        h.lo.push_back(fams[a].members[l].lo);
-        h.hi.push_back(fams[a].members[l].hi);
+        h.rec.z.push_back(fams[a].members[l].var);
+        h.rec.lo.push_back(fams[a].members[l].lo);
+        h.rec.hi.push_back(fams[a].members[l].hi);
       }
       std::vector<int> pieced;
       for (const Family* f : parts)
@@ -424,7 +422,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       // Every member row must be slack at z = 0 on every other member's piece (both ends of
       // it: the row is linear along the piece); otherwise the rows cut the union and the hull
       // of the union would be a relaxation of them, not a reformulation.
-      bool valid = !drop_var[h.theta];
+      bool valid = !drop_var[h.rec.theta];
       for (int v : pieced)
         if (drop_var[v]) valid = false;
       std::vector<int> member_rows;
@@ -436,12 +434,12 @@ Reduction reduce_problem(const Problem& p, bool hull) {
             member_rows.push_back(rr);
             for (std::size_t l = 0; l < L && valid; ++l) {
               if (l == k) continue;
-              for (const double th : {h.lo[l], h.hi[l]}) {
+              for (const double th : {h.rec.lo[l], h.rec.hi[l]}) {
                 double lhs = 0.0;
                 for (decltype(R)::InnerIterator it(R, rr); it; ++it) {
                   const int j = static_cast<int>(it.col());
                   if (j == zk) continue;  // z_k = 0
-                  if (j == h.theta) {
+                  if (j == h.rec.theta) {
                     lhs += it.value() * th;
                     continue;
                   }
@@ -464,13 +462,13 @@ Reduction reduce_problem(const Problem& p, bool hull) {
         }
       std::ostringstream os;
       if (!valid) {
-        os << "row " << fams[a].sum_row << ": big-M rows of the disjunction on x" << h.theta
+        os << "row " << fams[a].sum_row << ": big-M rows of the disjunction on x" << h.rec.theta
            << " cut into another member's piece; left as they are";
         log(os.str());
         continue;
       }
       for (int rr : member_rows) drop_row[rr] = 1;
-      os << "row " << fams[a].sum_row << ": disjunction on x" << h.theta << " (" << L
+      os << "row " << fams[a].sum_row << ": disjunction on x" << h.rec.theta << " (" << L
          << " pieces of " << pieced.size() << " variables) replaced by its hull, "
          << member_rows.size() << " big-M rows removed";
       log(os.str());
@@ -505,24 +503,20 @@ Reduction reduce_problem(const Problem& p, bool hull) {
   // φ_l z_l − θ_l ≤ 0 and θ_l − φ_{l+1} z_l ≤ 0 (nonnegative cone).
   int n_extra = 0, zero_rows = 0, nonneg_rows = 0;
   for (const HullPlan& h : hull_plans) {
-    n_extra += static_cast<int>(h.z.size());
+    n_extra += static_cast<int>(h.rec.z.size());
     zero_rows += 1 + static_cast<int>(h.pieces.size());
-    nonneg_rows += 2 * static_cast<int>(h.z.size());
+    nonneg_rows += 2 * static_cast<int>(h.rec.z.size());
   }
   std::vector<double> b_extra;
   {
     int row = mr, col = nr;
     for (const HullPlan& h : hull_plans) {
-      const int L = static_cast<int>(h.z.size());
-      Reduction::Hull rec;
-      rec.theta = h.theta;
-      rec.z = h.z;
+      const int L = static_cast<int>(h.rec.z.size());
+      Reduction::Hull rec = h.rec;
       rec.first = col;
-      rec.theta_r = new_index[h.theta];
-      for (int z : h.z) rec.z_r.push_back(new_index[z]);
-      rec.lo = h.lo;
-      rec.hi = h.hi;
-      ta.emplace_back(row, new_index[h.theta], 1.0);
+      rec.theta_r = new_index[h.rec.theta];
+      for (int z : h.rec.z) rec.z_r.push_back(new_index[z]);
+      ta.emplace_back(row, new_index[h.rec.theta], 1.0);
       for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
       b_extra.push_back(0.0);
       ++row;
@@ -530,7 +524,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
         ta.emplace_back(row, new_index[v], 1.0);
         for (int l = 0; l < L; ++l) {
           if (gh[l].first != 0.0) ta.emplace_back(row, col + l, -gh[l].first);
-          if (gh[l].second != 0.0) ta.emplace_back(row, new_index[h.z[l]], -gh[l].second);
+          if (gh[l].second != 0.0) ta.emplace_back(row, new_index[h.rec.z[l]], -gh[l].second);
         }
         b_extra.push_back(0.0);
         ++row;
@@ -540,14 +534,14 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     }
     col = nr;
     for (const HullPlan& h : hull_plans) {
-      const int L = static_cast<int>(h.z.size());
+      const int L = static_cast<int>(h.rec.z.size());
       for (int l = 0; l < L; ++l) {
-        ta.emplace_back(row, new_index[h.z[l]], h.lo[l]);
+        ta.emplace_back(row, new_index[h.rec.z[l]], h.rec.lo[l]);
         ta.emplace_back(row, col + l, -1.0);
         b_extra.push_back(0.0);
         ++row;
         ta.emplace_back(row, col + l, 1.0);
-        ta.emplace_back(row, new_index[h.z[l]], -h.hi[l]);
+        ta.emplace_back(row, new_index[h.rec.z[l]], -h.rec.hi[l]);
         b_extra.push_back(0.0);
         ++row;
       }
