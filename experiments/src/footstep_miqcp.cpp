@@ -16,6 +16,7 @@
 
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/miqp/cbf_writer.hpp"
+#include "fmpc/miqp/fix_variables.hpp"
 #include "fmpc/reachability/constraints.hpp"
 #include "fmpc/reachability/piecewise_trig.hpp"
 #include "fmpc/reachability/polygon.hpp"
@@ -166,45 +167,24 @@ FootstepMiqcp make_footstep_miqcp(const FootstepMiqcpSpec& spec, std::uint64_t s
 bool solve_with_integers_fixed(const miqp::Problem& p, const Eigen::VectorXd& x_int,
                                const miqp::IpmSettings& settings, double& objective,
                                Eigen::VectorXd& x) {
-  const int n = p.num_vars();
-  std::vector<char> is_int(n, 0);
-  for (int j : p.integer_vars) is_int[j] = 1;
-  Eigen::VectorXd xi = Eigen::VectorXd::Zero(n);
-  for (int j : p.integer_vars) xi[j] = std::round(x_int[j]);
-  std::vector<int> cont;
-  for (int j = 0; j < n; ++j)
-    if (!is_int[j]) cont.push_back(j);
-  x = xi;
-  if (!cont.empty()) {
-    const int nc = static_cast<int>(cont.size());
-    miqp::SparseMatrix S(n, nc);
-    std::vector<miqp::Triplet> t;
-    for (int c = 0; c < nc; ++c) t.emplace_back(cont[c], c, 1.0);
-    S.setFromTriplets(t.begin(), t.end());
-    miqp::Problem c;
-    c.P = S.transpose() * p.P * S;
-    const Eigen::VectorXd Pxi = p.P * xi;
-    c.q = S.transpose() * (p.q + Pxi);
-    c.r = p.r + p.q.dot(xi) + 0.5 * xi.dot(Pxi);
-    c.A = p.A * S;
-    c.b = p.b - p.A * xi;
-    c.cones = p.cones;
-    if (p.lb.size() == n) {
-      c.lb = S.transpose() * p.lb;
-      c.ub = S.transpose() * p.ub;
-    }
+  Eigen::VectorXd values(static_cast<Eigen::Index>(p.integer_vars.size()));
+  for (std::size_t i = 0; i < p.integer_vars.size(); ++i)
+    values[static_cast<Eigen::Index>(i)] = std::round(x_int[p.integer_vars[i]]);
+  const miqp::FixedVariables fixed = miqp::fix_variables(p, p.integer_vars, values);
+  x = fixed.fixed_x;
+  if (!fixed.free_vars.empty()) {
     // Only a fully converged solve counts: an almost_solved point may violate a reach cone
     // whose multiplier is large (a step pulled out of reach) and so undercut the optimum.
-    miqp::Result res = miqp::solve_ipm(c, settings);
+    miqp::Result res = miqp::solve_ipm(fixed.problem, settings);
     if (res.status != miqp::Status::solved && res.status != miqp::Status::primal_infeasible) {
       miqp::IpmSettings again = settings;
       again.equilibrate = !settings.equilibrate;
       again.kkt = miqp::KktBackend::dense;
       again.max_iterations = 2 * settings.max_iterations;
-      res = miqp::solve_ipm(c, again);
+      res = miqp::solve_ipm(fixed.problem, again);
     }
     if (res.status != miqp::Status::solved) return false;
-    for (int k = 0; k < nc; ++k) x[cont[k]] = res.x[k];
+    x = fixed.full_x(res.x);
   }
   if (p.constraint_violation(x).scaled > 1e-8) return false;
   objective = p.objective(x);
