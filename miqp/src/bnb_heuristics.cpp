@@ -1,0 +1,197 @@
+/// @file bnb_heuristics.cpp
+/// Incumbents of the branch-and-bound (docs/miqp_bnb.md, "Incumbents" and "Failed
+/// relaxations"): rounding with propagation, rounding of hulled disjunctions, evaluation of a
+/// candidate with its integers fixed (accepted as it is, or its continuous part re-optimized
+/// with the integers substituted out by fix_variables), and the leaf whose relaxation failed
+/// solved directly.
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "bnb_impl.hpp"
+#include "fmpc/miqp/fix_variables.hpp"
+
+namespace fmpc::miqp {
+
+using detail::kDirectAcceptViolation;
+using detail::kInf;
+using detail::kLeafRetryTolerance;
+
+void BranchAndBound::Impl::node_heuristics(const Eigen::VectorXd& x, const Node& node, bool root) {
+  if (!set.rounding_heuristic) return;
+  if (root || (!std::isfinite(inc_obj) && res.nodes % 16 == 0)) {
+    // Rounding with propagation: at the root, and every 16 nodes while there is no incumbent.
+    Eigen::VectorXd xr;
+    if (round_with_propagation(x, node, xr)) try_incumbent(xr);
+  }
+  if (root && !red.hulls.empty()) {
+    // Rounding guided by the yaw: each hulled disjunction to the member whose interval holds
+    // θ (20 five-step footstep instances of seed 1: 1083 -> 891 nodes in total).
+    Eigen::VectorXd xr = x;
+    if (red.round_disjunctions(xr)) try_incumbent(xr);
+  }
+}
+
+bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, const Node& node,
+                                                  Eigen::VectorXd& out) {
+  std::vector<double> l(lb.data(), lb.data() + n), u(ub.data(), ub.data() + n);
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    l[ints[k]] = node.lb[k];
+    u[ints[k]] = node.ub[k];
+  }
+  if (!propagate_bounds(l, u)) {
+    if (set.verbose) std::cerr << "bnb: rounding: node bounds do not propagate\n";
+    return false;
+  }
+  auto value = [&](int var) { return std::clamp(x[var], l[var], u[var]); };
+  std::vector<std::pair<double, int>> order;  // (largest member value, group)
+  for (std::size_t g = 0; g < sos1_vars.size(); ++g) {
+    double mx = -kInf;
+    for (int v : sos1_vars[g]) mx = std::max(mx, value(v));
+    order.emplace_back(-mx, static_cast<int>(g));
+  }
+  std::stable_sort(order.begin(), order.end());
+  std::vector<double> l2, u2;
+  for (const auto& [neg, g] : order) {
+    std::vector<std::pair<double, int>> members;
+    for (int v : sos1_vars[g])
+      if (u[v] > 0.5) members.emplace_back(-value(v), v);
+    std::stable_sort(members.begin(), members.end());
+    bool ok = false;
+    for (const auto& [negv, v] : members) {
+      l2 = l;
+      u2 = u;
+      l2[v] = 1.0;
+      for (int o : sos1_vars[g])
+        if (o != v) u2[o] = 0.0;
+      if (propagate_bounds(l2, u2)) {
+        l.swap(l2);
+        u.swap(u2);
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) {
+      if (set.verbose) std::cerr << "bnb: rounding: no member of group " << g << " propagates\n";
+      return false;
+    }
+  }
+  for (int j : ints) {
+    if (l[j] == u[j]) continue;
+    const double v = std::clamp(std::round(x[j]), l[j], u[j]);
+    l[j] = u[j] = v;
+    if (!propagate_bounds(l, u)) return false;
+  }
+  out = x;
+  for (int j : ints) out[j] = l[j];
+  return true;
+}
+
+std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate_assignment(
+    const Eigen::VectorXd& x_in, Status* status, double* bound) {
+  if (status) *status = Status::numerical_error;
+  if (bound) *bound = -kInf;
+  Eigen::VectorXd xi = Eigen::VectorXd::Zero(n);
+  for (int j : ints) {
+    const double v = std::round(x_in[j]);
+    if (!std::isfinite(v) || v < lb[j] - 1e-9 || v > ub[j] + 1e-9) return std::nullopt;
+    xi[j] = v;
+  }
+  {
+    // A relaxation solution that is integral already is optimal for its integers: accept it
+    // as it is (integers rounded) when it satisfies the rows, without another solve.
+    Eigen::VectorXd xr = x_in;
+    for (int j : ints) xr[j] = xi[j];
+    if (prob.constraint_violation(xr).scaled <= kDirectAcceptViolation) {
+      if (status) *status = Status::solved;
+      return std::make_pair(prob.objective(xr), xr);
+    }
+  }
+  // Otherwise the continuous part is optimized with the integers substituted out (an exact,
+  // interior-rich problem instead of lb = ub rows), on the search's root bounds.
+  Eigen::VectorXd values(static_cast<Eigen::Index>(ints.size()));
+  for (std::size_t k = 0; k < ints.size(); ++k) values[static_cast<Eigen::Index>(k)] = xi[ints[k]];
+  FixedVariables fixed = fix_variables(prob, ints, values);
+  Eigen::VectorXd x = fixed.fixed_x;
+  if (!fixed.free_vars.empty()) {
+    Problem& p = fixed.problem;
+    p.lb = fixed.free_part(lb);
+    p.ub = fixed.free_part(ub);
+    IpmSettings s = set.ipm;
+    s.time_limit_s = 0.0;
+    Result r = solve_ipm(p, s);
+    ++res.relaxations;
+    if (!has_solution(r.status) && r.status != Status::primal_infeasible &&
+        r.status != Status::dual_infeasible) {
+      // A nearly degenerate continuous part (clay0204h: a rectangle that just fits its
+      // circle) can defeat the search's settings (1e-8, no refinement): one retry at 1e-7 with
+      // iterative refinement (that leaf: numerical_error -> solved, objective 9460 as Ipopt).
+      s.eps_abs = s.eps_rel = kLeafRetryTolerance;
+      s.max_refinement_steps = IpmSettings{}.max_refinement_steps;
+      r = solve_ipm(p, s);
+      ++res.relaxations;
+    }
+    if (status) *status = r.status;
+    if (bound)
+      *bound = r.status == Status::primal_infeasible
+                   ? kInf
+                   : std::min(r.info.objective, r.info.dual_objective);
+    if (!has_solution(r.status)) return std::nullopt;
+    x = fixed.full_x(r.x);
+  }
+  const Problem::Violation v = prob.constraint_violation(x);
+  if (v.scaled > 1e-6) return std::nullopt;
+  return std::make_pair(prob.objective(x), x);
+}
+
+void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
+  if (const auto e = evaluate_assignment(x)) accept_incumbent(e->first, e->second);
+}
+
+void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::VectorXd& x) {
+  if (objective >= inc_obj) return;
+  inc_obj = objective;
+  inc_x = x;
+  ++res.incumbent_updates;
+  if (set.verbose)
+    std::cerr << "bnb: incumbent " << inc_obj << " after " << res.nodes << " nodes\n";
+}
+
+void BranchAndBound::Impl::solve_leaf(const Node& node, double& pruned_min, bool& unresolved) {
+  // Solved directly (integers substituted out, a fresh workspace) before giving up on the
+  // node: its optimum is then known exactly, or it is proven infeasible.
+  Eigen::VectorXd xl = Eigen::VectorXd::Zero(n);
+  for (std::size_t i = 0; i < ints.size(); ++i) xl[ints[i]] = node.lb[i];
+  Status leaf = Status::numerical_error;
+  double leaf_bound = -kInf;
+  const auto e = evaluate_assignment(xl, &leaf, &leaf_bound);
+  if (e) {
+    ++res.leaves_solved_directly;
+    accept_incumbent(e->first, e->second);
+    return;
+  }
+  if (leaf == Status::primal_infeasible) {
+    ++res.leaves_solved_directly;
+    return;
+  }
+  // Solved only to the reduced tolerances (its point violates the rows by more than 1e-6):
+  // still prunable when its bound clears the incumbent by far more than the reduced
+  // tolerances (IpmSettings::reduced_eps_rel) could move it.
+  const double slack = 10.0 * (set.ipm.reduced_eps_abs +
+                               set.ipm.reduced_eps_rel * std::max(1.0, std::abs(leaf_bound)));
+  if (has_solution(leaf) && std::isfinite(leaf_bound) && leaf_bound - slack > cutoff_value()) {
+    ++res.leaves_solved_directly;
+    pruned_min = std::min(pruned_min, leaf_bound - slack);
+    return;
+  }
+  if (set.verbose)
+    std::cerr << "bnb: leaf unresolved (direct solve: " << to_string(leaf) << ", bound "
+              << leaf_bound << ", incumbent " << inc_obj << ")\n";
+  unresolved = true;
+}
+
+}  // namespace fmpc::miqp

@@ -1,0 +1,257 @@
+/// @file bnb_search.cpp
+/// The branch-and-bound's node loop and node relaxations (docs/miqp_bnb.md, "Search",
+/// "Pruning", "Failed relaxations", "Early termination of node solves"): best-bound selection
+/// with depth-first dives, one interior-point workspace whose bounds each node changes.
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <optional>
+#include <queue>
+#include <vector>
+
+#include "bnb_impl.hpp"
+
+namespace fmpc::miqp {
+
+using detail::Clock;
+using detail::kInf;
+using detail::NodeOrder;
+using detail::Relaxation;
+using detail::seconds_since;
+
+const BnbResult& BranchAndBound::Impl::search() {
+  const auto t_start = Clock::now();
+  t0 = t_start;
+  time_up = false;
+  res.nodes = 0;
+  if (res.presolve.infeasible) return finish(MipStatus::infeasible, kInf, t_start);
+
+  const std::size_t ni = ints.size();
+  std::priority_queue<Node, std::vector<Node>, NodeOrder> open;
+  long next_id = 0;
+  Node root;
+  root.id = next_id++;
+  root.lb.resize(ni);
+  root.ub.resize(ni);
+  for (std::size_t k = 0; k < ni; ++k) {
+    root.lb[k] = lb[ints[k]];
+    root.ub[k] = ub[ints[k]];
+  }
+  double pruned_min = kInf;  // smallest bound among nodes pruned by the gap (not infeasible)
+  bool unresolved = false;   // a node whose relaxation failed and could not be branched
+  bool first = true;
+  std::optional<Node> dive;  // the child processed next without going back to the queue
+  int dive_left = 0;
+  open.push(root);
+
+  while (!open.empty() || dive) {
+    if (out_of_time()) break;
+    if (res.nodes >= set.node_limit) break;
+    Node node;
+    if (dive) {
+      node = std::move(*dive);
+      dive.reset();
+    } else {
+      node = open.top();
+      open.pop();
+      dive_left = set.dive_depth;
+    }
+    if (prunable(node.bound)) {
+      pruned_min = std::min(pruned_min, node.bound);
+      continue;
+    }
+    ++res.nodes;
+    const Relaxation rel = node.pre ? *node.pre : solve_node(node.lb, node.ub, cutoff_value());
+    if (rel.kind == Relaxation::Kind::cutoff) {
+      pruned_min = std::min(pruned_min, std::max(rel.objective, node.bound));
+      continue;
+    }
+    if (rel.kind == Relaxation::Kind::unbounded) {
+      // Integer bounds are finite: an unbounded relaxation means an unbounded continuous ray.
+      return finish(MipStatus::unbounded, -kInf, t_start);
+    }
+    if (rel.kind == Relaxation::Kind::infeasible) {
+      if (first) return finish(MipStatus::infeasible, kInf, t_start);
+      continue;
+    }
+    double node_obj = rel.objective;
+    Eigen::VectorXd x = rel.x;
+    if (rel.kind == Relaxation::Kind::failed) {
+      // No bound from this node: split the first unfixed integer at its midpoint.
+      node_obj = node.bound;
+      int k = -1;
+      for (std::size_t i = 0; i < ni; ++i)
+        if (node.lb[i] < node.ub[i]) {
+          k = static_cast<int>(i);
+          break;
+        }
+      if (k < 0) {
+        // Every integer is fixed: the node is the convex problem of its continuous part.
+        solve_leaf(node, pruned_min, unresolved);
+        continue;
+      }
+      x = Eigen::VectorXd::Zero(n);
+      x[ints[k]] = 0.5 * (node.lb[k] + node.ub[k]) + 0.25;
+      if (std::floor(x[ints[k]]) == x[ints[k]]) x[ints[k]] += 0.5;
+    } else {
+      record_pseudocost(node, node.bound, node_obj);
+      node_obj = std::max(node_obj, node.bound);
+      if (prunable(node_obj)) {
+        pruned_min = std::min(pruned_min, node_obj);
+        continue;
+      }
+    }
+    if (set.verbose) {
+      int fixed = 0;
+      for (std::size_t k = 0; k < ni; ++k) fixed += node.lb[k] == node.ub[k] ? 1 : 0;
+      std::cerr << "node " << res.nodes << " depth " << node.depth << " bound " << node.bound
+                << " obj " << node_obj << " inc " << inc_obj << " fixed " << fixed << "/" << ni
+                << " iters " << ipm.result().info.iterations << "\n";
+    }
+    if (rel.kind == Relaxation::Kind::solved) node_heuristics(x, node, first);
+    first = false;
+
+    // Integral? Then it is a candidate incumbent.
+    bool integral = rel.kind == Relaxation::Kind::solved;
+    if (integral)
+      for (std::size_t k = 0; k < ni; ++k)
+        if (fractionality(x[ints[k]]) > set.integrality_tol) {
+          integral = false;
+          break;
+        }
+    if (integral) {
+      try_incumbent(x);
+      continue;
+    }
+
+    Node down, up;
+    bool prefer_up = false;
+    if (!make_children(x, node, node_obj, down, up, prefer_up)) {
+      unresolved = true;  // every fractional variable is fixed: numerical trouble
+      continue;
+    }
+    down.id = next_id++;
+    up.id = next_id++;
+    Node& first_child = prefer_up ? up : down;
+    Node& second_child = prefer_up ? down : up;
+    // (A child that strong branching found infeasible has bound +inf: it is dropped.)
+    if (second_child.bound < kInf) open.push(second_child);
+    if (first_child.bound == kInf) continue;
+    // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
+    if (dive_left > 0 || !std::isfinite(inc_obj)) {
+      --dive_left;
+      dive = std::move(first_child);
+    } else {
+      open.push(first_child);
+    }
+  }
+
+  double lower = open.empty() ? kInf : open.top().bound;
+  if (dive) lower = std::min(lower, dive->bound);
+  const bool exhausted = open.empty() && !dive;
+  lower = std::min(lower, pruned_min);
+  if (exhausted || gap_closed(lower)) {
+    if (unresolved) return finish(MipStatus::numerical_error, std::min(lower, inc_obj), t_start);
+    if (!std::isfinite(inc_obj)) return finish(MipStatus::infeasible, kInf, t_start);
+    return finish(MipStatus::optimal, lower, t_start);
+  }
+  if (time_up)
+    return finish(std::isfinite(inc_obj) ? MipStatus::time_limit_with_solution
+                                         : MipStatus::time_limit_no_solution,
+                  lower, t_start);
+  return finish(MipStatus::node_limit, lower, t_start);
+}
+
+const BnbResult& BranchAndBound::Impl::finish(MipStatus status, double lower,
+                                              Clock::time_point t_start) {
+  res.status = status;
+  res.x = inc_x.size() > 0 ? red.postsolve(disagg.restore(inc_x)) : Eigen::VectorXd();
+  res.objective = inc_obj;
+  res.best_bound = std::isfinite(inc_obj) ? std::min(lower, inc_obj) : lower;
+  res.gap = std::isfinite(inc_obj) ? std::max(0.0, gap_of(res.best_bound)) : kInf;
+  res.solve_time_s = seconds_since(t_start);
+  return res;
+}
+
+Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub,
+                                            double cutoff) {
+  Relaxation out;
+  std::vector<double>& pl = node_l;
+  std::vector<double>& pu = node_u;
+  pl.assign(lb.data(), lb.data() + n);
+  pu.assign(ub.data(), ub.data() + n);
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    pl[ints[k]] = nlb[k];
+    pu[ints[k]] = nub[k];
+  }
+  if (!propagate_bounds(pl, pu)) {
+    ++res.propagation_prunes;
+    out.kind = Relaxation::Kind::infeasible;
+    return out;
+  }
+  for (std::size_t k = 0; k < ints.size(); ++k) {
+    nlb[k] = pl[ints[k]];
+    nub[k] = pu[ints[k]];
+  }
+  // Bounds that are infinite at the root stay infinite (the relaxation's row pattern).
+  Eigen::VectorXd& l = ipm_l;
+  Eigen::VectorXd& u = ipm_u;
+  for (int j = 0; j < n; ++j) {
+    l[j] = std::isfinite(lb[j]) ? pl[j] : lb[j];
+    u[j] = std::isfinite(ub[j]) ? pu[j] : ub[j];
+  }
+  ipm.update_bounds(l, u);
+  // Early termination: a margin keeps the cutoff strictly inside the prune region.
+  ipm.set_dual_cutoff(std::isfinite(cutoff) && set.early_termination
+                          ? cutoff + 1e-9 * std::max(1.0, std::abs(cutoff))
+                          : kInf);
+  const Result& r = ipm.solve();
+  ++res.relaxations;
+  switch (r.status) {
+    case Status::cutoff:
+      ++res.early_terminations;
+      out.kind = Relaxation::Kind::cutoff;
+      out.objective = r.info.dual_objective;
+      break;
+    case Status::solved:
+    case Status::almost_solved:
+      out.kind = Relaxation::Kind::solved;
+      // The smaller of the primal and dual objectives: a bound that does not depend on which
+      // side of the (small) duality gap the iterate stopped.
+      out.objective = std::min(r.info.objective, r.info.dual_objective);
+      out.x = r.x;
+      break;
+    case Status::primal_infeasible:
+      out.kind = Relaxation::Kind::infeasible;
+      break;
+    case Status::dual_infeasible:
+      out.kind = Relaxation::Kind::unbounded;
+      break;
+    default: {
+      // Second chance without equilibration and with more iterations: a fresh workspace.
+      IpmSettings s = set.ipm;
+      s.equilibrate = !s.equilibrate;
+      s.max_iterations = std::max(2 * s.max_iterations, 400);
+      Problem p = prob;
+      p.lb = l;
+      p.ub = u;
+      p.integer_vars.clear();
+      const Result r2 = solve_ipm(p, s);
+      ++res.relaxations;
+      if (has_solution(r2.status)) {
+        out.kind = Relaxation::Kind::solved;
+        out.objective = r2.info.objective;
+        out.x = r2.x;
+      } else if (r2.status == Status::primal_infeasible) {
+        out.kind = Relaxation::Kind::infeasible;
+      } else if (r2.status == Status::dual_infeasible) {
+        out.kind = Relaxation::Kind::unbounded;
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace fmpc::miqp
