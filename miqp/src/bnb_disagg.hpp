@@ -1,7 +1,7 @@
 #pragma once
 /// @file bnb_disagg.hpp
 /// Disaggregation of an epigraph variable shared by switched cones (internal; docs/miqp_bnb.md,
-/// "Session 3: CBLIB").
+/// "Reductions").
 ///
 /// A continuous t ≥ 0 with a positive objective weight that is bounded below by several
 /// second-order blocks C_1..C_K (t enters them directly or through auxiliary variables w

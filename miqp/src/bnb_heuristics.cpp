@@ -129,7 +129,7 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
         r.status != Status::dual_infeasible) {
       // A nearly degenerate continuous part (clay0204h: a rectangle that just fits its
       // circle) can defeat the search's settings (1e-8, no refinement): one retry at 1e-7 with
-      // iterative refinement (that leaf: numerical_error -> solved, objective 9460 as Ipopt).
+      // iterative refinement (that leaf then solves, to Ipopt's objective 9460).
       s.eps_abs = s.eps_rel = kLeafRetryTolerance;
       s.max_refinement_steps = IpmSettings{}.max_refinement_steps;
       r = solve_ipm(p, s);

@@ -43,7 +43,8 @@ struct BnbSettings {
   bool detect_sos1 = true;     ///< rows Σ y_i = 1 over binaries become SOS1 groups
   /// Choose among SOS1 groups by pseudocosts of their two children (reliability branching as
   /// for variables, the strong-branching solves kept for the chosen group's children) instead
-  /// of by the relaxation mass outside the largest member (docs/miqp_bnb.md, "Session 4").
+  /// of by the relaxation mass outside the largest member (docs/miqp_bnb.md, "SOS1 group
+  /// pseudocosts").
   bool sos1_pseudocost = true;
   int sos1_reliability = 1;  ///< strong-branching samples before a group pseudocost is trusted
   /// With group pseudocosts: an integer (other than a member of a hulled disjunction's group)
@@ -55,7 +56,7 @@ struct BnbSettings {
   int dive_depth = 8;    ///< depth-first steps after each best-bound pick
   bool presolve = true;  ///< bound propagation and big-M tightening
   /// A continuous epigraph variable shared by switched cones (at most one on at a time) is
-  /// split into one copy per cone (docs/miqp_bnb.md, "Session 3: CBLIB"); needs presolve.
+  /// split into one copy per cone (docs/miqp_bnb.md, "Reductions"); needs presolve.
   bool disaggregate = true;
   /// Big-M piecewise-linear disjunctions (recognized SOS1 families selecting pieces of one
   /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").

@@ -1,6 +1,6 @@
 #pragma once
 /// @file ipm.hpp
-/// Primal-dual interior-point solver for QPs with second-order cones (see docs/miqp.md).
+/// Primal-dual interior-point solver for QPs with second-order cones (docs/miqp_ipm.md).
 
 #include <limits>
 #include <memory>
