@@ -47,7 +47,7 @@ bool BranchAndBound::Impl::make_children(const Eigen::VectorXd& x, const Node& n
     up.fraction = gb.left;
     prefer_up = gb.left < gb.right;
     // A child that strong branching solved keeps that solve: its objective is its bound
-    // (+inf when infeasible: dropped below), its relaxation is not solved again, and its
+    // (+inf when infeasible: the search drops it), its relaxation is not solved again, and its
     // pseudocost is recorded already (fraction 0).
     for (int side = 0; side < 2; ++side) {
       GroupBranch::Solved& sc = gb.child[side];
