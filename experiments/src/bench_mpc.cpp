@@ -21,10 +21,10 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
-#include "fmpc/experiments/mpc_controller.hpp"
 #include "fmpc/miqp/bonmin_adapter.hpp"
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
+#include "fmpc/mpc/walking_controller.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -108,12 +108,12 @@ struct RunOut {
 };
 
 /// Forwards to the MPC adapter and times the ticks in which a solve was recorded.
-class TickTimer : public WalkingController {
+class TickTimer : public dynamics::WalkingController {
  public:
-  TickTimer(MpcWalkingController& inner, std::vector<double>& times)
+  TickTimer(mpc::MpcWalkingController& inner, std::vector<double>& times)
       : inner_(inner), times_(times) {}
   std::string name() const override { return inner_.name(); }
-  void reset(const ControllerContext& context) override { inner_.reset(context); }
+  void reset(const dynamics::ControllerContext& context) override { inner_.reset(context); }
   std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
   dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override {
     const std::size_t before = inner_.controller()->records().size();
@@ -127,7 +127,7 @@ class TickTimer : public WalkingController {
   }
 
  private:
-  MpcWalkingController& inner_;
+  mpc::MpcWalkingController& inner_;
   std::vector<double>& times_;
 };
 
@@ -146,11 +146,11 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   config.pushes.push_back(
       sim::Push{Eigen::Vector2d(270.0, 0.0), push_start_time(config.plan, 2, "mid_swing"), 0.1});
   config.validate();
-  MpcControllerOptions options;
+  mpc::MpcControllerOptions options;
   options.settings.weights = mpc::table_2_2();
   options.settings.weights.steps = m;
   options.settings.bnb.node_limit = node_limit;
-  MpcWalkingController controller(options);
+  mpc::MpcWalkingController controller(options);
   RunOut out;
   if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
   controller.set_observer(

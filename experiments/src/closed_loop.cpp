@@ -17,15 +17,9 @@
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
-// Plug-in points (docs/closed_loop.md): the MPC adapter and the rigid-body run, when present.
-#if __has_include("fmpc/experiments/mpc_controller.hpp")
-#include "fmpc/experiments/mpc_controller.hpp"
-#define FMPC_HAVE_MPC_CONTROLLER 1
-#endif
-#if __has_include("fmpc/experiments/rigid_sim_run.hpp")
+#include "fmpc/experiments/mpc_config.hpp"
 #include "fmpc/experiments/rigid_sim_run.hpp"
-#define FMPC_HAVE_RIGID_SIM_RUN 1
-#endif
+#include "fmpc/mpc/walking_controller.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -126,20 +120,20 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   YamlMap m = root.map("controller");
   c.controller = m.choice("type", {"icp", "mpc"});
   if (c.controller != "icp") return;  // the MPC reads its own options (controller_options)
-  IcpControllerOptions& o = c.icp;
+  wbc::IcpControllerOptions& o = c.icp;
   if (m.has("angular_momentum"))
     o.angular_momentum = m.choice("angular_momentum", {"true", "false"}) == "true";
   if (m.has("speed_up")) {
     const std::string s = m.choice("speed_up", {"none", "dynamics", "optimization"});
-    o.speed_up = s == "none"
-                     ? SpeedUpMode::none
-                     : (s == "dynamics" ? SpeedUpMode::dynamics : SpeedUpMode::optimization);
+    o.speed_up = s == "none" ? wbc::SpeedUpMode::none
+                             : (s == "dynamics" ? wbc::SpeedUpMode::dynamics
+                                                : wbc::SpeedUpMode::optimization);
   }
   if (m.has("step_adjustment")) {
     const std::string s = m.choice("step_adjustment", {"none", "simple", "plan_inversion"});
-    o.step_adjustment = s == "none" ? StepAdjustmentMode::none
-                                    : (s == "simple" ? StepAdjustmentMode::simple
-                                                     : StepAdjustmentMode::plan_inversion);
+    o.step_adjustment = s == "none" ? wbc::StepAdjustmentMode::none
+                                    : (s == "simple" ? wbc::StepAdjustmentMode::simple
+                                                     : wbc::StepAdjustmentMode::plan_inversion);
   }
   if (m.has("adjusted_steps")) o.adjusted_steps = read_count(m, "adjusted_steps");
   if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
@@ -345,17 +339,12 @@ const std::vector<std::string>& standard_columns() {
   return cols;
 }
 
-std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config) {
-  if (config.controller == "icp") return make_icp_controller(config.icp);
-  if (config.controller == "mpc") {
-#ifdef FMPC_HAVE_MPC_CONTROLLER
-    return make_mpc_controller(config);
-#else
-    throw std::invalid_argument(
-        "controller: expected icp (the MPC adapter, experiments/src/mpc_controller.cpp, is not "
-        "built yet), got mpc");
-#endif
-  }
+std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config) {
+  if (config.controller == "icp") return wbc::make_icp_controller(config.icp, config.terrain);
+  if (config.controller == "mpc")
+    return std::make_unique<mpc::MpcWalkingController>(
+        parse_mpc_controller_options(config.controller_options, config.config_file),
+        config.terrain);
   throw std::invalid_argument("controller: expected icp or mpc, got " + config.controller);
 }
 
@@ -366,14 +355,13 @@ const std::vector<std::string> kRunnerExtras = {
     "com_vx", "com_vy", "push_x",  "push_y",  "left_contact", "right_contact",  "left_x",
     "left_y", "left_z", "right_x", "right_y", "right_z",      "steps_completed"};
 
-ClosedLoopResult run_reduced(const ClosedLoopConfig& config, WalkingController& controller,
-                             const RunOptions& options) {
+ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
+                             dynamics::WalkingController& controller, const RunOptions& options) {
   sim::ReducedSimulator simulator(config.robot, config.plan, config.sim, config.pushes,
                                   config.terrain);
-  ControllerContext ctx;
+  dynamics::ControllerContext ctx;
   ctx.robot = config.robot;
   ctx.plan = config.plan;
-  ctx.terrain = config.terrain;
   ctx.control_dt = config.control_dt;
   ctx.latency = config.latency;
   ctx.initial = simulator.observe();
@@ -504,24 +492,17 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config, WalkingController& 
 
 }  // namespace
 
-ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config,
+                                 dynamics::WalkingController& controller,
                                  const RunOptions& options) {
-  if (config.simulator == SimulatorKind::rigid_body) {
-#ifdef FMPC_HAVE_RIGID_SIM_RUN
+  if (config.simulator == SimulatorKind::rigid_body)
     return run_rigid_body(config, controller, options);
-#else
-    (void)controller;
-    throw std::invalid_argument(
-        "simulator: expected reduced (the rigid-body run, experiments/src/rigid_sim_run.cpp, is "
-        "not built yet), got rigid_body");
-#endif
-  }
   config.validate();
   return run_reduced(config, controller, options);
 }
 
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options) {
-  std::unique_ptr<WalkingController> controller = make_controller(config);
+  std::unique_ptr<dynamics::WalkingController> controller = make_controller(config);
   return run_closed_loop(config, *controller, options);
 }
 

@@ -14,7 +14,7 @@
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
-#include "fmpc/experiments/mpc_controller.hpp"
+#include "fmpc/experiments/mpc_config.hpp"
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/process.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
@@ -72,7 +72,7 @@ std::string resolve(const std::string& p, const fs::path& base) {
 struct PlanConfig {
   fd::FootstepPlan plan;
   fd::RobotDescription robot;
-  MpcControllerOptions mpc;
+  mpc::MpcControllerOptions mpc;
   double time = 0.0;
   Eigen::Vector2d dcm_offset = Eigen::Vector2d::Zero();
   std::string description;

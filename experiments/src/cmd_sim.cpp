@@ -18,10 +18,7 @@
 #include "fmpc/experiments/process.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
-#if __has_include("fmpc/experiments/rigid_sim_run.hpp")
 #include "fmpc/experiments/rigid_sim_run.hpp"
-#define FMPC_HAVE_RIGID_SIM_RUN 1
-#endif
 
 #ifndef FMPC_SCRIPTS_DIR
 #define FMPC_SCRIPTS_DIR "scripts"
@@ -127,7 +124,7 @@ int max_push(const Args& args, const std::string& file, const fs::path& dir, std
   try {
     ClosedLoopConfig config = load_closed_loop_config(file);
     config.pushes.clear();
-    const std::unique_ptr<WalkingController> probe = make_controller(config);
+    const std::unique_ptr<dynamics::WalkingController> probe = make_controller(config);
     j["controller"] = probe->name();
     j["scenario"] = config.scenario;
     j["model"] = "reduced-order point-mass (time-varying DCM), not a full-body model";
@@ -186,10 +183,8 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   const fs::path dir = args.get("out", "");
   const std::string file = args.positional()[0];
 
-#ifdef FMPC_HAVE_RIGID_SIM_RUN
   // Standalone rigid-body runs (drop, posture hold: docs/rigid_sim.md) have their own schema.
   if (is_rigid_sim_config(file)) return run_rigid_sim_command(file, dir.string(), out, err);
-#endif
   ClosedLoopConfig config;
   ClosedLoopResult result;
   if (args.has("max-push")) return max_push(args, file, dir, out, err);

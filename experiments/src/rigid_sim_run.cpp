@@ -523,7 +523,8 @@ int run_rigid_sim_command(const std::string& config_path, const std::string& out
   return 0;
 }
 
-ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config, WalkingController& controller,
+ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
+                                dynamics::WalkingController& controller,
                                 const RunOptions& /*options*/) {
   throw std::invalid_argument(
       "simulator: walking controllers (" + controller.name() + ", scenario " + config.scenario +

@@ -115,7 +115,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
   if (c.controller == "icp") {
     margin = !c.icp.angular_momentum   ? 0.0
              : c.icp.cmp_expand >= 0.0 ? c.icp.cmp_expand
-             : c.icp.step_adjustment == StepAdjustmentMode::plan_inversion
+             : c.icp.step_adjustment == wbc::StepAdjustmentMode::plan_inversion
                  ? r.cmp_margin_plan_inversion
                  : r.cmp_margin;
     margin = std::min(margin, sim_margin);
@@ -152,7 +152,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
   p.stance_cop = sole(swing->stance_side);
   p.touchdown_max = swing->t_end - push.start;
   p.touchdown_min = p.touchdown_max;
-  if (c.controller == "icp" && c.icp.speed_up != SpeedUpMode::none)
+  if (c.controller == "icp" && c.icp.speed_up != wbc::SpeedUpMode::none)
     p.touchdown_min =
         std::clamp(swing->t_begin + c.icp.min_swing_time - push.start, 0.0, p.touchdown_max);
   p.touchdown_grid = c.sim.dt;
@@ -164,7 +164,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
     b.swing_time = st.swing_time;
     b.reach = reach(st.side);
     b.cop = sole(st.side);
-    if (c.controller == "icp" && c.icp.step_adjustment == StepAdjustmentMode::none)
+    if (c.controller == "icp" && c.icp.step_adjustment == wbc::StepAdjustmentMode::none)
       b.fixed_offset = rt * (st.position.head<2>() - previous);
     previous = st.position.head<2>();
     p.steps.push_back(b);

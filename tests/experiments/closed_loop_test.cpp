@@ -77,8 +77,8 @@ TEST(ClosedLoop, NominalWalkWithIcpFeedbackFollowsThePlan) {
 }
 
 TEST(ClosedLoop, EveryVariantWalksUndisturbedWithoutFalling) {
-  using fe::SpeedUpMode;
-  using fe::StepAdjustmentMode;
+  using fmpc::wbc::SpeedUpMode;
+  using fmpc::wbc::StepAdjustmentMode;
   for (const bool am : {false, true}) {
     for (const SpeedUpMode su :
          {SpeedUpMode::none, SpeedUpMode::dynamics, SpeedUpMode::optimization}) {
@@ -134,7 +134,7 @@ TEST(ClosedLoop, StepAdjustmentRecoversAPushThatFeedbackAloneCannot) {
   EXPECT_TRUE(fe::run_closed_loop_summary(pushed(base, f.min_failing_force_n, 90.0, 2)).fell);
 
   fe::ClosedLoopConfig adj = base;
-  adj.icp.step_adjustment = fe::StepAdjustmentMode::plan_inversion;
+  adj.icp.step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
   const fe::ClosedLoopSummary s =
       fe::run_closed_loop_summary(pushed(adj, 1.5 * f.max_force_n, 90.0, 2));
   EXPECT_FALSE(s.fell) << s.fall_reason << " at " << 1.5 * f.max_force_n << " N";
@@ -152,8 +152,8 @@ TEST(ClosedLoop, StepAdjustmentRecoversAPushThatFeedbackAloneCannot) {
 
 TEST(ClosedLoop, TwoRunsAreBitwiseIdentical) {
   fe::ClosedLoopConfig c = pushed(walk_config(3), 250.0, 60.0);
-  c.icp.step_adjustment = fe::StepAdjustmentMode::plan_inversion;
-  c.icp.speed_up = fe::SpeedUpMode::optimization;
+  c.icp.step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
+  c.icp.speed_up = fmpc::wbc::SpeedUpMode::optimization;
   c.icp.angular_momentum = true;
   const fe::ClosedLoopResult a = fe::run_closed_loop(c), b = fe::run_closed_loop(c);
   ASSERT_EQ(a.timeseries.values.size(), b.timeseries.values.size());
@@ -274,7 +274,7 @@ TEST(ClosedLoop, DynamicsSpeedUpLandsSoonerButNotBelowTheMinimumSwing) {
   // A sideways push toward the swing foot puts the ICP ahead on its path: the speed-up advances
   // the plan clock, so step 2 lands before its nominal touchdown, its swing no shorter than 0.6 s.
   fe::ClosedLoopConfig c = walk_config(4, 0.0);
-  c.icp.speed_up = fe::SpeedUpMode::dynamics;
+  c.icp.speed_up = fmpc::wbc::SpeedUpMode::dynamics;
   c.icp.min_swing_time = 0.6;
   c = pushed(c, 500.0, 90.0, 2);
   const fe::ClosedLoopResult r = fe::run_closed_loop(c);

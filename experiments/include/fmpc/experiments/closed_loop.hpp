@@ -2,8 +2,8 @@
 /// @file closed_loop.hpp
 /// The closed-loop runner shared by every walking controller (the footstep MPC of chapter 2,
 /// the ICP feedback controllers of chapter 3) and every simulator (reduced-order `sim::`, the
-/// rigid-body one): the `WalkingController` interface, the run configuration, the runner that
-/// ticks a controller at its rate with a simulated solve latency, the summary and time series of
+/// rigid-body one): the run configuration, the runner that ticks a dynamics::WalkingController
+/// at its rate with a simulated solve latency, the summary and time series of
 /// ARCHITECTURE.md "What a closed-loop run writes", and the push bisection of the sweeps.
 /// docs/closed_loop.md describes the protocol.
 
@@ -20,36 +20,12 @@
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
-#include "fmpc/experiments/icp_controller.hpp"
+#include "fmpc/dynamics/walking_controller.hpp"
 #include "fmpc/reachability/terrain.hpp"
 #include "fmpc/sim/reduced_sim.hpp"
+#include "fmpc/wbc/icp_controller.hpp"
 
 namespace fmpc::experiments {
-
-/// What a controller is given once before the first tick.
-struct ControllerContext {
-  dynamics::RobotDescription robot;
-  dynamics::FootstepPlan plan;  ///< the nominal plan (steps' z: their planned ground heights)
-  std::optional<reachability::Terrain> terrain;
-  double control_dt = 0.004;             ///< time between ticks [s]
-  double latency = 0.0;                  ///< a command computed at t applies from t + latency [s]
-  dynamics::WalkingObservation initial;  ///< the state at t = 0
-};
-
-/// A walking controller: one tick per control period. Implementations must be deterministic
-/// (no wall clock, seeded randomness only) so that runs are bitwise reproducible.
-class WalkingController {
- public:
-  virtual ~WalkingController() = default;
-  /// Name written as "controller" in summary.json (e.g. "mpc", "icp[am,steps=simple]").
-  virtual std::string name() const = 0;
-  /// Called once before the first tick; may throw std::invalid_argument on bad setup.
-  virtual void reset(const ControllerContext& context) = 0;
-  /// One control tick: the command computed from `observation` (applied after the latency).
-  virtual dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) = 0;
-  /// Names of the CSV columns after the standard ones; WalkingCommand::extras has one value each.
-  virtual std::vector<std::string> extra_columns() const { return {}; }
-};
 
 /// Which simulator a run uses.
 enum class SimulatorKind { reduced, rigid_body };
@@ -60,7 +36,7 @@ std::string to_string(SimulatorKind kind);
 struct ClosedLoopConfig {
   std::string scenario = "unnamed";  ///< written as "scenario" in summary.json
   std::string controller = "icp";    ///< "icp" or "mpc"
-  IcpControllerOptions icp;          ///< used when controller == "icp"
+  wbc::IcpControllerOptions icp;     ///< used when controller == "icp"
   /// The config's `controller` mapping as written, for controllers that read their own options
   /// (the MPC's weights); null when built in memory without one.
   YAML::Node controller_options;
@@ -143,15 +119,17 @@ struct RunOptions {
   bool measure_timings = true;  ///< steady_clock around each tick; results never depend on it
 };
 
-/// The controller of a config: "icp" (make_icp_controller), "mpc" (engineer mpc's
-/// make_mpc_controller, see docs/closed_loop.md). Throws std::invalid_argument for unknown ones.
-std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config);
+/// The controller of a config: "icp" (wbc::IcpWalkingController), "mpc"
+/// (mpc::MpcWalkingController), both given the config's terrain. Throws std::invalid_argument
+/// for unknown ones and ConfigError for invalid MPC options.
+std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config);
 
 /// Runs one case with the config's own controller and simulator.
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options = {});
 /// Runs one case with a given controller (the config's controller field only names it); the
-/// rigid-body simulator goes to engineer contact's run_rigid_body (docs/closed_loop.md).
-ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+/// rigid-body simulator goes to run_rigid_body (rigid_sim_run.hpp, docs/closed_loop.md).
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config,
+                                 dynamics::WalkingController& controller,
                                  const RunOptions& options = {});
 /// The summary only (no time series, no timings): for the sweep engine.
 ClosedLoopSummary run_closed_loop_summary(const ClosedLoopConfig& config);

@@ -81,7 +81,7 @@ int run_rigid_sim_command(const std::string& config_path, const std::string& out
 /// The closed-loop hook (docs/closed_loop.md): walking controllers command CoP/CMP and steps,
 /// which the rigid-body humanoid can only follow through a whole-body controller that does not
 /// exist yet; this refuses the config with that reason (std::invalid_argument).
-ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config, WalkingController& controller,
-                                const RunOptions& options);
+ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
+                                dynamics::WalkingController& controller, const RunOptions& options);
 
 }  // namespace fmpc::experiments

@@ -1,21 +1,27 @@
 #pragma once
 /// @file icp_controller.hpp
-/// The chapter 3 ICP feedback controllers as closed-loop `WalkingController`s: the heel/toe ICP
-/// planner, the feedback QP (wbc::IcpFeedbackQp, 3.30-3.46) with its variants (angular momentum,
-/// step adjustment by the simple model or plan inversion), and the swing speed-up
+/// The chapter 3 ICP feedback controllers as closed-loop `dynamics::WalkingController`s: the
+/// heel/toe ICP planner, the feedback QP (IcpFeedbackQp, 3.30-3.46) with its variants (angular
+/// momentum, step adjustment by the simple model or plan inversion), and the swing speed-up
 /// (dynamics-based 3.10-3.13, or optimization-based 3.47-3.51). docs/closed_loop.md.
 
+#include <functional>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/dynamics/robot.hpp"
+#include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/reachability/terrain.hpp"
+#include "fmpc/wbc/feedback_input.hpp"
 #include "fmpc/wbc/feedback_qp.hpp"
+#include "fmpc/wbc/plan_inversion.hpp"
 #include "fmpc/wbc/swing_descent.hpp"
 
-namespace fmpc::experiments {
-
-class WalkingController;
+namespace fmpc::wbc {
 
 /// Which swing speed-up the controller uses.
 enum class SpeedUpMode {
@@ -44,16 +50,77 @@ struct IcpControllerOptions {
   /// CMP polygon expansion (3.45) [m]; negative: the robot's margin (cmp_margin for the simple
   /// model and no adjustment, cmp_margin_plan_inversion for plan inversion).
   double cmp_expand = -1.0;
-  wbc::FeedbackWeights weights;
-  wbc::SwingDescentSettings descent;  ///< optimization-based speed-up settings
-  double speed_up_weight = 1.0;       ///< R_t of 3.48 [1/s²]
+  FeedbackWeights weights;
+  SwingDescentSettings descent;  ///< optimization-based speed-up settings
+  double speed_up_weight = 1.0;  ///< R_t of 3.48 [1/s²]
   /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
   void validate() const;
   /// A short name of the variant, e.g. "icp[am,speedup=dynamics,steps=plan_inversion]".
   std::string variant_name() const;
 };
 
-/// A new ICP controller for the plan and robot (the planner is built at reset()).
-std::unique_ptr<WalkingController> make_icp_controller(const IcpControllerOptions& options);
+/// Calls around the tick's feedback QP solve, for benchmarks that time the QP alone or hand it
+/// to peer solvers. They never change what the controller computes.
+struct IcpQpHooks {
+  std::function<void()> before_solve;
+  std::function<void(const IcpFeedbackQp& qp, const FeedbackOutput& output)> after_solve;
+};
 
-}  // namespace fmpc::experiments
+/// The ICP feedback controller: IcpPlanner reference, IcpFeedbackQp per tick, step adjustment
+/// and swing speed-up as the options say. The planner is built at reset().
+class IcpWalkingController final : public dynamics::WalkingController {
+ public:
+  /// `terrain`, when given, sets the height of each commanded foothold (the ground under the
+  /// adjusted target); without it a target keeps its planned step's height. Throws
+  /// std::invalid_argument on invalid options.
+  explicit IcpWalkingController(const IcpControllerOptions& options,
+                                std::optional<reachability::Terrain> terrain = std::nullopt);
+
+  std::string name() const override { return options_.variant_name(); }
+  /// plan_time_shift, step_target_x/y, touchdown_time, delta_x/y, kappa_x/y, eta_x/y,
+  /// qp_iterations.
+  std::vector<std::string> extra_columns() const override;
+  void reset(const dynamics::ControllerContext& context) override;
+  dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override;
+
+  /// Hooks around the main QP solve of every tick (kept across resets).
+  void set_qp_hooks(IcpQpHooks hooks) { hooks_ = std::move(hooks); }
+  const IcpControllerOptions& options() const { return options_; }
+
+ private:
+  double nominal_swing(std::size_t i) const;
+  void rebuild();
+  void set_regions(const dynamics::WalkingObservation& obs, std::size_t i);
+  void build_input(double tau, std::size_t i, const Eigen::Vector2d& xi, FeedbackInput& in);
+  void dynamics_speed_up(const dynamics::WalkingObservation& obs, std::size_t i);
+  void optimization_speed_up(const dynamics::WalkingObservation& obs, std::size_t i);
+
+  IcpControllerOptions options_;
+  std::optional<reachability::Terrain> terrain_;
+  IcpQpHooks hooks_;
+  dynamics::RobotDescription robot_;
+  dynamics::FootstepPlan plan_;
+  dynamics::IcpPlannerSettings settings_;
+  Eigen::Vector2d initial_dcm_ = Eigen::Vector2d::Zero();
+  std::optional<dynamics::IcpPlanner> planner_;
+  std::optional<PlanInversion> inversion_;
+  std::optional<IcpFeedbackQp> qp_;
+  std::optional<IcpFeedbackQp> candidate_qp_;
+  std::optional<SwingTimeDescent> descent_;
+  FeedbackInput input_;
+  FeedbackInput candidate_input_;
+  StepAdjustmentMap map_;
+  double cmp_expand_ = 0.0;
+  double shift_ = 0.0;  // plan time minus simulated time (speed-ups advance the plan)
+  double swing_shift_base_ = 0.0;
+  double swing_real_start_ = 0.0;
+  std::size_t steps_seen_ = 0;
+  std::size_t swing_index_ = std::numeric_limits<std::size_t>::max();
+};
+
+/// A new ICP controller (see IcpWalkingController).
+std::unique_ptr<dynamics::WalkingController> make_icp_controller(
+    const IcpControllerOptions& options,
+    std::optional<reachability::Terrain> terrain = std::nullopt);
+
+}  // namespace fmpc::wbc
