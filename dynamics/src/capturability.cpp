@@ -5,34 +5,31 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 }  // namespace
 
 void CaptureLimits::validate() const {
-  if (!std::isfinite(omega) || omega <= 0.0) fail("omega", "a positive frequency", omega);
+  if (!std::isfinite(omega) || omega <= 0.0) refuse("omega", "a positive frequency", omega);
   if (!std::isfinite(min_step_time) || min_step_time <= 0.0) {
-    fail("min_step_time", "a positive duration", min_step_time);
+    refuse("min_step_time", "a positive duration", min_step_time);
   }
   if (!std::isfinite(max_step_length) || max_step_length < 0.0) {
-    fail("max_step_length", "a non-negative length", max_step_length);
+    refuse("max_step_length", "a non-negative length", max_step_length);
   }
   if (!std::isfinite(cop_radius) || cop_radius < 0.0) {
-    fail("cop_radius", "a non-negative radius", cop_radius);
+    refuse("cop_radius", "a non-negative radius", cop_radius);
   }
 }
 
 double capture_margin(const CaptureLimits& limits, int n_steps) {
   limits.validate();
-  if (n_steps < 0) fail("n_steps", "a non-negative step count", n_steps);
+  if (n_steps < 0) refuse("n_steps", "a non-negative step count", n_steps);
   // Koolen et al. 2012: holding the CoP on the disk edge toward the ICP, the ICP distance from
   // the ankle grows from d to r + (d - r) e^{w dt_s} by the earliest touchdown; the step then
   // removes up to l_max of it. Inverting gives the recursion.
@@ -71,15 +68,15 @@ SwingSpeedUp swing_speed_up(const Eigen::Vector2d& icp, const Eigen::Vector2d& i
                             const Eigen::Vector2d& icp_touchdown, const Eigen::Vector2d& cmp_ref,
                             double omega, double time_in_swing, double swing_time,
                             double min_swing_time) {
-  if (!std::isfinite(omega) || omega <= 0.0) fail("omega", "a positive frequency", omega);
+  if (!std::isfinite(omega) || omega <= 0.0) refuse("omega", "a positive frequency", omega);
   if (!std::isfinite(swing_time) || swing_time <= 0.0) {
-    fail("swing_time", "a positive duration", swing_time);
+    refuse("swing_time", "a positive duration", swing_time);
   }
   if (!std::isfinite(time_in_swing) || time_in_swing < 0.0 || time_in_swing > swing_time) {
-    fail("time_in_swing", "a time in [0, swing_time]", time_in_swing);
+    refuse("time_in_swing", "a time in [0, swing_time]", time_in_swing);
   }
   if (!std::isfinite(min_swing_time) || min_swing_time < 0.0) {
-    fail("min_swing_time", "a non-negative duration", min_swing_time);
+    refuse("min_swing_time", "a non-negative duration", min_swing_time);
   }
   SwingSpeedUp out;
   out.projected_icp = project_onto_icp_plan(icp, icp_ref, icp_touchdown);

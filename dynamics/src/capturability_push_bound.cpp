@@ -9,25 +9,22 @@
 
 #include "fmpc/miqp/ipm.hpp"
 #include "fmpc/miqp/problem.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 void check_box(const Box2& b, const std::string& field) {
   if (!b.lo.allFinite() || !b.hi.allFinite())
-    fail(field, "finite bounds", b.lo.allFinite() ? b.hi.norm() : b.lo.norm());
+    refuse(field, "finite bounds", b.lo.allFinite() ? b.hi.norm() : b.lo.norm());
   for (int i = 0; i < 2; ++i)
     if (!(b.lo[i] <= b.hi[i]))
-      fail(field + (i == 0 ? ".x" : ".y"), "lo <= hi (lo " + std::to_string(b.lo[i]) + ")",
-           b.hi[i]);
+      refuse(field + (i == 0 ? ".x" : ".y"), "lo <= hi (lo " + std::to_string(b.lo[i]) + ")",
+             b.hi[i]);
 }
 
 // The LP: variables with bounds, rows a.x <= b (inequality) or a.x = b (equality). Variable 0
@@ -291,35 +288,35 @@ bool Box2::contains(const Eigen::Vector2d& p, double tol) const {
 }
 
 void PushBoundProblem::validate() const {
-  if (!(omega > 0.0) || !std::isfinite(omega)) fail("omega", "a positive frequency", omega);
-  if (!(mass > 0.0) || !std::isfinite(mass)) fail("mass", "a positive mass", mass);
+  if (!(omega > 0.0) || !std::isfinite(omega)) refuse("omega", "a positive frequency", omega);
+  if (!(mass > 0.0) || !std::isfinite(mass)) refuse("mass", "a positive mass", mass);
   if (!direction.allFinite() || !(direction.norm() > 0.0))
-    fail("direction", "a finite nonzero vector", direction.norm());
+    refuse("direction", "a finite nonzero vector", direction.norm());
   if (!(duration > 0.0) || !std::isfinite(duration))
-    fail("duration", "a positive duration", duration);
-  if (!icp.allFinite()) fail("icp", "a finite point", icp.norm());
+    refuse("duration", "a positive duration", duration);
+  if (!icp.allFinite()) refuse("icp", "a finite point", icp.norm());
   check_box(stance_cop, "stance_cop");
   if (!(touchdown_min >= 0.0) || !std::isfinite(touchdown_min))
-    fail("touchdown_min", "a finite time >= 0", touchdown_min);
+    refuse("touchdown_min", "a finite time >= 0", touchdown_min);
   if (!(touchdown_max >= touchdown_min) || !std::isfinite(touchdown_max))
-    fail("touchdown_max", "a finite time >= touchdown_min", touchdown_max);
+    refuse("touchdown_max", "a finite time >= touchdown_min", touchdown_max);
   if (!(touchdown_grid > 0.0) || !std::isfinite(touchdown_grid))
-    fail("touchdown_grid", "a positive time step", touchdown_grid);
+    refuse("touchdown_grid", "a positive time step", touchdown_grid);
   if ((touchdown_max - touchdown_min) / touchdown_grid > 1e6)
-    fail("touchdown_grid", "at most 1e6 grid points", touchdown_grid);
+    refuse("touchdown_grid", "at most 1e6 grid points", touchdown_grid);
   for (std::size_t j = 0; j < steps.size(); ++j) {
     const std::string k = "steps[" + std::to_string(j) + "]";
     const PushBoundStep& s = steps[j];
     if (j > 0) {
       if (!(s.transfer_time >= 0.0) || !std::isfinite(s.transfer_time))
-        fail(k + ".transfer_time", "a finite time >= 0", s.transfer_time);
+        refuse(k + ".transfer_time", "a finite time >= 0", s.transfer_time);
       if (!(s.swing_time >= 0.0) || !std::isfinite(s.swing_time))
-        fail(k + ".swing_time", "a finite time >= 0", s.swing_time);
+        refuse(k + ".swing_time", "a finite time >= 0", s.swing_time);
     }
     check_box(s.reach, k + ".reach");
     check_box(s.cop, k + ".cop");
     if (s.fixed_offset && !s.reach.contains(*s.fixed_offset, 1e-12))
-      fail(k + ".fixed_offset", "an offset inside the reach box", s.fixed_offset->norm());
+      refuse(k + ".fixed_offset", "an offset inside the reach box", s.fixed_offset->norm());
   }
 }
 
@@ -327,9 +324,9 @@ std::optional<double> max_capturable_push_at(const PushBoundProblem& problem, in
                                              double touchdown, miqp::Status* status) {
   problem.validate();
   if (n_steps < 0 || n_steps > static_cast<int>(problem.steps.size()))
-    fail("n_steps", "0.." + std::to_string(problem.steps.size()), n_steps);
+    refuse("n_steps", "0.." + std::to_string(problem.steps.size()), n_steps);
   if (!(touchdown >= 0.0) || !std::isfinite(touchdown))
-    fail("touchdown", "a finite time >= 0", touchdown);
+    refuse("touchdown", "a finite time >= 0", touchdown);
   const Solved s = solve_at(problem, n_steps, touchdown);
   if (status != nullptr) *status = s.status;
   return s.force;
@@ -338,7 +335,7 @@ std::optional<double> max_capturable_push_at(const PushBoundProblem& problem, in
 PushBound max_capturable_push(const PushBoundProblem& problem, int n_steps) {
   problem.validate();
   if (n_steps < 0 || n_steps > static_cast<int>(problem.steps.size()))
-    fail("n_steps", "0.." + std::to_string(problem.steps.size()), n_steps);
+    refuse("n_steps", "0.." + std::to_string(problem.steps.size()), n_steps);
   PushBound out;
   // Grid from touchdown_max down (k h below it), touchdown_min last. Without steps the
   // touchdown does not matter.

@@ -3,25 +3,22 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 void check_finite(const std::string& field, const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(v[i])) fail(field, "a finite position", v[i]);
+    if (!std::isfinite(v[i])) refuse(field, "a finite position", v[i]);
   }
 }
 
 void check_pose(const std::string& field, const FootPose& pose) {
   check_finite(field + ".position", pose.position);
-  if (!std::isfinite(pose.yaw)) fail(field + ".yaw", "a finite yaw", pose.yaw);
+  if (!std::isfinite(pose.yaw)) refuse(field + ".yaw", "a finite yaw", pose.yaw);
 }
 
 Eigen::Vector3d lateral(double heading, double offset) {
@@ -32,7 +29,7 @@ double side_sign(Side side) { return side == Side::left ? 1.0 : -1.0; }
 
 void check_generator(const std::string& field, double value, bool strictly_positive) {
   if (!std::isfinite(value) || (strictly_positive ? value <= 0.0 : value < 0.0)) {
-    fail(field, strictly_positive ? "a positive value" : "a non-negative value", value);
+    refuse(field, strictly_positive ? "a positive value" : "a non-negative value", value);
   }
 }
 
@@ -77,22 +74,23 @@ void FootstepPlan::validate() const {
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string f = "steps[" + std::to_string(i) + "]";
     check_finite(f + ".position", steps[i].position);
-    if (!std::isfinite(steps[i].yaw)) fail(f + ".yaw", "a finite yaw", steps[i].yaw);
+    if (!std::isfinite(steps[i].yaw)) refuse(f + ".yaw", "a finite yaw", steps[i].yaw);
     if (!std::isfinite(steps[i].swing_time) || steps[i].swing_time <= 0.0) {
-      fail(f + ".swing_time", "a positive duration", steps[i].swing_time);
+      refuse(f + ".swing_time", "a positive duration", steps[i].swing_time);
     }
     if (!std::isfinite(steps[i].transfer_time) || steps[i].transfer_time < 0.0) {
-      fail(f + ".transfer_time", "a non-negative duration", steps[i].transfer_time);
+      refuse(f + ".transfer_time", "a non-negative duration", steps[i].transfer_time);
     }
   }
   if (!std::isfinite(final_transfer_time) || final_transfer_time <= 0.0) {
-    fail("final_transfer_time", "a positive duration", final_transfer_time);
+    refuse("final_transfer_time", "a positive duration", final_transfer_time);
   }
 }
 
 FootPose FootstepPlan::foot_before(Side side, std::size_t step_index) const {
   if (step_index > steps.size()) {
-    fail("step_index", "at most " + std::to_string(steps.size()), static_cast<double>(step_index));
+    refuse("step_index", "at most " + std::to_string(steps.size()),
+           static_cast<double>(step_index));
   }
   FootPose pose = side == Side::left ? initial_left : initial_right;
   for (std::size_t i = 0; i < step_index; ++i) {
@@ -141,9 +139,9 @@ FootstepPlan standing_stance(double width, const Eigen::Vector3d& midpoint, doub
 
 FootstepPlan turning_walking(int n_steps, double step_length, double step_width,
                              double yaw_per_step, const GaitTiming& timing) {
-  if (n_steps < 0) fail("n_steps", "a non-negative count", n_steps);
-  if (!std::isfinite(step_length)) fail("step_length", "a finite length", step_length);
-  if (!std::isfinite(yaw_per_step)) fail("yaw_per_step", "a finite angle", yaw_per_step);
+  if (n_steps < 0) refuse("n_steps", "a non-negative count", n_steps);
+  if (!std::isfinite(step_length)) refuse("step_length", "a finite length", step_length);
+  if (!std::isfinite(yaw_per_step)) refuse("yaw_per_step", "a finite angle", yaw_per_step);
   FootstepPlan plan = empty_plan(step_width, timing);
   // The walking path advances step_length per step along a heading that turns by yaw_per_step;
   // each foot sits half the step width to its side of the path.
@@ -172,9 +170,9 @@ FootstepPlan stepping_in_place(int n_steps, double step_width, const GaitTiming&
 
 FootstepPlan stairs(int n_stairs, double tread, double step_width, double rise,
                     const GaitTiming& timing) {
-  if (n_stairs < 1) fail("n_stairs", "at least 1", n_stairs);
+  if (n_stairs < 1) refuse("n_stairs", "at least 1", n_stairs);
   check_generator("tread", tread, true);
-  if (!std::isfinite(rise)) fail("rise", "a finite height", rise);
+  if (!std::isfinite(rise)) refuse("rise", "a finite height", rise);
   FootstepPlan plan = empty_plan(step_width, timing);
   Side side = timing.first_side;
   for (int k = 1; k <= n_stairs; ++k) {
@@ -198,7 +196,7 @@ FootstepPlan cinder_blocks(const std::vector<double>& heights, double step_lengt
   Side side = timing.first_side;
   for (std::size_t i = 0; i < heights.size(); ++i) {
     if (!std::isfinite(heights[i])) {
-      fail("heights[" + std::to_string(i) + "]", "a finite height", heights[i]);
+      refuse("heights[" + std::to_string(i) + "]", "a finite height", heights[i]);
     }
     const Eigen::Vector3d centre((static_cast<double>(i) + 1.0) * step_length, 0.0, heights[i]);
     plan.steps.push_back(

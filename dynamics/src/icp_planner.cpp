@@ -6,18 +6,15 @@
 #include <stdexcept>
 
 #include "fmpc/dynamics/lipm.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 void check_duration(const std::string& field, double v) {
-  if (!std::isfinite(v) || v < 0.0) fail(field, "a non-negative duration", v);
+  if (!std::isfinite(v) || v < 0.0) refuse(field, "a non-negative duration", v);
 }
 
 void check_durations(const std::string& field, const StepDurations& d) {
@@ -25,7 +22,7 @@ void check_durations(const std::string& field, const StepDurations& d) {
   check_duration(field + ".end_transfer", d.end_transfer);
   check_duration(field + ".initial_swing", d.initial_swing);
   check_duration(field + ".end_swing", d.end_swing);
-  if (!(d.swing() > 0.0)) fail(field + ".swing", "a positive swing time", d.swing());
+  if (!(d.swing() > 0.0)) refuse(field + ".swing", "a positive swing time", d.swing());
 }
 
 Eigen::Vector2d foot_frame_point(const FootPose& foot, double x, double y) {
@@ -56,17 +53,17 @@ std::string to_string(IcpSegmentKind kind) {
 }
 
 void IcpPlannerSettings::validate() const {
-  if (!std::isfinite(omega) || omega <= 0.0) fail("omega", "a positive frequency", omega);
+  if (!std::isfinite(omega) || omega <= 0.0) refuse("omega", "a positive frequency", omega);
   const double values[] = {sole_center_x, sole_center_y, heel_cmp_x, toe_cmp_x, cmp_inward};
   const char* names[] = {"sole_center_x", "sole_center_y", "heel_cmp_x", "toe_cmp_x", "cmp_inward"};
   for (int i = 0; i < 5; ++i) {
-    if (!std::isfinite(values[i])) fail(names[i], "a finite offset", values[i]);
+    if (!std::isfinite(values[i])) refuse(names[i], "a finite offset", values[i]);
   }
   if (!(transfer_split >= 0.0 && transfer_split <= 1.0)) {
-    fail("transfer_split", "a fraction in [0, 1]", transfer_split);
+    refuse("transfer_split", "a fraction in [0, 1]", transfer_split);
   }
   if (!(swing_split > 0.0 && swing_split < 1.0)) {
-    fail("swing_split", "a fraction in (0, 1)", swing_split);
+    refuse("swing_split", "a fraction in (0, 1)", swing_split);
   }
   check_duration("heel_toe_blend", heel_toe_blend);
 }
@@ -86,7 +83,7 @@ IcpPlannerSettings IcpPlannerSettings::for_robot(const RobotDescription& robot) 
 Eigen::Matrix<double, 2, 4> cubic_hermite(const Eigen::Vector2d& p0, const Eigen::Vector2d& v0,
                                           const Eigen::Vector2d& p1, const Eigen::Vector2d& v1,
                                           double duration) {
-  if (!(duration > 0.0)) fail("duration", "a positive duration", duration);
+  if (!(duration > 0.0)) refuse("duration", "a positive duration", duration);
   const double t = duration;
   Eigen::Matrix<double, 2, 4> c;
   c.col(0) = p0;
@@ -116,7 +113,7 @@ IcpPlanner::IcpPlanner(const FootstepPlan& plan, const IcpPlannerSettings& setti
   const Eigen::Vector2d rc =
       foot_frame_point(plan_.initial_right, settings_.sole_center_x, -settings_.sole_center_y);
   initial_dcm_ = initial_dcm.value_or(0.5 * (lc + rc));
-  if (!initial_dcm_.allFinite()) fail("initial_dcm", "a finite point", initial_dcm_.norm());
+  if (!initial_dcm_.allFinite()) refuse("initial_dcm", "a finite point", initial_dcm_.norm());
   replan();
 }
 
@@ -135,7 +132,7 @@ Eigen::Vector2d IcpPlanner::toe_cmp(const FootPose& foot, Side side) const {
 
 const StepDurations& IcpPlanner::step_durations(std::size_t i) const {
   if (i >= durations_.size()) {
-    fail("step index", "below " + std::to_string(durations_.size()), static_cast<double>(i));
+    refuse("step index", "below " + std::to_string(durations_.size()), static_cast<double>(i));
   }
   return durations_[i];
 }
@@ -157,7 +154,7 @@ void IcpPlanner::set_step_durations(std::size_t i, const StepDurations& duration
 void IcpPlanner::set_final_transfer_durations(const Eigen::Vector2d& d) {
   check_duration("final_transfer_durations[0]", d[0]);
   check_duration("final_transfer_durations[1]", d[1]);
-  if (!(d.sum() > 0.0)) fail("final_transfer_durations", "a positive final transfer", d.sum());
+  if (!(d.sum() > 0.0)) refuse("final_transfer_durations", "a positive final transfer", d.sum());
   final_durations_ = d;
   replan();
 }
@@ -176,8 +173,8 @@ Eigen::VectorXd IcpPlanner::timing_vector() const {
 
 void IcpPlanner::set_timing_vector(const Eigen::Ref<const Eigen::VectorXd>& timing) {
   if (timing.size() != 4 * static_cast<Eigen::Index>(durations_.size())) {
-    fail("timing", "a vector of " + std::to_string(4 * durations_.size()) + " durations",
-         static_cast<double>(timing.size()));
+    refuse("timing", "a vector of " + std::to_string(4 * durations_.size()) + " durations",
+           static_cast<double>(timing.size()));
   }
   std::vector<StepDurations> d(durations_.size());
   for (std::size_t i = 0; i < d.size(); ++i) {
@@ -197,7 +194,7 @@ void IcpPlanner::set_timing_vector(const Eigen::Ref<const Eigen::VectorXd>& timi
 
 double IcpPlanner::transfer_start(std::size_t i) const {
   if (i > durations_.size()) {
-    fail("step index", "at most " + std::to_string(durations_.size()), static_cast<double>(i));
+    refuse("step index", "at most " + std::to_string(durations_.size()), static_cast<double>(i));
   }
   return transfer_start_[i];
 }
@@ -216,7 +213,7 @@ void IcpPlanner::replan() {
   // The first transfer carries the ICP from rest onto the first stance foot; without it the
   // reference would jump.
   const double first = n > 0 ? durations_[0].transfer() : final_durations_.sum();
-  if (!(first > 0.0)) fail("first transfer time", "a positive duration", first);
+  if (!(first > 0.0)) refuse("first transfer time", "a positive duration", first);
   transfer_start_.assign(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i)
     transfer_start_[i + 1] = transfer_start_[i] + durations_[i].transfer() + durations_[i].swing();

@@ -6,22 +6,19 @@
 #include <stdexcept>
 
 #include "cvode_ode.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 double rate_gain(double omega, double omega_dot) { return omega - omega_dot / omega; }
 
 // omega^2 - omega' = alpha^2 along a solution of 2.11; it must be positive for 2.9, 2.10, 2.15.
 double stiffness(double omega, double omega_dot) {
   const double s = omega * omega - omega_dot;
-  if (!(s > 0.0)) fail("omega^2 - omega_dot", "a positive value", s);
+  if (!(s > 0.0)) refuse("omega^2 - omega_dot", "a positive value", s);
   return s;
 }
 
@@ -30,12 +27,12 @@ double stiffness(double omega, double omega_dot) {
 OmegaTrajectory::OmegaTrajectory(AlphaSquared alpha_squared, double t_begin, double t_end,
                                  std::vector<double> breakpoints, const OmegaSettings& settings)
     : alpha_squared_(std::move(alpha_squared)), t_begin_(t_begin), t_end_(t_end) {
-  if (!alpha_squared_) fail("alpha_squared", "a callable", 0.0);
+  if (!alpha_squared_) refuse("alpha_squared", "a callable", 0.0);
   if (!std::isfinite(t_begin) || !std::isfinite(t_end) || !(t_end > t_begin)) {
-    fail("t_end", "a finite time after t_begin = " + std::to_string(t_begin), t_end);
+    refuse("t_end", "a finite time after t_begin = " + std::to_string(t_begin), t_end);
   }
   if (!std::isfinite(settings.sample_dt) || settings.sample_dt <= 0.0) {
-    fail("sample_dt", "a positive spacing", settings.sample_dt);
+    refuse("sample_dt", "a positive spacing", settings.sample_dt);
   }
   const int n = std::max(1, static_cast<int>(std::ceil((t_end - t_begin) / settings.sample_dt)));
   h_ = (t_end - t_begin) / n;
@@ -45,8 +42,8 @@ OmegaTrajectory::OmegaTrajectory(AlphaSquared alpha_squared, double t_begin, dou
   for (int i = 0; i <= n; ++i) {
     const double a2 = alpha_squared_(t_begin + i * h_);
     if (!std::isfinite(a2) || a2 <= 0.0) {
-      fail("alpha_squared(" + std::to_string(t_begin + i * h_) + ")",
-           "a positive value ((zdd + g) > 0 and z_com > z_ecmp)", a2);
+      refuse("alpha_squared(" + std::to_string(t_begin + i * h_) + ")",
+             "a positive value ((zdd + g) > 0 and z_com > z_ecmp)", a2);
     }
   }
   const double omega_final = std::sqrt(alpha_squared_(t_end));  // ERRATA 2.11: rest at t_f
@@ -102,8 +99,8 @@ double OmegaTrajectory::omega_dot(double t) const {
 double OmegaTrajectory::dcm_rate_gain(double t) const { return rate_gain(omega(t), omega_dot(t)); }
 
 OmegaSamples sample_omega(const OmegaTrajectory& omega, double t0, double dt, int n_intervals) {
-  if (n_intervals < 1) fail("n_intervals", "at least 1", n_intervals);
-  if (!std::isfinite(dt) || dt <= 0.0) fail("dt", "a positive sample period", dt);
+  if (n_intervals < 1) refuse("n_intervals", "at least 1", n_intervals);
+  if (!std::isfinite(dt) || dt <= 0.0) refuse("dt", "a positive sample period", dt);
   OmegaSamples s;
   s.t0 = t0;
   s.dt = dt;
@@ -120,9 +117,9 @@ OmegaSamples sample_omega(const OmegaTrajectory& omega, double t0, double dt, in
 }
 
 OmegaSamples constant_omega_samples(double omega, double t0, double dt, int n_intervals) {
-  if (n_intervals < 1) fail("n_intervals", "at least 1", n_intervals);
-  if (!std::isfinite(dt) || dt <= 0.0) fail("dt", "a positive sample period", dt);
-  if (!std::isfinite(omega) || omega <= 0.0) fail("omega", "a positive frequency", omega);
+  if (n_intervals < 1) refuse("n_intervals", "at least 1", n_intervals);
+  if (!std::isfinite(dt) || dt <= 0.0) refuse("dt", "a positive sample period", dt);
+  if (!std::isfinite(omega) || omega <= 0.0) refuse("omega", "a positive frequency", omega);
   OmegaSamples s;
   s.t0 = t0;
   s.dt = dt;
@@ -134,13 +131,13 @@ OmegaSamples constant_omega_samples(double omega, double t0, double dt, int n_in
 
 Eigen::Vector3d dcm_from_com(const Eigen::Vector3d& com, const Eigen::Vector3d& com_velocity,
                              double omega) {
-  if (!std::isfinite(omega) || omega <= 0.0) fail("omega", "a positive frequency", omega);
+  if (!std::isfinite(omega) || omega <= 0.0) refuse("omega", "a positive frequency", omega);
   return com + com_velocity / omega;  // eq. 2.7
 }
 
 Eigen::Vector3d ecmp_from_force(const Eigen::Vector3d& com, const Eigen::Vector3d& total_force,
                                 double mass, double omega, double omega_dot) {
-  if (!std::isfinite(mass) || mass <= 0.0) fail("mass", "a positive mass", mass);
+  if (!std::isfinite(mass) || mass <= 0.0) refuse("mass", "a positive mass", mass);
   return com - total_force / (mass * stiffness(omega, omega_dot));  // eq. 2.10
 }
 
@@ -160,7 +157,7 @@ Eigen::Matrix3Xd reverse_dcm_trajectory(const OmegaTrajectory& omega,
                                         const std::vector<double>& times,
                                         const std::vector<double>& breakpoints) {
   for (double t : times) {
-    if (t > t_final) fail("times", "times at or before t_final = " + std::to_string(t_final), t);
+    if (t > t_final) refuse("times", "times at or before t_final = " + std::to_string(t_final), t);
   }
   // 2.13 as corrected: in reverse time the VRP attracts the DCM; CVODE integrates the forward
   // equation 2.8 toward decreasing t, which is the same thing.
@@ -201,7 +198,7 @@ HeunCoefficients heun_reverse_step(double d_prev, double d, double dt) {
 
 ReverseDcmOperators reverse_dcm_operators(const OmegaSamples& samples) {
   const Eigen::Index n1 = samples.dcm_rate_gain.size();
-  if (n1 < 2) fail("samples", "at least 2 samples", static_cast<double>(n1));
+  if (n1 < 2) refuse("samples", "at least 2 samples", static_cast<double>(n1));
   ReverseDcmOperators op;
   op.phi_final = Eigen::VectorXd::Zero(n1);
   op.phi_vrp = Eigen::MatrixXd::Zero(n1, n1);
@@ -233,7 +230,7 @@ Eigen::MatrixXd ForwardDcmOperators::select_velocity() const {
 
 ForwardDcmOperators forward_dcm_operators(const OmegaSamples& samples) {
   const Eigen::Index n = samples.omega.size() - 1;
-  if (n < 1) fail("samples", "at least 2 samples", static_cast<double>(n + 1));
+  if (n < 1) refuse("samples", "at least 2 samples", static_cast<double>(n + 1));
   const double dt = samples.dt;
   Eigen::Matrix2d a;
   a << 1.0, dt, 0.0, 1.0;  // eq. 2.17
@@ -263,10 +260,10 @@ Eigen::Vector3d dcm_tracking_vrp(const Eigen::Vector3d& dcm, const Eigen::Vector
                                  const Eigen::Vector3d& dcm_ref_velocity,
                                  const Eigen::Vector3d& error_integral, double omega,
                                  double omega_dot, const DcmTrackingGains& gains) {
-  if (!std::isfinite(gains.kp) || gains.kp < 0.0) fail("kp", "a non-negative gain", gains.kp);
-  if (!std::isfinite(gains.ki) || gains.ki < 0.0) fail("ki", "a non-negative gain", gains.ki);
+  if (!std::isfinite(gains.kp) || gains.kp < 0.0) refuse("kp", "a non-negative gain", gains.kp);
+  if (!std::isfinite(gains.ki) || gains.ki < 0.0) refuse("ki", "a non-negative gain", gains.ki);
   const double d = rate_gain(omega, omega_dot);
-  if (!(d > 0.0)) fail("omega - omega_dot/omega", "a positive DCM rate", d);
+  if (!(d > 0.0)) refuse("omega - omega_dot/omega", "a positive DCM rate", d);
   // 2.14 with ERRATA: the desired DCM velocity is the reference velocity plus PI feedback.
   const Eigen::Vector3d desired_rate =
       dcm_ref_velocity + gains.kp * (dcm_ref - dcm) + gains.ki * error_integral;

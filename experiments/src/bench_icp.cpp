@@ -92,7 +92,6 @@ std::vector<Variant> variants() {
 ClosedLoopConfig bench_config(const fd::GaitTiming& gait) {
   ClosedLoopConfig c;
   c.scenario = "bench_icp";
-  c.controller = "icp";
   c.robot = fd::atlas_like();
   c.plan = fd::straight_walking(8, 0.3, 0.25, gait);
   c.control_dt = 0.004;  // 250 Hz, the dissertation's control rate on Atlas

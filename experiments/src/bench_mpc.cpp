@@ -140,7 +140,6 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   timing.final_transfer_time = 0.5;
   ClosedLoopConfig config;
   config.scenario = "bench_mpc_push_forward_270n";
-  config.controller = "mpc";
   config.robot = fd::escher_like();
   config.plan = fd::straight_walking(6, 0.3, 0.25, timing);
   config.pushes.push_back(

@@ -19,6 +19,7 @@
 
 #include "fmpc/experiments/mpc_config.hpp"
 #include "fmpc/experiments/rigid_sim_run.hpp"
+#include "fmpc/miqp/refuse.hpp"
 #include "fmpc/mpc/walking_controller.hpp"
 
 namespace fmpc::experiments {
@@ -27,9 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace fd = fmpc::dynamics;
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + std::to_string(got));
-}
+using miqp::refuse;
 
 // Nearest whole number of simulator steps in `seconds`, refusing a mismatch beyond 1e-9 s.
 long steps_of(double seconds, double dt, const std::string& field, bool exact) {
@@ -40,13 +39,6 @@ long steps_of(double seconds, double dt, const std::string& field, bool exact) {
   return static_cast<long>(k);
 }
 
-std::string csv_number(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 Eigen::Vector3d pose3(const fd::FootPose& p) { return {p.position.x(), p.position.y(), p.yaw}; }
 
 nlohmann::json vec_json(const Eigen::Vector3d& v) {
@@ -55,24 +47,6 @@ nlohmann::json vec_json(const Eigen::Vector3d& v) {
 
 // ------------------------------------------------------------------------------ config parsing
 
-fd::RobotDescription read_robot(const std::string& spec, const fs::path& base) {
-  if (spec == "atlas" || spec == "atlas_like") return fd::atlas_like();
-  if (spec == "escher" || spec == "escher_like") return fd::escher_like();
-  return load_robot((base / spec).string()).robot;
-}
-
-fd::GaitTiming read_timing(YamlMap& m) {
-  fd::GaitTiming g;
-  g.swing_time = m.has("swing_time") ? m.positive("swing_time") : g.swing_time;
-  g.transfer_time = m.non_negative_or("transfer_time", g.transfer_time);
-  g.final_transfer_time =
-      m.has("final_transfer_time") ? m.positive("final_transfer_time") : g.final_transfer_time;
-  if (m.has("first_side"))
-    g.first_side =
-        m.choice("first_side", {"left", "right"}) == "left" ? fd::Side::left : fd::Side::right;
-  return g;
-}
-
 int read_count(YamlMap& m, const std::string& key) {
   const double v = m.positive(key);
   if (v != std::floor(v))
@@ -80,47 +54,14 @@ int read_count(YamlMap& m, const std::string& key) {
   return static_cast<int>(v);
 }
 
-fd::FootstepPlan read_plan(YamlMap& root, const fs::path& base) {
-  YamlMap m = root.map("plan");
-  fd::FootstepPlan plan;
-  if (m.has("file")) {
-    plan = load_plan((base / m.string("file")).string());
-  } else {
-    const std::string g = m.choice(
-        "generator", {"straight_walking", "stepping_in_place", "turning_walking", "cinder_blocks"});
-    const fd::GaitTiming timing = read_timing(m);
-    const double width = m.positive("step_width");
-    if (g == "straight_walking") {
-      plan = fd::straight_walking(read_count(m, "steps"), m.number("step_length"), width, timing);
-    } else if (g == "stepping_in_place") {
-      plan = fd::stepping_in_place(read_count(m, "steps"), width, timing);
-    } else if (g == "turning_walking") {
-      plan = fd::turning_walking(read_count(m, "steps"), m.number("step_length"), width,
-                                 m.number("yaw_per_step"), timing);
-    } else {
-      const YAML::Node h = m.sequence("heights");
-      std::vector<double> heights;
-      for (std::size_t i = 0; i < h.size(); ++i)
-        heights.push_back(yaml_number(h[i], m.file(), m.path("heights", i)));
-      plan = fd::cinder_blocks(heights, m.number("step_length"), width, timing);
-    }
-  }
-  m.finish();
-  try {
-    plan.validate();
-  } catch (const std::invalid_argument& e) {
-    root.fail(root.node()["plan"], "plan", e.what());
-  }
-  return plan;
-}
-
 void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (!root.has("controller")) return;
-  c.controller_options = root.node()["controller"];
   YamlMap m = root.map("controller");
-  c.controller = m.choice("type", {"icp", "mpc"});
-  if (c.controller != "icp") return;  // the MPC reads its own options (controller_options)
-  wbc::IcpControllerOptions& o = c.icp;
+  if (m.choice("type", {"icp", "mpc"}) == "mpc") {
+    c.controller = parse_mpc_controller_options(root.node()["controller"], root.file());
+    return;
+  }
+  wbc::IcpControllerOptions o;
   if (m.has("angular_momentum"))
     o.angular_momentum = m.choice("angular_momentum", {"true", "false"}) == "true";
   if (m.has("speed_up")) {
@@ -161,6 +102,7 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   } catch (const std::invalid_argument& e) {
     root.fail(root.node()["controller"], "controller", e.what());
   }
+  c.controller = o;
 }
 
 void read_simulator(YamlMap& root, ClosedLoopConfig& c) {
@@ -268,7 +210,7 @@ void ClosedLoopConfig::validate() const {
   robot.validate();
   plan.validate();
   sim.validate();
-  icp.validate();
+  std::visit([](const auto& options) { options.validate(); }, controller);
   for (const sim::Push& p : pushes) p.validate();
   if (!(control_dt > 0.0) || !std::isfinite(control_dt))
     refuse("control_dt", "a positive period", control_dt);
@@ -280,13 +222,19 @@ void ClosedLoopConfig::validate() const {
     refuse("settle_time", "a finite time >= 0", settle_time);
 }
 
+std::string ClosedLoopConfig::controller_type() const {
+  return std::holds_alternative<mpc::MpcControllerOptions>(controller) ? "mpc" : "icp";
+}
+
 ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
                                           const std::string& base_dir) {
-  const YAML::Node doc = load_yaml_string(text, file);
+  return parse_closed_loop_config(load_yaml_string(text, file), file, base_dir);
+}
+
+ClosedLoopConfig parse_closed_loop_config(const YAML::Node& doc, const std::string& file,
+                                          const std::string& base_dir) {
   YamlMap root(doc, file, "");
   ClosedLoopConfig c;
-  c.config_file = file;
-  c.document = doc;
   const fs::path base(base_dir);
   c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
   bool rigid = false;
@@ -304,13 +252,14 @@ ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::st
     return c;
   }
   try {
-    c.robot = root.has("robot") ? read_robot(root.string("robot"), base) : fd::atlas_like();
+    c.robot =
+        root.has("robot") ? read_robot(root.string("robot"), base.string()) : fd::atlas_like();
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {
     root.fail(doc["robot"], "robot", e.what());
   }
-  c.plan = read_plan(root, base);
+  c.plan = read_plan(root, "plan", base.string());
   read_controller(root, c);
   read_simulator(root, c);
   read_pushes(root, c);
@@ -340,12 +289,9 @@ const std::vector<std::string>& standard_columns() {
 }
 
 std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config) {
-  if (config.controller == "icp") return wbc::make_icp_controller(config.icp, config.terrain);
-  if (config.controller == "mpc")
-    return std::make_unique<mpc::MpcWalkingController>(
-        parse_mpc_controller_options(config.controller_options, config.config_file),
-        config.terrain);
-  throw std::invalid_argument("controller: expected icp or mpc, got " + config.controller);
+  if (const mpc::MpcControllerOptions* o = config.mpc())
+    return std::make_unique<mpc::MpcWalkingController>(*o, config.terrain);
+  return wbc::make_icp_controller(*config.icp(), config.terrain);
 }
 
 namespace {
@@ -558,7 +504,8 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
     f << "\n";
     const std::size_t nc = ts.columns.size();
     for (std::size_t r = 0; r < ts.rows(); ++r) {
-      for (std::size_t c = 0; c < nc; ++c) f << (c ? "," : "") << csv_number(ts.values[r * nc + c]);
+      for (std::size_t c = 0; c < nc; ++c)
+        f << (c ? "," : "") << shortest_number(ts.values[r * nc + c]);
       f << "\n";
     }
   }

@@ -57,18 +57,6 @@ Args plan_args() {
 
 // A path from a config: relative to the config's folder; "data/..." also found in the first
 // parent folder of the config that contains it (the repository's data/).
-std::string resolve(const std::string& p, const fs::path& base) {
-  if (fs::path(p).is_absolute()) return p;
-  if (fs::exists(base / p)) return (base / p).string();
-  if (p.rfind("data/", 0) == 0) {
-    for (fs::path d = fs::absolute(base); !d.empty(); d = d.parent_path()) {
-      if (fs::exists(d / p)) return (d / p).string();
-      if (d == d.parent_path()) break;
-    }
-  }
-  return (base / p).string();
-}
-
 struct PlanConfig {
   fd::FootstepPlan plan;
   fd::RobotDescription robot;
@@ -78,50 +66,14 @@ struct PlanConfig {
   std::string description;
 };
 
-fd::FootstepPlan generated_plan(YamlMap m) {
-  const std::string g = m.choice("generator", {"straight", "turning"});
-  auto count = [&](const std::string& key) {
-    const double v = m.positive(key);
-    if (v != std::floor(v) || v > 100) {
-      m.fail(m.node()[key], m.path(key),
-             "expected a whole number of steps, got " + exact_number(v));
-    }
-    return static_cast<int>(v);
-  };
-  const int n = count("steps");
-  const double length = m.number("step_length");
-  const double width = m.positive("step_width");
-  fd::GaitTiming timing;
-  timing.swing_time = m.positive("swing_time");
-  timing.transfer_time = m.non_negative("transfer_time");
-  timing.final_transfer_time = m.positive("final_transfer_time");
-  double yaw = 0.0;
-  if (g == "turning") yaw = m.number("yaw_per_step");
-  m.finish();
-  return g == "straight" ? fd::straight_walking(n, length, width, timing)
-                         : fd::turning_walking(n, length, width, yaw, timing);
-}
-
 PlanConfig load_config(const std::string& file) {
   const YAML::Node root = load_yaml_file(file);
   YamlMap m(root, file, "");
   const fs::path base = fs::path(file).parent_path();
   PlanConfig c;
   if (m.has("description")) c.description = m.string("description");
-  const std::string robot = m.string("robot");
-  if (robot == "escher") {
-    c.robot = fd::escher_like();
-  } else if (robot == "atlas") {
-    c.robot = fd::atlas_like();
-  } else {
-    c.robot = load_robot(resolve(robot, base)).robot;
-  }
-  const YAML::Node plan = m.node()["plan"];
-  if (plan && plan.IsScalar()) {
-    c.plan = load_plan(resolve(m.string("plan"), base));
-  } else {
-    c.plan = generated_plan(m.map("plan"));
-  }
+  c.robot = read_robot(m.string("robot"), base.string());
+  c.plan = read_plan(m, "plan", base.string());
   if (m.has("mpc")) c.mpc = parse_mpc_controller_options(m.node()["mpc"], file);
   c.time = m.non_negative_or("time", 0.0);
   if (m.has("dcm_offset")) c.dcm_offset = m.vector2("dcm_offset");

@@ -52,13 +52,6 @@ const char* kPlanIcpUsage =
     "Exit code 0 when everything was written, 2 for usage errors or an invalid plan or robot,\n"
     "1 when the figure could not be drawn (the CSV files are still written).\n";
 
-// Shortest text that reads back as the same double.
-std::string csv_num(double v) {
-  std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), res.ptr);
-}
-
 std::ofstream open_out(const fs::path& path) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error("cannot write " + path.string());
@@ -66,9 +59,7 @@ std::ofstream open_out(const fs::path& path) {
 }
 
 fd::RobotDescription robot_from(const std::string& spec) {
-  if (spec == "atlas") return fd::atlas_like();
-  if (spec == "escher") return fd::escher_like();
-  return load_robot(spec).robot;  // ConfigError names the file, line and key
+  return read_robot(spec, "");  // ConfigError names the file, line and key
 }
 
 // Sample times k * dt on [0, duration], plus the end time itself.
@@ -85,10 +76,11 @@ void write_reference(const fd::IcpPlanner& planner, double dt, const fs::path& p
   out << "t,icp_x,icp_y,icp_vx,icp_vy,cmp_x,cmp_y,com_x,com_y\n";
   for (double t : sample_times(planner.duration(), dt)) {
     const fd::IcpSample s = planner.sample(t);
-    out << csv_num(t) << ',' << csv_num(s.dcm.x()) << ',' << csv_num(s.dcm.y()) << ','
-        << csv_num(s.dcm_velocity.x()) << ',' << csv_num(s.dcm_velocity.y()) << ','
-        << csv_num(s.cmp.x()) << ',' << csv_num(s.cmp.y()) << ',' << csv_num(s.com.x()) << ','
-        << csv_num(s.com.y()) << '\n';
+    out << shortest_number(t) << ',' << shortest_number(s.dcm.x()) << ','
+        << shortest_number(s.dcm.y()) << ',' << shortest_number(s.dcm_velocity.x()) << ','
+        << shortest_number(s.dcm_velocity.y()) << ',' << shortest_number(s.cmp.x()) << ','
+        << shortest_number(s.cmp.y()) << ',' << shortest_number(s.com.x()) << ','
+        << shortest_number(s.com.y()) << '\n';
   }
 }
 
@@ -98,9 +90,10 @@ void write_corners(const fd::IcpPlanner& planner, const fs::path& path) {
   const auto& corners = planner.corners();
   for (std::size_t i = 0; i < corners.size(); ++i) {
     const fd::IcpCorner& c = corners[i];
-    out << i << ',' << csv_num(c.time) << ',' << csv_num(c.dcm.x()) << ',' << csv_num(c.dcm.y())
-        << ',' << csv_num(c.cmp_before.x()) << ',' << csv_num(c.cmp_before.y()) << ','
-        << csv_num(c.cmp_after.x()) << ',' << csv_num(c.cmp_after.y()) << '\n';
+    out << i << ',' << shortest_number(c.time) << ',' << shortest_number(c.dcm.x()) << ','
+        << shortest_number(c.dcm.y()) << ',' << shortest_number(c.cmp_before.x()) << ','
+        << shortest_number(c.cmp_before.y()) << ',' << shortest_number(c.cmp_after.x()) << ','
+        << shortest_number(c.cmp_after.y()) << '\n';
   }
 }
 
@@ -110,9 +103,9 @@ void write_footsteps(const fd::FootstepPlan& plan, const fd::IcpPlanner& planner
   out << "index,kind,side,x,y,z,yaw,t_liftoff,t_touchdown\n";
   auto row = [&](const std::string& index, const char* kind, fd::Side side,
                  const Eigen::Vector3d& p, double yaw, double t0, double t1) {
-    out << index << ',' << kind << ',' << fd::to_string(side) << ',' << csv_num(p.x()) << ','
-        << csv_num(p.y()) << ',' << csv_num(p.z()) << ',' << csv_num(yaw) << ',' << csv_num(t0)
-        << ',' << csv_num(t1) << '\n';
+    out << index << ',' << kind << ',' << fd::to_string(side) << ',' << shortest_number(p.x())
+        << ',' << shortest_number(p.y()) << ',' << shortest_number(p.z()) << ','
+        << shortest_number(yaw) << ',' << shortest_number(t0) << ',' << shortest_number(t1) << '\n';
   };
   row("-", "initial", fd::Side::left, plan.initial_left.position, plan.initial_left.yaw, 0.0, 0.0);
   row("-", "initial", fd::Side::right, plan.initial_right.position, plan.initial_right.yaw, 0.0,

@@ -192,11 +192,12 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     config = load_closed_loop_config(file);
     if (args.has("export-cbf")) {
       // The MPC adapter's own export_cbf option (docs/mpc.md).
-      if (config.controller != "mpc") {
+      mpc::MpcControllerOptions* mpc = config.mpc();
+      if (mpc == nullptr) {
         throw std::invalid_argument("--export-cbf: expected a config with controller: mpc, got " +
-                                    config.controller);
+                                    config.controller_type());
       }
-      config.controller_options["export_cbf"] = args.get("export-cbf", "");
+      mpc->export_cbf_dir = args.get("export-cbf", "");
     }
     result = run_closed_loop(config);
   } catch (const ConfigError& e) {

@@ -69,13 +69,6 @@ const char* kTimingUsage =
     "Exit code 0 when everything was written, 2 for usage errors or an invalid plan or robot,\n"
     "1 when the figure could not be drawn (the CSV and JSON files are still written).\n";
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-  std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), res.ptr);
-}
-
 std::ofstream open_out(const fs::path& path) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error("cannot write " + path.string());
@@ -179,7 +172,7 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   std::vector<fd::FootstepPlan> plans;
   const std::string robot_spec = args.get("robot", "atlas");
   try {
-    robot = robot_spec == "atlas" ? fd::atlas_like() : load_robot(robot_spec).robot;
+    robot = read_robot(robot_spec, "");
     leg = wbc::LegGeometry::from_robot(robot);
     for (const std::string& file : args.positional()) {
       plans.push_back(load_plan(file));
@@ -249,15 +242,17 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       const auto n = durations(r.nlopt.timing, r.nlopt.step);
       double diff = 0.0;
       for (std::size_t k = 0; k < 6; ++k) diff = std::max(diff, std::abs(d[k] - n[k]));
-      csv << r.plan << ',' << num(r.length) << ',' << r.loop.step << ',' << num(r.bound) << ','
-          << wbc::to_string(r.loop.status) << ',' << r.loop.iterations << ','
-          << num(r.loop.required) << ',' << num(r.loop.achieved) << ','
-          << num(r.loop.initial_knee_bend) << ',' << num(r.loop.knee_bend);
-      for (double v : d) csv << ',' << num(v);
-      csv << ',' << num(d[0] + d[1]) << ',' << num(d[2] + d[3]) << ',' << num(d[4] + d[5]) << ','
-          << wbc::to_string(r.nlopt.status) << ',' << num(r.nlopt.knee_bend);
-      for (double v : n) csv << ',' << num(v);
-      csv << ',' << num(diff) << '\n';
+      csv << r.plan << ',' << shortest_number(r.length) << ',' << r.loop.step << ','
+          << shortest_number(r.bound) << ',' << wbc::to_string(r.loop.status) << ','
+          << r.loop.iterations << ',' << shortest_number(r.loop.required) << ','
+          << shortest_number(r.loop.achieved) << ',' << shortest_number(r.loop.initial_knee_bend)
+          << ',' << shortest_number(r.loop.knee_bend);
+      for (double v : d) csv << ',' << shortest_number(v);
+      csv << ',' << shortest_number(d[0] + d[1]) << ',' << shortest_number(d[2] + d[3]) << ','
+          << shortest_number(d[4] + d[5]) << ',' << wbc::to_string(r.nlopt.status) << ','
+          << shortest_number(r.nlopt.knee_bend);
+      for (double v : n) csv << ',' << shortest_number(v);
+      csv << ',' << shortest_number(diff) << '\n';
       json j;
       j["plan"] = r.plan;
       j["step_length"] = r.length;

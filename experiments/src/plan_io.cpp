@@ -1,7 +1,9 @@
 #include "fmpc/experiments/plan_io.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -78,7 +80,96 @@ std::string pose_yaml(const fd::FootPose& p) {
   return "{position: " + vec(p.position) + ", yaw: " + num(p.yaw) + "}";
 }
 
+// ------------------------------------------------------------------------------ config pieces
+
+fd::GaitTiming read_timing(YamlMap& m) {
+  fd::GaitTiming g;
+  g.swing_time = m.has("swing_time") ? m.positive("swing_time") : g.swing_time;
+  g.transfer_time = m.non_negative_or("transfer_time", g.transfer_time);
+  g.final_transfer_time =
+      m.has("final_transfer_time") ? m.positive("final_transfer_time") : g.final_transfer_time;
+  if (m.has("first_side"))
+    g.first_side =
+        m.choice("first_side", {"left", "right"}) == "left" ? fd::Side::left : fd::Side::right;
+  return g;
+}
+
+int read_count(YamlMap& m, const std::string& key) {
+  const double v = m.positive(key);
+  if (v != std::floor(v))
+    m.fail(m.node()[key], m.path(key), "expected a whole number, got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 }  // namespace
+
+std::string resolve_config_path(const std::string& path, const std::string& base_dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(path), base(base_dir);
+  if (p.is_absolute()) return path;
+  if (fs::exists(base / p)) return (base / p).string();
+  if (path.rfind("data/", 0) == 0) {
+    for (fs::path d = fs::absolute(base); !d.empty(); d = d.parent_path()) {
+      if (fs::exists(d / p)) return (d / p).string();
+      if (d == d.parent_path()) break;
+    }
+  }
+  return (base / p).string();
+}
+
+fd::RobotDescription read_robot(const std::string& spec, const std::string& base_dir) {
+  if (spec == "atlas" || spec == "atlas_like") return fd::atlas_like();
+  if (spec == "escher" || spec == "escher_like") return fd::escher_like();
+  return load_robot(resolve_config_path(spec, base_dir)).robot;
+}
+
+fd::FootstepPlan read_plan(YamlMap& root, const std::string& key, const std::string& base_dir) {
+  fd::FootstepPlan plan;
+  const YAML::Node node = root.node()[key];
+  if (node && node.IsScalar()) {
+    plan = load_plan(resolve_config_path(root.string(key), base_dir));
+  } else {
+    YamlMap m = root.map(key);
+    if (m.has("file")) {
+      plan = load_plan(resolve_config_path(m.string("file"), base_dir));
+    } else {
+      std::string g = m.has("generator") ? m.string("generator") : "";
+      if (g == "straight" || g == "turning") {
+        // The spelling of the first `fmpc plan` configs, kept for one release.
+        std::cerr << m.file() << ":" << yaml_line(m.node()["generator"]) << ": "
+                  << m.path("generator") << ": '" << g << "' is deprecated, write '" << g
+                  << "_walking'\n";
+        g += "_walking";
+      } else {
+        g = m.choice("generator",
+                     {"straight_walking", "stepping_in_place", "turning_walking", "cinder_blocks"});
+      }
+      const fd::GaitTiming timing = read_timing(m);
+      const double width = m.positive("step_width");
+      if (g == "straight_walking") {
+        plan = fd::straight_walking(read_count(m, "steps"), m.number("step_length"), width, timing);
+      } else if (g == "stepping_in_place") {
+        plan = fd::stepping_in_place(read_count(m, "steps"), width, timing);
+      } else if (g == "turning_walking") {
+        plan = fd::turning_walking(read_count(m, "steps"), m.number("step_length"), width,
+                                   m.number("yaw_per_step"), timing);
+      } else {
+        const YAML::Node h = m.sequence("heights");
+        std::vector<double> heights;
+        for (std::size_t i = 0; i < h.size(); ++i)
+          heights.push_back(yaml_number(h[i], m.file(), m.path("heights", i)));
+        plan = fd::cinder_blocks(heights, m.number("step_length"), width, timing);
+      }
+    }
+    m.finish();
+  }
+  try {
+    plan.validate();
+  } catch (const std::invalid_argument& e) {
+    root.fail(node, root.path(key), e.what());
+  }
+  return plan;
+}
 
 // ------------------------------------------------------------------------------ plans
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
 
@@ -16,18 +17,6 @@ namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A relative path: next to the config, else (for "data/...") under an ancestor of its folder.
-std::string resolve(const std::string& path, const fs::path& base) {
-  const fs::path p(path);
-  if (p.is_absolute()) return p.string();
-  for (fs::path dir = base.empty() ? fs::current_path() : fs::absolute(base);;
-       dir = dir.parent_path()) {
-    if (fs::exists(dir / p)) return (dir / p).string();
-    if (dir == dir.parent_path()) break;
-  }
-  return (base / p).string();
-}
 
 void read_simulator(YamlMap& root, RigidSimRunConfig& c) {
   YamlMap m = root.map("simulator");
@@ -211,7 +200,7 @@ RigidSimRunConfig parse_rigid_sim_config(const std::string& text, const std::str
   RigidSimRunConfig c;
   c.file = file;
   c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
-  c.robot_urdf = resolve(root.string("robot"), fs::path(base_dir));
+  c.robot_urdf = resolve_config_path(root.string("robot"), base_dir);
   if (!fs::exists(c.robot_urdf))
     root.fail(doc["robot"], "robot", "expected a readable URDF file, got " + c.robot_urdf);
   c.duration = root.positive("duration");

@@ -41,10 +41,11 @@ ClosedLoopConfig case_config(const SweepCaseInput& in) {
   }
   const std::string base_dir = fs::path(in.file).parent_path().string();
   try {
-    return parse_closed_loop_config(YAML::Dump(cfg), in.file, base_dir.empty() ? "." : base_dir);
+    return parse_closed_loop_config(cfg, in.file, base_dir.empty() ? "." : base_dir);
   } catch (const ConfigError& e) {
-    // The lines are those of the re-emitted text: drop them (the engine finds the key's line in
-    // the spec) and name the push by the key the sweep uses.
+    // The case's nodes are copies (their lines may be the base file's or the spec's, or none):
+    // drop the line (the engine finds the key's line in the spec) and name the push by the key
+    // the sweep uses.
     std::string key = e.key();
     if (has_push && key.rfind("pushes[0]", 0) == 0) key = "push" + key.substr(9);
     std::string what = e.what();
@@ -69,12 +70,6 @@ std::optional<double> push_direction(const YAML::Node& cfg) {
     if (fx != 0.0 || fy != 0.0) return std::atan2(fy, fx);
   }
   return std::nullopt;
-}
-
-std::string number_text(double v) {
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), r.ptr);
 }
 
 // The capture problem of the run's push (issue 6; docs/capturability_push_bound.md): the ICP
@@ -112,10 +107,10 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
                                 ? c.sim.cmp_margin
                                 : std::max(r.cmp_margin, r.cmp_margin_plan_inversion);
   double margin = sim_margin;
-  if (c.controller == "icp") {
-    margin = !c.icp.angular_momentum   ? 0.0
-             : c.icp.cmp_expand >= 0.0 ? c.icp.cmp_expand
-             : c.icp.step_adjustment == wbc::StepAdjustmentMode::plan_inversion
+  if (const wbc::IcpControllerOptions* icp = c.icp()) {
+    margin = !icp->angular_momentum   ? 0.0
+             : icp->cmp_expand >= 0.0 ? icp->cmp_expand
+             : icp->step_adjustment == wbc::StepAdjustmentMode::plan_inversion
                  ? r.cmp_margin_plan_inversion
                  : r.cmp_margin;
     margin = std::min(margin, sim_margin);
@@ -152,9 +147,9 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
   p.stance_cop = sole(swing->stance_side);
   p.touchdown_max = swing->t_end - push.start;
   p.touchdown_min = p.touchdown_max;
-  if (c.controller == "icp" && c.icp.speed_up != wbc::SpeedUpMode::none)
+  if (c.icp() && c.icp()->speed_up != wbc::SpeedUpMode::none)
     p.touchdown_min =
-        std::clamp(swing->t_begin + c.icp.min_swing_time - push.start, 0.0, p.touchdown_max);
+        std::clamp(swing->t_begin + c.icp()->min_swing_time - push.start, 0.0, p.touchdown_max);
   p.touchdown_grid = c.sim.dt;
   Eigen::Vector2d previous = stance;
   for (std::size_t k = k0; k < c.plan.steps.size(); ++k) {
@@ -164,7 +159,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
     b.swing_time = st.swing_time;
     b.reach = reach(st.side);
     b.cop = sole(st.side);
-    if (c.controller == "icp" && c.icp.step_adjustment == wbc::StepAdjustmentMode::none)
+    if (c.icp() && c.icp()->step_adjustment == wbc::StepAdjustmentMode::none)
       b.fixed_offset = rt * (st.position.head<2>() - previous);
     previous = st.position.head<2>();
     p.steps.push_back(b);
@@ -176,7 +171,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
 // Key of a problem: every number in shortest round-trip form.
 std::string problem_key(const dynamics::PushBoundProblem& p) {
   std::string k;
-  const auto add = [&](double v) { k += number_text(v) + ","; };
+  const auto add = [&](double v) { k += shortest_number(v) + ","; };
   const auto add_box = [&](const dynamics::Box2& b) {
     add(b.lo.x()), add(b.lo.y()), add(b.hi.x()), add(b.hi.y());
   };
@@ -185,9 +180,9 @@ std::string problem_key(const dynamics::PushBoundProblem& p) {
   add(p.touchdown_min), add(p.touchdown_max), add(p.touchdown_grid);
   for (const dynamics::PushBoundStep& s : p.steps) {
     add(s.transfer_time), add(s.swing_time), add_box(s.reach), add_box(s.cop);
-    k += s.fixed_offset
-             ? number_text(s.fixed_offset->x()) + ":" + number_text(s.fixed_offset->y()) + ";"
-             : std::string("free;");
+    k += s.fixed_offset ? shortest_number(s.fixed_offset->x()) + ":" +
+                              shortest_number(s.fixed_offset->y()) + ";"
+                        : std::string("free;");
   }
   return k;
 }

@@ -225,13 +225,7 @@ std::string sweep_value_text(const SweepValue& value) {
     std::string operator()(std::monostate) const { return ""; }
     std::string operator()(bool b) const { return b ? "true" : "false"; }
     std::string operator()(std::int64_t i) const { return std::to_string(i); }
-    std::string operator()(double d) const {
-      if (std::isnan(d)) return "nan";
-      if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
-      std::array<char, 64> buf{};
-      const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), d);
-      return std::string(buf.data(), res.ptr);
-    }
+    std::string operator()(double d) const { return shortest_number(d); }
     std::string operator()(const std::string& s) const { return s; }
   };
   return std::visit(Visitor{}, value);

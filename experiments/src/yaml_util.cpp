@@ -87,10 +87,15 @@ double yaml_number(const YAML::Node& node, const std::string& file, const std::s
   return v;
 }
 
-std::string exact_number(double value) {
+std::string shortest_number(double value) {
+  if (std::isnan(value)) return "nan";
   std::array<char, 64> buf{};
   const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value);
-  std::string s(buf.data(), res.ptr);
+  return std::string(buf.data(), res.ptr);
+}
+
+std::string exact_number(double value) {
+  std::string s = shortest_number(value);
   // Keep the text a YAML float (1 -> 1.0) so a reader sees the intended type.
   if (std::isfinite(value) && s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;

@@ -7,19 +7,16 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fmpc/miqp/refuse.hpp"
 #include "fmpc/reachability/constraints.hpp"
 
 namespace fmpc::mpc {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 void check_weight(const char* name, double w) {
-  if (!std::isfinite(w) || w < 0.0) fail(name, "a finite non-negative weight", w);
+  if (!std::isfinite(w) || w < 0.0) refuse(name, "a finite non-negative weight", w);
 }
 
 constexpr int kLeftInitial = -1;
@@ -108,7 +105,7 @@ void MpcWeights::validate() const {
   check_weight("r_xi", r_xi);
   check_weight("r_f", r_f);
   check_weight("r_theta", r_theta);
-  if (steps < 1) fail("steps", "at least 1", steps);
+  if (steps < 1) refuse("steps", "at least 1", steps);
 }
 
 MpcWeights table_2_1(int plan_row) {
@@ -134,7 +131,7 @@ MpcWeights table_2_1(int plan_row) {
       w.steps = 8;
       break;
     default:
-      fail("plan_row", "1, 2 or 3", plan_row);
+      refuse("plan_row", "1, 2 or 3", plan_row);
   }
   return w;
 }
@@ -153,14 +150,14 @@ MpcWeights table_2_2() {
 }
 
 void MpcOptions::validate() const {
-  if (!std::isfinite(dt) || dt <= 0.0) fail("dt", "a positive sample period", dt);
+  if (!std::isfinite(dt) || dt <= 0.0) refuse("dt", "a positive sample period", dt);
   if (!std::isfinite(cop_inward_offset) || cop_inward_offset < 0.0) {
-    fail("cop_inward_offset", "a finite non-negative offset", cop_inward_offset);
+    refuse("cop_inward_offset", "a finite non-negative offset", cop_inward_offset);
   }
   if (!std::isfinite(yaw_half_range) || yaw_half_range <= 0.0) {
-    fail("yaw_half_range", "a positive half range", yaw_half_range);
+    refuse("yaw_half_range", "a positive half range", yaw_half_range);
   }
-  if (yaw_segments < 1) fail("yaw_segments", "at least 1", yaw_segments);
+  if (yaw_segments < 1) refuse("yaw_segments", "at least 1", yaw_segments);
 }
 
 std::vector<std::pair<int, double>> vrp_reference_weights(const dynamics::FootstepPlan& plan,
@@ -228,11 +225,11 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   const dynamics::FootstepPlan& plan = input.plan;
   const std::vector<dynamics::Phase> phases = dynamics::timeline(plan);  // validates the plan
   if (!input.dcm.allFinite() || !input.dcm_velocity.allFinite()) {
-    fail("dcm", "a finite initial DCM state", std::numeric_limits<double>::quiet_NaN());
+    refuse("dcm", "a finite initial DCM state", std::numeric_limits<double>::quiet_NaN());
   }
   const std::size_t n_steps = plan.steps.size();
   const double duration = plan.duration();
-  if (!std::isfinite(input.time) || input.time < 0.0) fail("time", "a time >= 0", input.time);
+  if (!std::isfinite(input.time) || input.time < 0.0) refuse("time", "a time >= 0", input.time);
 
   // First adjustable step: the first one that has not touched down.
   std::size_t first = n_steps;
@@ -242,7 +239,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       break;
     }
   }
-  if (first >= n_steps) fail("time", "a time before the last touchdown", input.time);
+  if (first >= n_steps) refuse("time", "a time before the last touchdown", input.time);
   // m shrinks near the end of the plan (ERRATA, 2.4.7).
   const std::size_t m =
       std::min<std::size_t>(static_cast<std::size_t>(weights.steps), n_steps - first);
@@ -323,8 +320,8 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   }
   mp.previous_steps = input.previous_steps.empty() ? mp.nominal_steps : input.previous_steps;
   if (mp.previous_steps.size() != m) {
-    fail("previous_steps", std::to_string(m) + " steps (or none)",
-         static_cast<double>(mp.previous_steps.size()));
+    refuse("previous_steps", std::to_string(m) + " steps (or none)",
+           static_cast<double>(mp.previous_steps.size()));
   }
 
   // VRP reference (2.16) on k = 0..N: y_s = vrp_const + vrp_steps p.
@@ -412,7 +409,8 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     // min over u of ½[u; z]ᵀP[u; z] + qᵀ[u; z] is attained at u = −P_uu⁻¹(q_u + P_uz z). The
     // x and y blocks of P_uu are the same matrix (same operators and weights): factor it once.
     const Eigen::LLT<Eigen::MatrixXd> llt(P.topLeftCorner(N, N));
-    if (llt.info() != Eigen::Success) fail("weights", "a positive definite acceleration block", 0);
+    if (llt.info() != Eigen::Success)
+      refuse("weights", "a positive definite acceleration block", 0);
     mp.u_from_vars = Eigen::MatrixXd::Zero(2 * N, n);
     mp.u_const = Eigen::VectorXd::Zero(2 * N);
     Eigen::MatrixXd Pr = P.bottomRightCorner(n, n);
@@ -479,7 +477,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       reachability::RotationRef prev_rot;
       if (stance >= static_cast<int>(first)) {
         const StepVars& sv = mp.steps[static_cast<std::size_t>(stance) - first];
-        if (sv.c < 0) fail("plan", "a stance step with rotation variables", stance);
+        if (sv.c < 0) refuse("plan", "a stance step with rotation variables", stance);
         prev = reachability::PositionRef::variables(sv.px, sv.py);
         prev_rot = reachability::RotationRef::variables(sv.c, sv.s);
       } else {
@@ -493,9 +491,9 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   }
   // Optional terrain regions: the step's ankle inside its convex region (linear rows).
   for (const StepRegion& reg : input.step_regions) {
-    if (reg.step >= n_steps) fail("step_regions.step", "a plan step index", reg.step);
+    if (reg.step >= n_steps) refuse("step_regions.step", "a plan step index", reg.step);
     if (!std::isfinite(reg.margin) || reg.margin < 0.0) {
-      fail("step_regions.margin", "a finite non-negative margin", reg.margin);
+      refuse("step_regions.margin", "a finite non-negative margin", reg.margin);
     }
     if (reg.step < first || reg.step > last) continue;
     const StepVars& v = mp.steps[reg.step - first];
@@ -509,7 +507,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
 
 MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (x.size() != mp.problem.num_vars()) {
-    fail("x", std::to_string(mp.problem.num_vars()) + " entries", static_cast<double>(x.size()));
+    refuse("x", std::to_string(mp.problem.num_vars()) + " entries", static_cast<double>(x.size()));
   }
   const int N = mp.samples;
   const std::size_t m = mp.steps.size();

@@ -7,15 +7,12 @@
 #include <stdexcept>
 
 #include "fmpc/miqp/cbf_writer.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::mpc {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
+using miqp::refuse;
 
 double min_jerk(double tau) {
   tau = std::clamp(tau, 0.0, 1.0);
@@ -51,23 +48,23 @@ void RecedingHorizonSettings::validate() const {
   weights.validate();
   options.validate();
   if (!std::isfinite(solve_period) || solve_period <= 0.0) {
-    fail("solve_period", "a positive period [s]", solve_period);
+    refuse("solve_period", "a positive period [s]", solve_period);
   }
   if (!std::isfinite(solve_latency) || solve_latency < 0.0) {
-    fail("solve_latency", "a latency >= 0 [s]", solve_latency);
+    refuse("solve_latency", "a latency >= 0 [s]", solve_latency);
   }
   if (!std::isfinite(freeze_before_touchdown) || freeze_before_touchdown < 0.0) {
-    fail("freeze_before_touchdown", "a time >= 0 [s]", freeze_before_touchdown);
+    refuse("freeze_before_touchdown", "a time >= 0 [s]", freeze_before_touchdown);
   }
-  if (!std::isfinite(gains.kp) || gains.kp < 0.0) fail("gains.kp", "a gain >= 0", gains.kp);
-  if (!std::isfinite(gains.ki) || gains.ki < 0.0) fail("gains.ki", "a gain >= 0", gains.ki);
+  if (!std::isfinite(gains.kp) || gains.kp < 0.0) refuse("gains.kp", "a gain >= 0", gains.kp);
+  if (!std::isfinite(gains.ki) || gains.ki < 0.0) refuse("gains.ki", "a gain >= 0", gains.ki);
   if (bnb.time_limit_s != 0.0) {
-    fail("bnb.time_limit_s", "0 (the loop never reads the wall clock; use node_limit)",
-         bnb.time_limit_s);
+    refuse("bnb.time_limit_s", "0 (the loop never reads the wall clock; use node_limit)",
+           bnb.time_limit_s);
   }
-  if (bnb.node_limit < 1) fail("bnb.node_limit", "a node budget >= 1", bnb.node_limit);
+  if (bnb.node_limit < 1) refuse("bnb.node_limit", "a node budget >= 1", bnb.node_limit);
   if (!std::isfinite(swing_height) || swing_height < 0.0) {
-    fail("swing_height", "a height >= 0 [m]", swing_height);
+    refuse("swing_height", "a height >= 0 [m]", swing_height);
   }
 }
 
@@ -83,7 +80,7 @@ RecedingHorizonController::RecedingHorizonController(dynamics::FootstepPlan nomi
   settings_.validate();
   robot_.validate();
   phases_ = dynamics::timeline(nominal_);  // validates the plan
-  if (nominal_.steps.empty()) fail("plan.steps", "at least one step", 0);
+  if (nominal_.steps.empty()) refuse("plan.steps", "at least one step", 0);
 }
 
 bool RecedingHorizonController::replanning_allowed(double t) const {
@@ -236,9 +233,9 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
 
 ControllerCommand RecedingHorizonController::update(double t, const Eigen::Vector3d& com,
                                                     const Eigen::Vector3d& com_velocity) {
-  if (!std::isfinite(t) || t < last_time_) fail("t", "a finite non-decreasing time", t);
+  if (!std::isfinite(t) || t < last_time_) refuse("t", "a finite non-decreasing time", t);
   if (!com.allFinite() || !com_velocity.allFinite()) {
-    fail("com", "a finite CoM state", std::numeric_limits<double>::quiet_NaN());
+    refuse("com", "a finite CoM state", std::numeric_limits<double>::quiet_NaN());
   }
   const double w = omega_ ? omega_->omega(t) : std::sqrt(dynamics::kGravity / robot_.com_height);
   const double wd = omega_ ? omega_->omega_dot(t) : 0.0;

@@ -4,14 +4,12 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::reachability {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 void check_index(int index, int num_vars, const std::string& field) {
   if (index < 0 || index >= num_vars)

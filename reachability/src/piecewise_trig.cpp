@@ -5,14 +5,12 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::reachability {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 // Largest |f(θ) − (gθ + h)| on [lo, hi] for a chord through the endpoints: the error vanishes at
 // both ends, so its extremes are where f'(θ) = g. `roots` lists the solutions of f' = g in one

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::reachability {
 namespace {
@@ -16,10 +17,7 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_2;
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 // Relative tolerance for deciding that a vertex of a half-plane arrangement satisfies the other
 // half-planes (the data are metres, of order 1).

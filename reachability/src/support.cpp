@@ -3,14 +3,12 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::reachability {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 }  // namespace
 

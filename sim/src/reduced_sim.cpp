@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fmpc/dynamics/capturability.hpp"
+#include "fmpc/miqp/refuse.hpp"
 #include "fmpc/reachability/support.hpp"
 
 namespace fmpc::sim {
@@ -15,9 +16,7 @@ namespace {
 using dynamics::FootPose;
 using dynamics::Side;
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + std::to_string(got));
-}
+using miqp::refuse;
 
 int idx(Side s) { return s == Side::left ? 0 : 1; }
 

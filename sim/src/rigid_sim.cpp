@@ -13,14 +13,12 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::sim {
 namespace {
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 void check_positive(double value, const std::string& field) {
   if (!(value > 0.0) || !std::isfinite(value))

@@ -85,13 +85,13 @@ TEST(ClosedLoop, EveryVariantWalksUndisturbedWithoutFalling) {
       for (const StepAdjustmentMode sa : {StepAdjustmentMode::none, StepAdjustmentMode::simple,
                                           StepAdjustmentMode::plan_inversion}) {
         fe::ClosedLoopConfig c = walk_config(3);
-        c.icp.angular_momentum = am;
-        c.icp.speed_up = su;
-        c.icp.step_adjustment = sa;
+        c.icp()->angular_momentum = am;
+        c.icp()->speed_up = su;
+        c.icp()->step_adjustment = sa;
         const fe::ClosedLoopSummary s = fe::run_closed_loop_summary(c);
-        EXPECT_FALSE(s.fell) << c.icp.variant_name() << " " << s.fall_reason;
-        EXPECT_LT(s.max_step_adjustment_m, 0.02) << c.icp.variant_name();
-        EXPECT_EQ(s.failed_solves, 0) << c.icp.variant_name();
+        EXPECT_FALSE(s.fell) << c.icp()->variant_name() << " " << s.fall_reason;
+        EXPECT_LT(s.max_step_adjustment_m, 0.02) << c.icp()->variant_name();
+        EXPECT_EQ(s.failed_solves, 0) << c.icp()->variant_name();
       }
     }
   }
@@ -134,7 +134,7 @@ TEST(ClosedLoop, StepAdjustmentRecoversAPushThatFeedbackAloneCannot) {
   EXPECT_TRUE(fe::run_closed_loop_summary(pushed(base, f.min_failing_force_n, 90.0, 2)).fell);
 
   fe::ClosedLoopConfig adj = base;
-  adj.icp.step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
+  adj.icp()->step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
   const fe::ClosedLoopSummary s =
       fe::run_closed_loop_summary(pushed(adj, 1.5 * f.max_force_n, 90.0, 2));
   EXPECT_FALSE(s.fell) << s.fall_reason << " at " << 1.5 * f.max_force_n << " N";
@@ -142,7 +142,7 @@ TEST(ClosedLoop, StepAdjustmentRecoversAPushThatFeedbackAloneCannot) {
   EXPECT_EQ(s.max_cmp_outside_support_m, 0.0);  // no angular momentum: the CMP is the CoP
   // With angular momentum the CMP leaves the support polygon, within the robot's margin.
   fe::ClosedLoopConfig am = base;
-  am.icp.angular_momentum = true;
+  am.icp()->angular_momentum = true;
   const fe::ClosedLoopSummary a =
       fe::run_closed_loop_summary(pushed(am, 1.2 * f.max_force_n, 90.0, 2));
   EXPECT_FALSE(a.fell) << a.fall_reason;
@@ -152,9 +152,9 @@ TEST(ClosedLoop, StepAdjustmentRecoversAPushThatFeedbackAloneCannot) {
 
 TEST(ClosedLoop, TwoRunsAreBitwiseIdentical) {
   fe::ClosedLoopConfig c = pushed(walk_config(3), 250.0, 60.0);
-  c.icp.step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
-  c.icp.speed_up = fmpc::wbc::SpeedUpMode::optimization;
-  c.icp.angular_momentum = true;
+  c.icp()->step_adjustment = fmpc::wbc::StepAdjustmentMode::plan_inversion;
+  c.icp()->speed_up = fmpc::wbc::SpeedUpMode::optimization;
+  c.icp()->angular_momentum = true;
   const fe::ClosedLoopResult a = fe::run_closed_loop(c), b = fe::run_closed_loop(c);
   ASSERT_EQ(a.timeseries.values.size(), b.timeseries.values.size());
   EXPECT_EQ(std::memcmp(a.timeseries.values.data(), b.timeseries.values.data(),
@@ -274,8 +274,8 @@ TEST(ClosedLoop, DynamicsSpeedUpLandsSoonerButNotBelowTheMinimumSwing) {
   // A sideways push toward the swing foot puts the ICP ahead on its path: the speed-up advances
   // the plan clock, so step 2 lands before its nominal touchdown, its swing no shorter than 0.6 s.
   fe::ClosedLoopConfig c = walk_config(4, 0.0);
-  c.icp.speed_up = fmpc::wbc::SpeedUpMode::dynamics;
-  c.icp.min_swing_time = 0.6;
+  c.icp()->speed_up = fmpc::wbc::SpeedUpMode::dynamics;
+  c.icp()->min_swing_time = 0.6;
   c = pushed(c, 500.0, 90.0, 2);
   const fe::ClosedLoopResult r = fe::run_closed_loop(c);
   ASSERT_FALSE(r.summary.fell) << r.summary.fall_reason;

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 
 namespace fmpc::experiments {
@@ -352,6 +354,34 @@ TEST(RobotYaml, MissingBlockIsNamed) {
   const ConfigError e = robot_error(text);
   EXPECT_EQ(e.key(), "reach.x") << e.what();
   EXPECT_EQ(e.line(), line_of(text, "  z: 1")) << e.what();
+}
+
+// The plan reader of every config: the generator mapping gives the dynamics generator's plan;
+// the old spelling `straight` gives the same plan and says on stderr that it is deprecated.
+TEST(ConfigPlan, OldGeneratorSpellingIsAcceptedWithADeprecationMessage) {
+  const std::string keys =
+      ", steps: 3, step_length: 0.25, step_width: 0.2, swing_time: 0.8, transfer_time: 0.2, "
+      "final_transfer_time: 0.5}\n";
+  const YAML::Node now = load_yaml_string("plan: {generator: straight_walking" + keys, "a.yaml");
+  const YAML::Node old = load_yaml_string("plan: {generator: straight" + keys, "b.yaml");
+  YamlMap a(now, "a.yaml", ""), b(old, "b.yaml", "");
+  std::ostringstream captured;
+  std::streambuf* saved = std::cerr.rdbuf(captured.rdbuf());
+  const fd::FootstepPlan p = read_plan(a, "plan", ".");
+  const std::string quiet = captured.str();
+  const fd::FootstepPlan q = read_plan(b, "plan", ".");
+  std::cerr.rdbuf(saved);
+  EXPECT_EQ(quiet, "");
+  EXPECT_NE(captured.str().find("b.yaml:1: plan.generator: 'straight' is deprecated"),
+            std::string::npos)
+      << captured.str();
+  fd::GaitTiming g;
+  g.swing_time = 0.8;
+  g.transfer_time = 0.2;
+  g.final_transfer_time = 0.5;
+  const fd::FootstepPlan ref = fd::straight_walking(3, 0.25, 0.2, g);
+  EXPECT_EQ(plan_to_yaml(p), plan_to_yaml(ref));
+  EXPECT_EQ(plan_to_yaml(q), plan_to_yaml(ref));
 }
 
 }  // namespace

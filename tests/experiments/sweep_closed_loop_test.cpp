@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
@@ -132,6 +134,25 @@ TEST(SweepClosedLoop, ABadScenarioKeyIsReportedAtItsLine) {
     EXPECT_EQ(e.line(), 8) << e.what();  // the simulatr line
     EXPECT_EQ(e.key(), "base.simulatr") << e.what();
   }
+}
+
+// The MPC's options are read with the rest of the case before any case runs: a misspelled MPC
+// key stops `fmpc sweep` with exit code 2 at the key's line in the spec, and no row is written.
+TEST(SweepClosedLoop, AMisspelledMpcKeyStopsTheSweepBeforeAnyCase) {
+  std::string text = spec_text("");
+  const std::string old_controller = "  controller: {type: icp, angular_momentum: true}\n";
+  text.replace(text.find(old_controller), old_controller.size(),
+               "  controller: {type: mpc, weights: table_2_2, r_ff: 3.0}\n");
+  const std::string p = write_spec("bad_mpc.yaml", text);
+  const fs::path out = fs::path(p).parent_path() / "bad_mpc_out";
+  fs::remove_all(out);
+  std::ostringstream o, e;
+  const int rc = run_cli({"sweep", p, "--out", out.string()}, o, e);
+  EXPECT_EQ(rc, 2) << e.str();
+  EXPECT_NE(e.str().find(p + ":6:"), std::string::npos) << e.str();  // the controller line
+  EXPECT_NE(e.str().find("r_ff"), std::string::npos) << e.str();
+  EXPECT_FALSE(fs::exists(out / "results.csv"));
+  EXPECT_EQ(o.str().find("case"), std::string::npos) << o.str();
 }
 
 TEST(SweepClosedLoop, ShippedSpecsAreValid) {

@@ -9,6 +9,7 @@
 
 #include "fmpc/dynamics/capturability.hpp"
 #include "fmpc/dynamics/icp_planner.hpp"
+#include "fmpc/miqp/refuse.hpp"
 #include "fmpc/reachability/polygon.hpp"
 #include "fmpc/reachability/support.hpp"
 #include "fmpc/wbc/simple_adjustment.hpp"
@@ -19,10 +20,7 @@ namespace {
 using dynamics::FootPose;
 using dynamics::Side;
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
+using miqp::refuse;
 
 reachability::FootContact contact_of(const dynamics::RobotDescription& r, Side side,
                                      const FootPose& pose) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -21,6 +22,7 @@
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
 #include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/mpc/walking_controller.hpp"
 #include "fmpc/reachability/terrain.hpp"
 #include "fmpc/sim/reduced_sim.hpp"
 #include "fmpc/wbc/icp_controller.hpp"
@@ -32,20 +34,18 @@ enum class SimulatorKind { reduced, rigid_body };
 /// "reduced" or "rigid_body".
 std::string to_string(SimulatorKind kind);
 
-/// Everything one closed-loop run needs, in memory (a YAML config file maps onto it).
+/// The options of one of the walking controllers: the chapter 3 ICP feedback controller
+/// (`controller: {type: icp}`) or the chapter 2 MPC (`controller: {type: mpc}`).
+using ControllerOptions = std::variant<wbc::IcpControllerOptions, mpc::MpcControllerOptions>;
+
+/// Everything one closed-loop run needs, in memory, as typed values: a YAML config file maps
+/// onto it once (load_closed_loop_config) and nothing is parsed again when it runs.
 struct ClosedLoopConfig {
   std::string scenario = "unnamed";  ///< written as "scenario" in summary.json
-  std::string controller = "icp";    ///< "icp" or "mpc"
-  wbc::IcpControllerOptions icp;     ///< used when controller == "icp"
-  /// The config's `controller` mapping as written, for controllers that read their own options
-  /// (the MPC's weights); null when built in memory without one.
-  YAML::Node controller_options;
-  std::string config_file;  ///< for error messages of controller_options ("" in memory)
+  ControllerOptions controller;      ///< the ICP controller with its defaults unless set
+  /// For `simulator: {type: rigid_body}` the reader stops after `scenario` and the simulator
+  /// type (the rigid-body run has its own schema; the reduced-order fields keep their defaults).
   SimulatorKind simulator = SimulatorKind::reduced;
-  /// The whole config document. For `simulator: {type: rigid_body}` the reader stops after
-  /// `scenario` and the simulator type and leaves everything else to the rigid-body run, which
-  /// reads its own schema from here (the reduced-order fields below then keep their defaults).
-  YAML::Node document;
   dynamics::RobotDescription robot;
   dynamics::FootstepPlan plan;
   std::optional<reachability::Terrain> terrain;
@@ -56,6 +56,18 @@ struct ClosedLoopConfig {
   double settle_time = 1.0;   ///< simulated time after the plan's end [s]
   /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
   void validate() const;
+  /// "icp" or "mpc".
+  std::string controller_type() const;
+  /// The ICP controller's options, or null when the controller is the MPC.
+  wbc::IcpControllerOptions* icp() { return std::get_if<wbc::IcpControllerOptions>(&controller); }
+  const wbc::IcpControllerOptions* icp() const {
+    return std::get_if<wbc::IcpControllerOptions>(&controller);
+  }
+  /// The MPC's options, or null when the controller is the ICP one.
+  mpc::MpcControllerOptions* mpc() { return std::get_if<mpc::MpcControllerOptions>(&controller); }
+  const mpc::MpcControllerOptions* mpc() const {
+    return std::get_if<mpc::MpcControllerOptions>(&controller);
+  }
 };
 
 /// Reads a `fmpc sim` config (docs/closed_loop.md); paths (robot, plan) are relative to the
@@ -63,6 +75,9 @@ struct ClosedLoopConfig {
 ClosedLoopConfig load_closed_loop_config(const std::string& path);
 /// The same from text; `file` names it in errors and `base_dir` resolves relative paths.
 ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
+                                          const std::string& base_dir);
+/// The same from a parsed document (a sweep case: the base scenario with its parameters set).
+ClosedLoopConfig parse_closed_loop_config(const YAML::Node& document, const std::string& file,
                                           const std::string& base_dir);
 
 /// One step of summary.json: plan pose, the controller's last target, where it landed (x, y, yaw).
@@ -119,9 +134,8 @@ struct RunOptions {
   bool measure_timings = true;  ///< steady_clock around each tick; results never depend on it
 };
 
-/// The controller of a config: "icp" (wbc::IcpWalkingController), "mpc"
-/// (mpc::MpcWalkingController), both given the config's terrain. Throws std::invalid_argument
-/// for unknown ones and ConfigError for invalid MPC options.
+/// The controller of a config: wbc::IcpWalkingController or mpc::MpcWalkingController, given
+/// the config's terrain. Throws std::invalid_argument on invalid options.
 std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config);
 
 /// Runs one case with the config's own controller and simulator.

@@ -96,7 +96,10 @@ class YamlMap {
 /// A finite number read from a scalar node (`key` for the message).
 double yaml_number(const YAML::Node& node, const std::string& file, const std::string& key);
 
-/// The shortest decimal text that reads back as exactly `value` (std::to_chars).
+/// The shortest decimal text that reads back as exactly `value` (std::to_chars), "nan" for any
+/// NaN, "inf" / "-inf": the one number writer of the CSV, YAML and key texts.
+std::string shortest_number(double value);
+/// shortest_number kept a YAML float (1 -> "1.0") so that a reader sees the intended type.
 std::string exact_number(double value);
 
 }  // namespace fmpc::experiments
