@@ -1,19 +1,17 @@
-file(GLOB FMPC_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(FILTER FMPC_EXPERIMENTS_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+# Sources by role (docs/architecture.md, "experiments/"): cli/ (the fmpc commands), config/
+# (YAML readers), runs/ (closed-loop and single runs), sweep/ (the sweep engine), bench/ (the
+# `fmpc bench` tables). The headers stay in one public folder, include/fmpc/experiments/.
+file(GLOB_RECURSE FMPC_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER FMPC_EXPERIMENTS_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
 add_library(fmpc_experiments ${FMPC_EXPERIMENTS_SOURCES})
 target_include_directories(fmpc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
+                                              fmpc_sim fmpc_mpc fmpc_wbc
                                               nlohmann_json::nlohmann_json yaml-cpp)
-# The controller and simulator libraries, once their folders have sources.
-foreach(lib fmpc_sim fmpc_mpc fmpc_wbc)
-  if(TARGET ${lib})
-    target_link_libraries(fmpc_experiments PUBLIC ${lib})
-  endif()
-endforeach()
 # `fmpc plan-icp`, `fmpc timing`, `fmpc sim`, `fmpc figures`, `fmpc compare` and `fmpc demo` run
 # plot scripts (and read data/) from the source tree.
-set_property(SOURCE src/cmd_plan_icp.cpp src/cmd_timing.cpp src/cmd_sim.cpp src/cmd_figures.cpp
-                    src/cmd_compare.cpp src/cmd_demo.cpp APPEND
+set_property(SOURCE src/cli/cmd_plan_icp.cpp src/cli/cmd_timing.cpp src/cli/cmd_sim.cpp
+                    src/cli/cmd_figures.cpp src/cli/cmd_compare.cpp src/cli/cmd_demo.cpp APPEND
              PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)
@@ -21,7 +19,7 @@ fmpc_project_target(fmpc_experiments)
 add_subdirectory(peers)
 target_link_libraries(fmpc_experiments PUBLIC fmpc_peers)
 
-add_executable(fmpc src/main.cpp)
+add_executable(fmpc src/cli/main.cpp)
 target_link_libraries(fmpc PRIVATE fmpc_experiments)
 fmpc_project_target(fmpc)
 
