@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Makes the issue 4 figures: the ICP/CMP/CoM reference of dynamics::IcpPlanner (heel/toe CMPs,
+# Makes the plan-icp figures: the ICP/CMP/CoM reference of dynamics::IcpPlanner (heel/toe CMPs,
 # cubic double-support smoothing) for the 4-step 0.2 m straight plan and the 8-step plan turning
 # 0.2 rad per step, with the Atlas-like robot. Each figure folder holds the CSV it was drawn from
 # and plan_icp.png / plan_icp.svg (see docs/figures.md, docs/experiments.md).

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Draws the output of `fmpc plan-icp` (issue 4): the footstep plan seen from above, with each
+"""Draws the output of `fmpc plan-icp`: the footstep plan seen from above, with each
 sole drawn as a rectangle rotated by the foot's yaw, the ICP, CMP and CoM reference paths and
 the ICP corner points; and the x and y components of the references over time, with the swing
 phases shaded.

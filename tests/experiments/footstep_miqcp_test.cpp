@@ -108,8 +108,8 @@ TEST(FootstepMiqcp, SuiteFilesAndReferenceCsv) {
 }
 
 // Ipopt over every segment choice (an independent solver) must agree with the convex-core
-// enumeration that reference.csv is made of. Session 1's references came from the epigraph form
-// and accepted almost_solved points; on footstep5_s1_001 that undercut the optimum by 2.3e-5.
+// enumeration that reference.csv is made of. References taken on the epigraph form with
+// almost_solved points accepted undercut the optimum of footstep5_s1_001 by 2.3e-5.
 TEST(FootstepMiqcp, EnumerationAgreesWithIpoptOverEverySegmentChoice) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const FootstepMiqcp f = make_footstep_miqcp(spec(3), seed, "t");

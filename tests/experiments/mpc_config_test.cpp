@@ -1,4 +1,4 @@
-// Tests of reading the MPC controller's options from YAML (experiments/src/mpc_config.cpp):
+// Tests of reading the MPC controller's options from YAML (experiments/src/config/mpc_config.cpp):
 // values, defaults and file/line/key errors.
 #include "fmpc/experiments/mpc_config.hpp"
 

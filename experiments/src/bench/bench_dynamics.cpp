@@ -40,7 +40,7 @@ const char* kUsage =
     "  aba         v̇ from (q, v, tau) (MuJoCo: CRB + sparse factorization + RNE + solve)\n"
     "  centroidal  fmpc: Ag, h_G and Ȧg v from (q, v); peers: h_G only (no matrix API)\n"
     "Each sample times K calls on one seeded random state (engines interleaved per sample);\n"
-    "the median over samples is reported. Targets (issue 7, Atlas-like): RNEA <= 2 us, CRBA <= 4\n"
+    "the median over samples is reported. Targets (Atlas-like): RNEA <= 2 us, CRBA <= 4\n"
     "us, ABA <= 6 us, each >= 1.5x faster than MuJoCo and DART.\n";
 
 Args bench_args() {

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fmpc/experiments/bisection.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
@@ -540,27 +541,26 @@ PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const Push
   PushSearchResult r;
   r.push_start_s = push_start_time(config.plan, search.step_index, "mid_swing");
   ClosedLoopConfig c = config;
-  const auto falls = [&](double force) {
-    c.pushes = {sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
-    ++r.runs;
-    return run_closed_loop_summary(c).fell;
-  };
-  if (falls(0.0)) {
-    r.fell_unpushed = true;
-    return r;
+  const BisectionResult b =
+      bisect_threshold(0.0, search.max_force, search.tolerance, [&](double force) {
+        c.pushes = {
+            sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
+        return !run_closed_loop_summary(c).fell;
+      });
+  r.runs = b.evaluations;
+  switch (b.outcome) {
+    case BisectionOutcome::fails_at_low:
+      r.fell_unpushed = true;
+      break;
+    case BisectionOutcome::passes_at_high:
+      r.recovered_at_max = true;
+      r.max_force_n = r.min_failing_force_n = search.max_force;
+      break;
+    case BisectionOutcome::bracketed:
+      r.max_force_n = b.pass;
+      r.min_failing_force_n = b.fail;
+      break;
   }
-  double lo = 0.0, hi = search.max_force;
-  if (!falls(hi)) {
-    r.recovered_at_max = true;
-    r.max_force_n = r.min_failing_force_n = hi;
-    return r;
-  }
-  while (hi - lo > search.tolerance) {
-    const double mid = 0.5 * (lo + hi);
-    (falls(mid) ? hi : lo) = mid;
-  }
-  r.max_force_n = lo;
-  r.min_failing_force_n = hi;
   return r;
 }
 

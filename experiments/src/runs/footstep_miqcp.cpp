@@ -267,7 +267,7 @@ std::vector<std::string> generate_footstep_suite(const FootstepGenOptions& o, st
     miqp::write_cbf(inst.conic, path);
     // The reference is computed on the quadratic form (the file holds its epigraph form, the
     // same problem): its enumerated solves converge fully, where the epigraph's can stop at
-    // almost_solved points that undercut the optimum (found in session 2, docs/miqp_bnb.md).
+    // almost_solved points that undercut the optimum (docs/miqp_bnb.md).
     const EnumerationResult ref = enumerate_segments(inst, inst.qp);
     std::ostringstream obj;
     if (std::isfinite(ref.objective)) obj << std::setprecision(12) << ref.objective;

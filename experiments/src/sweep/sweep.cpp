@@ -1,5 +1,7 @@
 #include "fmpc/experiments/sweep.hpp"
 
+#include "fmpc/experiments/bisection.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/utsname.h>
@@ -26,6 +28,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "fmpc/experiments/bisection.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
 namespace fmpc::experiments {
@@ -476,39 +479,34 @@ SweepRow run_sweep_case(const SweepSpec& spec, const SweepCaseKind& kind, std::s
     } else {
       // Largest passing value: success at `low` and failure at `high` bracket the threshold,
       // halved until the bracket is within the tolerance.
+      // The row keeps the summary of the last passing run (of the run at `low` when it fails).
       const SweepBisection& b = *spec.bisection;
-      std::int64_t evaluations = 1;
-      SweepSummary at_low = evaluate(spec, kind, c, b.low);
+      SweepSummary kept;
+      bool first = true;
+      const BisectionResult r = bisect_threshold(b.low, b.high, b.tolerance, [&](double x) {
+        SweepSummary s = evaluate(spec, kind, c, x);
+        const bool pass = b.success.holds(s);
+        if (first || pass) kept = std::move(s);
+        first = false;
+        return pass;
+      });
+      const std::int64_t evaluations = r.evaluations;
       SweepValue value, fail;
       std::string status;
-      SweepSummary kept = at_low;
-      if (!b.success.holds(at_low)) {
-        status = "fails_at_low";
-        fail = b.low;
-      } else {
-        SweepSummary at_high = evaluate(spec, kind, c, b.high);
-        ++evaluations;
-        if (b.success.holds(at_high)) {
+      switch (r.outcome) {
+        case BisectionOutcome::fails_at_low:
+          status = "fails_at_low";
+          fail = b.low;
+          break;
+        case BisectionOutcome::passes_at_high:
           status = "succeeds_at_high";
           value = b.high;
-          kept = std::move(at_high);
-        } else {
-          double lo = b.low, hi = b.high;
-          while (hi - lo > b.tolerance) {
-            const double mid = lo + 0.5 * (hi - lo);
-            SweepSummary s = evaluate(spec, kind, c, mid);
-            ++evaluations;
-            if (b.success.holds(s)) {
-              lo = mid;
-              kept = std::move(s);
-            } else {
-              hi = mid;
-            }
-          }
+          break;
+        case BisectionOutcome::bracketed:
           status = "bracketed";
-          value = lo;
-          fail = hi;
-        }
+          value = r.pass;
+          fail = r.fail;
+          break;
       }
       row.fields.push_back({b.name, value});
       row.fields.push_back({b.name + "_fail", fail});

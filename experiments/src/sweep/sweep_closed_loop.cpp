@@ -72,7 +72,7 @@ std::optional<double> push_direction(const YAML::Node& cfg) {
   return std::nullopt;
 }
 
-// The capture problem of the run's push (issue 6; docs/capturability_push_bound.md): the ICP
+// The capture problem of the run's push (docs/capturability_push_bound.md): the ICP
 // reference at the push start about the stance ankle, the sole rectangles grown by the CMP bound
 // the run may use, the reach box with the left/right alternation, the plan's later timing, the
 // footholds fixed when the controller does not adjust steps, and the pushed step's touchdown
@@ -187,7 +187,7 @@ std::string problem_key(const dynamics::PushBoundProblem& p) {
   return k;
 }
 
-// The bound fields (issue 6): capture_bound_push_n for the run's remaining steps (the pushed
+// The bound fields: capture_bound_push_n for the run's remaining steps (the pushed
 // one and every later one of the plan: the run takes them all), capture_bound_push_N_n for the
 // first N = 1, 2, 3 of them (how the bound converges as steps are added), the pushed swing's
 // duration at the best touchdown, the step count and the LP count. A bisection runs ~13 cases

@@ -1,6 +1,6 @@
 #pragma once
-// Largest push that leaves the LIPM N-step capturable (issue 6's per-row capturability bound):
-// an LP in the push force, the phase-mean CoPs and the footholds, solved by the project's
+// Largest push that leaves the LIPM N-step capturable (the per-row capturability bound of the push
+// sweeps): an LP in the push force, the phase-mean CoPs and the footholds, solved by the project's
 // interior point (miqp::Ipm). Derivation: docs/capturability_push_bound.md.
 //
 // Frames: every box and offset is in one common, axis-aligned frame (the stance foot's, when
