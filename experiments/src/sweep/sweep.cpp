@@ -1,7 +1,5 @@
 #include "fmpc/experiments/sweep.hpp"
 
-#include "fmpc/experiments/bisection.hpp"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/utsname.h>
