@@ -37,7 +37,7 @@ const char* kBenchIcpUsage =
     "the controller of `fmpc sim` (wbc::IcpWalkingController) drives the reduced-order\n"
     "simulator with the Atlas-like robot walking 8 steps of 0.3 m (0.7 s swing, 0.25 s\n"
     "transfer) at 250 Hz, pushed in the middle of every swing but the first and the last\n"
-    "(60-140 N for 0.1 s, a new direction each step). Per variant: the QP alone\n"
+    "(150-310 N for 0.1 s, a new direction each step). Per variant: the QP alone\n"
     "(IcpFeedbackQp::solve: build and warm-started active-set solve) and the whole tick\n"
     "(WalkingController::tick: support and reach rows, reference, step-adjustment\n"
     "multipliers, QP, swing speed-up), median and 99th percentile over all ticks of all\n"
@@ -98,7 +98,7 @@ ClosedLoopConfig bench_config(const fd::GaitTiming& gait) {
   c.settle_time = 0.5;
   for (std::size_t i = 1; i + 1 < c.plan.steps.size(); ++i) {
     const double angle = 2.0 * std::numbers::pi * static_cast<double>(i) / 5.0 + 0.3;
-    const double magnitude = 60.0 + 20.0 * static_cast<double>((3 * i) % 5);
+    const double magnitude = 150.0 + 40.0 * static_cast<double>((3 * i) % 5);
     c.pushes.push_back(
         sim::Push::from_polar(magnitude, angle, push_start_time(c.plan, i, "mid_swing"), 0.1));
   }
