@@ -107,30 +107,6 @@ struct RunOut {
   bool fell = false;
 };
 
-/// Forwards to the MPC adapter and times the ticks in which a solve was recorded.
-class TickTimer : public dynamics::WalkingController {
- public:
-  TickTimer(mpc::MpcWalkingController& inner, std::vector<double>& times)
-      : inner_(inner), times_(times) {}
-  std::string name() const override { return inner_.name(); }
-  void reset(const dynamics::ControllerContext& context) override { inner_.reset(context); }
-  std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
-  dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override {
-    const std::size_t before = inner_.controller()->records().size();
-    const auto c0 = std::chrono::steady_clock::now();
-    dynamics::WalkingCommand cmd = inner_.tick(observation);
-    const auto c1 = std::chrono::steady_clock::now();
-    if (inner_.controller()->records().size() > before) {
-      times_.push_back(std::chrono::duration<double>(c1 - c0).count());
-    }
-    return cmd;
-  }
-
- private:
-  mpc::MpcWalkingController& inner_;
-  std::vector<double>& times_;
-};
-
 RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   // The closed loop of data/sims/escher_mpc_push_forward_270n.yaml, built in memory: the
   // committed runner (run_closed_loop) with the reduced-order simulator and the MPC adapter.
@@ -169,12 +145,17 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
           mpc::export_cbf(p, (fs::path(cbf_dir) / name).string());
         }
       });
-  // Wall time of each tick that solved (problem build + solve + decode): reported only.
-  TickTimer timed(controller, out.tick_times);
+  // Wall time of each tick that solved (problem build + solve + decode), from the runner's
+  // timings of every tick: a solve requested at t was computed in the tick at t. Reported only.
   RunOptions run_options;
   run_options.record_timeseries = false;
-  run_options.measure_timings = false;
-  const ClosedLoopResult result = run_closed_loop(config, timed, run_options);
+  run_options.measure_timings = true;
+  const ClosedLoopResult result = run_closed_loop(config, controller, run_options);
+  const std::vector<double>& ticks = result.timings.tick_seconds;
+  for (const mpc::SolveRecord& rec : controller.controller()->records()) {
+    const auto k = static_cast<std::size_t>(std::llround(rec.request_time / config.control_dt));
+    if (k < ticks.size()) out.tick_times.push_back(ticks[k]);
+  }
   out.max_adjustment = result.summary.max_step_adjustment_m;
   out.fell = result.summary.fell;
   return out;
