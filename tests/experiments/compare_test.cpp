@@ -2,11 +2,13 @@
 // compare.csv is checked by fresh closed-loop runs (recovered at that force, a fall at the
 // bracket's upper end); config errors name file, line and key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
@@ -44,7 +46,8 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 }
 
 TEST(Compare, MaxPushIsRecoveredAndTheBracketEndFalls) {
-  const fs::path dir = fs::temp_directory_path() / "fmpc_compare_test";
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_compare_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string icp = data("compare/escher_icp_push_forward_270n.yaml");
@@ -81,7 +84,8 @@ TEST(Compare, MaxPushIsRecoveredAndTheBracketEndFalls) {
 }
 
 TEST(Compare, ConfigErrorsNameFileLineAndKey) {
-  const fs::path dir = fs::temp_directory_path() / "fmpc_compare_bad";
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_compare_bad_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   {
@@ -98,7 +102,7 @@ TEST(Compare, ConfigErrorsNameFileLineAndKey) {
 }
 
 TEST(Demo, WritesTheComparisonReportAndAFootstepPlan) {
-  const fs::path dir = fs::temp_directory_path() / "fmpc_demo_test";
+  const fs::path dir = fs::temp_directory_path() / ("fmpc_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const CliResult r = cli({"demo", "--out", dir.string()});
   ASSERT_LE(r.code, 1) << r.out << r.err;

@@ -2,12 +2,14 @@
 // branch-and-bound match the enumeration of every segment choice; determinism; the CBF file
 // reads back as the conic problem; the structure (binaries, cones) is what the issue asks.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include "fmpc/experiments/footstep_miqcp.hpp"
 #include "fmpc/experiments/mip_bench.hpp"
@@ -82,7 +84,8 @@ INSTANTIATE_TEST_SUITE_P(Instances, FootstepBnb,
                                             ::testing::Values(1u, 2u, 3u, 4u)));
 
 TEST(FootstepMiqcp, SuiteFilesAndReferenceCsv) {
-  const auto dir = std::filesystem::temp_directory_path() / "fmpc_footstep_suite_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("fmpc_footstep_suite_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   FootstepGenOptions o;
   o.out_dir = dir.string();
@@ -136,7 +139,8 @@ TEST(FootstepMiqcp, EnumerationAgreesWithIpoptOverEverySegmentChoice) {
 // footstep2_s1_005 of `fmpc gen footstep-miqcp --seed 1 --steps 2` once ended "optimal" at
 // 0.06851 instead of 0.05592 (a node holding the optimum was pruned).
 TEST(FootstepMiqcp, FragilePruneInstanceOfSessionOne) {
-  const auto dir = std::filesystem::temp_directory_path() / "fmpc_footstep_fragile_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("fmpc_footstep_fragile_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   FootstepGenOptions o;
   o.out_dir = dir.string();

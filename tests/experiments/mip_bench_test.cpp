@@ -2,11 +2,13 @@
 // reference objective), the acceptance rule, the summary (shift 1 s, failures at the limit),
 // and a small generated suite run end to end with its JSON shape.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "fmpc/experiments/footstep_miqcp.hpp"
 #include "fmpc/experiments/mip_bench.hpp"
@@ -17,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(MipBench, ReferenceCsvColumnsByName) {
-  const fs::path dir = fs::temp_directory_path() / "fmpc_mip_bench_ref";
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_mip_bench_ref_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   {
     std::ofstream f(dir / "reference.csv");
@@ -82,7 +85,8 @@ TEST(MipBench, AcceptanceNeedsOptimalityAndAMatchingObjective) {
 }
 
 TEST(MipBench, GeneratedSuiteEndToEndWithBothSolvers) {
-  const fs::path dir = fs::temp_directory_path() / "fmpc_mip_bench_suite";
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_mip_bench_suite_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   FootstepGenOptions g;
   g.out_dir = dir.string();
