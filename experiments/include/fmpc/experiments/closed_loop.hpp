@@ -2,14 +2,15 @@
 /// @file closed_loop.hpp
 /// The closed-loop runner shared by every walking controller (the footstep MPC of chapter 2,
 /// the ICP feedback controllers of chapter 3) and every simulator (reduced-order `sim::`, the
-/// rigid-body one): the `WalkingController` interface, the run configuration, the runner that
-/// ticks a controller at its rate with a simulated solve latency, the summary and time series of
+/// rigid-body one): the run configuration, the runner that ticks a dynamics::WalkingController
+/// at its rate with a simulated solve latency, the summary and time series of
 /// ARCHITECTURE.md "What a closed-loop run writes", and the push bisection of the sweeps.
 /// docs/closed_loop.md describes the protocol.
 
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -20,56 +21,31 @@
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
-#include "fmpc/experiments/icp_controller.hpp"
+#include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/mpc/walking_controller.hpp"
 #include "fmpc/reachability/terrain.hpp"
 #include "fmpc/sim/reduced_sim.hpp"
+#include "fmpc/wbc/icp_controller.hpp"
 
 namespace fmpc::experiments {
-
-/// What a controller is given once before the first tick.
-struct ControllerContext {
-  dynamics::RobotDescription robot;
-  dynamics::FootstepPlan plan;  ///< the nominal plan (steps' z: their planned ground heights)
-  std::optional<reachability::Terrain> terrain;
-  double control_dt = 0.004;             ///< time between ticks [s]
-  double latency = 0.0;                  ///< a command computed at t applies from t + latency [s]
-  dynamics::WalkingObservation initial;  ///< the state at t = 0
-};
-
-/// A walking controller: one tick per control period. Implementations must be deterministic
-/// (no wall clock, seeded randomness only) so that runs are bitwise reproducible.
-class WalkingController {
- public:
-  virtual ~WalkingController() = default;
-  /// Name written as "controller" in summary.json (e.g. "mpc", "icp[am,steps=simple]").
-  virtual std::string name() const = 0;
-  /// Called once before the first tick; may throw std::invalid_argument on bad setup.
-  virtual void reset(const ControllerContext& context) = 0;
-  /// One control tick: the command computed from `observation` (applied after the latency).
-  virtual dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) = 0;
-  /// Names of the CSV columns after the standard ones; WalkingCommand::extras has one value each.
-  virtual std::vector<std::string> extra_columns() const { return {}; }
-};
 
 /// Which simulator a run uses.
 enum class SimulatorKind { reduced, rigid_body };
 /// "reduced" or "rigid_body".
 std::string to_string(SimulatorKind kind);
 
-/// Everything one closed-loop run needs, in memory (a YAML config file maps onto it).
+/// The options of one of the walking controllers: the chapter 3 ICP feedback controller
+/// (`controller: {type: icp}`) or the chapter 2 MPC (`controller: {type: mpc}`).
+using ControllerOptions = std::variant<wbc::IcpControllerOptions, mpc::MpcControllerOptions>;
+
+/// Everything one closed-loop run needs, in memory, as typed values: a YAML config file maps
+/// onto it once (load_closed_loop_config) and nothing is parsed again when it runs.
 struct ClosedLoopConfig {
   std::string scenario = "unnamed";  ///< written as "scenario" in summary.json
-  std::string controller = "icp";    ///< "icp" or "mpc"
-  IcpControllerOptions icp;          ///< used when controller == "icp"
-  /// The config's `controller` mapping as written, for controllers that read their own options
-  /// (the MPC's weights); null when built in memory without one.
-  YAML::Node controller_options;
-  std::string config_file;  ///< for error messages of controller_options ("" in memory)
+  ControllerOptions controller;      ///< the ICP controller with its defaults unless set
+  /// For `simulator: {type: rigid_body}` the reader stops after `scenario` and the simulator
+  /// type (the rigid-body run has its own schema; the reduced-order fields keep their defaults).
   SimulatorKind simulator = SimulatorKind::reduced;
-  /// The whole config document. For `simulator: {type: rigid_body}` the reader stops after
-  /// `scenario` and the simulator type and leaves everything else to the rigid-body run, which
-  /// reads its own schema from here (the reduced-order fields below then keep their defaults).
-  YAML::Node document;
   dynamics::RobotDescription robot;
   dynamics::FootstepPlan plan;
   std::optional<reachability::Terrain> terrain;
@@ -80,6 +56,18 @@ struct ClosedLoopConfig {
   double settle_time = 1.0;   ///< simulated time after the plan's end [s]
   /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
   void validate() const;
+  /// "icp" or "mpc".
+  std::string controller_type() const;
+  /// The ICP controller's options, or null when the controller is the MPC.
+  wbc::IcpControllerOptions* icp() { return std::get_if<wbc::IcpControllerOptions>(&controller); }
+  const wbc::IcpControllerOptions* icp() const {
+    return std::get_if<wbc::IcpControllerOptions>(&controller);
+  }
+  /// The MPC's options, or null when the controller is the ICP one.
+  mpc::MpcControllerOptions* mpc() { return std::get_if<mpc::MpcControllerOptions>(&controller); }
+  const mpc::MpcControllerOptions* mpc() const {
+    return std::get_if<mpc::MpcControllerOptions>(&controller);
+  }
 };
 
 /// Reads a `fmpc sim` config (docs/closed_loop.md); paths (robot, plan) are relative to the
@@ -87,6 +75,9 @@ struct ClosedLoopConfig {
 ClosedLoopConfig load_closed_loop_config(const std::string& path);
 /// The same from text; `file` names it in errors and `base_dir` resolves relative paths.
 ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
+                                          const std::string& base_dir);
+/// The same from a parsed document (a sweep case: the base scenario with its parameters set).
+ClosedLoopConfig parse_closed_loop_config(const YAML::Node& document, const std::string& file,
                                           const std::string& base_dir);
 
 /// One step of summary.json: plan pose, the controller's last target, where it landed (x, y, yaw).
@@ -143,15 +134,16 @@ struct RunOptions {
   bool measure_timings = true;  ///< steady_clock around each tick; results never depend on it
 };
 
-/// The controller of a config: "icp" (make_icp_controller), "mpc" (engineer mpc's
-/// make_mpc_controller, see docs/closed_loop.md). Throws std::invalid_argument for unknown ones.
-std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config);
+/// The controller of a config: wbc::IcpWalkingController or mpc::MpcWalkingController, given
+/// the config's terrain. Throws std::invalid_argument on invalid options.
+std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config);
 
 /// Runs one case with the config's own controller and simulator.
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options = {});
 /// Runs one case with a given controller (the config's controller field only names it); the
-/// rigid-body simulator goes to engineer contact's run_rigid_body (docs/closed_loop.md).
-ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+/// rigid-body simulator goes to run_rigid_body (rigid_sim_run.hpp, docs/closed_loop.md).
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config,
+                                 dynamics::WalkingController& controller,
                                  const RunOptions& options = {});
 /// The summary only (no time series, no timings): for the sweep engine.
 ClosedLoopSummary run_closed_loop_summary(const ClosedLoopConfig& config);

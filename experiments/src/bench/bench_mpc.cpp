@@ -21,10 +21,10 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
-#include "fmpc/experiments/mpc_controller.hpp"
 #include "fmpc/miqp/bonmin_adapter.hpp"
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
+#include "fmpc/mpc/walking_controller.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -107,30 +107,6 @@ struct RunOut {
   bool fell = false;
 };
 
-/// Forwards to the MPC adapter and times the ticks in which a solve was recorded.
-class TickTimer : public WalkingController {
- public:
-  TickTimer(MpcWalkingController& inner, std::vector<double>& times)
-      : inner_(inner), times_(times) {}
-  std::string name() const override { return inner_.name(); }
-  void reset(const ControllerContext& context) override { inner_.reset(context); }
-  std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
-  dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override {
-    const std::size_t before = inner_.controller()->records().size();
-    const auto c0 = std::chrono::steady_clock::now();
-    dynamics::WalkingCommand cmd = inner_.tick(observation);
-    const auto c1 = std::chrono::steady_clock::now();
-    if (inner_.controller()->records().size() > before) {
-      times_.push_back(std::chrono::duration<double>(c1 - c0).count());
-    }
-    return cmd;
-  }
-
- private:
-  MpcWalkingController& inner_;
-  std::vector<double>& times_;
-};
-
 RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   // The closed loop of data/sims/escher_mpc_push_forward_270n.yaml, built in memory: the
   // committed runner (run_closed_loop) with the reduced-order simulator and the MPC adapter.
@@ -140,17 +116,16 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   timing.final_transfer_time = 0.5;
   ClosedLoopConfig config;
   config.scenario = "bench_mpc_push_forward_270n";
-  config.controller = "mpc";
   config.robot = fd::escher_like();
   config.plan = fd::straight_walking(6, 0.3, 0.25, timing);
   config.pushes.push_back(
       sim::Push{Eigen::Vector2d(270.0, 0.0), push_start_time(config.plan, 2, "mid_swing"), 0.1});
   config.validate();
-  MpcControllerOptions options;
+  mpc::MpcControllerOptions options;
   options.settings.weights = mpc::table_2_2();
   options.settings.weights.steps = m;
   options.settings.bnb.node_limit = node_limit;
-  MpcWalkingController controller(options);
+  mpc::MpcWalkingController controller(options);
   RunOut out;
   if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
   controller.set_observer(
@@ -170,12 +145,17 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
           mpc::export_cbf(p, (fs::path(cbf_dir) / name).string());
         }
       });
-  // Wall time of each tick that solved (problem build + solve + decode): reported only.
-  TickTimer timed(controller, out.tick_times);
+  // Wall time of each tick that solved (problem build + solve + decode), from the runner's
+  // timings of every tick: a solve requested at t was computed in the tick at t. Reported only.
   RunOptions run_options;
   run_options.record_timeseries = false;
-  run_options.measure_timings = false;
-  const ClosedLoopResult result = run_closed_loop(config, timed, run_options);
+  run_options.measure_timings = true;
+  const ClosedLoopResult result = run_closed_loop(config, controller, run_options);
+  const std::vector<double>& ticks = result.timings.tick_seconds;
+  for (const mpc::SolveRecord& rec : controller.controller()->records()) {
+    const auto k = static_cast<std::size_t>(std::llround(rec.request_time / config.control_dt));
+    if (k < ticks.size()) out.tick_times.push_back(ticks[k]);
+  }
   out.max_adjustment = result.summary.max_step_adjustment_m;
   out.fell = result.summary.fell;
   return out;

@@ -13,19 +13,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fmpc/experiments/bisection.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
-// Plug-in points (docs/closed_loop.md): the MPC adapter and the rigid-body run, when present.
-#if __has_include("fmpc/experiments/mpc_controller.hpp")
-#include "fmpc/experiments/mpc_controller.hpp"
-#define FMPC_HAVE_MPC_CONTROLLER 1
-#endif
-#if __has_include("fmpc/experiments/rigid_sim_run.hpp")
+#include "fmpc/experiments/mpc_config.hpp"
 #include "fmpc/experiments/rigid_sim_run.hpp"
-#define FMPC_HAVE_RIGID_SIM_RUN 1
-#endif
+#include "fmpc/miqp/refuse.hpp"
+#include "fmpc/mpc/walking_controller.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -33,9 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace fd = fmpc::dynamics;
 
-[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + std::to_string(got));
-}
+using miqp::refuse;
 
 // Nearest whole number of simulator steps in `seconds`, refusing a mismatch beyond 1e-9 s.
 long steps_of(double seconds, double dt, const std::string& field, bool exact) {
@@ -46,13 +40,6 @@ long steps_of(double seconds, double dt, const std::string& field, bool exact) {
   return static_cast<long>(k);
 }
 
-std::string csv_number(double v) {
-  if (std::isnan(v)) return "nan";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 Eigen::Vector3d pose3(const fd::FootPose& p) { return {p.position.x(), p.position.y(), p.yaw}; }
 
 nlohmann::json vec_json(const Eigen::Vector3d& v) {
@@ -61,24 +48,6 @@ nlohmann::json vec_json(const Eigen::Vector3d& v) {
 
 // ------------------------------------------------------------------------------ config parsing
 
-fd::RobotDescription read_robot(const std::string& spec, const fs::path& base) {
-  if (spec == "atlas" || spec == "atlas_like") return fd::atlas_like();
-  if (spec == "escher" || spec == "escher_like") return fd::escher_like();
-  return load_robot((base / spec).string()).robot;
-}
-
-fd::GaitTiming read_timing(YamlMap& m) {
-  fd::GaitTiming g;
-  g.swing_time = m.has("swing_time") ? m.positive("swing_time") : g.swing_time;
-  g.transfer_time = m.non_negative_or("transfer_time", g.transfer_time);
-  g.final_transfer_time =
-      m.has("final_transfer_time") ? m.positive("final_transfer_time") : g.final_transfer_time;
-  if (m.has("first_side"))
-    g.first_side =
-        m.choice("first_side", {"left", "right"}) == "left" ? fd::Side::left : fd::Side::right;
-  return g;
-}
-
 int read_count(YamlMap& m, const std::string& key) {
   const double v = m.positive(key);
   if (v != std::floor(v))
@@ -86,60 +55,27 @@ int read_count(YamlMap& m, const std::string& key) {
   return static_cast<int>(v);
 }
 
-fd::FootstepPlan read_plan(YamlMap& root, const fs::path& base) {
-  YamlMap m = root.map("plan");
-  fd::FootstepPlan plan;
-  if (m.has("file")) {
-    plan = load_plan((base / m.string("file")).string());
-  } else {
-    const std::string g = m.choice(
-        "generator", {"straight_walking", "stepping_in_place", "turning_walking", "cinder_blocks"});
-    const fd::GaitTiming timing = read_timing(m);
-    const double width = m.positive("step_width");
-    if (g == "straight_walking") {
-      plan = fd::straight_walking(read_count(m, "steps"), m.number("step_length"), width, timing);
-    } else if (g == "stepping_in_place") {
-      plan = fd::stepping_in_place(read_count(m, "steps"), width, timing);
-    } else if (g == "turning_walking") {
-      plan = fd::turning_walking(read_count(m, "steps"), m.number("step_length"), width,
-                                 m.number("yaw_per_step"), timing);
-    } else {
-      const YAML::Node h = m.sequence("heights");
-      std::vector<double> heights;
-      for (std::size_t i = 0; i < h.size(); ++i)
-        heights.push_back(yaml_number(h[i], m.file(), m.path("heights", i)));
-      plan = fd::cinder_blocks(heights, m.number("step_length"), width, timing);
-    }
-  }
-  m.finish();
-  try {
-    plan.validate();
-  } catch (const std::invalid_argument& e) {
-    root.fail(root.node()["plan"], "plan", e.what());
-  }
-  return plan;
-}
-
 void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (!root.has("controller")) return;
-  c.controller_options = root.node()["controller"];
   YamlMap m = root.map("controller");
-  c.controller = m.choice("type", {"icp", "mpc"});
-  if (c.controller != "icp") return;  // the MPC reads its own options (controller_options)
-  IcpControllerOptions& o = c.icp;
+  if (m.choice("type", {"icp", "mpc"}) == "mpc") {
+    c.controller = parse_mpc_controller_options(root.node()["controller"], root.file());
+    return;
+  }
+  wbc::IcpControllerOptions o;
   if (m.has("angular_momentum"))
     o.angular_momentum = m.choice("angular_momentum", {"true", "false"}) == "true";
   if (m.has("speed_up")) {
     const std::string s = m.choice("speed_up", {"none", "dynamics", "optimization"});
-    o.speed_up = s == "none"
-                     ? SpeedUpMode::none
-                     : (s == "dynamics" ? SpeedUpMode::dynamics : SpeedUpMode::optimization);
+    o.speed_up = s == "none" ? wbc::SpeedUpMode::none
+                             : (s == "dynamics" ? wbc::SpeedUpMode::dynamics
+                                                : wbc::SpeedUpMode::optimization);
   }
   if (m.has("step_adjustment")) {
     const std::string s = m.choice("step_adjustment", {"none", "simple", "plan_inversion"});
-    o.step_adjustment = s == "none" ? StepAdjustmentMode::none
-                                    : (s == "simple" ? StepAdjustmentMode::simple
-                                                     : StepAdjustmentMode::plan_inversion);
+    o.step_adjustment = s == "none" ? wbc::StepAdjustmentMode::none
+                                    : (s == "simple" ? wbc::StepAdjustmentMode::simple
+                                                     : wbc::StepAdjustmentMode::plan_inversion);
   }
   if (m.has("adjusted_steps")) o.adjusted_steps = read_count(m, "adjusted_steps");
   if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
@@ -167,6 +103,7 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   } catch (const std::invalid_argument& e) {
     root.fail(root.node()["controller"], "controller", e.what());
   }
+  c.controller = o;
 }
 
 void read_simulator(YamlMap& root, ClosedLoopConfig& c) {
@@ -274,7 +211,7 @@ void ClosedLoopConfig::validate() const {
   robot.validate();
   plan.validate();
   sim.validate();
-  icp.validate();
+  std::visit([](const auto& options) { options.validate(); }, controller);
   for (const sim::Push& p : pushes) p.validate();
   if (!(control_dt > 0.0) || !std::isfinite(control_dt))
     refuse("control_dt", "a positive period", control_dt);
@@ -286,13 +223,19 @@ void ClosedLoopConfig::validate() const {
     refuse("settle_time", "a finite time >= 0", settle_time);
 }
 
+std::string ClosedLoopConfig::controller_type() const {
+  return std::holds_alternative<mpc::MpcControllerOptions>(controller) ? "mpc" : "icp";
+}
+
 ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::string& file,
                                           const std::string& base_dir) {
-  const YAML::Node doc = load_yaml_string(text, file);
+  return parse_closed_loop_config(load_yaml_string(text, file), file, base_dir);
+}
+
+ClosedLoopConfig parse_closed_loop_config(const YAML::Node& doc, const std::string& file,
+                                          const std::string& base_dir) {
   YamlMap root(doc, file, "");
   ClosedLoopConfig c;
-  c.config_file = file;
-  c.document = doc;
   const fs::path base(base_dir);
   c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
   bool rigid = false;
@@ -310,13 +253,14 @@ ClosedLoopConfig parse_closed_loop_config(const std::string& text, const std::st
     return c;
   }
   try {
-    c.robot = root.has("robot") ? read_robot(root.string("robot"), base) : fd::atlas_like();
+    c.robot =
+        root.has("robot") ? read_robot(root.string("robot"), base.string()) : fd::atlas_like();
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {
     root.fail(doc["robot"], "robot", e.what());
   }
-  c.plan = read_plan(root, base);
+  c.plan = read_plan(root, "plan", base.string());
   read_controller(root, c);
   read_simulator(root, c);
   read_pushes(root, c);
@@ -345,18 +289,10 @@ const std::vector<std::string>& standard_columns() {
   return cols;
 }
 
-std::unique_ptr<WalkingController> make_controller(const ClosedLoopConfig& config) {
-  if (config.controller == "icp") return make_icp_controller(config.icp);
-  if (config.controller == "mpc") {
-#ifdef FMPC_HAVE_MPC_CONTROLLER
-    return make_mpc_controller(config);
-#else
-    throw std::invalid_argument(
-        "controller: expected icp (the MPC adapter, experiments/src/mpc_controller.cpp, is not "
-        "built yet), got mpc");
-#endif
-  }
-  throw std::invalid_argument("controller: expected icp or mpc, got " + config.controller);
+std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopConfig& config) {
+  if (const mpc::MpcControllerOptions* o = config.mpc())
+    return std::make_unique<mpc::MpcWalkingController>(*o, config.terrain);
+  return wbc::make_icp_controller(*config.icp(), config.terrain);
 }
 
 namespace {
@@ -366,14 +302,13 @@ const std::vector<std::string> kRunnerExtras = {
     "com_vx", "com_vy", "push_x",  "push_y",  "left_contact", "right_contact",  "left_x",
     "left_y", "left_z", "right_x", "right_y", "right_z",      "steps_completed"};
 
-ClosedLoopResult run_reduced(const ClosedLoopConfig& config, WalkingController& controller,
-                             const RunOptions& options) {
+ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
+                             dynamics::WalkingController& controller, const RunOptions& options) {
   sim::ReducedSimulator simulator(config.robot, config.plan, config.sim, config.pushes,
                                   config.terrain);
-  ControllerContext ctx;
+  dynamics::ControllerContext ctx;
   ctx.robot = config.robot;
   ctx.plan = config.plan;
-  ctx.terrain = config.terrain;
   ctx.control_dt = config.control_dt;
   ctx.latency = config.latency;
   ctx.initial = simulator.observe();
@@ -504,24 +439,17 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config, WalkingController& 
 
 }  // namespace
 
-ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, WalkingController& controller,
+ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config,
+                                 dynamics::WalkingController& controller,
                                  const RunOptions& options) {
-  if (config.simulator == SimulatorKind::rigid_body) {
-#ifdef FMPC_HAVE_RIGID_SIM_RUN
+  if (config.simulator == SimulatorKind::rigid_body)
     return run_rigid_body(config, controller, options);
-#else
-    (void)controller;
-    throw std::invalid_argument(
-        "simulator: expected reduced (the rigid-body run, experiments/src/rigid_sim_run.cpp, is "
-        "not built yet), got rigid_body");
-#endif
-  }
   config.validate();
   return run_reduced(config, controller, options);
 }
 
 ClosedLoopResult run_closed_loop(const ClosedLoopConfig& config, const RunOptions& options) {
-  std::unique_ptr<WalkingController> controller = make_controller(config);
+  std::unique_ptr<dynamics::WalkingController> controller = make_controller(config);
   return run_closed_loop(config, *controller, options);
 }
 
@@ -577,7 +505,8 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
     f << "\n";
     const std::size_t nc = ts.columns.size();
     for (std::size_t r = 0; r < ts.rows(); ++r) {
-      for (std::size_t c = 0; c < nc; ++c) f << (c ? "," : "") << csv_number(ts.values[r * nc + c]);
+      for (std::size_t c = 0; c < nc; ++c)
+        f << (c ? "," : "") << shortest_number(ts.values[r * nc + c]);
       f << "\n";
     }
   }
@@ -612,27 +541,26 @@ PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const Push
   PushSearchResult r;
   r.push_start_s = push_start_time(config.plan, search.step_index, "mid_swing");
   ClosedLoopConfig c = config;
-  const auto falls = [&](double force) {
-    c.pushes = {sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
-    ++r.runs;
-    return run_closed_loop_summary(c).fell;
-  };
-  if (falls(0.0)) {
-    r.fell_unpushed = true;
-    return r;
+  const BisectionResult b =
+      bisect_threshold(0.0, search.max_force, search.tolerance, [&](double force) {
+        c.pushes = {
+            sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
+        return !run_closed_loop_summary(c).fell;
+      });
+  r.runs = b.evaluations;
+  switch (b.outcome) {
+    case BisectionOutcome::fails_at_low:
+      r.fell_unpushed = true;
+      break;
+    case BisectionOutcome::passes_at_high:
+      r.recovered_at_max = true;
+      r.max_force_n = r.min_failing_force_n = search.max_force;
+      break;
+    case BisectionOutcome::bracketed:
+      r.max_force_n = b.pass;
+      r.min_failing_force_n = b.fail;
+      break;
   }
-  double lo = 0.0, hi = search.max_force;
-  if (!falls(hi)) {
-    r.recovered_at_max = true;
-    r.max_force_n = r.min_failing_force_n = hi;
-    return r;
-  }
-  while (hi - lo > search.tolerance) {
-    const double mid = 0.5 * (lo + hi);
-    (falls(mid) ? hi : lo) = mid;
-  }
-  r.max_force_n = lo;
-  r.min_failing_force_n = hi;
   return r;
 }
 

@@ -1,0 +1,58 @@
+#pragma once
+/// @file walking_controller.hpp
+/// The chapter 2 DCM MPC (RecedingHorizonController) as a dynamics::WalkingController for the
+/// closed-loop runner (docs/closed_loop.md). Its options are read from a `fmpc sim` config by
+/// experiments (docs/mpc.md lists the keys).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/mpc/receding_horizon.hpp"
+#include "fmpc/reachability/terrain.hpp"
+
+namespace fmpc::mpc {
+
+/// Options of the MPC controller beyond mpc::RecedingHorizonSettings.
+struct MpcControllerOptions {
+  RecedingHorizonSettings settings;
+  /// Constrain each step to the terrain region under its nominal position (cinder blocks).
+  bool terrain_regions = false;
+  double region_margin = 0.0;  ///< ankle kept this far inside a region's edges [m]
+  std::string export_cbf_dir;  ///< write every MIQCP as CBF into this folder ("" = off)
+
+  /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
+  void validate() const;
+};
+
+/// The WalkingController around RecedingHorizonController.
+class MpcWalkingController : public dynamics::WalkingController {
+ public:
+  /// `terrain` is needed only with `terrain_regions` (each step kept on the region under its
+  /// nominal position); without it the option has no effect. Throws std::invalid_argument on
+  /// invalid settings.
+  explicit MpcWalkingController(MpcControllerOptions options,
+                                std::optional<reachability::Terrain> terrain = std::nullopt);
+  std::string name() const override { return "mpc"; }
+  void reset(const dynamics::ControllerContext& context) override;
+  dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override;
+  /// predicted DCM of the last request (x, y), nodes of the last solve, step adjustment.
+  std::vector<std::string> extra_columns() const override;
+  /// Called with every problem solved (set before reset; kept across resets).
+  void set_observer(RecedingHorizonController::SolveObserver observer);
+  /// The controller of the current run (null before reset).
+  const RecedingHorizonController* controller() const { return controller_.get(); }
+  const MpcControllerOptions& options() const { return options_; }
+
+ private:
+  MpcControllerOptions options_;
+  std::optional<reachability::Terrain> terrain_;
+  RecedingHorizonController::SolveObserver observer_;
+  std::unique_ptr<RecedingHorizonController> controller_;
+  std::vector<dynamics::Phase> phases_;
+  long cbf_count_ = 0;
+};
+
+}  // namespace fmpc::mpc
