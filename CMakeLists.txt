@@ -14,11 +14,13 @@ option(FMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(FMPC_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FMPC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FMPC_BUILD_PYTHON "Build the Python module footstep_mpc (pybind11, /usr/bin/python3)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
+include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 include(cmake/ProjectOptions.cmake)
 
@@ -30,6 +32,10 @@ foreach(folder miqp dynamics reachability sim mpc wbc)
   endif()
 endforeach()
 add_subdirectory(experiments)
+if(FMPC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/Install.cmake)
 
 if(FMPC_BUILD_TESTS OR FMPC_FUZZ)
   enable_testing()

@@ -20,5 +20,6 @@ endif()
 
 # fmpc_add_library(NAME SOURCES... DEPS ...): one library per folder.
 function(fmpc_project_target target)
-  target_link_libraries(${target} PRIVATE fmpc_options)
+  # Build-only: the warning flags never reach the exported targets.
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:fmpc_options>)
 endfunction()

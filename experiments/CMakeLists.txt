@@ -1,7 +1,8 @@
 file(GLOB FMPC_EXPERIMENTS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER FMPC_EXPERIMENTS_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(fmpc_experiments ${FMPC_EXPERIMENTS_SOURCES})
-target_include_directories(fmpc_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fmpc_experiments PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
                                               nlohmann_json::nlohmann_json yaml-cpp)
 # The controller and simulator libraries, once their folders have sources.

@@ -11,6 +11,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libsundials-dev libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev
   python3-matplotlib python3-numpy
+  python3-dev pybind11-dev python3-pytest python3-scipy python3-pandas python3-yaml
+  slurm-wlm munge parallel
   liburdfdom-dev libmujoco-dev libqhull-dev libdart-dev libdart-utils-urdf-dev
 )
 

@@ -34,3 +34,38 @@ if(FMPC_FUZZ)
     fmpc_project_target(${name})
   endforeach()
 endif()
+
+# Tests that drive whole programs from scripts (shell and pytest).
+if(FMPC_BUILD_TESTS)
+  # Sweeps on cluster engines: GNU parallel and a single-node Slurm (tests/cluster/).
+  foreach(engine parallel slurm)
+    add_test(NAME cluster_${engine}_sweep
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/${engine}_sweep_test.sh
+                     $<TARGET_FILE:fmpc> ${CMAKE_SOURCE_DIR})
+    set_tests_properties(cluster_${engine}_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  endforeach()
+  # The installed package: cmake --install into a temporary prefix, the example consumer
+  # project built and run against it, the installed Python module imported.
+  add_test(NAME package_install_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_consumer_test.sh
+                   ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(package_install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+  if(TARGET fmpc_python_core)
+    # The pytest suite of the Python module against the build tree.
+    add_test(NAME python_pytest
+             COMMAND ${FMPC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_pytest PROPERTIES
+      TIMEOUT 900
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FMPC_BINARY=$<TARGET_FILE:fmpc>;FMPC_SOURCE_DIR=${CMAKE_SOURCE_DIR};FMPC_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared")
+    # The Python examples run as documented (figures into the build tree).
+    file(GLOB FMPC_PYTHON_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/python/*.py)
+    foreach(example ${FMPC_PYTHON_EXAMPLES})
+      get_filename_component(name ${example} NAME_WE)
+      add_test(NAME python_example_${name}
+               COMMAND ${FMPC_PYTHON_EXECUTABLE} ${example} --out ${CMAKE_BINARY_DIR}/examples/${name})
+      set_tests_properties(python_example_${name} PROPERTIES TIMEOUT 600
+        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
+    endforeach()
+  endif()
+endif()

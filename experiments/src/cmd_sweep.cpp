@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <cstdlib>
 #include <iostream>
 #include <ostream>
 #include <thread>
@@ -17,14 +18,15 @@ namespace fmpc::experiments {
 namespace {
 
 const char* kSweepUsage =
-    "usage: fmpc sweep SPEC.yaml --out DIR [--jobs N] [--shard K/N] [--resume] [--progress "
+    "usage: fmpc sweep SPEC.yaml --out DIR [--jobs N] [--shard K/N|slurm] [--resume] [--progress "
     "auto|bar|lines]\n"
     "       fmpc sweep merge --out DIR SHARD_DIR...\n"
     "       fmpc sweep kinds\n"
     "Runs the cases of a sweep spec (base scenario x parameter grids x seeds, optional bisection)\n"
     "on N threads. Each finished case is appended to DIR/journal.jsonl and fsynced, so a run\n"
     "killed at any moment continues with --resume without recomputing finished cases.\n"
-    "--shard K/N runs cases K-1, K-1+N, K-1+2N, ... (K = 1..N); `merge` joins the shard\n"
+    "--shard K/N runs cases K-1, K-1+N, K-1+2N, ... (K = 1..N); --shard slurm takes K and N from\n"
+    "the Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT); `merge` joins the shard\n"
     "folders into one results.csv identical to a single run's. Writes into DIR:\n"
     "  results.csv    one row per case (parameters, seed, bisection columns, summary fields),\n"
     "                 sorted by case; bitwise identical across reruns, threads and shards\n"
@@ -39,7 +41,9 @@ Args sweep_args() {
   Args a;
   a.option("out", true, "output folder (created if missing); required")
       .option("jobs", true, "worker threads (default: hardware threads)")
-      .option("shard", true, "K/N: run the K-th of N deterministic slices (default 1/1)")
+      .option("shard", true,
+              "K/N: run the K-th of N deterministic slices (default 1/1); slurm: K and N of "
+              "the Slurm job array task (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT)")
       .option("resume", false, "continue the run in --out (recomputes nothing finished)")
       .option("progress", true, "auto (bar on a terminal, else lines), bar or lines")
       .option("max-cases", true, "stop after computing this many cases (for tests)")
@@ -56,6 +60,41 @@ void parse_shard(const std::string& text, int& k, int& n) {
   if (slash == std::string::npos || !parse(text.substr(0, slash), k) ||
       !parse(text.substr(slash + 1), n) || n < 1 || k < 1 || k > n)
     throw UsageError("option --shard: expected K/N with 1 <= K <= N, got '" + text + "'");
+}
+
+// `--shard slurm`: the task of a job array submitted with --array=FIRST-LAST (no step), so
+// that K = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN + 1 runs from 1 to
+// N = SLURM_ARRAY_TASK_COUNT whatever the first index is (1-16 or 0-15).
+void slurm_shard(int& k, int& n) {
+  auto env = [](const char* name, bool required, int fallback) {
+    const char* v = std::getenv(name);
+    if (v == nullptr || *v == '\0') {
+      if (!required) return fallback;
+      throw UsageError(std::string("option --shard slurm: expected the job array variable ") +
+                       name + " in the environment (set by sbatch --array), got none");
+    }
+    int x = 0;
+    const std::string s(v);
+    const auto res = std::from_chars(s.data(), s.data() + s.size(), x);
+    if (res.ec != std::errc() || res.ptr != s.data() + s.size())
+      throw UsageError(std::string("option --shard slurm: expected an integer in ") + name +
+                       ", got '" + s + "'");
+    return x;
+  };
+  const int id = env("SLURM_ARRAY_TASK_ID", true, 0);
+  n = env("SLURM_ARRAY_TASK_COUNT", true, 0);
+  const int first = env("SLURM_ARRAY_TASK_MIN", false, 1);
+  const int last = env("SLURM_ARRAY_TASK_MAX", false, first + n - 1);
+  if (last - first + 1 != n)
+    throw UsageError("option --shard slurm: expected a job array without steps or gaps "
+                     "(SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1 = SLURM_ARRAY_TASK_COUNT), "
+                     "got " + std::to_string(first) + "-" + std::to_string(last) + " with " +
+                     std::to_string(n) + " tasks");
+  k = id - first + 1;
+  if (n < 1 || k < 1 || k > n)
+    throw UsageError("option --shard slurm: expected SLURM_ARRAY_TASK_ID in " +
+                     std::to_string(first) + ".." + std::to_string(last) + ", got " +
+                     std::to_string(id));
 }
 
 int merge_command(const CommandArgs& args, std::ostream& out, std::ostream& err) {
@@ -97,7 +136,14 @@ int cmd_sweep(const CommandArgs& args, std::ostream& out, std::ostream& err) {
   const int hw = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   options.jobs = a.get_int("jobs", hw);
   if (options.jobs < 1) throw UsageError("option --jobs: expected >= 1");
-  if (a.has("shard")) parse_shard(a.get("shard", ""), options.shard, options.shards);
+  if (a.has("shard")) {
+    const std::string shard = a.get("shard", "");
+    if (shard == "slurm") {
+      slurm_shard(options.shard, options.shards);
+    } else {
+      parse_shard(shard, options.shard, options.shards);
+    }
+  }
   options.resume = a.has("resume");
   options.max_cases = a.get_int("max-cases", -1);
   const std::string progress = a.get("progress", "auto");

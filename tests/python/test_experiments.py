@@ -1,0 +1,163 @@
+"""plan / simulate / sweep against the fmpc command's own files, config errors, the GIL."""
+
+import os
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+import footstep_mpc as fm
+
+from conftest import read_json, run_fmpc
+
+# Measured times and the config's own path differ between two runs; everything else must not.
+def without_times(plan):
+    plan = dict(plan)
+    plan["solver"] = {k: v for k, v in plan["solver"].items() if k != "solve_time_s"}
+    plan.pop("config", None)
+    return plan
+
+
+def test_import_from_the_build_tree(tmp_path):
+    r = subprocess.run([sys.executable, "-c", "import footstep_mpc; print(footstep_mpc.__file__)"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    build_python = os.environ["PYTHONPATH"].split(os.pathsep)[0]
+    assert r.stdout.strip().startswith(os.path.realpath(build_python)) or r.stdout.strip().startswith(build_python)
+    for name in ["solve_qp", "solve_file", "plan", "simulate", "sweep"]:
+        assert getattr(fm, name).__doc__, name
+
+
+def test_plan_matches_fmpc_plan(fmpc, source_dir, tmp_path):
+    config = os.path.join(source_dir, "data", "mpc", "plan_1.yaml")
+    run_fmpc(fmpc, "plan", config, "--out", str(tmp_path / "cli"), "--no-plot")
+    reference = read_json(tmp_path / "cli" / "plan.json")
+    r = fm.plan(config)
+    assert r.status == "optimal"
+    assert without_times(r.plan) == without_times(reference)
+    ts = r.timeseries
+    assert isinstance(ts, pd.DataFrame)
+    np.testing.assert_array_equal(ts["t"], reference["dcm"]["t"])
+    np.testing.assert_array_equal(ts["dcm_x"], reference["dcm"]["x"])
+    np.testing.assert_array_equal(ts["com_y"], reference["com"]["y"])
+    # The same config as a dict (relative paths from base_dir) gives the same plan.
+    with open(config) as f:
+        as_dict = yaml.safe_load(f)
+    d = fm.plan(as_dict, base_dir=os.path.dirname(config))
+    assert without_times(d.plan) == without_times(reference)
+
+
+def test_simulate_matches_fmpc_sim_on_a_reduced_order_run(fmpc, source_dir, tmp_path):
+    config = os.path.join(source_dir, "data", "sims", "atlas_icp_walk.yaml")
+    run_fmpc(fmpc, "sim", config, "--out", str(tmp_path / "cli"), "--no-plot")
+    summary = read_json(tmp_path / "cli" / "summary.json")
+    r = fm.simulate(config, out=tmp_path / "py")
+    assert r.summary == summary
+    assert r.summary["fell"] is False
+    reference = pd.read_csv(tmp_path / "cli" / "timeseries.csv")
+    assert list(r.timeseries.columns) == list(reference.columns)
+    for c in reference.columns:
+        if reference[c].dtype.kind == "f":
+            np.testing.assert_array_equal(r.timeseries[c].to_numpy(), reference[c].to_numpy(), err_msg=c)
+    # The files are those fmpc sim writes.
+    with open(tmp_path / "cli" / "timeseries.csv", "rb") as a, open(tmp_path / "py" / "timeseries.csv", "rb") as b:
+        assert a.read() == b.read()
+    assert r.timings is not None
+
+
+def test_bad_config_raises_with_file_line_and_key(tmp_path, source_dir):
+    bad = tmp_path / "bad_plan.yaml"
+    bad.write_text("robot: escher\nplan: {generator: straight, steps: 4, step_length: 0.2,\n"
+                   "  step_width: 0.25, swing_time: 1.125, transfer_time: 0.375,\n"
+                   "  final_transfer_time: 0.375}\nmpc: {weights: \"table_2_1:1\"}\nspeed: 3\n")
+    with pytest.raises(fm.ConfigError, match=r"bad_plan\.yaml:6: speed"):
+        fm.plan(str(bad))
+    sim = tmp_path / "bad_sim.yaml"
+    with open(os.path.join(source_dir, "data", "sims", "atlas_icp_walk.yaml")) as f:
+        cfg = yaml.safe_load(f)
+    cfg["controller"]["type"] = "nonsense"
+    with pytest.raises(fm.ConfigError, match=r"<config dict>:\d+: controller\.type"):
+        fm.simulate(cfg, base_dir=os.path.join(source_dir, "data", "sims"))
+    with pytest.raises(ValueError):
+        fm.plan(str(tmp_path / "missing.yaml"))
+    assert issubclass(fm.ConfigError, ValueError)
+    assert not [p for p in os.listdir(tmp_path) if p.startswith(".footstep_mpc_")]
+
+
+SPEC = {
+    "name": "pytest_capturability",
+    "kind": "capturability",
+    "base": {"com_height": 0.95, "max_steps": 3, "foot_radius": 0.05, "icp_offset": 0.3},
+    "parameters": {"min_step_time": {"from": 0.3, "to": 0.9, "count": 4},
+                   "max_step_length": [0.4, 0.6]},
+    "seeds": [1, 2],
+}
+
+
+def test_sweep_matches_fmpc_sweep_and_its_shards(fmpc, tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(yaml.safe_dump(SPEC))
+    run_fmpc(fmpc, "sweep", str(spec), "--out", str(tmp_path / "cli"), "--jobs", "1", "--progress", "lines")
+    reference = pd.read_csv(tmp_path / "cli" / "results.csv")
+    r = fm.sweep(str(spec), tmp_path / "py", jobs=2)
+    assert len(r.results) == 16
+    pd.testing.assert_frame_equal(r.results.reset_index(drop=True), reference, check_dtype=False)
+    with open(tmp_path / "cli" / "results.csv", "rb") as a, open(tmp_path / "py" / "results.csv", "rb") as b:
+        assert a.read() == b.read()
+    # Two shards, one by K/N and one as task 2 of a Slurm array, merged, give the same table.
+    fm.sweep(str(spec), tmp_path / "s1", shard=(1, 2))
+    env = {"SLURM_ARRAY_TASK_ID": "2", "SLURM_ARRAY_TASK_COUNT": "2", "SLURM_ARRAY_TASK_MIN": "1",
+           "SLURM_ARRAY_TASK_MAX": "2"}
+    old = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        s2 = fm.sweep(str(spec), tmp_path / "s2", shard="slurm")
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k)
+            else:
+                os.environ[k] = v
+    assert s2.manifest["shard"] == {"index": 2, "count": 2}
+    run_fmpc(fmpc, "sweep", "merge", "--out", str(tmp_path / "merged"), str(tmp_path / "s1"), str(tmp_path / "s2"))
+    with open(tmp_path / "cli" / "results.csv", "rb") as a, open(tmp_path / "merged" / "results.csv", "rb") as b:
+        assert a.read() == b.read()
+    # resume on a complete folder computes nothing and returns the same table.
+    again = fm.sweep(str(spec), tmp_path / "py", resume=True)
+    assert "0 cases computed" in again.log
+    pd.testing.assert_frame_equal(again.results, r.results)
+
+
+def test_sweep_shard_slurm_without_the_array_variables_is_an_error(tmp_path):
+    for k in ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT"]:
+        assert k not in os.environ
+    with pytest.raises(ValueError, match=r"SLURM_ARRAY_TASK_ID"):
+        fm.sweep(dict(SPEC), tmp_path / "x", shard="slurm", base_dir=tmp_path)
+
+
+def test_the_gil_is_released_while_a_simulation_runs(source_dir):
+    # A background simulation (about a second of C++) must let this thread run Python: a
+    # fixed amount of Python work finishes while the simulation is still going.
+    config = os.path.join(source_dir, "data", "sims", "atlas_icp_walk.yaml")
+    started = threading.Event()
+    done = []
+
+    def background():
+        started.set()
+        done.append(fm.simulate(config))
+
+    t = threading.Thread(target=background)
+    t.start()
+    started.wait()
+    threading.Event().wait(0.05)  # let the background thread enter the C++ call
+    total = 0
+    for i in range(200000):
+        total += i
+    still_running = t.is_alive()
+    t.join()
+    assert done and total > 0
+    assert still_running, "the simulation held the GIL: Python work could not run beside it"
