@@ -18,7 +18,8 @@ foreach(lib fmpc_miqp fmpc_dynamics fmpc_reachability fmpc_sim fmpc_mpc fmpc_wbc
 endforeach()
 
 set(FMPC_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python/footstep_mpc)
-pybind11_add_module(fmpc_python_core MODULE src/module.cpp src/qp.cpp src/experiments_facade.cpp)
+# NO_EXTRAS: no link-time optimization (the static libraries are not LTO objects) and no strip.
+pybind11_add_module(fmpc_python_core MODULE NO_EXTRAS src/module.cpp src/qp.cpp src/experiments_facade.cpp)
 set_target_properties(fmpc_python_core PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
                                                   ${FMPC_PYTHON_BUILD_DIR})
 # solve_qp / solve_file need only the optimization core; plan / simulate / sweep go through the

@@ -44,7 +44,8 @@ int main() {
     std::cout << "  step " << mp.steps[i].plan_index << ": (" << sol.steps[i].x() << ", "
               << sol.steps[i].y() << "), yaw " << sol.yaws[i] << "\n";
 
-  const bool data = std::filesystem::exists(std::filesystem::path(FMPC_DATA_DIR) / "mpc" / "plan_1.yaml");
+  const bool data =
+      std::filesystem::exists(std::filesystem::path(FMPC_DATA_DIR) / "mpc" / "plan_1.yaml");
   std::cout << "data: " << FMPC_DATA_DIR << (data ? "" : " (plan_1.yaml missing)") << "\n";
   const bool ok = qp.status == miqp::Status::solved && qp_error < 1e-6 &&
                   std::abs(qp.info.objective - 1.0) < 1e-6 &&

@@ -86,10 +86,12 @@ void slurm_shard(int& k, int& n) {
   const int first = env("SLURM_ARRAY_TASK_MIN", false, 1);
   const int last = env("SLURM_ARRAY_TASK_MAX", false, first + n - 1);
   if (last - first + 1 != n)
-    throw UsageError("option --shard slurm: expected a job array without steps or gaps "
-                     "(SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1 = SLURM_ARRAY_TASK_COUNT), "
-                     "got " + std::to_string(first) + "-" + std::to_string(last) + " with " +
-                     std::to_string(n) + " tasks");
+    throw UsageError(
+        "option --shard slurm: expected a job array without steps or gaps "
+        "(SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1 = SLURM_ARRAY_TASK_COUNT), "
+        "got " +
+        std::to_string(first) + "-" + std::to_string(last) + " with " + std::to_string(n) +
+        " tasks");
   k = id - first + 1;
   if (n < 1 || k < 1 || k > n)
     throw UsageError("option --shard slurm: expected SLURM_ARRAY_TASK_ID in " +

@@ -174,7 +174,8 @@ CommandRun run_simulation(const std::string& config_path, const std::string& out
   CommandRun run;
   const int rc = run_command(&experiments::cmd_sim, "sim",
                              {config_path, "--out", out_dir, "--no-plot"}, run.log);
-  if (rc != 0) throw std::runtime_error("fmpc sim failed (exit code " + std::to_string(rc) + "): " + run.log);
+  if (rc != 0)
+    throw std::runtime_error("fmpc sim failed (exit code " + std::to_string(rc) + "): " + run.log);
   const fs::path dir(out_dir);
   run.document = read_json(dir / "summary.json");
   if (fs::exists(dir / "timeseries.csv")) run.table = parse_csv(read_file(dir / "timeseries.csv"));
@@ -184,7 +185,7 @@ CommandRun run_simulation(const std::string& config_path, const std::string& out
 
 CommandRun run_sweep(const std::string& spec_path, const std::string& out_dir, int jobs,
                      const std::optional<std::string>& shard, bool resume) {
-  std::vector<std::string> args = {spec_path, "--out", out_dir, "--jobs", std::to_string(jobs),
+  std::vector<std::string> args = {spec_path,    "--out", out_dir, "--jobs", std::to_string(jobs),
                                    "--progress", "lines"};
   if (shard) {
     args.push_back("--shard");
@@ -193,7 +194,9 @@ CommandRun run_sweep(const std::string& spec_path, const std::string& out_dir, i
   if (resume) args.push_back("--resume");
   CommandRun run;
   const int rc = run_command(&experiments::cmd_sweep, "sweep", args, run.log);
-  if (rc != 0) throw std::runtime_error("fmpc sweep failed (exit code " + std::to_string(rc) + "): " + run.log);
+  if (rc != 0)
+    throw std::runtime_error("fmpc sweep failed (exit code " + std::to_string(rc) +
+                             "): " + run.log);
   const fs::path dir(out_dir);
   run.document = read_json(dir / "manifest.json");
   if (fs::exists(dir / "results.csv")) run.table = parse_csv(read_file(dir / "results.csv"));

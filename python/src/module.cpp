@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,8 @@ miqp::SparseMatrix matrix_arg(const py::handle& obj, const char* name) {
     const auto rows = py::array_t<long, py::array::forcecast>::ensure(coo.attr("row"));
     const auto cols = py::array_t<long, py::array::forcecast>::ensure(coo.attr("col"));
     const auto vals = DenseArray::ensure(coo.attr("data"));
-    if (!rows || !cols || !vals) throw std::invalid_argument(std::string(name) + ": expected a sparse matrix of numbers");
+    if (!rows || !cols || !vals)
+      throw std::invalid_argument(std::string(name) + ": expected a sparse matrix of numbers");
     std::vector<miqp::Triplet> t;
     t.reserve(static_cast<std::size_t>(vals.size()));
     for (py::ssize_t k = 0; k < vals.size(); ++k)
@@ -47,9 +49,12 @@ miqp::SparseMatrix matrix_arg(const py::handle& obj, const char* name) {
     return M;
   }
   const DenseArray a = DenseArray::ensure(obj);
-  if (!a) throw std::invalid_argument(std::string(name) + ": expected a 2-D array of numbers or a scipy.sparse matrix");
+  if (!a)
+    throw std::invalid_argument(std::string(name) +
+                                ": expected a 2-D array of numbers or a scipy.sparse matrix");
   if (a.ndim() != 1 && a.ndim() != 2)
-    throw std::invalid_argument(std::string(name) + ": expected a 2-D array, got " + std::to_string(a.ndim()) + " dimensions");
+    throw std::invalid_argument(std::string(name) + ": expected a 2-D array, got " +
+                                std::to_string(a.ndim()) + " dimensions");
   const Eigen::Index rows = a.ndim() == 2 ? a.shape(0) : 1;
   const Eigen::Index cols = a.ndim() == 2 ? a.shape(1) : a.shape(0);
   const double* d = a.data();
@@ -88,7 +93,8 @@ QpSolution py_solve_qp(const py::object& P, const py::object& q, const py::objec
                        const py::object& lb, const py::object& ub, const std::string& solver) {
   const QpSolver s = parse_qp_solver(solver);
   if (q.is_none()) throw std::invalid_argument("q: expected a 1-D array, got None");
-  const miqp::SparseMatrix Pm = matrix_arg(P, "P"), Gm = matrix_arg(G, "G"), Am = matrix_arg(A, "A");
+  const miqp::SparseMatrix Pm = matrix_arg(P, "P"), Gm = matrix_arg(G, "G"),
+                           Am = matrix_arg(A, "A");
   const DenseArray qa = vector_arg(q, "q"), ha = vector_arg(h, "h"), ba = vector_arg(b, "b"),
                    la = vector_arg(lb, "lb"), ua = vector_arg(ub, "ub");
   py::gil_scoped_release release;
@@ -109,7 +115,8 @@ py::list table_to_python(const Table& t) {
       values = py::array_t<double>(static_cast<py::ssize_t>(d->size()), d->data());
     } else if (const auto* b = std::get_if<std::vector<bool>>(&c.values)) {
       py::array_t<bool> a(static_cast<py::ssize_t>(b->size()));
-      for (std::size_t i = 0; i < b->size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = (*b)[i];
+      for (std::size_t i = 0; i < b->size(); ++i)
+        a.mutable_at(static_cast<py::ssize_t>(i)) = (*b)[i];
       values = a;
     } else {
       values = py::cast(std::get<std::vector<std::string>>(c.values));
@@ -150,7 +157,8 @@ miqp::Problem generated_problem(const std::string& kind, std::uint64_t seed,
   }
   throw std::invalid_argument(
       "kind: expected strictly_convex, strictly_convex_bounds, rank_deficient, lp, box, "
-      "primal_infeasible or dual_infeasible, got " + kind);
+      "primal_infeasible or dual_infeasible, got " +
+      kind);
 }
 
 // A generated problem in the qpsolvers layout (dense matrices) with its planted optimum.
@@ -168,7 +176,8 @@ py::dict testing_problem(const std::string& kind, std::uint64_t seed) {
   int row = 0;
   for (const miqp::Cone& c : p.cones) {
     if (c.type == miqp::ConeType::second_order) throw std::invalid_argument("kind: has a cone");
-    for (int i = 0; i < c.dim; ++i, ++row) (c.type == miqp::ConeType::zero ? eq : in).push_back(row);
+    for (int i = 0; i < c.dim; ++i, ++row)
+      (c.type == miqp::ConeType::zero ? eq : in).push_back(row);
   }
   auto pick = [&](const std::vector<int>& rows, Eigen::MatrixXd& M, Eigen::VectorXd& v) {
     M.resize(static_cast<Eigen::Index>(rows.size()), p.num_vars());
@@ -210,9 +219,8 @@ QpSolution testing_solve(const std::string& kind, std::uint64_t seed, const std:
 
 // Seconds per call of the C++ solve_qp (the call footstep_mpc.solve_qp makes after converting
 // its arguments) on already converted data, `repeats` times.
-std::vector<double> time_cxx_solve_qp(const py::object& P, const py::object& q,
-                                      const py::object& G, const py::object& h,
-                                      const std::string& solver, int repeats) {
+std::vector<double> time_cxx_solve_qp(const py::object& P, const py::object& q, const py::object& G,
+                                      const py::object& h, const std::string& solver, int repeats) {
   const QpSolver s = parse_qp_solver(solver);
   const miqp::SparseMatrix Pm = matrix_arg(P, "P"), Gm = matrix_arg(G, "G");
   const miqp::SparseMatrix Am;
@@ -229,6 +237,37 @@ std::vector<double> time_cxx_solve_qp(const py::object& P, const py::object& q,
   }
   if (std::isnan(sink)) times.clear();  // keeps the solves observable
   return times;
+}
+
+// The real-time QP of experiments/bench/bench_realtime_qp.cpp (same draws from the same seed):
+// H = MᵀM/n + I/2, m random rows of which the first `active` hold at the planted x*.
+py::dict realtime_qp(int n, int m, int active, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.1, 1.0);
+  auto gauss = [&](int r, int c) {
+    Eigen::MatrixXd M(r, c);
+    for (int j = 0; j < c; ++j)
+      for (int i = 0; i < r; ++i) M(i, j) = N(rng);
+    return M;
+  };
+  const Eigen::MatrixXd M = gauss(n, n);
+  const Eigen::MatrixXd H = M.transpose() * M / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd G = gauss(m, n);
+  const Eigen::VectorXd x_star = gauss(n, 1);
+  Eigen::VectorXd h = G * x_star;
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
+  for (int i = 0; i < m; ++i) {
+    if (i < active) {
+      z[i] = U(rng);
+    } else {
+      h[i] += U(rng);
+    }
+  }
+  const Eigen::VectorXd g = -(H * x_star + G.transpose() * z);
+  // C-ordered copies: what a NumPy user passes.
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return py::dict("P"_a = RowMajor(H), "q"_a = g, "G"_a = RowMajor(G), "h"_a = h, "x"_a = x_star);
 }
 
 py::object optional_number(bool present, double v) { return present ? py::cast(v) : py::none(); }
@@ -267,22 +306,20 @@ Attributes:
       .def_readonly("objective", &QpSolution::objective)
       .def_property_readonly(
           "gap", [](const QpSolution& s) { return optional_number(s.mixed_integer, s.gap); })
-      .def_property_readonly("best_bound",
-                             [](const QpSolution& s) {
-                               return optional_number(s.mixed_integer, s.best_bound);
-                             })
+      .def_property_readonly(
+          "best_bound",
+          [](const QpSolution& s) { return optional_number(s.mixed_integer, s.best_bound); })
       .def_property_readonly("nodes",
                              [](const QpSolution& s) -> py::object {
                                return s.mixed_integer ? py::cast(s.nodes) : py::none();
                              })
-      .def_property_readonly("found",
-                             [](const QpSolution& s) {
-                               return s.status == "solved" || s.status == "almost_solved" ||
-                                      s.status == "optimal" ||
-                                      s.status == "time_limit_with_solution" ||
-                                      s.status == "node_limit";
-                             },
-                             "True when x is a usable solution.")
+      .def_property_readonly(
+          "found",
+          [](const QpSolution& s) {
+            return s.status == "solved" || s.status == "almost_solved" || s.status == "optimal" ||
+                   s.status == "time_limit_with_solution" || s.status == "node_limit";
+          },
+          "True when x is a usable solution.")
       .def_property_readonly("info",
                              [](const QpSolution& s) {
                                py::dict d("iterations"_a = s.iterations,
@@ -384,6 +421,9 @@ Unreadable files raise ValueError with "FILE:LINE: ..." as `fmpc solve` prints i
   t.def("solve_generated", &testing_solve, "kind"_a, "seed"_a, "solver"_a = "ipm",
         "The same generated problem solved by the C++ core directly, without the Python "
         "argument conversion.");
+  t.def("realtime_qp", &realtime_qp, "n"_a = 6, "m"_a = 12, "active"_a = 3, "seed"_a = 2024,
+        "The real-time QP of bench_realtime_qp (n = 6, m = 12, 3 active rows, seed 2024 by "
+        "default) as P, q, G, h and the planted x.");
   t.def("time_cxx_solve_qp", &time_cxx_solve_qp, "P"_a, "q"_a, "G"_a, "h"_a,
         "solver"_a = "active_set", "repeats"_a = 1000,
         "Seconds of each of `repeats` calls of the C++ solve_qp that footstep_mpc.solve_qp "

@@ -162,8 +162,7 @@ QpSolution solve_file(const std::string& path, const std::string& solver,
     const auto t0 = std::chrono::steady_clock::now();
     miqp::BnbResult r = miqp::solve_bnb(problem, s);
     QpSolution out;
-    out.wall_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.solver = "bnb";
     out.mixed_integer = true;
     out.status = std::string(miqp::to_string(r.status));
