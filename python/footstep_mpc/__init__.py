@@ -42,10 +42,16 @@ _DICT_CONFIG_NAME = "<config dict>"
 
 
 def _table(columns):
-    """(name, values) pairs -> a pandas DataFrame when pandas imports, else a dict of arrays."""
+    """(name, values) pairs -> a pandas DataFrame when pandas imports, else a dict of arrays.
+
+    Text columns become object arrays with None for empty cells (as pandas.read_csv reads the
+    same file, up to NaN for None)."""
     data = {}
     for name, values in columns:
-        data[name] = values if isinstance(values, _np.ndarray) else _np.array(values, dtype=object)
+        if isinstance(values, _np.ndarray):
+            data[name] = values
+        else:
+            data[name] = _np.array([v if v != "" else None for v in values], dtype=object)
     try:
         import pandas as pd
     except ImportError:

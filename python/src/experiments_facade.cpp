@@ -134,25 +134,40 @@ Table parse_csv(const std::string& text) {
   if (rows.empty()) return table;
   const std::vector<std::string>& header = rows[0];
   for (std::size_t c = 0; c < header.size(); ++c) {
+    std::vector<std::string> cells;
+    for (std::size_t r = 1; r < rows.size(); ++r)
+      cells.push_back(c < rows[r].size() ? rows[r][c] : std::string());
+    const bool any = !cells.empty();
+    bool numeric = true, boolean = any, signed_int = any, unsigned_int = any;
     std::vector<double> numbers;
-    bool numeric = true, boolean = true;
-    for (std::size_t r = 1; r < rows.size(); ++r) {
-      const std::string cell = c < rows[r].size() ? rows[r][c] : std::string();
+    std::vector<std::int64_t> ints;
+    std::vector<std::uint64_t> uints;
+    for (const std::string& cell : cells) {
       double v = NAN;
       if (!cell.empty() && !read_number(cell, v)) numeric = false;
-      if (cell != "true" && cell != "false") boolean = false;
       numbers.push_back(v);
+      if (cell != "true" && cell != "false") boolean = false;
+      std::int64_t i = 0;
+      std::uint64_t u = 0;
+      const char* end = cell.data() + cell.size();
+      const auto ri = std::from_chars(cell.data(), end, i);
+      const auto ru = std::from_chars(cell.data(), end, u);
+      signed_int = signed_int && !cell.empty() && ri.ec == std::errc() && ri.ptr == end;
+      unsigned_int = unsigned_int && !cell.empty() && ru.ec == std::errc() && ru.ptr == end;
+      ints.push_back(i);
+      uints.push_back(u);
     }
-    if (numeric) {
+    if (signed_int) {
+      table.push_back({header[c], std::move(ints)});
+    } else if (unsigned_int) {
+      table.push_back({header[c], std::move(uints)});
+    } else if (numeric) {
       table.push_back({header[c], std::move(numbers)});
     } else if (boolean) {
       std::vector<bool> flags;
-      for (std::size_t r = 1; r < rows.size(); ++r) flags.push_back(rows[r][c] == "true");
+      for (const std::string& cell : cells) flags.push_back(cell == "true");
       table.push_back({header[c], std::move(flags)});
     } else {
-      std::vector<std::string> cells;
-      for (std::size_t r = 1; r < rows.size(); ++r)
-        cells.push_back(c < rows[r].size() ? rows[r][c] : std::string());
       table.push_back({header[c], std::move(cells)});
     }
   }

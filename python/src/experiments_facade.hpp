@@ -5,6 +5,7 @@
 /// functions themselves, with their output folder) and hand back the JSON documents and the
 /// CSV tables they wrote. No Python types here.
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -13,11 +14,14 @@
 
 namespace fmpc::python {
 
-/// A CSV table by columns: a column whose every non-empty cell reads as a number is numeric
-/// (empty cells NaN), one of only "true"/"false" is boolean, any other is text.
+/// A CSV table by columns: a column of integers without empty cells is int64 (uint64 when
+/// its values need it, e.g. case seeds), one whose every non-empty cell reads as a number is
+/// double (empty cells NaN), one of only "true"/"false" is boolean, any other is text.
 struct Column {
   std::string name;
-  std::variant<std::vector<double>, std::vector<bool>, std::vector<std::string>> values;
+  std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::uint64_t>,
+               std::vector<bool>, std::vector<std::string>>
+      values;
 };
 using Table = std::vector<Column>;
 

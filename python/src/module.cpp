@@ -113,6 +113,10 @@ py::list table_to_python(const Table& t) {
     py::object values;
     if (const auto* d = std::get_if<std::vector<double>>(&c.values)) {
       values = py::array_t<double>(static_cast<py::ssize_t>(d->size()), d->data());
+    } else if (const auto* i = std::get_if<std::vector<std::int64_t>>(&c.values)) {
+      values = py::array_t<std::int64_t>(static_cast<py::ssize_t>(i->size()), i->data());
+    } else if (const auto* u = std::get_if<std::vector<std::uint64_t>>(&c.values)) {
+      values = py::array_t<std::uint64_t>(static_cast<py::ssize_t>(u->size()), u->data());
     } else if (const auto* b = std::get_if<std::vector<bool>>(&c.values)) {
       py::array_t<bool> a(static_cast<py::ssize_t>(b->size()));
       for (std::size_t i = 0; i < b->size(); ++i)

@@ -61,8 +61,8 @@ def test_simulate_matches_fmpc_sim_on_a_reduced_order_run(fmpc, source_dir, tmp_
     reference = pd.read_csv(tmp_path / "cli" / "timeseries.csv")
     assert list(r.timeseries.columns) == list(reference.columns)
     for c in reference.columns:
-        if reference[c].dtype.kind == "f":
-            np.testing.assert_array_equal(r.timeseries[c].to_numpy(), reference[c].to_numpy(), err_msg=c)
+        np.testing.assert_array_equal(r.timeseries[c].to_numpy(), reference[c].to_numpy(), err_msg=c)
+        assert r.timeseries[c].dtype.kind == reference[c].dtype.kind, c
     # The files are those fmpc sim writes.
     with open(tmp_path / "cli" / "timeseries.csv", "rb") as a, open(tmp_path / "py" / "timeseries.csv", "rb") as b:
         assert a.read() == b.read()
@@ -105,7 +105,7 @@ def test_sweep_matches_fmpc_sweep_and_its_shards(fmpc, tmp_path):
     reference = pd.read_csv(tmp_path / "cli" / "results.csv")
     r = fm.sweep(str(spec), tmp_path / "py", jobs=2)
     assert len(r.results) == 16
-    pd.testing.assert_frame_equal(r.results.reset_index(drop=True), reference, check_dtype=False)
+    pd.testing.assert_frame_equal(r.results, reference)
     with open(tmp_path / "cli" / "results.csv", "rb") as a, open(tmp_path / "py" / "results.csv", "rb") as b:
         assert a.read() == b.read()
     # Two shards, one by K/N and one as task 2 of a Slurm array, merged, give the same table.
