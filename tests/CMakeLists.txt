@@ -51,13 +51,20 @@ if(FMPC_BUILD_TESTS)
                    ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
   set_tests_properties(package_install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
   if(TARGET fmpc_python_core)
+    # The shared data (HS21): FMPC_SHARED_DIR from the configure environment, as for the
+    # GoogleTest suites' default, else next to the source tree.
+    if(DEFINED ENV{FMPC_SHARED_DIR})
+      set(FMPC_PYTEST_SHARED_DIR $ENV{FMPC_SHARED_DIR})
+    else()
+      set(FMPC_PYTEST_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared)
+    endif()
     # The pytest suite of the Python module against the build tree.
     add_test(NAME python_pytest
              COMMAND ${FMPC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python_pytest PROPERTIES
       TIMEOUT 900
-      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FMPC_BINARY=$<TARGET_FILE:fmpc>;FMPC_SOURCE_DIR=${CMAKE_SOURCE_DIR};FMPC_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared")
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FMPC_BINARY=$<TARGET_FILE:fmpc>;FMPC_SOURCE_DIR=${CMAKE_SOURCE_DIR};FMPC_SHARED_DIR=${FMPC_PYTEST_SHARED_DIR}")
     # The Python examples run as documented (figures into the build tree).
     file(GLOB FMPC_PYTHON_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/python/*.py)
     foreach(example ${FMPC_PYTHON_EXAMPLES})

@@ -23,11 +23,14 @@ def without_times(plan):
 
 
 def test_import_from_the_build_tree(tmp_path):
+    # `python3 -c "import footstep_mpc"` from another folder, with only the build tree's
+    # python/ on the path.
+    build_python = os.path.abspath(os.environ["PYTHONPATH"].split(os.pathsep)[0])
+    env = dict(os.environ, PYTHONPATH=build_python)
     r = subprocess.run([sys.executable, "-c", "import footstep_mpc; print(footstep_mpc.__file__)"],
-                       capture_output=True, text=True, cwd=tmp_path)
+                       capture_output=True, text=True, cwd=tmp_path, env=env)
     assert r.returncode == 0, r.stderr
-    build_python = os.environ["PYTHONPATH"].split(os.pathsep)[0]
-    assert r.stdout.strip().startswith(os.path.realpath(build_python)) or r.stdout.strip().startswith(build_python)
+    assert r.stdout.strip() == os.path.join(build_python, "footstep_mpc", "__init__.py")
     for name in ["solve_qp", "solve_file", "plan", "simulate", "sweep"]:
         assert getattr(fm, name).__doc__, name
 
@@ -58,7 +61,7 @@ def test_simulate_matches_fmpc_sim_on_a_reduced_order_run(fmpc, source_dir, tmp_
     r = fm.simulate(config, out=tmp_path / "py")
     assert r.summary == summary
     assert r.summary["fell"] is False
-    reference = pd.read_csv(tmp_path / "cli" / "timeseries.csv")
+    reference = pd.read_csv(tmp_path / "cli" / "timeseries.csv", float_precision="round_trip")
     assert list(r.timeseries.columns) == list(reference.columns)
     for c in reference.columns:
         np.testing.assert_array_equal(r.timeseries[c].to_numpy(), reference[c].to_numpy(), err_msg=c)
@@ -102,7 +105,7 @@ def test_sweep_matches_fmpc_sweep_and_its_shards(fmpc, tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(yaml.safe_dump(SPEC))
     run_fmpc(fmpc, "sweep", str(spec), "--out", str(tmp_path / "cli"), "--jobs", "1", "--progress", "lines")
-    reference = pd.read_csv(tmp_path / "cli" / "results.csv")
+    reference = pd.read_csv(tmp_path / "cli" / "results.csv", float_precision="round_trip")
     r = fm.sweep(str(spec), tmp_path / "py", jobs=2)
     assert len(r.results) == 16
     pd.testing.assert_frame_equal(r.results, reference)
