@@ -32,7 +32,9 @@ using DenseArray = py::array_t<double, py::array::c_style | py::array::forcecast
 miqp::SparseMatrix matrix_arg(const py::handle& obj, const char* name) {
   miqp::SparseMatrix M;
   if (obj.is_none()) return M;
-  if (py::hasattr(obj, "tocoo") && !py::isinstance<py::array>(obj)) {
+  // NumPy arrays first: an attribute lookup that fails costs more than the rest of the
+  // conversion of a small matrix.
+  if (!py::isinstance<py::array>(obj) && py::hasattr(obj, "tocoo")) {
     const py::object coo = obj.attr("tocoo")();
     const auto shape = coo.attr("shape").cast<std::pair<long, long>>();
     const auto rows = py::array_t<long, py::array::forcecast>::ensure(coo.attr("row"));

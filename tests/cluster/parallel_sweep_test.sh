@@ -25,7 +25,7 @@ run_shards() {
 }
 run_shards 1
 "$FMPC" sweep merge --out out/merged out/shard_* >/dev/null || fail "merge failed"
-"$FMPC" sweep "$SPEC" --out local --jobs 2 --progress lines >/dev/null || fail "local run failed"
+"$FMPC" sweep "$SPEC" --out local --jobs 2 --progress lines >local.log 2>&1 || fail "local run failed"
 cmp local/results.csv out/merged/results.csv || fail "merged results.csv differs from the local run"
 
 run_shards 2

@@ -119,7 +119,7 @@ sys.exit(0 if (s["index"], s["count"]) == (int(sys.argv[2]), int(sys.argv[3])) e
     fail "task $k: manifest.json does not say shard $k of $TASKS"
 done
 
-"$FMPC" sweep "$SPEC" --out "$WORK/local" --jobs 2 --progress lines >/dev/null ||
+"$FMPC" sweep "$SPEC" --out "$WORK/local" --jobs 2 --progress lines >"$WORK/log/local.log" 2>&1 ||
   fail "the local reference run failed"
 cmp "$WORK/local/results.csv" "$OUT/merged/results.csv" ||
   fail "merged results.csv differs from the single local run"
