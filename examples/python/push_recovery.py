@@ -7,7 +7,8 @@ The Atlas-like robot walks 0.3 m steps in the reduced-order simulator and is pus
 the middle of its third swing (data/sims/atlas_icp_push_forward.yaml). Two ICP feedback
 controllers get the same push: feedback only, and feedback with angular momentum and step
 adjustment. The script prints whether each fell and draws their DCM and CMP into
-OUT/push_recovery.png.
+OUT/push_recovery.png. With the default 700 N the feedback-only controller falls and the other
+recovers by moving its next step.
 """
 
 import argparse
@@ -29,7 +30,7 @@ SIMS = os.path.join(HERE, "..", "..", "data", "sims")
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="build/examples")
-    ap.add_argument("--push", type=float, default=450.0, help="push force [N] (0.1 s)")
+    ap.add_argument("--push", type=float, default=700.0, help="push force [N] (0.1 s)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(SIMS, "atlas_icp_push_forward.yaml")) as f:
