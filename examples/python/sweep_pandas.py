@@ -29,9 +29,8 @@ def main():
     ap.add_argument("--out", default="build/examples/sweep")
     args = ap.parse_args()
     shutil.rmtree(args.out, ignore_errors=True)
-    r = fm.sweep(SPEC, args.out, jobs=2)
-    df = r.results
-    print("%d cases, spec hash %s" % (len(df), r.manifest["spec"]["hash"]))
+    df = fm.sweep(SPEC, args.out, jobs=2)
+    print("%d cases, spec hash %s" % (len(df), df.attrs["manifest"]["spec"]["hash"]))
     print(df.pivot(index="min_step_time", columns="max_step_length", values="margin_inf_m").round(3))
     print("captured within 3 steps:", int(df["captured"].sum()), "of", len(df))
 

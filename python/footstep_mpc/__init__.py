@@ -28,7 +28,6 @@ __all__ = [
     "Solution",
     "PlanResult",
     "SimulationResult",
-    "SweepResult",
     "solve_qp",
     "solve_file",
     "plan",
@@ -130,6 +129,10 @@ class PlanResult:
         self.timeseries = _table(columns)
         self.log = log
 
+    def __iter__(self):
+        """``plan, timeseries = footstep_mpc.plan(config)``."""
+        return iter((self.plan, self.timeseries))
+
     @property
     def status(self):
         return self.plan["solver"]["status"]
@@ -152,27 +155,15 @@ class SimulationResult:
         self.timings = timings
         self.log = log
 
+    def __iter__(self):
+        """``summary, timeseries = footstep_mpc.simulate(config)``."""
+        return iter((self.summary, self.timeseries))
+
     def __repr__(self):
         return "<footstep_mpc.SimulationResult controller=%s fell=%s>" % (
             self.summary.get("controller"),
             self.summary.get("fell"),
         )
-
-
-class SweepResult:
-    """Result of sweep(): ``results`` (results.csv: a DataFrame, or a dict of NumPy arrays
-    without pandas; empty while the shard is incomplete), ``manifest`` (manifest.json),
-    ``timings`` and ``out`` (the output folder)."""
-
-    def __init__(self, document, columns, timings, log, out):
-        self.manifest = document
-        self.results = _table(columns)
-        self.timings = timings
-        self.log = log
-        self.out = out
-
-    def __repr__(self):
-        return "<footstep_mpc.SweepResult out=%s>" % self.out
 
 
 def plan(config, out=None, base_dir=None):
@@ -208,8 +199,11 @@ def sweep(spec, out, jobs=1, shard=None, resume=False, base_dir=None):
     (a dict's relative paths, e.g. base_file, resolve from base_dir, default the current
     folder). out: the output folder (kept: journal, manifest, results.csv). shard: None, "K/N"
     (or a (K, N) tuple), or "slurm" (K and N from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT).
-    resume: continue an interrupted run in out. Returns a SweepResult whose ``results`` is
-    results.csv. A bad spec raises ConfigError with ``FILE:LINE: KEY: ...``.
+    resume: continue an interrupted run in out. Returns the results table (results.csv: a
+    pandas DataFrame, or a dict of NumPy arrays without pandas; empty while the shard is
+    incomplete); a DataFrame carries ``attrs["manifest"]`` (manifest.json), ``attrs["timings"]``
+    and ``attrs["log"]`` (what the command printed). A bad spec raises ConfigError with
+    ``FILE:LINE: KEY: ...``. The GIL is released while the sweep runs.
     """
     if out is None:
         raise ValueError("out: expected a folder, got None")
@@ -228,4 +222,7 @@ def sweep(spec, out, jobs=1, shard=None, resume=False, base_dir=None):
             document, columns, timings, log = run(cfg.path, out)
         except ConfigError as e:
             raise ConfigError(cfg.rename_in(str(e))) from None
-    return SweepResult(document, columns, timings, log, out)
+    table = _table(columns)
+    if hasattr(table, "attrs"):
+        table.attrs.update(manifest=document, timings=timings, log=log, out=out)
+    return table

@@ -41,6 +41,8 @@ def test_plan_matches_fmpc_plan(fmpc, source_dir, tmp_path):
     reference = read_json(tmp_path / "cli" / "plan.json")
     r = fm.plan(config)
     assert r.status == "optimal"
+    document, timeseries = r
+    assert document is r.plan and timeseries is r.timeseries
     assert without_times(r.plan) == without_times(reference)
     ts = r.timeseries
     assert isinstance(ts, pd.DataFrame)
@@ -107,8 +109,9 @@ def test_sweep_matches_fmpc_sweep_and_its_shards(fmpc, tmp_path):
     run_fmpc(fmpc, "sweep", str(spec), "--out", str(tmp_path / "cli"), "--jobs", "1", "--progress", "lines")
     reference = pd.read_csv(tmp_path / "cli" / "results.csv", float_precision="round_trip")
     r = fm.sweep(str(spec), tmp_path / "py", jobs=2)
-    assert len(r.results) == 16
-    pd.testing.assert_frame_equal(r.results, reference)
+    assert isinstance(r, pd.DataFrame) and len(r) == 16
+    pd.testing.assert_frame_equal(r, reference)
+    assert r.attrs["manifest"]["cases"] == 16 and r.attrs["manifest"]["spec"]["name"] == "pytest_capturability"
     with open(tmp_path / "cli" / "results.csv", "rb") as a, open(tmp_path / "py" / "results.csv", "rb") as b:
         assert a.read() == b.read()
     # Two shards, one by K/N and one as task 2 of a Slurm array, merged, give the same table.
@@ -125,14 +128,14 @@ def test_sweep_matches_fmpc_sweep_and_its_shards(fmpc, tmp_path):
                 os.environ.pop(k)
             else:
                 os.environ[k] = v
-    assert s2.manifest["shard"] == {"index": 2, "count": 2}
+    assert s2.attrs["manifest"]["shard"] == {"index": 2, "count": 2}
     run_fmpc(fmpc, "sweep", "merge", "--out", str(tmp_path / "merged"), str(tmp_path / "s1"), str(tmp_path / "s2"))
     with open(tmp_path / "cli" / "results.csv", "rb") as a, open(tmp_path / "merged" / "results.csv", "rb") as b:
         assert a.read() == b.read()
     # resume on a complete folder computes nothing and returns the same table.
     again = fm.sweep(str(spec), tmp_path / "py", resume=True)
-    assert "0 cases computed" in again.log
-    pd.testing.assert_frame_equal(again.results, r.results)
+    assert "0 cases computed" in again.attrs["log"]
+    pd.testing.assert_frame_equal(again, r)
 
 
 def test_sweep_shard_slurm_without_the_array_variables_is_an_error(tmp_path):
