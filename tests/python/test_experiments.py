@@ -167,3 +167,30 @@ def test_the_gil_is_released_while_a_simulation_runs(source_dir):
     t.join()
     assert done and total > 0
     assert still_running, "the simulation held the GIL: Python work could not run beside it"
+
+
+@pytest.mark.parametrize("env, shard", [
+    ({"SLURM_ARRAY_TASK_ID": "0", "SLURM_ARRAY_TASK_COUNT": "2", "SLURM_ARRAY_TASK_MIN": "0",
+      "SLURM_ARRAY_TASK_MAX": "1"}, (1, 2)),           # --array=0-1: task 0 is shard 1/2
+    ({"SLURM_ARRAY_TASK_ID": "3", "SLURM_ARRAY_TASK_COUNT": "3"}, (3, 3)),  # MIN/MAX absent
+])
+def test_fmpc_sweep_shard_slurm_maps_the_array_task_to_its_shard(fmpc, tmp_path, env, shard):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(yaml.safe_dump(SPEC))
+    r = subprocess.run([fmpc, "sweep", str(spec), "--out", str(tmp_path / "o"), "--shard", "slurm",
+                        "--jobs", "1", "--progress", "lines"], capture_output=True, text=True,
+                       env=dict(os.environ, **env))
+    assert r.returncode == 0, r.stderr
+    m = read_json(tmp_path / "o" / "manifest.json")
+    assert (m["shard"]["index"], m["shard"]["count"]) == shard
+
+
+def test_fmpc_sweep_shard_slurm_refuses_a_stepped_array(fmpc, tmp_path):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(yaml.safe_dump(SPEC))
+    env = dict(os.environ, SLURM_ARRAY_TASK_ID="3", SLURM_ARRAY_TASK_COUNT="2",
+               SLURM_ARRAY_TASK_MIN="1", SLURM_ARRAY_TASK_MAX="3")  # --array=1-3:2
+    r = subprocess.run([fmpc, "sweep", str(spec), "--out", str(tmp_path / "o"), "--shard", "slurm"],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 2
+    assert "without steps or gaps" in r.stderr
