@@ -46,9 +46,14 @@ if(FMPC_BUILD_TESTS)
   endforeach()
   # The installed package: cmake --install into a temporary prefix, the example consumer
   # project built and run against it, the installed Python module imported.
+  if(TARGET fmpc_python_core)
+    set(FMPC_PACKAGE_TEST_PYTHON python)
+  else()
+    set(FMPC_PACKAGE_TEST_PYTHON no-python)
+  endif()
   add_test(NAME package_install_consumer
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_consumer_test.sh
-                   ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+                   ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${FMPC_PACKAGE_TEST_PYTHON})
   set_tests_properties(package_install_consumer PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
   if(TARGET fmpc_python_core)
     # The shared data (HS21): FMPC_SHARED_DIR from the configure environment, as for the

@@ -4,10 +4,12 @@
 # P only, built and run (a QP and one footstep MPC plan); the installed fmpc binary and data/
 # used; the installed Python module imported from P (not from the build tree).
 #
-#   tests/package/install_consumer_test.sh BUILD_DIR SOURCE_DIR
+#   tests/package/install_consumer_test.sh BUILD_DIR SOURCE_DIR [python|no-python]
+# (no-python: the build has no Python module, FMPC_BUILD_PYTHON=OFF).
 set -uo pipefail
 BUILD=$(realpath "$1")
 SRC=$(realpath "$2")
+PYTHON_MODULE=${3:-python}
 fail() { echo "FAIL: $*"; exit 1; }
 WORK=$(mktemp -d /tmp/fmpc_install.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
@@ -39,6 +41,10 @@ cmake --build "$WORK/consumer" -j 2 >"$WORK/build.log" 2>&1 ||
   >"$WORK/plan.log" 2>&1 || { cat "$WORK/plan.log"; fail "installed fmpc plan failed"; }
 [ -s "$WORK/plan/plan.json" ] || fail "installed fmpc plan wrote no plan.json"
 
+if [ "$PYTHON_MODULE" = no-python ]; then
+  echo "package: ok (built without the Python module)"
+  exit 0
+fi
 # The installed Python module, from a folder outside both trees.
 site=$(find "$P/lib" -type d -name footstep_mpc -path '*-packages/*' | head -1)
 [ -n "$site" ] || fail "footstep_mpc not installed under $P/lib"
