@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "fmpc/reachability/constraints.hpp"
+#include "square_root_cost.hpp"
 
 namespace fmpc::mpc {
 namespace {
@@ -217,8 +218,83 @@ Eigen::VectorXd MpcProblem::nominal_point() const {
     x[v.first_binary + seg] = 1.0;
     if (v.num_binaries == 2 * pwl.segments()) x[v.first_binary + pwl.segments() + seg] = 1.0;
   }
+  fill_residuals(x);
   return x;
 }
+
+void MpcProblem::fill_residuals(Eigen::Ref<Eigen::VectorXd> x) const {
+  if (!residual_form) return;
+  if (x.size() != problem.num_vars()) {
+    fail("x", std::to_string(problem.num_vars()) + " entries", static_cast<double>(x.size()));
+  }
+  const Eigen::VectorXd w = residual_map * x + residual_offset;  // zero on the w columns
+  x.segment(first_residual, residuals) = w;
+}
+
+namespace {
+
+// The cost 2.35 in residual form (MpcOptions::residual_cost): the accelerations minimized out
+// by the square-root sweep, then per axis the value at s_0 stacked with the step rows (R_f,
+// Q_f,p) and triangularized once more; the yaw rows (R_θ) are residuals already. Fills
+// mp.feedback, mp.residual_map, mp.residual_offset and mp.problem.r (½Σρ²).
+void residual_cost(MpcProblem& mp, double sum_scale, int n) {
+  const int N = mp.samples;
+  const int m = static_cast<int>(mp.steps.size());
+  const MpcWeights& w = mp.weights;
+  detail::SweepData data;
+  data.samples = N;
+  data.steps = m;
+  data.dt = mp.dt;
+  data.omega = &mp.omega;
+  data.vrp_steps = &mp.vrp_steps;
+  data.vrp_const = &mp.vrp_const;
+  data.dcm_final = mp.dcm_final;
+  data.sqrt_q_f = std::sqrt(w.q_f);
+  data.sqrt_q_v = std::sqrt(sum_scale * w.q_v);
+  data.sqrt_q_xi = std::sqrt(sum_scale * w.q_xi);
+  data.sqrt_r_xi = std::sqrt(sum_scale * w.r_xi);
+  detail::SweepResult sweep;
+  Eigen::MatrixXd stage;
+  if (!detail::square_root_sweep(data, sweep, stage)) {
+    fail("weights", "a positive definite acceleration block", 0);
+  }
+  mp.feedback = std::move(sweep.feedback);
+  mp.residual_map = Eigen::MatrixXd::Zero(mp.residuals, n);
+  mp.residual_offset = Eigen::VectorXd::Zero(mp.residuals);
+  const int nv = m + 4;
+  Eigen::MatrixXd t(nv + 2 * m, m + 1);
+  double rho2 = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    t.setZero();
+    t.topLeftCorner(nv, m) = sweep.value0.middleCols(2, m);
+    t.col(m).head(nv) =
+        sweep.value0.leftCols(2) * mp.initial_state.col(axis) + sweep.value0.col(2 + m + axis);
+    for (int i = 0; i < m; ++i) {
+      const std::size_t si = static_cast<std::size_t>(i);
+      t(nv + i, i) = std::sqrt(w.r_f);
+      t(nv + i, m) = -std::sqrt(w.r_f) * mp.nominal_steps[si][axis];
+      t(nv + m + i, i) = std::sqrt(w.q_fp);
+      t(nv + m + i, m) = -std::sqrt(w.q_fp) * mp.previous_steps[si][axis];
+    }
+    detail::triangularize(t);
+    for (int i = 0; i < m; ++i) {
+      for (int j = i; j < m; ++j) {
+        const StepVars& v = mp.steps[static_cast<std::size_t>(j)];
+        mp.residual_map(axis * m + i, axis == 0 ? v.px : v.py) = t(i, j);
+      }
+      mp.residual_offset[axis * m + i] = t(i, m);
+    }
+    rho2 += t(m, m) * t(m, m);
+  }
+  for (int i = 0; i < m; ++i) {
+    const std::size_t si = static_cast<std::size_t>(i);
+    mp.residual_map(2 * m + i, mp.steps[si].theta) = std::sqrt(w.r_theta);
+    mp.residual_offset[2 * m + i] = -std::sqrt(w.r_theta) * mp.nominal_yaws[si];
+  }
+  mp.problem.r = 0.5 * rho2;
+}
+
+}  // namespace
 
 MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
                          const MpcOptions& options) {
@@ -269,8 +345,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
                        : dynamics::constant_omega_samples(omega0, t0, options.dt, intervals);
   };
   mp.omega = omega_samples(input.time, N);
-  mp.forward = dynamics::forward_dcm_operators(mp.omega);
-  mp.reverse = dynamics::reverse_dcm_operators(mp.omega);
+  mp.residual_form = options.eliminate_accelerations && options.residual_cost;
 
   // ξ_f: the nominal plan's DCM at the window end, reverse-integrated (same Heun operators) from
   // the final resting point; constant whatever the adjustment (2.4.7).
@@ -281,16 +356,19 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     mp.dcm_final = rest;
   } else {
     const int tail = std::max(1, static_cast<int>(std::ceil((duration - t_window) / options.dt)));
-    const dynamics::ReverseDcmOperators rev =
-        dynamics::reverse_dcm_operators(omega_samples(t_window, tail));
-    Eigen::MatrixX2d y(tail + 1, 2);
-    for (int k = 0; k <= tail; ++k) {
-      y.row(k) =
-          nominal_vrp(plan, input.robot, options.cop_inward_offset, t_window + k * options.dt)
-              .transpose();
+    const dynamics::OmegaSamples om = omega_samples(t_window, tail);
+    // Backward Heun steps (ERRATA 2.21) from the rest point; the plan ends at rest, y_tail = ξ_f.
+    Eigen::Vector2d xi = rest;
+    Eigen::Vector2d y_next = rest;
+    for (int k = tail; k >= 1; --k) {
+      const Eigen::Vector2d y = nominal_vrp(plan, input.robot, options.cop_inward_offset,
+                                            t_window + (k - 1) * options.dt);
+      const dynamics::HeunCoefficients h =
+          dynamics::heun_reverse_step(om.dcm_rate_gain[k - 1], om.dcm_rate_gain[k], options.dt);
+      xi = h.a * xi + h.b * y + h.c * y_next;
+      y_next = y;
     }
-    y.row(tail) = rest.transpose();  // the plan ends at rest: y_N = ξ_f
-    mp.dcm_final = rest * rev.phi_final[0] + (rev.phi_vrp.row(0) * y).transpose();
+    mp.dcm_final = xi;
   }
 
   // Variable layout: u_x (N), u_y (N), then per step px, py, θ, [c, s, binaries].
@@ -320,6 +398,11 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       n += v.num_binaries;
     }
     mp.steps.push_back(v);
+  }
+  if (mp.residual_form) {  // w: m residuals per axis, then one per yaw
+    mp.first_residual = n;
+    mp.residuals = 3 * static_cast<int>(m);
+    n += mp.residuals;
   }
   mp.previous_steps = input.previous_steps.empty() ? mp.nominal_steps : input.previous_steps;
   if (mp.previous_steps.size() != m) {
@@ -351,89 +434,115 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   const double sum_scale = options.integral_weights ? options.dt : 1.0;
   mp.initial_state.col(0) << input.dcm.x(), input.dcm_velocity.x();
   mp.initial_state.col(1) << input.dcm.y(), input.dcm_velocity.y();
-  const int n_full = n + shift;
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n_full, n_full);
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(n_full);
+  Eigen::MatrixXd P;
+  Eigen::VectorXd q;
   double r = 0.0;
-  const Eigen::MatrixXd sel_pos = mp.forward.select_position();
-  const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
-  const Eigen::MatrixXd pos_u = sel_pos * mp.forward.phiu_state;  // N x N
-  const Eigen::MatrixXd vel_u = sel_vel * mp.forward.phiu_state;
-  for (int axis = 0; axis < 2; ++axis) {
-    const int u0 = axis * N;  // full space
-    const Eigen::Vector2d s0 = mp.initial_state.col(axis);
-    auto place_u = [&](const Eigen::MatrixXd& Fu) {
-      Eigen::MatrixXd F = Eigen::MatrixXd::Zero(Fu.rows(), n_full);
-      F.middleCols(u0, N) = Fu;
-      return F;
-    };
-    // Q_f: terminal DCM position against the reverse-time reference at k = N (= ξ_f).
-    {
-      Eigen::MatrixXd F = place_u(pos_u.row(N - 1));
-      Eigen::VectorXd g(1);
-      g[0] = mp.dcm_final[axis] - (sel_pos * mp.forward.phi0_state).row(N - 1).dot(s0);
-      add_least_squares(P, q, r, weights.q_f, F, g);
-    }
-    // Q_v: VRP y_k (k = 1..N) against the step-defined reference.
-    {
-      Eigen::MatrixXd F = place_u(mp.forward.phiu_vrp);
+  if (mp.residual_form) {
+    residual_cost(mp, sum_scale, n);
+    P = Eigen::MatrixXd::Zero(n, n);
+    P.diagonal().segment(mp.first_residual, mp.residuals).setOnes();
+    q = Eigen::VectorXd::Zero(n);
+    r = mp.problem.r;  // ½(ρ_x² + ρ_y²), set by residual_cost
+  } else {
+    mp.forward = dynamics::forward_dcm_operators(mp.omega);
+    mp.reverse = dynamics::reverse_dcm_operators(mp.omega);
+    const int n_full = n + shift;
+    P = Eigen::MatrixXd::Zero(n_full, n_full);
+    q = Eigen::VectorXd::Zero(n_full);
+    const Eigen::MatrixXd sel_pos = mp.forward.select_position();
+    const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
+    const Eigen::MatrixXd pos_u = sel_pos * mp.forward.phiu_state;  // N x N
+    const Eigen::MatrixXd vel_u = sel_vel * mp.forward.phiu_state;
+    for (int axis = 0; axis < 2; ++axis) {
+      const int u0 = axis * N;  // full space
+      const Eigen::Vector2d s0 = mp.initial_state.col(axis);
+      auto place_u = [&](const Eigen::MatrixXd& Fu) {
+        Eigen::MatrixXd F = Eigen::MatrixXd::Zero(Fu.rows(), n_full);
+        F.middleCols(u0, N) = Fu;
+        return F;
+      };
+      // Q_f: terminal DCM position against the reverse-time reference at k = N (= ξ_f).
+      {
+        Eigen::MatrixXd F = place_u(pos_u.row(N - 1));
+        Eigen::VectorXd g(1);
+        g[0] = mp.dcm_final[axis] - (sel_pos * mp.forward.phi0_state).row(N - 1).dot(s0);
+        add_least_squares(P, q, r, weights.q_f, F, g);
+      }
+      // Q_v: VRP y_k (k = 1..N) against the step-defined reference.
+      {
+        Eigen::MatrixXd F = place_u(mp.forward.phiu_vrp);
+        for (std::size_t i = 0; i < m; ++i) {
+          const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
+          F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
+        }
+        const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
+        add_least_squares(P, q, r, sum_scale * weights.q_v, F, g);
+      }
+      // Q_ξ: DCM velocity k = 1..N; R_ξ: DCM acceleration.
+      add_least_squares(P, q, r, sum_scale * weights.q_xi, place_u(vel_u),
+                        -(sel_vel * mp.forward.phi0_state) * s0);
+      add_least_squares(P, q, r, sum_scale * weights.r_xi, place_u(Eigen::MatrixXd::Identity(N, N)),
+                        Eigen::VectorXd::Zero(N));
+      // R_f, Q_f,p on the steps.
       for (std::size_t i = 0; i < m; ++i) {
         const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
-        F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
+        Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n_full);
+        F(0, col) = 1.0;
+        add_least_squares(P, q, r, weights.r_f, F,
+                          Eigen::VectorXd::Constant(1, mp.nominal_steps[i][axis]));
+        add_least_squares(P, q, r, weights.q_fp, F,
+                          Eigen::VectorXd::Constant(1, mp.previous_steps[i][axis]));
       }
-      const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
-      add_least_squares(P, q, r, sum_scale * weights.q_v, F, g);
     }
-    // Q_ξ: DCM velocity k = 1..N; R_ξ: DCM acceleration.
-    add_least_squares(P, q, r, sum_scale * weights.q_xi, place_u(vel_u),
-                      -(sel_vel * mp.forward.phi0_state) * s0);
-    add_least_squares(P, q, r, sum_scale * weights.r_xi, place_u(Eigen::MatrixXd::Identity(N, N)),
-                      Eigen::VectorXd::Zero(N));
-    // R_f, Q_f,p on the steps.
     for (std::size_t i = 0; i < m; ++i) {
-      const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
       Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n_full);
-      F(0, col) = 1.0;
-      add_least_squares(P, q, r, weights.r_f, F,
-                        Eigen::VectorXd::Constant(1, mp.nominal_steps[i][axis]));
-      add_least_squares(P, q, r, weights.q_fp, F,
-                        Eigen::VectorXd::Constant(1, mp.previous_steps[i][axis]));
+      F(0, mp.steps[i].theta + shift) = 1.0;
+      add_least_squares(P, q, r, weights.r_theta, F,
+                        Eigen::VectorXd::Constant(1, mp.nominal_yaws[i]));
     }
-  }
-  for (std::size_t i = 0; i < m; ++i) {
-    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(1, n_full);
-    F(0, mp.steps[i].theta + shift) = 1.0;
-    add_least_squares(P, q, r, weights.r_theta, F,
-                      Eigen::VectorXd::Constant(1, mp.nominal_yaws[i]));
-  }
-  P = 0.5 * (P + P.transpose());
-  if (mp.eliminated) {
-    // Schur complement of the acceleration block: the u of each axis enter only the cost, so
-    // min over u of ½[u; z]ᵀP[u; z] + qᵀ[u; z] is attained at u = −P_uu⁻¹(q_u + P_uz z). The
-    // x and y blocks of P_uu are the same matrix (same operators and weights): factor it once.
-    const Eigen::LLT<Eigen::MatrixXd> llt(P.topLeftCorner(N, N));
-    if (llt.info() != Eigen::Success) fail("weights", "a positive definite acceleration block", 0);
-    mp.u_from_vars = Eigen::MatrixXd::Zero(2 * N, n);
-    mp.u_const = Eigen::VectorXd::Zero(2 * N);
-    Eigen::MatrixXd Pr = P.bottomRightCorner(n, n);
-    Eigen::VectorXd qr = q.tail(n);
-    for (int axis = 0; axis < 2; ++axis) {
-      const Eigen::MatrixXd Puz = P.block(axis * N, 2 * N, N, n);
-      const Eigen::VectorXd qu = q.segment(axis * N, N);
-      const Eigen::MatrixXd K = llt.solve(Puz);
-      const Eigen::VectorXd k = llt.solve(qu);
-      mp.u_from_vars.middleRows(axis * N, N) = -K;
-      mp.u_const.segment(axis * N, N) = -k;
-      Pr.noalias() -= Puz.transpose() * K;
-      qr.noalias() -= Puz.transpose() * k;
-      r -= 0.5 * qu.dot(k);
+    P = 0.5 * (P + P.transpose());
+    if (mp.eliminated) {
+      // Schur complement of the acceleration block: the u of each axis enter only the cost, so
+      // min over u of ½[u; z]ᵀP[u; z] + qᵀ[u; z] is attained at u = −P_uu⁻¹(q_u + P_uz z). The
+      // x and y blocks of P_uu are the same matrix (same operators and weights): factor it once.
+      const Eigen::LLT<Eigen::MatrixXd> llt(P.topLeftCorner(N, N));
+      if (llt.info() != Eigen::Success)
+        fail("weights", "a positive definite acceleration block", 0);
+      mp.u_from_vars = Eigen::MatrixXd::Zero(2 * N, n);
+      mp.u_const = Eigen::VectorXd::Zero(2 * N);
+      Eigen::MatrixXd Pr = P.bottomRightCorner(n, n);
+      Eigen::VectorXd qr = q.tail(n);
+      for (int axis = 0; axis < 2; ++axis) {
+        const Eigen::MatrixXd Puz = P.block(axis * N, 2 * N, N, n);
+        const Eigen::VectorXd qu = q.segment(axis * N, N);
+        const Eigen::MatrixXd K = llt.solve(Puz);
+        const Eigen::VectorXd k = llt.solve(qu);
+        mp.u_from_vars.middleRows(axis * N, N) = -K;
+        mp.u_const.segment(axis * N, N) = -k;
+        Pr.noalias() -= Puz.transpose() * K;
+        qr.noalias() -= Puz.transpose() * k;
+        r -= 0.5 * qu.dot(k);
+      }
+      P = 0.5 * (Pr + Pr.transpose());
+      q = qr;
     }
-    P = 0.5 * (Pr + Pr.transpose());
-    q = qr;
   }
 
   miqp::ProblemBuilder builder(n);
   builder.set_objective(P.sparseView(0.0, 0.0), q, r);
+  if (mp.residual_form) {
+    // w − (residual_map x) = residual_offset, as zero-cone rows A x + s = b, s = 0.
+    std::vector<miqp::Triplet> t;
+    for (int i = 0; i < mp.residuals; ++i) {
+      t.emplace_back(i, mp.first_residual + i, 1.0);
+      for (int j = 0; j < mp.first_residual; ++j) {
+        if (mp.residual_map(i, j) != 0.0) t.emplace_back(i, j, -mp.residual_map(i, j));
+      }
+    }
+    miqp::SparseMatrix a(mp.residuals, n);
+    a.setFromTriplets(t.begin(), t.end());
+    builder.add_rows(miqp::ConeType::zero, a, mp.residual_offset);
+  }
 
   // Bounds: yaws inside their piecewise range, c, s in [-1, 1], binaries in [0, 1].
   const double inf = std::numeric_limits<double>::infinity();
@@ -516,14 +625,6 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
   MpcSolution sol;
   sol.x = x;
   sol.accelerations.resize(N, 2);
-  if (mp.eliminated) {
-    const Eigen::VectorXd u = mp.u_const + mp.u_from_vars * x;
-    sol.accelerations.col(0) = u.head(N);
-    sol.accelerations.col(1) = u.tail(N);
-  } else {
-    sol.accelerations.col(0) = x.segment(mp.ux, N);
-    sol.accelerations.col(1) = x.segment(mp.uy, N);
-  }
   for (std::size_t i = 0; i < m; ++i) {
     const StepVars& v = mp.steps[i];
     sol.steps.emplace_back(x[v.px], x[v.py]);
@@ -542,26 +643,49 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
   sol.vrp.resize(2, N + 1);
   sol.vrp_reference.resize(2, N + 1);
   sol.dcm_reference.resize(2, N + 1);
-  const Eigen::MatrixXd sel_pos = mp.forward.select_position();
-  const Eigen::MatrixXd sel_vel = mp.forward.select_velocity();
+  const double dt = mp.dt;
+  const int mi = static_cast<int>(m);
+  Eigen::VectorXd u_expanded;
+  if (mp.eliminated && !mp.residual_form) u_expanded = mp.u_const + mp.u_from_vars * x;
   for (int axis = 0; axis < 2; ++axis) {
-    const Eigen::Vector2d s0 = mp.initial_state.col(axis);
-    const Eigen::VectorXd u = sol.accelerations.col(axis);
-    const Eigen::VectorXd states = mp.forward.phi0_state * s0 + mp.forward.phiu_state * u;
-    sol.dcm(axis, 0) = s0[0];
-    sol.dcm_velocity(axis, 0) = s0[1];
-    sol.dcm.row(axis).tail(N) = (sel_pos * states).transpose();
-    sol.dcm_velocity.row(axis).tail(N) = (sel_vel * states).transpose();
-    // y_0 = C_0 s_0 (2.18) for completeness; k = 1..N from the operator.
-    const double w0 = mp.omega.omega[0];
-    sol.vrp(axis, 0) = s0[0] - w0 / (w0 * w0 - mp.omega.omega_dot[0]) * s0[1];
-    sol.vrp.row(axis).tail(N) = (mp.forward.phi0_vrp * s0 + mp.forward.phiu_vrp * u).transpose();
-    Eigen::VectorXd p(static_cast<Eigen::Index>(m));
-    for (std::size_t i = 0; i < m; ++i) p[static_cast<Eigen::Index>(i)] = sol.steps[i][axis];
+    Eigen::VectorXd p(mi);
+    for (int i = 0; i < mi; ++i) p[i] = sol.steps[static_cast<std::size_t>(i)][axis];
+    // Zero-order hold of the accelerations (2.17), integrated step by step; in residual form
+    // each u_k comes from the sweep's feedback row on the state reached.
+    Eigen::Vector2d st = mp.initial_state.col(axis);
+    sol.dcm(axis, 0) = st[0];
+    sol.dcm_velocity(axis, 0) = st[1];
+    for (int k = 0; k < N; ++k) {
+      double u = 0.0;
+      if (mp.residual_form) {
+        const auto g = mp.feedback.row(k);
+        u = -(g[1] * st[0] + g[2] * st[1] + g.segment(3, mi).dot(p) + g[3 + mi + axis]) / g[0];
+      } else if (mp.eliminated) {
+        u = u_expanded[axis * N + k];
+      } else {
+        u = x[(axis == 0 ? mp.ux : mp.uy) + k];
+      }
+      sol.accelerations(k, axis) = u;
+      st = Eigen::Vector2d(st[0] + dt * st[1] + 0.5 * dt * dt * u, st[1] + dt * u);
+      sol.dcm(axis, k + 1) = st[0];
+      sol.dcm_velocity(axis, k + 1) = st[1];
+    }
+    // y_k = C_k s_k (2.18), k = 0..N.
+    for (int k = 0; k <= N; ++k) {
+      const double w = mp.omega.omega[k];
+      sol.vrp(axis, k) =
+          sol.dcm(axis, k) - w / (w * w - mp.omega.omega_dot[k]) * sol.dcm_velocity(axis, k);
+    }
     const Eigen::VectorXd yref = mp.vrp_const.col(axis) + mp.vrp_steps * p;
     sol.vrp_reference.row(axis) = yref.transpose();
-    sol.dcm_reference.row(axis) =
-        (mp.reverse.phi_final * mp.dcm_final[axis] + mp.reverse.phi_vrp * yref).transpose();
+    // Reverse-time reference (2.22): backward Heun steps (ERRATA 2.21) from ξ_N = ξ_f.
+    sol.dcm_reference(axis, N) = mp.dcm_final[axis];
+    for (int k = N; k >= 1; --k) {
+      const dynamics::HeunCoefficients h =
+          dynamics::heun_reverse_step(mp.omega.dcm_rate_gain[k - 1], mp.omega.dcm_rate_gain[k], dt);
+      sol.dcm_reference(axis, k - 1) =
+          h.a * sol.dcm_reference(axis, k) + h.b * yref[k - 1] + h.c * yref[k];
+    }
   }
   sol.objective = mp.problem.objective(x);
   return sol;

@@ -11,6 +11,7 @@
 
 #include "fmpc/dynamics/time_varying_dcm.hpp"
 #include "fmpc/miqp/ipm.hpp"
+#include "fmpc/miqp/ipopt_adapter.hpp"
 #include "fmpc/reachability/two_circle.hpp"
 
 namespace fmpc::mpc {
@@ -294,7 +295,9 @@ TEST(MpcProblem, EliminatedAccelerationsGiveTheFullProblemOptimum) {
   const MpcProblem full = build_problem(s.input, s.weights, s.options);
   s.options.eliminate_accelerations = true;
   const MpcProblem reduced = build_problem(s.input, s.weights, s.options);
-  EXPECT_EQ(full.problem.num_vars(), reduced.problem.num_vars() + 2 * full.samples);
+  // The reduced problem drops the 2N accelerations and adds 3m residual variables.
+  EXPECT_EQ(full.problem.num_vars() + reduced.residuals,
+            reduced.problem.num_vars() + 2 * full.samples);
   const MpcSolution a = solve_tight(full);
   const MpcSolution b = solve_tight(reduced);
   ASSERT_EQ(a.status, miqp::MipStatus::optimal);
@@ -432,6 +435,186 @@ TEST(MpcProblem, PushMovesTheStepInThePushDirection) {
     ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
     const Eigen::Vector2d moved = sol.steps[0] - base.steps[0];
     EXPECT_GT(moved.dot(dir), 0.01) << "push " << dir.transpose() << " moved " << moved.transpose();
+  }
+}
+
+// Loop-like problems: a random time in the plan's swings, a random DCM error, random previous
+// steps, for a window of m steps (seeded).
+std::vector<Scenario> sampled_problems(int steps, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Scenario> out;
+  const FootstepPlan plan = dynamics::straight_walking(6, 0.3, 0.25, slow_timing());
+  const double omega = std::sqrt(dynamics::kGravity / dynamics::escher_like().com_height);
+  while (static_cast<int>(out.size()) < count) {
+    Scenario s;
+    s.input.plan = plan;
+    s.input.robot = dynamics::escher_like();
+    s.weights = table_2_2();
+    s.weights.steps = steps;
+    s.input.time = 0.2 + 0.5 * (1.0 + unit(rng)) * (plan.duration() - 3.0);
+    s.input.dcm = nominal_dcm(plan, s.input.robot, 0.02, s.input.time, s.options.dt) +
+                  Eigen::Vector2d(0.06 * unit(rng), 0.06 * unit(rng));
+    s.input.dcm_velocity =
+        omega * (s.input.dcm - vrp_direct(plan, s.input.robot, 0.02, s.input.time));
+    const MpcProblem probe = build_problem(s.input, s.weights, s.options);
+    if (static_cast<int>(probe.steps.size()) != steps) continue;  // past the plan's middle
+    for (const Eigen::Vector2d& p : probe.nominal_steps) {
+      s.input.previous_steps.push_back(p + Eigen::Vector2d(0.03 * unit(rng), 0.03 * unit(rng)));
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+// B&B settings whose gap closes far below the 1e-6 relative agreement checked (the B&B's
+// relative gap is measured against max(1, |objective - r|), so it is absolute for small costs).
+miqp::BnbSettings exact_bnb() {
+  miqp::BnbSettings settings = default_bnb_settings();
+  settings.rel_gap = 1e-11;
+  settings.abs_gap = 1e-12;
+  settings.ipm.eps_abs = 1e-11;
+  settings.ipm.eps_rel = 1e-10;
+  return settings;
+}
+
+TEST(MpcResidualForm, CostEqualsTheExpandedFormAtRandomSteps) {
+  // Second method: the residual form (square-root sweep) against the expanded Schur complement
+  // at random step positions and yaws, both read as problem.objective.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (const int steps : {1, 2, 4}) {
+    for (const Scenario& s : sampled_problems(steps, 4, 20 + steps)) {
+      MpcOptions expanded_options = s.options;
+      expanded_options.residual_cost = false;
+      const MpcProblem res = build_problem(s.input, s.weights, s.options);
+      const MpcProblem exp = build_problem(s.input, s.weights, expanded_options);
+      ASSERT_TRUE(res.residual_form);
+      ASSERT_FALSE(exp.residual_form);
+      EXPECT_NEAR(res.problem.r, 0.0, 1.0);  // no large constant
+      for (int trial = 0; trial < 3; ++trial) {
+        Eigen::VectorXd xr = res.nominal_point();
+        Eigen::VectorXd xe = exp.nominal_point();
+        for (std::size_t i = 0; i < res.steps.size(); ++i) {
+          const double dx = 0.05 * noise(rng), dy = 0.05 * noise(rng), dt = 0.05 * noise(rng);
+          xr[res.steps[i].px] += dx;
+          xr[res.steps[i].py] += dy;
+          xr[res.steps[i].theta] += dt;
+          xe[exp.steps[i].px] += dx;
+          xe[exp.steps[i].py] += dy;
+          xe[exp.steps[i].theta] += dt;
+        }
+        res.fill_residuals(xr);
+        const double a = res.problem.objective(xr);
+        const double b = exp.problem.objective(xe);
+        EXPECT_NEAR(a, b, 1e-7 * std::abs(b) + 1e-10) << "m " << steps << " trial " << trial;
+      }
+    }
+  }
+}
+
+TEST(MpcResidualForm, OptimumEqualsTheExpandedFormsOnSampledLoopProblems) {
+  for (const int steps : {1, 2, 3}) {
+    for (const Scenario& s : sampled_problems(steps, 4, 40 + steps)) {
+      MpcOptions expanded_options = s.options;
+      expanded_options.residual_cost = false;
+      const MpcProblem res = build_problem(s.input, s.weights, s.options);
+      const MpcProblem exp = build_problem(s.input, s.weights, expanded_options);
+      const MpcSolution a = solve(res, exact_bnb());
+      const MpcSolution b = solve(exp, exact_bnb());
+      ASSERT_EQ(a.status, miqp::MipStatus::optimal);
+      ASSERT_EQ(b.status, miqp::MipStatus::optimal);
+      // The expanded form's own optimum is only as accurate as its cancellation allows; its
+      // steps evaluated in residual form are the comparison.
+      Eigen::VectorXd xb = res.nominal_point();
+      for (std::size_t i = 0; i < res.steps.size(); ++i) {
+        xb[res.steps[i].px] = b.steps[i].x();
+        xb[res.steps[i].py] = b.steps[i].y();
+        xb[res.steps[i].theta] = b.yaws[i];
+      }
+      res.fill_residuals(xb);
+      const double cost_b = res.problem.objective(xb);
+      EXPECT_LE(a.objective, cost_b * (1.0 + 1e-6) + 1e-12) << "m " << steps;
+      EXPECT_NEAR(a.objective, b.objective, 1e-6 * a.objective + 1e-9) << "m " << steps;
+      for (std::size_t i = 0; i < a.steps.size(); ++i) {
+        EXPECT_LT((a.steps[i] - b.steps[i]).norm(), 1e-4) << "m " << steps << " step " << i;
+      }
+      // The decoded trajectories of the two forms agree (feedback rollout vs. u = u_c + K v).
+      EXPECT_LT((a.dcm - b.dcm).cwiseAbs().maxCoeff(), 1e-5);
+      EXPECT_LT((a.vrp - b.vrp).cwiseAbs().maxCoeff(), 1e-4);
+    }
+  }
+}
+
+// Minimum over every assignment of the segment binaries, each convex problem solved by `solver`.
+template <class Solver>
+double enumerate_binaries(const MpcProblem& mp, Solver solver, int* solved) {
+  std::vector<const StepVars*> with_binaries;
+  for (const StepVars& v : mp.steps) {
+    if (v.c >= 0) with_binaries.push_back(&v);
+  }
+  const int L = mp.sin_cos[0].segments();
+  // One segment per family: the S and C families of a step (separate) or its one family (shared).
+  std::vector<std::pair<int, int>> families;  // (first binary, size)
+  for (const StepVars* v : with_binaries) {
+    for (int f = 0; f < v->num_binaries / L; ++f) families.emplace_back(v->first_binary + f * L, L);
+  }
+  std::vector<int> choice(families.size(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  *solved = 0;
+  while (true) {
+    miqp::Problem p = mp.problem;
+    p.integer_vars.clear();
+    for (std::size_t f = 0; f < families.size(); ++f) {
+      for (int l = 0; l < L; ++l) {
+        p.lb[families[f].first + l] = p.ub[families[f].first + l] = l == choice[f] ? 1.0 : 0.0;
+      }
+    }
+    const miqp::Result r = solver(p);
+    if (r.status == miqp::Status::solved) {
+      ++*solved;
+      best = std::min(best, p.objective(r.x));
+    }
+    std::size_t f = 0;
+    while (f < choice.size() && ++choice[f] == L) choice[f++] = 0;
+    if (f == choice.size()) break;
+  }
+  return best;
+}
+
+TEST(MpcResidualForm, BranchAndBoundAgreesWithEnumerationByIpmAndIpopt) {
+  // m = 2 with separate S and C binaries (25 assignments), m = 3 with shared ones (25).
+  for (const int steps : {2, 3}) {
+    for (const Scenario& base : sampled_problems(steps, 2, 60 + steps)) {
+      Scenario s = base;
+      if (steps == 3) s.options.binaries = reachability::SinCosBinaries::shared;
+      const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+      const MpcSolution sol = solve(mp, exact_bnb());
+      ASSERT_EQ(sol.status, miqp::MipStatus::optimal);
+      miqp::IpmSettings ipm;
+      ipm.eps_abs = 1e-12;
+      ipm.eps_rel = 1e-11;
+      miqp::IpoptSettings ipopt;
+      ipopt.tol = 1e-11;
+      int ipm_solved = 0, ipopt_solved = 0;
+      // At these tolerances a few assignments stop short of `solved`: those are solved again at
+      // the IPM's default tolerances (1e-8, still well below the 1e-6 relative checked).
+      const double by_ipm = enumerate_binaries(
+          mp,
+          [&](const miqp::Problem& p) {
+            const miqp::Result r = miqp::solve_ipm(p, ipm);
+            return r.status == miqp::Status::solved ? r : miqp::solve_ipm(p);
+          },
+          &ipm_solved);
+      const double by_ipopt = enumerate_binaries(
+          mp, [&](const miqp::Problem& p) { return miqp::solve_ipopt(p, ipopt); }, &ipopt_solved);
+      EXPECT_GT(ipm_solved, 0);
+      EXPECT_GT(ipopt_solved, 0);
+      std::printf("m %d: bnb %.12e, enumeration ipm %.12e (%d), ipopt %.12e (%d), nodes %ld\n",
+                  steps, sol.objective, by_ipm, ipm_solved, by_ipopt, ipopt_solved, sol.nodes);
+      EXPECT_NEAR(sol.objective, by_ipm, 1e-6 * by_ipm) << "m " << steps;
+      EXPECT_NEAR(sol.objective, by_ipopt, 1e-6 * by_ipopt) << "m " << steps;
+    }
   }
 }
 

@@ -63,6 +63,15 @@ struct MpcOptions {
   /// Minimize over the DCM accelerations in closed form (Schur complement; they carry no
   /// constraints), so the MIQCP holds only the step variables; decode() recovers them.
   bool eliminate_accelerations = true;
+  /// With the accelerations eliminated: the cost in residual form. The accelerations are
+  /// minimized out by a square-root Riccati sweep (orthogonal transformations, no normal
+  /// equations), and the MIQCP's objective is ½‖w‖² + ½ρ² over residual variables w = R v + g
+  /// (zero-cone rows; one block per axis and one for the yaws), ρ the part no step can remove.
+  /// The objective then carries no large constant that cancels against large linear and
+  /// quadratic parts, so it and every node bound are accurate relative to the optimum itself.
+  /// false: the expanded Schur complement ½vᵀPv + qᵀv + r (the earlier form, kept as a second
+  /// method for the tests).
+  bool residual_cost = true;
   /// Read the sample sums of Q_v, Q_ξ and R_ξ as integrals over the window: those weights are
   /// multiplied by Δt (Q_f, Q_f,p, R_f, R_θ are not sums and stay). The dissertation does not say
   /// which reading its Table 2.1/2.2 numbers assume; with this one (the default) the undisturbed
@@ -109,12 +118,22 @@ struct MpcProblem {
   std::vector<reachability::PiecewiseSinCos> sin_cos;  ///< per window step with c, s
   int ux = 0, uy = 0;           ///< first index of the x and y accelerations (-1 when eliminated)
   bool eliminated = false;      ///< accelerations eliminated: u = u_const + u_from_vars x
-  Eigen::MatrixXd u_from_vars;  ///< 2N x n (u_x then u_y), when eliminated
-  Eigen::VectorXd u_const;      ///< 2N, when eliminated
+  Eigen::MatrixXd u_from_vars;  ///< 2N x n (u_x then u_y), eliminated in expanded form
+  Eigen::VectorXd u_const;      ///< 2N, eliminated in expanded form
+  /// Residual form: u_k = −(r_k · [s_k; p_axis; e_axis]) / r_k0 per axis with r_k row k of this
+  /// matrix (columns [r_uu, ξ, ξ', p_1..p_m, c_x, c_y]; detail::square_root_sweep).
+  Eigen::MatrixXd feedback;
+  bool residual_form = false;
+  int first_residual = -1;  ///< index of the first residual variable w (residual form)
+  int residuals = 0;        ///< number of residual variables
+  /// w = residual_map * x + residual_offset (residual_map is zero on the w columns).
+  Eigen::MatrixXd residual_map;
+  Eigen::VectorXd residual_offset;
   // Data of the cost (per axis column 0 = x, 1 = y).
   Eigen::Matrix2d initial_state;                        ///< columns x, y: [ξ_0, ξ'_0]
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();  ///< ξ_f (x, y) of the window end
   dynamics::OmegaSamples omega;                         ///< k = 0..N
+  /// Dense operators, built only for the expanded forms (decode integrates step by step).
   dynamics::ForwardDcmOperators forward;
   dynamics::ReverseDcmOperators reverse;
   /// VRP reference y_s = vrp_const + vrp_steps * [p_x or p_y of the window steps], k = 0..N
@@ -127,6 +146,9 @@ struct MpcProblem {
   /// Decision vector of the nominal steps and yaws with zero accelerations (for tests and as a
   /// feasible starting point: binaries on the nominal yaw's segment).
   Eigen::VectorXd nominal_point() const;
+  /// Sets the residual variables of x (residual form) from its step variables, so that
+  /// problem.objective(x) is the cost of those steps; no-op in the expanded forms.
+  void fill_residuals(Eigen::Ref<Eigen::VectorXd> x) const;
 };
 
 /// The CoP/VRP reference at time t as weights over "feet" (2.16): the returned pairs (foot id,
