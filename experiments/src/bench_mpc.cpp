@@ -75,7 +75,7 @@ std::vector<int> parse_steps(const std::string& s) {
 }
 
 struct Stats {
-  double median = 0.0, p90 = 0.0, max = 0.0;
+  double median = 0.0, p90 = 0.0, p99 = 0.0, max = 0.0;
 };
 
 Stats stats(std::vector<double> v) {
@@ -90,6 +90,7 @@ Stats stats(std::vector<double> v) {
   };
   s.median = q(0.5);
   s.p90 = q(0.9);
+  s.p99 = q(0.99);
   s.max = v.back();
   return s;
 }
@@ -224,8 +225,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     std::ostringstream notes;
     notes << run.optimal << " optimal, " << run.failed << " not; tick (build+solve) median "
           << std::setprecision(3) << tick.median * 1e3 << " ms, max " << tick.max * 1e3
-          << " ms; max step adjustment " << std::setprecision(3) << run.max_adjustment * 100
-          << " cm; " << (run.fell ? "FELL" : "kept walking");
+          << " ms, p99 " << tick.p99 * 1e3 << " ms; max step adjustment " << std::setprecision(3)
+          << run.max_adjustment * 100 << " cm; " << (run.fell ? "FELL" : "kept walking");
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
     results.push_back({{"steps", m},
                        {"solver", "bnb"},
@@ -238,6 +239,9 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"optimal", run.optimal},
                        {"median_tick_s", tick.median},
                        {"max_tick_s", tick.max},
+                       {"tick_median_s", tick.median},
+                       {"tick_p99_s", tick.p99},
+                       {"tick_max_s", tick.max},
                        {"max_step_adjustment_m", run.max_adjustment},
                        {"fell", run.fell},
                        {"warm_start", true}});
@@ -274,6 +278,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     if (peer == "bonmin") {
       std::vector<double> times, nodes, gaps;
       double max_diff = 0.0;
+      double max_rel = 0.0;  // |bonmin - bnb| / |bnb|, not floored at 1
       long optimal = 0;
       miqp::BonminSettings bs;
       for (const Collected& c : run.problems) {
@@ -285,6 +290,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
           ++optimal;
           max_diff = std::max(max_diff,
                               (r.objective - c.objective) / std::max(1.0, std::abs(c.objective)));
+          max_rel = std::max(max_rel, std::abs(r.objective - c.objective) /
+                                          std::max(1e-12, std::abs(c.objective)));
         }
       }
       const Stats bt = stats(times);
@@ -294,8 +301,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       bnotes << optimal << " optimal; median ratio bonmin/bnb " << std::setprecision(3)
              << (t.median > 0 ? bt.median / t.median : 0.0) << ", bonmin/bnb_cold "
              << (cold_median > 0 ? bt.median / cold_median : 0.0)
-             << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2)
-             << max_diff;
+             << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2) << max_diff
+             << ", max |bonmin - bnb| / |bnb| " << max_rel;
       print("bonmin", times.size(), bt, bgap, bn.median, bnotes.str());
       results.push_back({{"steps", m},
                          {"solver", "bonmin"},
@@ -306,7 +313,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                          {"max_gap", json_number(bgap)},
                          {"median_nodes", bn.median},
                          {"optimal", optimal},
-                         {"max_rel_objective_above_bnb", max_diff}});
+                         {"max_rel_objective_above_bnb", max_diff},
+                         {"max_rel_objective_difference", max_rel}});
     }
   }
   if (args.has("json")) {
