@@ -29,6 +29,64 @@ struct StepVars {
   int px, py, theta, c = -1, s = -1, first_binary = -1;
 };
 
+// One weighted residual √(2w) (x_var − ref) of the cost Σ w (x_var − ref)².
+struct Residual {
+  int var;
+  double scale;  // √(2w)
+  double ref;
+};
+
+// The problem with its quadratic objective replaced by the epigraph of the residuals
+// themselves: residual variables w_i = scale_i (x_i − ref_i) (zero-cone rows) and min τ over
+// (x, w, τ) with ½‖w‖² ≤ τ, the second-order cone ‖(w, τ − ½)‖ ≤ τ + ½. No linear part or
+// constant cancels against τ (the expanded epigraph of miqp::epigraph_form carries −2 w ref x
+// and w ref², large where the targets are far from the origin), and a solver that turns the
+// cone back into a quadratic objective gets ½‖w‖², which has none either. w follows x, τ last.
+miqp::Problem residual_epigraph(const miqp::Problem& qp, const std::vector<Residual>& res) {
+  const int n = qp.num_vars();
+  const int m = qp.num_rows();
+  const int d = static_cast<int>(res.size());
+  const int tau = n + d;
+  miqp::Problem e = qp;
+  e.P.resize(n + d + 1, n + d + 1);
+  e.P.setZero();
+  e.q = Eigen::VectorXd::Zero(n + d + 1);
+  e.q[tau] = 1.0;
+  e.r = 0.0;
+  if (e.lb.size() == n) {
+    e.lb.conservativeResize(n + d + 1);
+    e.ub.conservativeResize(n + d + 1);
+    e.lb.tail(d + 1).setConstant(-kInf);
+    e.ub.tail(d + 1).setConstant(kInf);
+  }
+  std::vector<miqp::Triplet> t;
+  for (int col = 0; col < qp.A.outerSize(); ++col)
+    for (miqp::SparseMatrix::InnerIterator it(qp.A, col); it; ++it)
+      t.emplace_back(static_cast<int>(it.row()), col, it.value());
+  e.b.conservativeResize(m + d + d + 2);
+  // Zero rows w_i − scale_i x_i = −scale_i ref_i.
+  for (int i = 0; i < d; ++i) {
+    t.emplace_back(m + i, n + i, 1.0);
+    t.emplace_back(m + i, res[i].var, -res[i].scale);
+    e.b[m + i] = -res[i].scale * res[i].ref;
+  }
+  // Cone rows (t, u) = b − A x: t = τ + ½, u = (w, τ − ½).
+  const int c0 = m + d;
+  t.emplace_back(c0, tau, -1.0);
+  e.b[c0] = 0.5;
+  for (int i = 0; i < d; ++i) {
+    t.emplace_back(c0 + 1 + i, n + i, -1.0);
+    e.b[c0 + 1 + i] = 0.0;
+  }
+  t.emplace_back(c0 + 1 + d, tau, -1.0);
+  e.b[c0 + 1 + d] = -0.5;
+  e.A.resize(m + d + d + 2, n + d + 1);
+  e.A.setFromTriplets(t.begin(), t.end());
+  e.cones.push_back({miqp::ConeType::zero, d});
+  e.cones.push_back({miqp::ConeType::second_order, d + 2});
+  return e;
+}
+
 }  // namespace
 
 void FootstepMiqcpSpec::validate() const {
@@ -103,10 +161,12 @@ FootstepMiqcp make_footstep_miqcp(const FootstepMiqcpSpec& spec, std::uint64_t s
   std::vector<miqp::Triplet> pt;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
   double r = 0.0;
+  std::vector<Residual> residuals;
   auto track = [&](int var, double w, double ref) {
     pt.emplace_back(var, var, 2.0 * w);
     q[var] = -2.0 * w * ref;
     r += w * ref * ref;
+    residuals.push_back({var, std::sqrt(2.0 * w), ref});
   };
   for (int j = 0; j < N; ++j) {
     track(v[j].px, w_pos, target[j].x());
@@ -155,7 +215,7 @@ FootstepMiqcp make_footstep_miqcp(const FootstepMiqcpSpec& spec, std::uint64_t s
   out.name = name;
   out.qp = b.build();
   out.qp.name = name;
-  out.conic = miqp::epigraph_form(out.qp);
+  out.conic = residual_epigraph(out.qp, residuals);
   out.conic.name = name;
   out.steps = N;
   out.segments = L;

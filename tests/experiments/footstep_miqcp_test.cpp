@@ -30,8 +30,10 @@ TEST(FootstepMiqcp, StructureHasTenBinariesPerRotatingStep) {
   for (int steps = 2; steps <= 5; ++steps) {
     const FootstepMiqcp f = make_footstep_miqcp(spec(steps), 3, "x");
     EXPECT_EQ(static_cast<int>(f.qp.integer_vars.size()), 10 * (steps - 1));
-    EXPECT_EQ(f.conic.num_vars(), f.qp.num_vars() + 1);  // the epigraph variable
+    // The residuals (x, y, yaw per step) and the epigraph variable.
+    EXPECT_EQ(f.conic.num_vars(), f.qp.num_vars() + 3 * steps + 1);
     EXPECT_EQ(f.conic.P.nonZeros(), 0);
+    EXPECT_EQ(f.conic.r, 0.0);  // residual form: no constant
     int socs = 0;
     for (const miqp::Cone& c : f.conic.cones) socs += c.type == miqp::ConeType::second_order;
     EXPECT_EQ(socs, 2 * steps + 1);  // two reach circles per step, one epigraph cone

@@ -11,7 +11,8 @@
 /// The cost Σ_j w_p ‖p_j − p̂_j‖² + w_θ (θ_j − θ̂_j)² tracks a seeded nominal walk (step length,
 /// turn rate) in which one step's target is pulled out of reach. 10 (N − 1) binaries.
 ///
-/// The problem written as CBF is the epigraph form (miqp::epigraph_form) of that QP.
+/// The problem written as CBF is that QP with its cost as the epigraph of the weighted residuals
+/// (residual variables w = √(2w)(x − ref), ½‖w‖² ≤ τ): no large linear part or constant.
 
 #include <cstdint>
 #include <iosfwd>
@@ -38,7 +39,7 @@ struct FootstepMiqcpSpec {
 struct FootstepMiqcp {
   std::string name;
   miqp::Problem qp;     ///< with the quadratic cost in P
-  miqp::Problem conic;  ///< epigraph_form(qp): what is written as CBF (one more variable)
+  miqp::Problem conic;  ///< residual epigraph of qp: what is written as CBF (w, then τ, after x)
   int steps = 0;
   int segments = 0;
   /// First binary of step j's S family (C follows at + segments), j = 0 .. steps − 2.
