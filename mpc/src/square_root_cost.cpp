@@ -3,6 +3,7 @@
 // transformations, one small block per sample.
 #include "square_root_cost.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace fmpc::mpc::detail {
@@ -11,20 +12,51 @@ void triangularize(Eigen::Ref<Eigen::MatrixXd> a) {
   const Eigen::Index rows = a.rows();
   const Eigen::Index cols = a.cols();
   const Eigen::Index pivots = std::min(rows, cols);
+  // Rows below the pivot that are nonzero in the pivot column: the reflection touches only
+  // those (the sweep's blocks are mostly triangular already, so most columns have two or three).
+  constexpr int kMaxRows = 64;
+  if (rows > kMaxRows) {
+    for (Eigen::Index j = 0; j < pivots; ++j) {
+      const double norm = a.col(j).tail(rows - j).norm();
+      if (norm == 0.0) continue;
+      // v = x − α e_1 with α = −sign(x_0)‖x‖ (no cancellation in v_0), kept in the column.
+      const double alpha = a(j, j) > 0.0 ? -norm : norm;
+      a(j, j) -= alpha;
+      const double vv = a.col(j).tail(rows - j).squaredNorm();
+      for (Eigen::Index c = j + 1; c < cols; ++c) {
+        const double d = a.col(j).tail(rows - j).dot(a.col(c).tail(rows - j));
+        a.col(c).tail(rows - j) -= (2.0 * d / vv) * a.col(j).tail(rows - j);
+      }
+      a(j, j) = alpha;
+      a.col(j).tail(rows - j - 1).setZero();
+    }
+    return;
+  }
+  std::array<Eigen::Index, kMaxRows> idx{};
   for (Eigen::Index j = 0; j < pivots; ++j) {
-    const double norm = a.col(j).tail(rows - j).norm();
-    if (norm == 0.0) continue;
-    // Reflection v = x - α e_1 with α = -sign(x_0)‖x‖ (no cancellation in v_0), stored in the
-    // column itself while it is applied to the columns on the right.
+    int k = 0;
+    idx[k++] = j;
+    double sq = a(j, j) * a(j, j);
+    for (Eigen::Index i = j + 1; i < rows; ++i) {
+      if (a(i, j) != 0.0) {
+        idx[k++] = i;
+        sq += a(i, j) * a(i, j);
+      }
+    }
+    if (k == 1) continue;  // nothing below the pivot
+    const double norm = std::sqrt(sq);
     const double alpha = a(j, j) > 0.0 ? -norm : norm;
     a(j, j) -= alpha;
-    const double vv = a.col(j).tail(rows - j).squaredNorm();
+    double vv = 0.0;
+    for (int r = 0; r < k; ++r) vv += a(idx[r], j) * a(idx[r], j);
     for (Eigen::Index c = j + 1; c < cols; ++c) {
-      const double d = a.col(j).tail(rows - j).dot(a.col(c).tail(rows - j));
-      a.col(c).tail(rows - j) -= (2.0 * d / vv) * a.col(j).tail(rows - j);
+      double d = 0.0;
+      for (int r = 0; r < k; ++r) d += a(idx[r], j) * a(idx[r], c);
+      const double f = 2.0 * d / vv;
+      for (int r = 0; r < k; ++r) a(idx[r], c) -= f * a(idx[r], j);
     }
     a(j, j) = alpha;
-    a.col(j).tail(rows - j - 1).setZero();
+    for (int r = 1; r < k; ++r) a(idx[r], j) = 0.0;
   }
 }
 
