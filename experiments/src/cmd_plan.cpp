@@ -259,6 +259,7 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     in.plan = cfg.plan;
     in.robot = cfg.robot;
     in.time = cfg.time;
+    if (cfg.mpc.settings.options.reachability) mpc::check_nominal_reach(in.plan, in.robot);
     // Start on the nominal plan's reverse-time DCM at `time` (at rest at t = 0), plus an offset.
     {
       mpc::MpcInput probe = in;

@@ -203,6 +203,33 @@ reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
   return swing == dynamics::Side::left ? left : left.mirrored();
 }
 
+void check_nominal_reach(const dynamics::FootstepPlan& plan,
+                         const dynamics::RobotDescription& robot, double tolerance) {
+  if (!std::isfinite(tolerance) || tolerance < 0.0) {
+    fail("tolerance", "a finite non-negative distance", tolerance);
+  }
+  for (std::size_t j = 0; j < plan.steps.size(); ++j) {
+    const dynamics::Step& st = plan.steps[j];
+    const int stance = stance_id(plan, j);
+    const FootInfo f = foot_info(plan, stance);
+    const reachability::TwoCircleReach reach =
+        reachability::two_circle_reach(reach_limits(robot, st.side));
+    // The step in the stance foot's frame (2.38).
+    const Eigen::Vector2d local = rotation(f.yaw).transpose() * (st.position.head<2>() - f.ankle);
+    const double outside = reach.disc_violation(local);
+    if (outside > tolerance) {
+      std::ostringstream os;
+      os << "plan.steps[" << j << "]: the nominal step at (" << st.position.x() << ", "
+         << st.position.y() << ") is " << outside << " m outside the reach of its stance foot ("
+         << (stance >= 0 ? "steps[" + std::to_string(stance) + "]"
+                         : std::string(stance == kLeftInitial ? "initial left" : "initial right"))
+         << " at (" << f.ankle.x() << ", " << f.ankle.y()
+         << ")); the reach constraint (2.38) cannot hold it";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
+
 Eigen::VectorXd MpcProblem::nominal_point() const {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.num_vars());
   for (std::size_t i = 0; i < steps.size(); ++i) {
@@ -702,8 +729,13 @@ MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
                   const Eigen::VectorXd* previous) {
   miqp::BranchAndBound bnb;
   bnb.setup(mp.problem, settings);
+  // Without a previous solution of this layout, the nominal steps and yaws (binaries on the
+  // nominal yaw's segment, continuous part re-optimized) are the first incumbent: measured on
+  // 4-step windows it halves the nodes of a cold search (92 -> 37 median, docs/mpc.md).
   if (previous != nullptr && previous->size() == mp.problem.num_vars()) {
     bnb.set_incumbent(*previous);
+  } else {
+    bnb.set_incumbent(mp.nominal_point());
   }
   const miqp::BnbResult& res = bnb.solve();
   MpcSolution sol;

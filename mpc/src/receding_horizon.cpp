@@ -84,6 +84,7 @@ RecedingHorizonController::RecedingHorizonController(dynamics::FootstepPlan nomi
   robot_.validate();
   phases_ = dynamics::timeline(nominal_);  // validates the plan
   if (nominal_.steps.empty()) fail("plan.steps", "at least one step", 0);
+  if (settings_.options.reachability) check_nominal_reach(nominal_, robot_);
 }
 
 bool RecedingHorizonController::replanning_allowed(double t) const {

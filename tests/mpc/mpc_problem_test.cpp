@@ -1,5 +1,6 @@
 // Tests of the chapter 2 MPC problem data (mpc::build_problem), its decoding and its solve.
 #include "fmpc/mpc/mpc_problem.hpp"
+#include "fmpc/mpc/receding_horizon.hpp"
 
 #include <gtest/gtest.h>
 
@@ -616,6 +617,23 @@ TEST(MpcResidualForm, BranchAndBoundAgreesWithEnumerationByIpmAndIpopt) {
       EXPECT_NEAR(sol.objective, by_ipopt, 1e-6 * by_ipopt) << "m " << steps;
     }
   }
+}
+
+TEST(MpcProblem, NominalStepOutOfReachIsRefusedNamingTheStep) {
+  FootstepPlan plan = dynamics::straight_walking(6, 0.3, 0.25, slow_timing());
+  const dynamics::RobotDescription robot = dynamics::escher_like();
+  EXPECT_NO_THROW(check_nominal_reach(plan, robot));
+  for (std::size_t j = 3; j < plan.steps.size(); ++j) plan.steps[j].position.x() += 5.0;
+  try {
+    check_nominal_reach(plan, robot);
+    ADD_FAILURE() << "a 5 m step was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("plan.steps[3]"), std::string::npos) << what;
+    EXPECT_NE(what.find("steps[2]"), std::string::npos) << what;  // its stance foot
+  }
+  EXPECT_THROW(RecedingHorizonController(plan, robot, RecedingHorizonSettings{}),
+               std::invalid_argument);
 }
 
 TEST(MpcProblem, InvalidInputThrows) {

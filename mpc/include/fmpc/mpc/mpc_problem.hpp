@@ -166,6 +166,13 @@ Eigen::Vector2d cop_point(const Eigen::Vector2d& ankle, double yaw, dynamics::Si
 reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
                                        dynamics::Side swing);
 
+/// Refuses a nominal plan whose steps the reach constraint (2.38) cannot hold: throws
+/// std::invalid_argument naming the first step whose nominal position lies farther than
+/// `tolerance` [m] outside the two-circle lens of its nominal stance foot (e.g. a 5 m step,
+/// which the MPC would otherwise "solve" by pulling every step back by metres).
+void check_nominal_reach(const dynamics::FootstepPlan& plan,
+                         const dynamics::RobotDescription& robot, double tolerance = 0.1);
+
 /// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step
 /// remains to adjust (time past the last touchdown).
 MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
@@ -200,7 +207,7 @@ MpcSolution decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd
 miqp::BnbSettings default_bnb_settings();
 
 /// Solves with miqp::BranchAndBound; `previous` (a decision vector of the same layout, e.g. the
-/// last tick's x) is tried as the first incumbent when given.
+/// last tick's x) is tried as the first incumbent when given, else the nominal point.
 MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = default_bnb_settings(),
                   const Eigen::VectorXd* previous = nullptr);
 
