@@ -98,6 +98,7 @@ Stats stats(std::vector<double> v) {
 struct Collected {
   miqp::Problem problem;
   double objective = 0.0;
+  Eigen::VectorXd nominal;  ///< the problem's nominal point (nominal steps and segments)
 };
 
 struct RunOut {
@@ -156,7 +157,7 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
   controller.set_observer(
       [&](const mpc::MpcProblem& p, const mpc::MpcSolution& sol, const mpc::SolveRecord& rec) {
-        out.problems.push_back({p.problem, sol.objective});
+        out.problems.push_back({p.problem, sol.objective, p.nominal_point()});
         out.times.push_back(rec.solve_time_s);
         out.gaps.push_back(sol.gap);
         out.nodes.push_back(static_cast<double>(sol.nodes));
@@ -274,6 +275,31 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                          {"optimal", optimal},
                          {"warm_start", false}});
       cold_median = st.median;
+      // Again without the previous solution, but with the nominal point as the first incumbent
+      // (what mpc::solve does when the window changed).
+      std::vector<double> nt, nn;
+      long nopt = 0;
+      for (const Collected& c : run.problems) {
+        miqp::BranchAndBound bnb;
+        bnb.setup(c.problem, mpc::default_bnb_settings());
+        bnb.set_incumbent(c.nominal);
+        const miqp::BnbResult& r = bnb.solve();
+        nt.push_back(r.solve_time_s);
+        nn.push_back(static_cast<double>(r.nodes));
+        if (r.status == miqp::MipStatus::optimal) ++nopt;
+      }
+      const Stats snt = stats(nt), snn = stats(nn);
+      print("bnb_nom", nt.size(), snt, 0.0, snn.median,
+            std::to_string(nopt) + " optimal; nominal point as the first incumbent");
+      results.push_back({{"steps", m},
+                         {"solver", "bnb_nominal"},
+                         {"ticks", nt.size()},
+                         {"median_s", snt.median},
+                         {"p90_s", snt.p90},
+                         {"max_s", snt.max},
+                         {"median_nodes", snn.median},
+                         {"optimal", nopt},
+                         {"warm_start", false}});
     }
     if (peer == "bonmin") {
       std::vector<double> times, nodes, gaps;
