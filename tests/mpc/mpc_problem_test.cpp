@@ -11,6 +11,9 @@
 #include <random>
 
 #include "fmpc/dynamics/time_varying_dcm.hpp"
+#include "fmpc/miqp/bonmin_adapter.hpp"
+#include "fmpc/miqp/cbf_reader.hpp"
+#include "fmpc/miqp/cbf_writer.hpp"
 #include "fmpc/miqp/ipm.hpp"
 #include "fmpc/miqp/ipopt_adapter.hpp"
 #include "fmpc/reachability/two_circle.hpp"
@@ -615,6 +618,34 @@ TEST(MpcResidualForm, BranchAndBoundAgreesWithEnumerationByIpmAndIpopt) {
                   steps, sol.objective, by_ipm, ipm_solved, by_ipopt, ipopt_solved, sol.nodes);
       EXPECT_NEAR(sol.objective, by_ipm, 1e-6 * by_ipm) << "m " << steps;
       EXPECT_NEAR(sol.objective, by_ipopt, 1e-6 * by_ipopt) << "m " << steps;
+    }
+  }
+}
+
+TEST(MpcResidualForm, ExportedConicFormKeepsTheOptimumAndBonminAgrees) {
+  // The CBF text export_cbf writes (the epigraph of ½‖w‖², written and read back) solved by our
+  // B&B gives the loop's optimum; Bonmin (Ipopt relaxations at its 1e-8 tolerance, which leave
+  // its optimum about 5e-9 below) agrees to 1e-6 relative.
+  for (const int steps : {2, 3}) {
+    for (const Scenario& s : sampled_problems(steps, 2, 80 + steps)) {
+      const MpcProblem mp = build_problem(s.input, s.weights, s.options);
+      const MpcSolution loop = solve(mp, exact_bnb());
+      ASSERT_EQ(loop.status, miqp::MipStatus::optimal);
+      const miqp::Problem back = miqp::parse_cbf(miqp::format_cbf(miqp::epigraph_form(mp.problem)));
+      EXPECT_EQ(back.num_vars(), mp.problem.num_vars() + 1);
+      miqp::BnbSettings tight = exact_bnb();
+      tight.sos1_branching = true;  // the file carries no groups: detected ones, miqp defaults
+      const miqp::BnbResult ours = miqp::solve_bnb(back, tight);
+      ASSERT_EQ(ours.status, miqp::MipStatus::optimal);
+      EXPECT_NEAR(ours.objective, loop.objective, 1e-8 * loop.objective) << "m " << steps;
+      miqp::BonminSettings bs;
+      bs.rel_gap = 1e-10;
+      bs.abs_gap = 1e-12;
+      const miqp::BnbResult bonmin = miqp::solve_bonmin(back, bs);
+      ASSERT_EQ(bonmin.status, miqp::MipStatus::optimal);
+      std::printf("m %d: loop %.12e, cbf bnb %.12e, cbf bonmin %.12e\n", steps, loop.objective,
+                  ours.objective, bonmin.objective);
+      EXPECT_NEAR(bonmin.objective, loop.objective, 1e-6 * loop.objective) << "m " << steps;
     }
   }
 }
