@@ -39,10 +39,12 @@ const char* kUsage =
     "weights) with a 270 N forward push of 0.1 s midway through the third step, once per m of\n"
     "--steps. Every MPC tick's MIQCP is solved by our branch-and-bound in the loop (previous\n"
     "solution as incumbent) and, with --peer bonmin, by Bonmin on exactly the same problems.\n"
-    "Rows: bnb (in the loop, warm), bnb_cold (the same problems, no incumbent), bonmin.\n"
+    "Rows: bnb (in the loop, warm), bnb_cold (the same problems, no incumbent), bnb_nom (no\n"
+    "previous solution, the nominal point as the first incumbent), bonmin.\n"
     "Prints median, p90 and max solve time, nodes and gap per (m, solver); --json OUT writes\n"
     "{\"results\": [{\"steps\", \"solver\", \"ticks\", \"median_s\", \"p90_s\", \"max_s\",\n"
-    "\"max_gap\", \"median_nodes\", ...}]}.\n"
+    "\"max_gap\", \"median_nodes\", ...}]}; the bnb rows add tick_median_s, tick_p99_s and\n"
+    "tick_max_s (the whole adapter tick that solved: build, setup, solve, decode).\n"
     "The loop: the closed-loop runner with the reduced-order simulator and the MPC adapter\n"
     "(as fmpc sim data/sims/escher_mpc_push_forward_270n.yaml). Solve times are measured\n"
     "wall-clock times of the solver only; the loop itself never reads the clock.\n";
@@ -75,7 +77,7 @@ std::vector<int> parse_steps(const std::string& s) {
 }
 
 struct Stats {
-  double median = 0.0, p90 = 0.0, max = 0.0;
+  double median = 0.0, p90 = 0.0, p99 = 0.0, max = 0.0;
 };
 
 Stats stats(std::vector<double> v) {
@@ -90,6 +92,7 @@ Stats stats(std::vector<double> v) {
   };
   s.median = q(0.5);
   s.p90 = q(0.9);
+  s.p99 = q(0.99);
   s.max = v.back();
   return s;
 }
@@ -97,6 +100,7 @@ Stats stats(std::vector<double> v) {
 struct Collected {
   miqp::Problem problem;
   double objective = 0.0;
+  Eigen::VectorXd nominal;  ///< the problem's nominal point (nominal steps and segments)
 };
 
 struct RunOut {
@@ -130,7 +134,7 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   if (!cbf_dir.empty()) fs::create_directories(cbf_dir);
   controller.set_observer(
       [&](const mpc::MpcProblem& p, const mpc::MpcSolution& sol, const mpc::SolveRecord& rec) {
-        out.problems.push_back({p.problem, sol.objective});
+        out.problems.push_back({p.problem, sol.objective, p.nominal_point()});
         out.times.push_back(rec.solve_time_s);
         out.gaps.push_back(sol.gap);
         out.nodes.push_back(static_cast<double>(sol.nodes));
@@ -204,8 +208,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     std::ostringstream notes;
     notes << run.optimal << " optimal, " << run.failed << " not; tick (build+solve) median "
           << std::setprecision(3) << tick.median * 1e3 << " ms, max " << tick.max * 1e3
-          << " ms; max step adjustment " << std::setprecision(3) << run.max_adjustment * 100
-          << " cm; " << (run.fell ? "FELL" : "kept walking");
+          << " ms, p99 " << tick.p99 * 1e3 << " ms; max step adjustment " << std::setprecision(3)
+          << run.max_adjustment * 100 << " cm; " << (run.fell ? "FELL" : "kept walking");
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
     results.push_back({{"steps", m},
                        {"solver", "bnb"},
@@ -218,6 +222,9 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"optimal", run.optimal},
                        {"median_tick_s", tick.median},
                        {"max_tick_s", tick.max},
+                       {"tick_median_s", tick.median},
+                       {"tick_p99_s", tick.p99},
+                       {"tick_max_s", tick.max},
                        {"max_step_adjustment_m", run.max_adjustment},
                        {"fell", run.fell},
                        {"warm_start", true}});
@@ -250,10 +257,36 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                          {"optimal", optimal},
                          {"warm_start", false}});
       cold_median = st.median;
+      // Again without the previous solution, but with the nominal point as the first incumbent
+      // (what mpc::solve does when the window changed).
+      std::vector<double> nt, nn;
+      long nopt = 0;
+      for (const Collected& c : run.problems) {
+        miqp::BranchAndBound bnb;
+        bnb.setup(c.problem, mpc::default_bnb_settings());
+        bnb.set_incumbent(c.nominal);
+        const miqp::BnbResult& r = bnb.solve();
+        nt.push_back(r.solve_time_s);
+        nn.push_back(static_cast<double>(r.nodes));
+        if (r.status == miqp::MipStatus::optimal) ++nopt;
+      }
+      const Stats snt = stats(nt), snn = stats(nn);
+      print("bnb_nom", nt.size(), snt, 0.0, snn.median,
+            std::to_string(nopt) + " optimal; nominal point as the first incumbent");
+      results.push_back({{"steps", m},
+                         {"solver", "bnb_nominal"},
+                         {"ticks", nt.size()},
+                         {"median_s", snt.median},
+                         {"p90_s", snt.p90},
+                         {"max_s", snt.max},
+                         {"median_nodes", snn.median},
+                         {"optimal", nopt},
+                         {"warm_start", false}});
     }
     if (peer == "bonmin") {
       std::vector<double> times, nodes, gaps;
       double max_diff = 0.0;
+      double max_rel = 0.0;  // |bonmin - bnb| / |bnb|, not floored at 1
       long optimal = 0;
       miqp::BonminSettings bs;
       for (const Collected& c : run.problems) {
@@ -265,6 +298,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
           ++optimal;
           max_diff = std::max(max_diff,
                               (r.objective - c.objective) / std::max(1.0, std::abs(c.objective)));
+          max_rel = std::max(max_rel, std::abs(r.objective - c.objective) /
+                                          std::max(1e-12, std::abs(c.objective)));
         }
       }
       const Stats bt = stats(times);
@@ -274,8 +309,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       bnotes << optimal << " optimal; median ratio bonmin/bnb " << std::setprecision(3)
              << (t.median > 0 ? bt.median / t.median : 0.0) << ", bonmin/bnb_cold "
              << (cold_median > 0 ? bt.median / cold_median : 0.0)
-             << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2)
-             << max_diff;
+             << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2) << max_diff
+             << ", max |bonmin - bnb| / |bnb| " << max_rel;
       print("bonmin", times.size(), bt, bgap, bn.median, bnotes.str());
       results.push_back({{"steps", m},
                          {"solver", "bonmin"},
@@ -286,7 +321,8 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                          {"max_gap", json_number(bgap)},
                          {"median_nodes", bn.median},
                          {"optimal", optimal},
-                         {"max_rel_objective_above_bnb", max_diff}});
+                         {"max_rel_objective_above_bnb", max_diff},
+                         {"max_rel_objective_difference", max_rel}});
     }
   }
   if (args.has("json")) {
