@@ -1,0 +1,143 @@
+#include "fmpc/wbc/swing_trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace fmpc::wbc {
+
+namespace {
+// Bump b(u) = 64 u³(1 − u)³: zero value, slope and curvature at both ends, 1 at u = ½.
+void bump(double u, double T, double& p, double& v, double& a) {
+  if (u <= 0.0 || u >= 1.0) {
+    p = v = a = 0.0;
+    return;
+  }
+  const double w = 1.0 - u;
+  p = 64.0 * u * u * u * w * w * w;
+  const double dp = 64.0 * (3.0 * u * u * w * w * w - 3.0 * u * u * u * w * w);
+  const double ddp = 64.0 * (6.0 * u * w * w * w - 18.0 * u * u * w * w + 6.0 * u * u * u * w);
+  v = dp / T;
+  a = ddp / (T * T);
+}
+}  // namespace
+
+void SwingTrajectory::Quintic::fit(double p0, double v0, double a0, double p1, double v1, double a1,
+                                   double T) {
+  // Boundary values in u = t/T: derivatives scale by T and T².
+  const double V0 = v0 * T, A0 = a0 * T * T, V1 = v1 * T, A1 = a1 * T * T;
+  c[0] = p0;
+  c[1] = V0;
+  c[2] = 0.5 * A0;
+  const double r0 = p1 - (c[0] + c[1] + c[2]);
+  const double r1 = V1 - (c[1] + 2.0 * c[2]);
+  const double r2 = A1 - 2.0 * c[2];
+  // Solve for c3, c4, c5 from  c3 + c4 + c5 = r0,  3c3 + 4c4 + 5c5 = r1,  6c3 + 12c4 + 20c5 = r2.
+  c[3] = 10.0 * r0 - 4.0 * r1 + 0.5 * r2;
+  c[4] = -15.0 * r0 + 7.0 * r1 - r2;
+  c[5] = 6.0 * r0 - 3.0 * r1 + 0.5 * r2;
+}
+
+void SwingTrajectory::Quintic::eval(double u, double T, double& p, double& v, double& a) const {
+  p = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  const double dp = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])));
+  const double ddp = 2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]));
+  v = dp / T;
+  a = ddp / (T * T);
+}
+
+SwingTrajectory::SwingTrajectory(const dynamics::FootPose& start, const dynamics::FootPose& end,
+                                 double t0, double t1, const SwingSettings& settings)
+    : settings_(settings), end_(end), t_start_(t0), t_fit_(t0), t1_(t1) {
+  if (!(t1 > t0)) {
+    throw std::invalid_argument("SwingTrajectory: expected touchdown time > lift-off time, got " +
+                                std::to_string(t1) + " <= " + std::to_string(t0));
+  }
+  if (!(settings.height >= 0.0) || !(settings.touchdown_velocity >= 0.0)) {
+    throw std::invalid_argument(
+        "SwingSettings: expected height >= 0 and touchdown_velocity >= 0, got " +
+        std::to_string(settings.height) + " and " + std::to_string(settings.touchdown_velocity));
+  }
+  fit_base(start.position, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), start.yaw, 0.0, 0.0,
+           t0);
+}
+
+void SwingTrajectory::fit_base(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                               const Eigen::Vector3d& a, double yaw, double yaw_rate,
+                               double yaw_acc, double t) {
+  t_fit_ = t;
+  const double T = t1_ - t;
+  const double vz = -settings_.touchdown_velocity;
+  for (int k = 0; k < 3; ++k) {
+    base_[static_cast<std::size_t>(k)].fit(p[k], v[k], a[k], end_.position[k], k == 2 ? vz : 0.0,
+                                           0.0, T);
+  }
+  base_[3].fit(yaw, yaw_rate, yaw_acc, end_.yaw, 0.0, 0.0, T);
+}
+
+void SwingTrajectory::retarget(const dynamics::FootPose& end, double time) {
+  if (time >= t1_ - 1e-3) {  // too late to re-plan smoothly: keep the descent
+    end_ = end;
+    return;
+  }
+  const SwingSample s = base_sample(time);
+  end_ = end;
+  fit_base(s.position, s.velocity, s.acceleration, s.yaw, s.yaw_rate, s.yaw_acceleration,
+           std::max(time, t_fit_));
+}
+
+double SwingTrajectory::fraction(double time) const { return (time - t_start_) / (t1_ - t_start_); }
+
+SwingSample SwingTrajectory::base_sample(double time) const {
+  SwingSample s;
+  const double T = t1_ - t_fit_;
+  if (time >= t1_) {
+    // 5.4.2: past the expected touchdown the foot keeps going down at constant speed.
+    s.position = end_.position;
+    s.position.z() -= settings_.touchdown_velocity * (time - t1_);
+    s.velocity = Eigen::Vector3d(0.0, 0.0, -settings_.touchdown_velocity);
+    s.yaw = end_.yaw;
+    return s;
+  }
+  const double u = std::clamp((time - t_fit_) / T, 0.0, 1.0);
+  for (int k = 0; k < 3; ++k) {
+    base_[static_cast<std::size_t>(k)].eval(u, T, s.position[k], s.velocity[k], s.acceleration[k]);
+  }
+  base_[3].eval(u, T, s.yaw, s.yaw_rate, s.yaw_acceleration);
+  if (time < t_fit_) {  // before lift-off: at rest at the start
+    s.velocity.setZero();
+    s.acceleration.setZero();
+    s.yaw_rate = 0.0;
+    s.yaw_acceleration = 0.0;
+  }
+  return s;
+}
+
+SwingSample SwingTrajectory::sample(double time) const {
+  SwingSample s = base_sample(time);
+  double p, v, a;
+  bump((time - t_start_) / (t1_ - t_start_), t1_ - t_start_, p, v, a);
+  s.position.z() += settings_.height * p;
+  s.velocity.z() += settings_.height * v;
+  s.acceleration.z() += settings_.height * a;
+  return s;
+}
+
+double lift_off_alpha(double fraction, const SwingSettings& settings) {
+  const double r = settings.alpha_ramp_fraction;
+  const double s = r > 0.0 ? std::clamp(fraction / r, 0.0, 1.0) : 1.0;
+  const double smooth = s * s * (3.0 - 2.0 * s);
+  return settings.alpha_start + (1.0 - settings.alpha_start) * smooth;
+}
+
+double late_swing_weight_factor(double t_late, const SwingSettings& settings) {
+  return 1.0 + settings.swing_weight_rate * std::max(0.0, t_late);
+}
+
+double late_pelvis_weight_factor(double t_late, const SwingSettings& settings) {
+  return std::max(settings.pelvis_weight_floor,
+                  1.0 - settings.pelvis_weight_rate * std::max(0.0, t_late));
+}
+
+}  // namespace fmpc::wbc
