@@ -1,0 +1,133 @@
+// The whole-body controller on the rigid-body simulator (semi-implicit mode, 1 kHz control):
+// standing balance with an ICP feedback CMP, a push recovered without falling. The controller
+// reads only the sensors (joint encoders, base pose and twist, foot wrenches).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/sim/contact_terrain.hpp"
+#include "fmpc/sim/rigid_sim.hpp"
+#include "fmpc/sim/rigid_sim_humanoid.hpp"
+#include "fmpc/wbc/whole_body_controller.hpp"
+#include "wbc/wbc_test_util.hpp"
+
+namespace {
+
+namespace fd = fmpc::dynamics;
+namespace fs = fmpc::sim;
+namespace fw = fmpc::wbc;
+
+struct StandResult {
+  bool fell = false;
+  double min_base_height = 1e9;
+  double final_icp_error = 0.0;
+  double max_icp_error = 0.0;
+  int failed_ticks = 0;
+  int clamped_ticks = 0;
+};
+
+// Runs `duration` seconds of standing with an optional push; the ICP feedback law
+// r_cmp = ξ_d + (1 + k)(ξ − ξ_d) drives the WBC's momentum task.
+StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* push,
+                  bool straight_legs) {
+  const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
+  fs::HumanoidSystem system(m, fs::default_foot_contacts());
+  fs::RigidSimSettings ss;
+  ss.integrator = fs::RigidIntegrator::semi_implicit;
+  ss.fixed_step = 2.0e-4;
+  ss.torque_limit = m.effort_limit;
+  ss.fall_height = 0.5;
+  ss.fall_tilt = 1.0;
+  fs::RigidSim sim(system, fs::ContactTerrain::flat(0.0), ss);
+  sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
+  if (push) sim.add_push(*push);
+
+  fw::WholeBodyControllerSettings cs;
+  cs.straight_legs = straight_legs;
+  fw::WholeBodyController wbc(m, q0, cs);
+  fd::Data d(m);
+  fd::forward_kinematics(m, d, q0);
+  const Eigen::Vector2d xi_d = 0.5 * (fd::frame_placement(m, d, m.frame_id("l_sole")).p.head<2>() +
+                                      fd::frame_placement(m, d, m.frame_id("r_sole")).p.head<2>());
+  const double com_height = fd::center_of_mass(m, d).z();
+  const double base_height0 = q0[2];
+  const double omega = std::sqrt(9.81 / com_height);
+  const double k = 1.5;
+
+  StandResult out;
+  const double dt = 0.001;
+  fw::WbcSensed s;
+  fw::WbcReference ref;
+  ref.omega = omega;
+  ref.com_height = com_height;
+  const int ticks = static_cast<int>(std::lround(duration / dt));
+  for (int t = 0; t < ticks; ++t) {
+    const fs::SensorReading r = sim.sense();
+    fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
+                                             r.base_linear_velocity, r.base_angular_velocity,
+                                             r.joint_position, r.joint_velocity, s.q, s.v);
+    s.time = r.t;
+    for (int f = 0; f < 2; ++f) {
+      s.foot_normal_force[static_cast<std::size_t>(f)] =
+          r.group_wrench[static_cast<std::size_t>(f)].force.z();
+      s.foot_cop[static_cast<std::size_t>(f)] = r.group_cop[static_cast<std::size_t>(f)];
+    }
+    // The ICP from the controller's own estimate of the CoM (previous tick's kinematics).
+    const fw::WbcTickInfo& info = wbc.info();
+    const Eigen::Vector2d xi = t == 0 ? xi_d : info.icp;
+    ref.cmp = xi_d + (1.0 + k) * (xi - xi_d);
+    ref.desired_icp = xi_d;
+    const Eigen::VectorXd& tau = wbc.tick(s, ref);
+    if (wbc.solution().status != fw::WbcStatus::solved) ++out.failed_ticks;
+    if (wbc.solution().clamped_joints > 0) ++out.clamped_ticks;
+    const double err = (wbc.info().icp - xi_d).norm();
+    out.max_icp_error = std::max(out.max_icp_error, err);
+    out.final_icp_error = err;
+    if (sim.step(tau, dt) != fs::RigidSimStatus::running) {
+      out.fell = true;
+      break;
+    }
+    out.min_base_height = std::min(out.min_base_height, sim.q()[2] / base_height0);
+  }
+  return out;
+}
+
+class WbcSimTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { model_ = new fd::Model(fd::load_urdf(fw::testing::atlas_urdf())); }
+  static void TearDownTestSuite() {
+    delete model_;
+    model_ = nullptr;
+  }
+  static fd::Model* model_;
+};
+fd::Model* WbcSimTest::model_ = nullptr;
+
+TEST_F(WbcSimTest, StandsStill) {
+  const StandResult r = stand(*model_, 1.5, nullptr, false);
+  std::cout << "stand: min base height " << r.min_base_height << ", final ICP error "
+            << r.final_icp_error << ", failed " << r.failed_ticks << ", clamped " << r.clamped_ticks
+            << "\n";
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_LT(r.final_icp_error, 0.02);
+  EXPECT_EQ(r.failed_ticks, 0);
+}
+
+TEST_F(WbcSimTest, RecoversALateralPushWhileStanding) {
+  const fs::WrenchPush push =
+      fs::WrenchPush::force_push(0.5, 0.1, 300.0, Eigen::Vector3d(0.0, 1.0, 0.0));
+  const StandResult r = stand(*model_, 2.5, &push, false);
+  std::cout << "push: min base height " << r.min_base_height << ", max ICP error "
+            << r.max_icp_error << ", final " << r.final_icp_error << ", failed " << r.failed_ticks
+            << "\n";
+  EXPECT_FALSE(r.fell);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_GT(r.max_icp_error, 0.02);  // the push did move the ICP
+  EXPECT_LT(r.final_icp_error, 0.02);
+}
+
+}  // namespace
