@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/dynamics/rigid_body.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
 #include "fmpc/sim/rigid_sim.hpp"
@@ -37,7 +40,9 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
   fs::HumanoidSystem system(m, fs::default_foot_contacts());
   fs::RigidSimSettings ss;
   ss.integrator = fs::RigidIntegrator::semi_implicit;
-  ss.fixed_step = 2.0e-4;
+  // At 2e-4 s the regularized friction chatters under the WBC's stance forces (the feet creep
+  // 1.5-3 cm and yaw 0.1 rad over four steps); 5e-5 s keeps the stance drift below 2 mm.
+  ss.fixed_step = 5.0e-5;
   ss.torque_limit = m.effort_limit;
   ss.fall_height = 0.5;
   ss.fall_tilt = 1.0;
@@ -95,6 +100,134 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
   return out;
 }
 
+struct WalkResult {
+  bool fell = false;
+  double fall_time = -1.0;
+  double min_base_height = 1e9;
+  std::size_t steps_landed = 0;
+  double max_foothold_error = 0.0;
+  int failed_ticks = 0;
+  int toe_off_ticks = 0;
+  double final_icp_error = 0.0;
+  double max_stance_slip = 0.0;  ///< xy drift of a flat stance foot since it came down
+};
+
+// Walks a footstep plan: the ICP planner's reference, the ICP feedback
+// r_cmp = ξ − ξ̇_r/ω + (k/ω)(ξ − ξ_r) and the steps' swing commands; a step counts as landed
+// when the controller detects its touchdown from the foot force.
+WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
+  const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
+  fs::HumanoidSystem system(m, fs::default_foot_contacts());
+  fs::RigidSimSettings ss;
+  ss.integrator = fs::RigidIntegrator::semi_implicit;
+  // At 2e-4 s the regularized friction chatters under the WBC's stance forces (the feet creep
+  // 1.5-3 cm and yaw 0.1 rad over four steps); 5e-5 s keeps the stance drift below 2 mm.
+  ss.fixed_step = 5.0e-5;
+  ss.torque_limit = m.effort_limit;
+  ss.fall_height = 0.5;
+  ss.fall_tilt = 1.0;
+  fs::RigidSim sim(system, fs::ContactTerrain::flat(0.0), ss);
+  sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
+
+  fd::Data d(m);
+  fd::forward_kinematics(m, d, q0);
+  const double com_height = fd::center_of_mass(m, d).z();
+  const double omega = std::sqrt(9.81 / com_height);
+  fd::IcpPlannerSettings ps;
+  ps.omega = omega;
+  ps.sole_center_x = 0.0425;  // middle of the sole, [-0.088, 0.173] about the ankle
+  const fd::IcpPlanner planner(plan, ps, fd::center_of_mass(m, d).head<2>());
+  const std::vector<fd::Phase> phases = fd::timeline(plan);
+
+  fw::WholeBodyControllerSettings cs;
+  cs.straight_legs = straight_legs;
+  fw::WholeBodyController wbc(m, q0, cs);
+  const double k = 1.5 * omega;
+  WalkResult out;
+  fw::WbcSensed s;
+  fw::WbcReference ref;
+  ref.omega = omega;
+  ref.com_height = com_height;
+  const double dt = 0.001;
+  std::array<Eigen::Vector2d, 2> anchor{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  std::array<bool, 2> anchored{false, false};
+  const int ticks = static_cast<int>(std::lround((plan.duration() + 1.0) / dt));
+  for (int t = 0; t < ticks; ++t) {
+    const fs::SensorReading r = sim.sense();
+    fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
+                                             r.base_linear_velocity, r.base_angular_velocity,
+                                             r.joint_position, r.joint_velocity, s.q, s.v);
+    s.time = r.t;
+    for (int f = 0; f < 2; ++f) {
+      s.foot_normal_force[static_cast<std::size_t>(f)] =
+          r.group_wrench[static_cast<std::size_t>(f)].force.z();
+      s.foot_cop[static_cast<std::size_t>(f)] = r.group_cop[static_cast<std::size_t>(f)];
+    }
+    const fd::IcpSample ir = planner.sample(s.time);
+    const Eigen::Vector2d xi = t == 0 ? ir.dcm : wbc.info().icp;
+    ref.cmp = xi - ir.dcm_velocity / omega + (k / omega) * (xi - ir.dcm);
+    ref.desired_icp = ir.dcm;
+    ref.step = fd::StepCommand{};
+    if (out.steps_landed < plan.steps.size()) {
+      const std::size_t i = out.steps_landed;
+      for (const fd::Phase& ph : phases) {
+        if (ph.kind == fd::PhaseKind::swing && ph.step_index == i) {
+          ref.step.active = true;
+          ref.step.index = i;
+          ref.step.side = plan.steps[i].side;
+          ref.step.target.position = plan.steps[i].position;
+          ref.step.target.yaw = plan.steps[i].yaw;
+          ref.step.lift_off_time = ph.t_begin;
+          ref.step.touchdown_time = ph.t_end;
+        }
+      }
+    }
+    const Eigen::VectorXd& tau = wbc.tick(s, ref);
+    if (wbc.solution().status != fw::WbcStatus::solved) ++out.failed_ticks;
+    for (int f = 0; f < 2; ++f) {
+      out.toe_off_ticks +=
+          wbc.info().contact[static_cast<std::size_t>(f)] == fw::ContactMode::toe_off;
+    }
+    {
+      // Stance slip: a flat foot's sole origin against where it was when it became flat.
+      fd::Data dd(m);
+      fd::forward_kinematics(m, dd, s.q);
+      for (int f = 0; f < 2; ++f) {
+        const std::size_t fi = static_cast<std::size_t>(f);
+        const Eigen::Vector2d p =
+            fd::frame_placement(m, dd, m.frame_id(f == 0 ? "l_sole" : "r_sole")).p.head<2>();
+        if (wbc.info().contact[fi] != fw::ContactMode::flat) {
+          anchored[fi] = false;
+          continue;
+        }
+        if (!anchored[fi]) {
+          anchor[fi] = p;
+          anchored[fi] = true;
+        }
+        out.max_stance_slip = std::max(out.max_stance_slip, (p - anchor[fi]).norm());
+      }
+    }
+    if (wbc.info().touchdown) {
+      const fd::Step& st = plan.steps[out.steps_landed];
+      fd::Data dd(m);
+      fd::forward_kinematics(m, dd, s.q);
+      const Eigen::Vector3d p =
+          fd::frame_placement(m, dd, m.frame_id(st.side == fd::Side::left ? "l_sole" : "r_sole")).p;
+      out.max_foothold_error =
+          std::max(out.max_foothold_error, (p.head<2>() - st.position.head<2>()).norm());
+      ++out.steps_landed;
+    }
+    out.final_icp_error = (wbc.info().icp - ir.dcm).norm();
+    if (sim.step(tau, dt) != fs::RigidSimStatus::running) {
+      out.fell = true;
+      out.fall_time = sim.time();
+      break;
+    }
+    out.min_base_height = std::min(out.min_base_height, sim.q()[2] / q0[2]);
+  }
+  return out;
+}
+
 class WbcSimTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { model_ = new fd::Model(fd::load_urdf(fw::testing::atlas_urdf())); }
@@ -128,6 +261,44 @@ TEST_F(WbcSimTest, RecoversALateralPushWhileStanding) {
   EXPECT_GT(r.min_base_height, 0.8);
   EXPECT_GT(r.max_icp_error, 0.02);  // the push did move the ICP
   EXPECT_LT(r.final_icp_error, 0.02);
+}
+
+TEST_F(WbcSimTest, WeightShiftAndStepsInPlace) {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.7;
+  timing.transfer_time = 0.4;
+  timing.final_transfer_time = 0.6;
+  const fd::FootstepPlan plan = fd::stepping_in_place(4, 0.178, timing);
+  const WalkResult r = walk(*model_, plan, false);
+  std::cout << "in place: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
+            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
+            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
+            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
+            << "\n";
+  EXPECT_FALSE(r.fell);
+  EXPECT_EQ(r.steps_landed, plan.steps.size());
+  EXPECT_LT(r.max_foothold_error, 0.03);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_LT(r.max_stance_slip, 0.005);
+}
+
+TEST_F(WbcSimTest, WalksAFewStepsForward) {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.7;
+  timing.transfer_time = 0.4;
+  timing.final_transfer_time = 0.6;
+  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, timing);
+  const WalkResult r = walk(*model_, plan, false);
+  std::cout << "forward: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
+            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
+            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
+            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
+            << "\n";
+  EXPECT_FALSE(r.fell);
+  EXPECT_EQ(r.steps_landed, plan.steps.size());
+  EXPECT_LT(r.max_foothold_error, 0.03);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_LT(r.max_stance_slip, 0.005);
 }
 
 }  // namespace

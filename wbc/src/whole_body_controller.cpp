@@ -55,6 +55,7 @@ void WholeBodyController::reset(double time) {
   swing_index_ = static_cast<std::size_t>(-1);
   swing_landed_ = false;
   mode_ = {ContactMode::flat, ContactMode::flat};
+  anchored_ = {false, false};
   qp_.reset();
 }
 
@@ -96,7 +97,7 @@ void WholeBodyController::add_stance_task(Side side) {
   const dynamics::Data& d = qp_.data();
   const int f = idx(side);
   const int sole = qp_.foot(side).sole_frame;
-  const double c = settings_.contact_damping;
+  const double c = settings_.contact.kd;
   const double w = settings_.contact_weight;
   if (mode_[static_cast<std::size_t>(f)] == ContactMode::toe_off) {
     // 5.5.2: the toe line's point held in the world, the foot's roll and yaw (sole axes)
@@ -117,8 +118,16 @@ void WholeBodyController::add_stance_task(Side side) {
   }
   const Eigen::Matrix<double, 6, 1> tw =
       dynamics::frame_velocity(model_, d, sole, dynamics::ReferenceFrame::local_world_aligned);
-  qp_.add_frame_task(sole, Eigen::Matrix<double, 6, 1>(-c * tw),
-                     Eigen::Matrix<double, 6, 1>::Constant(w));
+  const dynamics::Transform X = dynamics::frame_placement(model_, d, sole);
+  const std::size_t fi = static_cast<std::size_t>(f);
+  if (!anchored_[fi]) {
+    anchor_[fi] = X;
+    anchored_[fi] = true;
+  }
+  Eigen::Matrix<double, 6, 1> acc = -c * tw;
+  acc.head<3>() += settings_.contact.kp * (anchor_[fi].p - X.p);
+  acc.tail<3>() += settings_.contact.kp * rotation_error(anchor_[fi].R, X.R);
+  qp_.add_frame_task(sole, acc, Eigen::Matrix<double, 6, 1>::Constant(w));
 }
 
 void WholeBodyController::add_swing_task(Side side, const WbcSensed& s) {
@@ -232,7 +241,11 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
     info_.contact[static_cast<std::size_t>(f)] = mode_[static_cast<std::size_t>(f)];
   }
 
-  for (Side side : kSides) qp_.set_contact(side, mode_[static_cast<std::size_t>(idx(side))]);
+  for (Side side : kSides) {
+    const std::size_t f = static_cast<std::size_t>(idx(side));
+    if (mode_[f] != ContactMode::flat) anchored_[f] = false;
+    qp_.set_contact(side, mode_[f]);
+  }
   // Momentum (5.6 with 5.7, or 5.8 for straight legs): the CoM acceleration of the ICP
   // dynamics with the desired CMP, c̈ = ω²(c − r_cmp).
   const double w2 = ref.omega * ref.omega;

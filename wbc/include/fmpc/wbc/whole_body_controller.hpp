@@ -52,8 +52,10 @@ struct WholeBodyControllerSettings {
   Gains pelvis{150.0, 25.0};
   Gains chest{150.0, 25.0};
   Gains posture{100.0, 20.0};
-  Gains privileged{60.0, 12.0};           ///< 5.9 (k_d applied with the damping sign)
-  double contact_damping = 20.0;          ///< stance foot: desired acceleration −d · twist
+  Gains privileged{60.0, 12.0};  ///< 5.9 (k_d applied with the damping sign)
+  /// Stance foot: desired acceleration k_p (pose at contact − pose) − k_d · twist, which holds
+  /// the foot where it came down against the simulator's regularized (creeping) friction.
+  Gains contact{50.0, 20.0};
   double angular_momentum_damping = 5.0;  ///< desired k̇/m = −d · k/m
 };
 
@@ -129,6 +131,8 @@ class WholeBodyController {
   dynamics::Side swing_side_ = dynamics::Side::left;
   bool swing_landed_ = false;
   std::array<ContactMode, 2> mode_{ContactMode::flat, ContactMode::flat};
+  std::array<bool, 2> anchored_{false, false};
+  std::array<dynamics::Transform, 2> anchor_;  ///< sole pose when the foot became flat
   std::array<int, 2> knee_{0, 0};
   std::array<int, 2> toe_frame_{0, 0};
   int pelvis_frame_ = 0, chest_frame_ = 0;
