@@ -109,7 +109,8 @@ struct WalkResult {
   int failed_ticks = 0;
   int toe_off_ticks = 0;
   double final_icp_error = 0.0;
-  double max_stance_slip = 0.0;  ///< xy drift of a flat stance foot since it came down
+  double max_stance_slip = 0.0;   ///< xy drift of a flat stance foot since it came down
+  double mean_stance_knee = 0.0;  ///< mean knee angle of the legs in flat contact [rad]
 };
 
 // Walks a footstep plan: the ICP planner's reference, the ICP feedback
@@ -151,6 +152,8 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
   const double dt = 0.001;
   std::array<Eigen::Vector2d, 2> anchor{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   std::array<bool, 2> anchored{false, false};
+  double knee_sum = 0.0;
+  long knee_count = 0;
   const int ticks = static_cast<int>(std::lround((plan.duration() + 1.0) / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
@@ -200,6 +203,8 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
           anchored[fi] = false;
           continue;
         }
+        knee_sum += s.q[7 + m.joint_index(f == 0 ? "l_leg_kny" : "r_leg_kny")];
+        ++knee_count;
         if (!anchored[fi]) {
           anchor[fi] = p;
           anchored[fi] = true;
@@ -225,6 +230,7 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
     }
     out.min_base_height = std::min(out.min_base_height, sim.q()[2] / q0[2]);
   }
+  out.mean_stance_knee = knee_count > 0 ? knee_sum / static_cast<double>(knee_count) : 0.0;
   return out;
 }
 
@@ -299,6 +305,30 @@ TEST_F(WbcSimTest, WalksAFewStepsForward) {
   EXPECT_LT(r.max_foothold_error, 0.03);
   EXPECT_GT(r.min_base_height, 0.8);
   EXPECT_LT(r.max_stance_slip, 0.005);
+}
+
+// Straight legs (5.8 and the privileged configuration of 5.9-5.10 with the Figure 5.5 leg
+// states): the same steps, the CoM height left to the null-space term.
+TEST_F(WbcSimTest, WalksWithStraightLegs) {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.7;
+  timing.transfer_time = 0.4;
+  timing.final_transfer_time = 0.6;
+  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, timing);
+  const WalkResult r = walk(*model_, plan, true);
+  const WalkResult bent = walk(*model_, plan, false);
+  std::cout << "straight: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
+            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
+            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
+            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
+            << ", mean stance knee " << r.mean_stance_knee << " (bent run " << bent.mean_stance_knee
+            << ")\n";
+  EXPECT_FALSE(r.fell);
+  EXPECT_EQ(r.steps_landed, plan.steps.size());
+  EXPECT_LT(r.max_foothold_error, 0.03);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_LT(r.max_stance_slip, 0.005);
+  EXPECT_LT(r.mean_stance_knee, 0.6 * bent.mean_stance_knee);
 }
 
 }  // namespace

@@ -40,6 +40,8 @@ WholeBodyController::WholeBodyController(const dynamics::Model& model,
                                 std::to_string(nominal_q.size()));
   }
   knee_ = {model.joint_index("l_leg_kny"), model.joint_index("r_leg_kny")};
+  hip_pitch_ = {model.joint_index("l_leg_hpy"), model.joint_index("r_leg_hpy")};
+  ankle_pitch_ = {model.joint_index("l_leg_aky"), model.joint_index("r_leg_aky")};
   toe_frame_ = {model.frame_id("l_toe"), model.frame_id("r_toe")};
   pelvis_frame_ = model.frame_id("pelvis");
   chest_frame_ = model.frame_id("torso");
@@ -289,8 +291,14 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
     for (int j = 0; j < model_.njoints(); ++j) {
       double qp = nominal_q_[7 + j];
       for (int f = 0; f < 2; ++f) {
-        if (j == knee_[static_cast<std::size_t>(f)]) {
-          qp = legs_[static_cast<std::size_t>(f)].privileged_knee(s.time);
+        const double knee = legs_[static_cast<std::size_t>(f)].privileged_knee(s.time);
+        // The hip and ankle pitch that keep the sole parallel to the thigh-shank bisector
+        // (−knee/2 each), so the privileged posture is consistent rather than fighting the
+        // knee target along the leg's height direction.
+        if (j == knee_[static_cast<std::size_t>(f)]) qp = knee;
+        if (j == hip_pitch_[static_cast<std::size_t>(f)] ||
+            j == ankle_pitch_[static_cast<std::size_t>(f)]) {
+          qp = -0.5 * knee;
         }
       }
       vdot_p_[6 + j] =

@@ -133,7 +133,7 @@ class WholeBodyController {
   std::array<ContactMode, 2> mode_{ContactMode::flat, ContactMode::flat};
   std::array<bool, 2> anchored_{false, false};
   std::array<dynamics::Transform, 2> anchor_;  ///< sole pose when the foot became flat
-  std::array<int, 2> knee_{0, 0};
+  std::array<int, 2> knee_{0, 0}, hip_pitch_{0, 0}, ankle_pitch_{0, 0};
   std::array<int, 2> toe_frame_{0, 0};
   int pelvis_frame_ = 0, chest_frame_ = 0;
   Eigen::VectorXd joint_acc_, joint_w_, vdot_p_;
