@@ -470,6 +470,14 @@ const WbcSolution& WholeBodyQp::solve() {
     sol_.iterations = r.iterations;
     if (r.status == miqp::Status::solved && all_finite(r.x)) {
       warm_.assign(r.active_set.inequalities.begin(), r.active_set.inequalities.end());
+      // The bounds of points without contact never need to be in a working set (their ρ sit at
+      // zero in the unconstrained minimum already): keeping them would only make the next
+      // tick add them back one by one.
+      const int E = settings_.friction.edges;
+      std::erase_if(warm_, [&](int row) {
+        const int k = row - 2 * nj_;
+        return k >= 0 && !sol_.point_active[static_cast<std::size_t>(k / E)];
+      });
       has_warm_ = true;
       map_back(r.x);
       sol_.status = WbcStatus::solved;
