@@ -808,7 +808,7 @@ void centroidal(const Model& model, Data& data, const Eigen::Ref<const Eigen::Ve
   check_qv(model, q, v);
   centroidal_map(model, data, q);
   const double mass = data.Ycrb[0].mass;
-  data.hg = data.Ag * v;
+  data.hg.noalias() = data.Ag * v;  // noalias: no heap temporary per call
   data.vcom = data.hg.head<3>() / mass;
   // Bias: ḣ_G at v̇ = 0 (no gravity), the sum of the body momentum rates I a + v x* I v with
   // the velocity-product accelerations. Moving the reference point along the CoM adds nothing

@@ -88,6 +88,7 @@ WholeBodyQp::WholeBodyQp(const dynamics::Model& model, const WbcQpSettings& sett
   Q_ = Eigen::MatrixXd::Identity(nv_, nv_);
   N_ = Eigen::MatrixXd::Identity(nv_, nv_);
   qr_work_ = Eigen::VectorXd::Zero(nv_);
+  scratch_ = Eigen::VectorXd::Zero(nv_);
 
   H_ = Eigen::MatrixXd::Zero(n_, n_);
   g_ = Eigen::VectorXd::Zero(n_);
@@ -238,7 +239,9 @@ void WholeBodyQp::add_frame_task(int frame, const Eigen::Ref<const Eigen::Matrix
 
 void WholeBodyQp::add_frame_task(int frame, const Eigen::Matrix<double, 6, 1>& acceleration,
                                  const Eigen::Matrix<double, 6, 1>& weight, double base_scale) {
-  add_frame_task(frame, Eigen::Matrix<double, 6, 6>::Identity(), acceleration, weight, base_scale);
+  // An lvalue, so that the Ref parameter binds without a temporary (no allocation).
+  static const Eigen::Matrix<double, 6, 6> identity = Eigen::Matrix<double, 6, 6>::Identity();
+  add_frame_task(frame, identity, acceleration, weight, base_scale);
 }
 
 void WholeBodyQp::set_joint_task(const Eigen::Ref<const Eigen::VectorXd>& acceleration,
@@ -346,7 +349,8 @@ void WholeBodyQp::build_hessian() {
     // lies in the null space of J_task and leaves the higher tasks' rows alone.
     compute_null_space();
     Hvv.triangularView<Eigen::Lower>() += settings_.privileged_weight * N_;
-    gv.noalias() -= settings_.privileged_weight * (N_ * vdot_p_);
+    scratch_.noalias() = N_ * vdot_p_;
+    gv -= settings_.privileged_weight * scratch_;
   }
   Hvv.triangularView<Eigen::StrictlyUpper>() = Hvv.transpose();
   H_.bottomRightCorner(nrho_, nrho_).diagonal().setConstant(settings_.rho_weight);

@@ -214,7 +214,7 @@ class WholeBodyQp {
   int jt_rank_ = 0;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::MatrixXd Q_, N_;
-  Eigen::VectorXd qr_work_;
+  Eigen::VectorXd qr_work_, scratch_;
 
   // QP data.
   Eigen::MatrixXd H_, A_eq_, A_in_, G_;
