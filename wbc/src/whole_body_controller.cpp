@@ -235,9 +235,7 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
                mine ? frac : 0.0,
                other,
                other ? frac : 0.0,
-               info_.touchdown && mode_[static_cast<std::size_t>(f)] != ContactMode::none &&
-                   legs_[static_cast<std::size_t>(f)].state() != LegState::straight &&
-                   legs_[static_cast<std::size_t>(f)].state() != LegState::collapsed};
+               info_.touchdown && side == swing_side_};  // the foot that just landed
     legs_[static_cast<std::size_t>(f)].update(p);
     info_.leg[static_cast<std::size_t>(f)] = legs_[static_cast<std::size_t>(f)].state();
     info_.contact[static_cast<std::size_t>(f)] = mode_[static_cast<std::size_t>(f)];
