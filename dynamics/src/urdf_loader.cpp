@@ -10,13 +10,12 @@
 #include <stdexcept>
 
 #include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::dynamics {
 namespace {
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw std::invalid_argument(source + ": " + what);
-}
+using miqp::fail;
 
 Transform to_transform(const urdf::Pose& pose) {
   double x = 0, y = 0, z = 0, w = 1;

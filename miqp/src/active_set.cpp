@@ -21,6 +21,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "fmpc/miqp/refuse.hpp"
+
 namespace fmpc::miqp {
 namespace {
 
@@ -28,10 +30,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string dims(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);
-}
-
-[[noreturn]] void fail(std::string_view where, const std::string& what) {
-  throw std::invalid_argument(std::string(where) + ": " + what);
 }
 
 template <typename Derived>

@@ -16,18 +16,9 @@
 #include <vector>
 
 #include "bnb_impl.hpp"
+#include "fmpc/miqp/refuse.hpp"
 
 namespace fmpc::miqp {
-namespace {
-
-[[noreturn]] void refuse(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
-
 using detail::Clock;
 using detail::kIntegerBoundCap;
 using detail::seconds_since;

@@ -5,13 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "fmpc/miqp/refuse.hpp"
+
 namespace fmpc::miqp {
 namespace {
-
-[[noreturn]] void refuse(const std::string& field, const std::string& expected,
-                         const std::string& got) {
-  throw std::invalid_argument(field + ": expected " + expected + ", got " + got);
-}
 
 std::string dims(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);

@@ -4,13 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "fmpc/miqp/refuse.hpp"
+
 namespace fmpc::wbc {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
-}
+using miqp::fail;
 
 void require_positive(const char* field, const Eigen::Vector2d& v, bool allow_zero) {
   for (int k = 0; k < 2; ++k) {
