@@ -1,4 +1,4 @@
-# 4 steps of 0.2 m straight ahead, feet 0.25 m apart (issue 4 figure).
+# 4 steps of 0.2 m straight ahead, feet 0.25 m apart: the walk of the plan-icp figures.
 # Written by save_plan from dynamics::straight_walking(4, 0.2, 0.25).
 # Default timing: swing 0.6 s, transfer 0.2 s, final transfer 0.2 s, left foot first.
 initial_left: {position: [0.0, 0.125, 0.0], yaw: 0.0}

@@ -1,4 +1,5 @@
-# 8 steps of 0.2 m, turning 0.2 rad per step, feet 0.25 m apart (issue 4 figure).
+# 8 steps of 0.2 m, turning 0.2 rad per step, feet 0.25 m apart: the walk of the plan-icp
+# figures.
 # Written by save_plan from dynamics::turning_walking(8, 0.2, 0.25, 0.2).
 # Default timing: swing 0.6 s, transfer 0.2 s, final transfer 0.2 s, left foot first.
 initial_left: {position: [0.0, 0.125, 0.0], yaw: 0.0}

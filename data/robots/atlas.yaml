@@ -1,6 +1,7 @@
-# Atlas-like reduced-order description (issue 4). SI units, foot frame x forward, y left,
-# origin at the ankle projected on the sole. Reach limits are for the next step relative to,
-# and in the frame of, the stance foot, for a left step (a right step mirrors y).
+# Atlas-like reduced-order description, the numbers of dynamics::atlas_like(). SI units, foot
+# frame x forward, y left, origin at the ankle projected on the sole. Reach limits are for the
+# next step relative to, and in the frame of, the stance foot, for a left step (a right step
+# mirrors y).
 name: atlas
 mass: 156.0               # kg
 com_height: 0.95          # m, nominal CoM height above the sole
