@@ -94,13 +94,6 @@ fd::GaitTiming read_timing(YamlMap& m) {
   return g;
 }
 
-int read_count(YamlMap& m, const std::string& key) {
-  const double v = m.positive(key);
-  if (v != std::floor(v))
-    m.fail(m.node()[key], m.path(key), "expected a whole number, got " + std::to_string(v));
-  return static_cast<int>(v);
-}
-
 }  // namespace
 
 std::string resolve_config_path(const std::string& path, const std::string& base_dir) {
@@ -147,11 +140,11 @@ fd::FootstepPlan read_plan(YamlMap& root, const std::string& key, const std::str
       const fd::GaitTiming timing = read_timing(m);
       const double width = m.positive("step_width");
       if (g == "straight_walking") {
-        plan = fd::straight_walking(read_count(m, "steps"), m.number("step_length"), width, timing);
+        plan = fd::straight_walking(m.count("steps"), m.number("step_length"), width, timing);
       } else if (g == "stepping_in_place") {
-        plan = fd::stepping_in_place(read_count(m, "steps"), width, timing);
+        plan = fd::stepping_in_place(m.count("steps"), width, timing);
       } else if (g == "turning_walking") {
-        plan = fd::turning_walking(read_count(m, "steps"), m.number("step_length"), width,
+        plan = fd::turning_walking(m.count("steps"), m.number("step_length"), width,
                                    m.number("yaw_per_step"), timing);
       } else {
         const YAML::Node h = m.sequence("heights");

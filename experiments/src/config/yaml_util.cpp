@@ -156,6 +156,13 @@ double YamlMap::positive(const std::string& name) {
   return v;
 }
 
+int YamlMap::count(const std::string& name) {
+  const double v = positive(name);
+  if (v != std::floor(v))
+    fail(node_[name], path(name), "expected a whole number, got " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 double YamlMap::non_negative(const std::string& name) {
   const YAML::Node n = required(name);
   const double v = yaml_number(n, file_, path(name));

@@ -56,6 +56,8 @@ class YamlMap {
   double number_or(const std::string& name, double fallback);
   /// A finite number > 0.
   double positive(const std::string& name);
+  /// A whole number > 0 (a count: steps, iterations).
+  int count(const std::string& name);
   /// A finite number >= 0.
   double non_negative(const std::string& name);
   /// A finite number >= 0, or `fallback` when absent.
