@@ -9,11 +9,9 @@ target_include_directories(fmpc_experiments PUBLIC $<BUILD_INTERFACE:${CMAKE_CUR
 target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
                                               fmpc_sim fmpc_mpc fmpc_wbc
                                               nlohmann_json::nlohmann_json yaml-cpp)
-# `fmpc plan-icp`, `fmpc timing`, `fmpc sim`, `fmpc figures`, `fmpc compare` and `fmpc demo` run
-# plot scripts (and read data/) from the source tree.
-set_property(SOURCE src/cli/cmd_plan_icp.cpp src/cli/cmd_timing.cpp src/cli/cmd_sim.cpp
-                    src/cli/cmd_figures.cpp src/cli/cmd_compare.cpp src/cli/cmd_demo.cpp APPEND
-             PROPERTY COMPILE_DEFINITIONS
+# The commands that draw figures run plot scripts (and read data/) from the source tree; they
+# find it through scripts_dir() (process.hpp).
+set_property(SOURCE src/cli/process.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              FMPC_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 fmpc_project_target(fmpc_experiments)
 # MuJoCo and DART live in their own library (experiments/peers/).

@@ -22,10 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
-
 const char* kCompareUsage =
     "usage: fmpc compare CONFIG.yaml --out DIR\n"
     "Runs every controller of CONFIG.yaml (each an `fmpc sim` config, e.g. the MPC and the ICP\n"
@@ -195,7 +191,7 @@ int cmd_compare(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   }
   md.close();
   const int rc =
-      run_process({"/usr/bin/python3", std::string(FMPC_SCRIPTS_DIR) + "/plot_push_polar.py",
+      run_process({"/usr/bin/python3", (scripts_dir() / "plot_push_polar.py").string(),
                    (out_dir / "compare.csv").string(), (out_dir / "max_push").string(), "--angle",
                    "direction_deg", "--radius", "max_push_n", "--series", "controller", "--panels",
                    "", "--title", "largest recoverable push [N]"},

@@ -9,10 +9,7 @@
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/demo.hpp"
-
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
+#include "fmpc/experiments/process.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -48,7 +45,7 @@ int cmd_demo(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   int rc = run_solver_demo(out);
   if (args.has("solvers-only")) return rc;
   const fs::path dir = args.get("out", "fmpc_demo");
-  const fs::path data = fs::path(FMPC_SCRIPTS_DIR).parent_path() / "data";
+  const fs::path data = scripts_dir().parent_path() / "data";
   out << "\n== fmpc compare " << (data / "compare/demo_small.yaml").string() << "\n";
   const int rc_compare = cmd_compare(
       {(data / "compare/demo_small.yaml").string(), "--out", (dir / "compare").string()}, out, err);

@@ -19,10 +19,6 @@
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/process.hpp"
 
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
-
 namespace fmpc::experiments {
 namespace {
 
@@ -159,7 +155,7 @@ int cmd_figures(const CommandArgs& args, std::ostream& out, std::ostream& err) {
     return 0;
   }
   a.parse(args);
-  const std::string scripts = FMPC_SCRIPTS_DIR;
+  const std::string scripts = scripts_dir().string();
   const std::string data = (fs::path(scripts).parent_path() / "data").string();
   const std::vector<Figure> all = figure_set(data, scripts);
   if (a.has("list")) {

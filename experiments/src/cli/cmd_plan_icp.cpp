@@ -18,10 +18,6 @@
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/process.hpp"
 
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
-
 namespace fmpc::experiments {
 namespace {
 
@@ -119,7 +115,7 @@ void write_footsteps(const fd::FootstepPlan& plan, const fd::IcpPlanner& planner
 
 // Draws DIR/plan_icp.{png,svg}; returns an empty string or the reason it could not.
 std::string draw(const std::string& python, const fs::path& dir) {
-  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_icp.py", dir, "plan_icp");
+  return run_plot_script(python, (scripts_dir() / "plot_icp.py").string(), dir, "plan_icp");
 }
 
 }  // namespace

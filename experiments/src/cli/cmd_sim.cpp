@@ -20,10 +20,6 @@
 
 #include "fmpc/experiments/rigid_sim_run.hpp"
 
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
-
 namespace fmpc::experiments {
 namespace {
 
@@ -67,7 +63,7 @@ Args sim_args() {
 
 // Draws DIR/sim.{png,svg}; returns "" or the reason it could not.
 std::string draw(const std::string& python, const fs::path& dir) {
-  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_sim.py", dir, "sim");
+  return run_plot_script(python, (scripts_dir() / "plot_sim.py").string(), dir, "sim");
 }
 
 nlohmann::json meta_json(const ClosedLoopConfig& c, const std::string& file) {

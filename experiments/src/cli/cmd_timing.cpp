@@ -24,10 +24,6 @@
 #include "fmpc/experiments/process.hpp"
 #include "fmpc/wbc/step_timing.hpp"
 
-#ifndef FMPC_SCRIPTS_DIR
-#define FMPC_SCRIPTS_DIR "scripts"
-#endif
-
 namespace fmpc::experiments {
 namespace {
 
@@ -94,7 +90,7 @@ std::vector<double> parse_bends(const std::string& list, double min_bend) {
 }
 
 std::string draw(const std::string& python, const fs::path& dir) {
-  return run_plot_script(python, std::string(FMPC_SCRIPTS_DIR) + "/plot_timing.py", dir, "timing");
+  return run_plot_script(python, (scripts_dir() / "plot_timing.py").string(), dir, "timing");
 }
 
 // The six durations around a touchdown: this step's transfer and swing, the next transfer.

@@ -57,4 +57,6 @@ std::string run_plot_script(const std::string& python, const std::string& script
   return "";
 }
 
+std::filesystem::path scripts_dir() { return FMPC_SCRIPTS_DIR; }
+
 }  // namespace fmpc::experiments

@@ -20,4 +20,8 @@ int run_process(const std::vector<std::string>& argv, const std::string& log);
 std::string run_plot_script(const std::string& python, const std::string& script,
                             const std::filesystem::path& dir, const std::string& stem);
 
+/// The source tree's scripts/ folder (the figure scripts; its parent holds data/), fixed when the
+/// library is built.
+std::filesystem::path scripts_dir();
+
 }  // namespace fmpc::experiments
