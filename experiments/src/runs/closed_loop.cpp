@@ -16,6 +16,7 @@
 #include "fmpc/experiments/bisection.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 
 #include "fmpc/experiments/mpc_config.hpp"
@@ -48,13 +49,6 @@ nlohmann::json vec_json(const Eigen::Vector3d& v) {
 
 // ------------------------------------------------------------------------------ config parsing
 
-int read_count(YamlMap& m, const std::string& key) {
-  const double v = m.positive(key);
-  if (v != std::floor(v))
-    m.fail(m.node()[key], m.path(key), "expected a whole number, got " + std::to_string(v));
-  return static_cast<int>(v);
-}
-
 void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (!root.has("controller")) return;
   YamlMap m = root.map("controller");
@@ -77,7 +71,7 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
                                     : (s == "simple" ? wbc::StepAdjustmentMode::simple
                                                      : wbc::StepAdjustmentMode::plan_inversion);
   }
-  if (m.has("adjusted_steps")) o.adjusted_steps = read_count(m, "adjusted_steps");
+  if (m.has("adjusted_steps")) o.adjusted_steps = m.count("adjusted_steps");
   if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
   if (m.has("min_swing_time")) o.min_swing_time = m.positive("min_swing_time");
   if (m.has("use_slack")) o.use_slack = m.choice("use_slack", {"true", "false"}) == "true";
@@ -94,7 +88,7 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
     o.descent.gain = d.number_or("gain", o.descent.gain);
     o.descent.fd_step = d.has("fd_step") ? d.positive("fd_step") : o.descent.fd_step;
     if (d.has("iterations_per_tick"))
-      o.descent.iterations_per_tick = read_count(d, "iterations_per_tick");
+      o.descent.iterations_per_tick = d.count("iterations_per_tick");
     d.finish();
   }
   m.finish();
@@ -125,66 +119,6 @@ void read_simulator(YamlMap& root, ClosedLoopConfig& c) {
   m.finish();
 }
 
-// A push's start: a time, or {step: i, at: mid_swing | swing_start | transfer_start, offset}.
-void read_pushes(YamlMap& root, ClosedLoopConfig& c) {
-  if (!root.has("pushes")) return;
-  const YAML::Node seq = root.sequence("pushes");
-  for (std::size_t i = 0; i < seq.size(); ++i) {
-    YamlMap m(seq[i], root.file(), root.path("pushes", i));
-    sim::Push p;
-    const double duration = m.has("duration") ? m.positive("duration") : 0.1;
-    double start = 0.0;
-    if (m.has("step")) {
-      const int k = static_cast<int>(m.non_negative("step"));
-      if (k < 0 || static_cast<std::size_t>(k) >= c.plan.steps.size())
-        m.fail(m.node()["step"], m.path("step"),
-               "expected a step index below " + std::to_string(c.plan.steps.size()) + ", got " +
-                   std::to_string(k));
-      const std::string at = m.has("at")
-                                 ? m.choice("at", {"mid_swing", "swing_start", "transfer_start"})
-                                 : "mid_swing";
-      start = push_start_time(c.plan, static_cast<std::size_t>(k), at) + m.number_or("offset", 0.0);
-    } else {
-      start = m.number("start");
-    }
-    if (m.has("force")) {
-      p = sim::Push{m.vector2("force"), start, duration};
-    } else {
-      p = sim::Push::from_polar(m.non_negative("magnitude"),
-                                m.number("direction_deg") * std::numbers::pi / 180.0, start,
-                                duration);
-    }
-    m.finish();
-    c.pushes.push_back(p);
-  }
-}
-
-void read_terrain(YamlMap& root, ClosedLoopConfig& c) {
-  if (!root.has("terrain")) return;
-  YamlMap m = root.map("terrain");
-  const std::string type = m.choice("type", {"flat", "cinder_blocks"});
-  if (type == "flat") {
-    c.terrain = reachability::flat_ground(m.number_or("x_min", -2.0), m.number_or("x_max", 10.0),
-                                          m.number_or("y_min", -2.0), m.number_or("y_max", 2.0),
-                                          m.number_or("z", 0.0));
-  } else {
-    reachability::CinderBlockSpec s;
-    s.x_start = m.number_or("x_start", s.x_start);
-    s.approach = m.non_negative_or("approach", s.approach);
-    if (m.has("block_length")) s.block_length = m.positive("block_length");
-    if (m.has("height_changes")) {
-      const YAML::Node h = m.sequence("height_changes");
-      s.height_changes.clear();
-      for (std::size_t i = 0; i < h.size(); ++i)
-        s.height_changes.push_back(yaml_number(h[i], m.file(), m.path("height_changes", i)));
-    }
-    s.y_min = m.number_or("y_min", s.y_min);
-    s.y_max = m.number_or("y_max", s.y_max);
-    c.terrain = reachability::cinder_blocks(s);
-  }
-  m.finish();
-}
-
 }  // namespace
 
 double push_start_time(const dynamics::FootstepPlan& plan, std::size_t step,
@@ -201,10 +135,6 @@ double push_start_time(const dynamics::FootstepPlan& plan, std::size_t step,
   }
   throw std::invalid_argument("push at: expected mid_swing, swing_start or transfer_start, got " +
                               at);
-}
-
-std::string to_string(SimulatorKind kind) {
-  return kind == SimulatorKind::reduced ? "reduced" : "rigid_body";
 }
 
 void ClosedLoopConfig::validate() const {
@@ -263,8 +193,9 @@ ClosedLoopConfig parse_closed_loop_config(const YAML::Node& doc, const std::stri
   c.plan = read_plan(root, "plan", base.string());
   read_controller(root, c);
   read_simulator(root, c);
-  read_pushes(root, c);
-  read_terrain(root, c);
+  for (const PushConfig& p : read_pushes(root, &c.plan, SimulatorKind::reduced))
+    c.pushes.push_back(p.reduced());
+  if (root.has("terrain")) c.terrain = read_terrain(root, SimulatorKind::reduced).footholds();
   root.finish();
   try {
     c.validate();

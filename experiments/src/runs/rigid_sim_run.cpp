@@ -10,6 +10,7 @@
 
 #include "fmpc/dynamics/rigid_body.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
 
@@ -52,35 +53,6 @@ void read_contact(YamlMap& root, RigidSimRunConfig& c) {
     p.validate();
   } catch (const std::invalid_argument& e) {
     m.fail(m.node(), "contact", e.what());
-  }
-  m.finish();
-}
-
-void read_terrain(YamlMap& root, RigidSimRunConfig& c) {
-  if (!root.has("terrain")) return;
-  YamlMap m = root.map("terrain");
-  c.terrain_type = m.choice("type", {"flat", "stairs", "cinder_blocks"});
-  try {
-    if (c.terrain_type == "flat") {
-      c.terrain = sim::ContactTerrain::flat(m.number_or("z", 0.0));
-    } else if (c.terrain_type == "stairs") {
-      reachability::StairsSpec s;
-      s.x_start = m.number_or("x_start", s.x_start);
-      if (m.has("tread")) s.tread = m.positive("tread");
-      if (m.has("rise")) s.rise = m.positive("rise");
-      if (m.has("steps_up")) s.steps_up = static_cast<int>(m.non_negative("steps_up"));
-      if (m.has("steps_down")) s.steps_down = static_cast<int>(m.non_negative("steps_down"));
-      c.terrain = sim::ContactTerrain::stairs(s);
-    } else {
-      reachability::CinderBlockSpec s;
-      s.x_start = m.number_or("x_start", s.x_start);
-      if (m.has("block_length")) s.block_length = m.positive("block_length");
-      c.terrain = sim::ContactTerrain::cinder_blocks(s);
-    }
-  } catch (const ConfigError&) {
-    throw;
-  } catch (const std::invalid_argument& e) {
-    m.fail(m.node(), root.path("terrain"), e.what());
   }
   m.finish();
 }
@@ -154,29 +126,6 @@ void read_limits_and_events(YamlMap& root, RigidSimRunConfig& c, const dynamics:
   }
 }
 
-void read_pushes(YamlMap& root, RigidSimRunConfig& c) {
-  if (!root.has("pushes")) return;
-  const YAML::Node seq = root.sequence("pushes");
-  for (std::size_t i = 0; i < seq.size(); ++i) {
-    YamlMap m(seq[i], root.file(), root.path("pushes", i));
-    sim::WrenchPush p;
-    p.start = m.non_negative("start");
-    p.duration = m.positive("duration");
-    if (m.has("magnitude")) {
-      const double mag = m.non_negative("magnitude");
-      const Eigen::Vector3d dir = m.vector3("direction");
-      if (!(dir.norm() > 0.0))
-        m.fail(m.node()["direction"], m.path("direction"), "expected a non-zero vector, got 0");
-      p.force = mag * dir.normalized();
-    } else if (m.has("force")) {
-      p.force = m.vector3("force");
-    }
-    if (m.has("torque")) p.torque = m.vector3("torque");
-    m.finish();
-    c.pushes.push_back(p);
-  }
-}
-
 double joint_gain_lookup(const RigidSimRunConfig& c, const std::string& joint, bool kp) {
   std::size_t best = 0;
   double value = kp ? c.kp : c.kd;
@@ -206,10 +155,14 @@ RigidSimRunConfig parse_rigid_sim_config(const std::string& text, const std::str
   c.duration = root.positive("duration");
   read_simulator(root, c);
   read_contact(root, c);
-  read_terrain(root, c);
+  if (root.has("terrain")) {
+    c.terrain_config = read_terrain(root, SimulatorKind::rigid_body);
+    c.terrain = c.terrain_config.solids();
+  }
   read_initial(root, c);
   read_controller(root, c);
-  read_pushes(root, c);
+  for (const PushConfig& p : read_pushes(root, nullptr, SimulatorKind::rigid_body))
+    c.pushes.push_back(p.wrench());
   // Joint names and torque limits need the model.
   dynamics::Model model;
   try {

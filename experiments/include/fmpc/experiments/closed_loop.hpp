@@ -22,17 +22,13 @@
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
 #include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/mpc/walking_controller.hpp"
 #include "fmpc/reachability/terrain.hpp"
 #include "fmpc/sim/reduced_sim.hpp"
 #include "fmpc/wbc/icp_controller.hpp"
 
 namespace fmpc::experiments {
-
-/// Which simulator a run uses.
-enum class SimulatorKind { reduced, rigid_body };
-/// "reduced" or "rigid_body".
-std::string to_string(SimulatorKind kind);
 
 /// The options of one of the walking controllers: the chapter 3 ICP feedback controller
 /// (`controller: {type: icp}`) or the chapter 2 MPC (`controller: {type: mpc}`).

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
 #include "fmpc/sim/rigid_sim.hpp"
 
@@ -28,9 +29,9 @@ struct RigidSimRunConfig {
   double duration = 2.0;           ///< simulated time [s]
   double control_dt = 0.001;       ///< control tick (1 kHz): PD update and CVODE restart [s]
   sim::RigidSimSettings sim;
-  bool toe_contacts = false;  ///< add the toe points to the four sole corners of each foot
-  std::string terrain_type = "flat";
-  sim::ContactTerrain terrain = sim::ContactTerrain::flat();
+  bool toe_contacts = false;     ///< add the toe points to the four sole corners of each foot
+  TerrainConfig terrain_config;  ///< the `terrain:` block as read (sim_inputs.hpp)
+  sim::ContactTerrain terrain = sim::ContactTerrain::flat();  ///< its solids
   /// Initial state: joint angles by name (others 0), base yaw-pitch-roll free (identity),
   /// lowest contact point `sole_clearance` above the ground (0: placed at the static
   /// penetration of its share of the weight), base linear velocity (world).
