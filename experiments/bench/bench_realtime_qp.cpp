@@ -90,16 +90,18 @@ void report(benchmark::State& state, long solves, long failures, long iterations
   state.counters["active"] = solves ? static_cast<double>(active) / solves : 0.0;
 }
 
-void BM_ActiveSetHot(benchmark::State& state) {
+// The timed loop of both active-set benchmarks: a new gradient before each solve, the solve
+// warm-started from the previous active set (hot, after one nominal solve) or from scratch.
+void run_active_set(benchmark::State& state, bool hot) {
   const RealtimeQp& p = qp_for(static_cast<int>(state.range(0)));
   ActiveSetQp qp;
   qp.setup(p.H, p.g, p.A_eq, p.b_eq, p.A_in, p.b_in);
-  if (qp.solve().status != Status::solved) state.SkipWithError("nominal QP not solved");
+  if (hot && qp.solve().status != Status::solved) state.SkipWithError("nominal QP not solved");
   std::size_t k = 0;
   long solves = 0, failures = 0, iterations = 0, active = 0;
   for (auto _ : state) {
     qp.update_g(p.perturbed_g[k]);
-    const auto& r = qp.solve_hot();
+    const auto& r = hot ? qp.solve_hot() : qp.solve();
     benchmark::DoNotOptimize(r.x.data());
     k = (k + 1) % p.perturbed_g.size();
     ++solves;
@@ -110,24 +112,9 @@ void BM_ActiveSetHot(benchmark::State& state) {
   report(state, solves, failures, iterations, active);
 }
 
-void BM_ActiveSetCold(benchmark::State& state) {
-  const RealtimeQp& p = qp_for(static_cast<int>(state.range(0)));
-  ActiveSetQp qp;
-  qp.setup(p.H, p.g, p.A_eq, p.b_eq, p.A_in, p.b_in);
-  std::size_t k = 0;
-  long solves = 0, failures = 0, iterations = 0, active = 0;
-  for (auto _ : state) {
-    qp.update_g(p.perturbed_g[k]);
-    const auto& r = qp.solve();
-    benchmark::DoNotOptimize(r.x.data());
-    k = (k + 1) % p.perturbed_g.size();
-    ++solves;
-    failures += r.status != Status::solved;
-    iterations += r.iterations;
-    active += static_cast<long>(r.active_set.inequalities.size());
-  }
-  report(state, solves, failures, iterations, active);
-}
+void BM_ActiveSetHot(benchmark::State& state) { run_active_set(state, true); }
+
+void BM_ActiveSetCold(benchmark::State& state) { run_active_set(state, false); }
 
 void BM_IpmDense(benchmark::State& state) {
   const RealtimeQp& p = qp_for(static_cast<int>(state.range(0)));
