@@ -72,6 +72,25 @@ OmegaTrajectory OmegaTrajectory::from_height_plan(const ComHeightPlan& heights, 
   return OmegaTrajectory(alpha2, t_begin, t_end, heights.knot_times(), settings);
 }
 
+OmegaTrajectory plan_omega_trajectory(const ComHeightPlan& heights, double t_end, double gravity,
+                                      const OmegaSettings& settings) {
+  const int n = std::max(1, static_cast<int>(std::ceil(t_end / settings.sample_dt)));
+  const double h = t_end / n;
+  std::vector<double> knots;
+  for (double b : heights.knot_times()) {
+    const double k = std::round(b / h);
+    if (std::abs(b - k * h) < 1e-9) b = k * h;
+    if (b > 1e-9 && b < t_end - 1e-9) knots.push_back(b);
+  }
+  const ComHeightPlan plan = heights;
+  auto alpha2 = [plan, gravity](double t) {
+    const HeightSample com = plan.com(t);
+    const HeightSample ecmp = plan.support(t);
+    return (com.zdd + gravity) / (com.z - ecmp.z);  // alpha^2 of eq. 2.11
+  };
+  return OmegaTrajectory(alpha2, 0.0, t_end, knots, settings);
+}
+
 double OmegaTrajectory::omega(double t) const {
   t = std::clamp(t, t_begin_, t_end_);
   const std::size_t n = omega_.size() - 1;

@@ -66,28 +66,6 @@ void quintic_step(Eigen::Vector2d& p, Eigen::Vector2d& v, Eigen::Vector2d& a,
   a = a1;
 }
 
-// omega(t) of the height plan (2.11 integrated backward, dynamics::OmegaTrajectory). Knots that
-// fall within rounding of one of its sample times are put exactly on it: the CVODE wrapper
-// restarts at a knot and then fails to reach a sample 1e-16 s further on.
-dynamics::OmegaTrajectory omega_for(const dynamics::ComHeightPlan& heights, double t_end) {
-  const dynamics::OmegaSettings settings;
-  const int n = std::max(1, static_cast<int>(std::ceil(t_end / settings.sample_dt)));
-  const double h = t_end / n;
-  std::vector<double> knots;
-  for (double b : heights.knot_times()) {
-    const double k = std::round(b / h);
-    if (std::abs(b - k * h) < 1e-9) b = k * h;
-    // a knot at (or within rounding of) either end is no breakpoint at all
-    if (b > 1e-9 && b < t_end - 1e-9) knots.push_back(b);
-  }
-  const auto alpha2 = [heights](double t) {
-    const dynamics::HeightSample com = heights.com(t);
-    const dynamics::HeightSample ecmp = heights.support(t);
-    return (com.zdd + dynamics::kGravity) / (com.z - ecmp.z);  // alpha^2 of 2.11
-  };
-  return dynamics::OmegaTrajectory(alpha2, 0.0, t_end, knots, settings);
-}
-
 }  // namespace
 
 Push Push::from_polar(double magnitude, double direction, double start, double duration) {
@@ -166,7 +144,7 @@ ReducedSimulator::ReducedSimulator(const dynamics::RobotDescription& robot,
       pushes_(std::move(pushes)),
       terrain_(std::move(terrain)),
       heights_(dynamics::ComHeightPlan::from_plan(plan, robot.com_height)),
-      omega_(omega_for(heights_, plan.duration())),
+      omega_(dynamics::plan_omega_trajectory(heights_, plan.duration())),
       support_(both_feet(robot, plan.initial_left, plan.initial_right)),
       support_expanded_(support_) {
   for (const Push& p : pushes_) p.validate();

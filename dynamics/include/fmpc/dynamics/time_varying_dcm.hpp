@@ -60,6 +60,14 @@ class OmegaTrajectory {
   long rhs_calls_ = 0;
 };
 
+/// omega(t) on [0, t_end] for a walking plan's CoM height plan (eCMP at the support height,
+/// alpha as in 2.11), as the reduced-order simulator and the MPC controller both use it: knots of
+/// the height plan within rounding of a sample time are moved onto it (CVODE restarts at a knot
+/// and could not reach a sample 1e-16 s further on) and knots at either end are dropped.
+OmegaTrajectory plan_omega_trajectory(const ComHeightPlan& heights, double t_end,
+                                      double gravity = kGravity,
+                                      const OmegaSettings& settings = {});
+
 /// omega_k, omega'_k and D_k = omega_k - omega'_k/omega_k at t_k = t0 + k dt, k = 0..N.
 struct OmegaSamples {
   double t0 = 0.0;
