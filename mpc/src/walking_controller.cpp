@@ -8,10 +8,22 @@
 #include <limits>
 #include <stdexcept>
 
+#include "fmpc/dynamics/com_height.hpp"
+#include "fmpc/mpc/angular_momentum.hpp"
+
 namespace fmpc::mpc {
+
+std::string to_string(OmegaMode mode) {
+  return mode == OmegaMode::constant ? "constant" : "time_varying";
+}
 
 void MpcControllerOptions::validate() const {
   settings.validate();
+  if (!std::isfinite(cmp_margin))
+    throw std::invalid_argument(
+        "cmp_margin: expected a finite distance (negative: the robot's), "
+        "got " +
+        std::to_string(cmp_margin));
   if (!(region_margin >= 0.0) || !std::isfinite(region_margin))
     throw std::invalid_argument("region_margin: expected a finite distance >= 0, got " +
                                 std::to_string(region_margin));
@@ -43,8 +55,19 @@ void MpcWalkingController::reset(const dynamics::ControllerContext& context) {
           {i, terrain_->regions()[static_cast<std::size_t>(*r)].footprint, options_.region_margin});
     }
   }
+  controller_.reset();
+  omega_.reset();
+  if (options_.omega_mode == OmegaMode::time_varying) {
+    // The same ω(t) as the reduced-order simulator integrates: the nominal plan's CoM height
+    // plan over the terrain (2.11 backward from rest at the end, ERRATA 2.11).
+    omega_ = std::make_unique<dynamics::OmegaTrajectory>(dynamics::plan_omega_trajectory(
+        dynamics::ComHeightPlan::from_plan(context.plan, context.robot.com_height),
+        context.plan.duration()));
+  }
+  robot_ = context.robot;
+  cmp_margin_ = options_.cmp_margin >= 0.0 ? options_.cmp_margin : robot_.cmp_margin;
   controller_ =
-      std::make_unique<RecedingHorizonController>(context.plan, context.robot, s, nullptr);
+      std::make_unique<RecedingHorizonController>(context.plan, context.robot, s, omega_.get());
   phases_ = dynamics::timeline(context.plan);
   cbf_count_ = 0;
   if (!options_.export_cbf_dir.empty())
@@ -66,8 +89,15 @@ dynamics::WalkingCommand MpcWalkingController::tick(const dynamics::WalkingObser
   const std::size_t before = controller_->records().size();
   const ControllerCommand c = controller_->update(obs.time, obs.com, obs.com_velocity);
   dynamics::WalkingCommand cmd;
-  cmd.cop = c.vrp;  // the simulator clips the CoP to the support; the CMP may leave it (2.6.3)
-  cmd.cmp = c.vrp;
+  if (cmp_margin_ > 0.0) {
+    // The CoP on the support, the CMP toward the VRP up to the margin (Figure 2.23, 2.15).
+    const CopCmpSplit split = split_vrp(c.vrp, observed_support(robot_, obs), cmp_margin_);
+    cmd.cop = split.cop;
+    cmd.cmp = split.cmp;
+  } else {
+    cmd.cop = c.vrp;  // the simulator clips the CoP to the support, and the CMP with it
+    cmd.cmp = c.vrp;
+  }
   cmd.dcm_ref = c.dcm_reference;
   cmd.vrp_ref = c.vrp_reference;
   const auto& recs = controller_->records();

@@ -8,7 +8,9 @@ namespace fmpc::mpc {
 namespace {
 
 TEST(MpcWalkingController, TickCommandsTheStepInProgressAndAFiniteVrp) {
-  MpcWalkingController c(MpcControllerOptions{});
+  MpcControllerOptions options;
+  options.cmp_margin = 0.0;  // the CMP on the CoP (loop_test.cpp checks the margin)
+  MpcWalkingController c(options);
   dynamics::ControllerContext ctx;
   ctx.robot = dynamics::escher_like();
   ctx.plan = dynamics::straight_walking(4, 0.3, 0.25);

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "fmpc/dynamics/com_height.hpp"
+#include "fmpc/dynamics/time_varying_dcm.hpp"
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
@@ -206,11 +208,19 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   PlanConfig cfg;
   mpc::MpcProblem mp;
   mpc::MpcInput in;
+  std::optional<fd::ComHeightPlan> heights;
+  std::optional<fd::OmegaTrajectory> omega;
   try {
     cfg = load_config(file);
     in.plan = cfg.plan;
     in.robot = cfg.robot;
     in.time = cfg.time;
+    // ω(t) of the plan's CoM height plan (2.11), as the closed loop's simulator integrates it.
+    heights.emplace(fd::ComHeightPlan::from_plan(cfg.plan, cfg.robot.com_height));
+    if (cfg.mpc.omega_mode == mpc::OmegaMode::time_varying) {
+      omega.emplace(fd::plan_omega_trajectory(*heights, cfg.plan.duration()));
+      in.omega = &*omega;
+    }
     if (cfg.mpc.settings.options.reachability) mpc::check_nominal_reach(in.plan, in.robot);
     // Start on the nominal plan's reverse-time DCM at `time` (at rest at t = 0), plus an offset.
     {
@@ -221,8 +231,9 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
           mpc::build_problem(probe, cfg.mpc.settings.weights, cfg.mpc.settings.options);
       const mpc::MpcSolution nominal = mpc::decode(p0, p0.nominal_point());
       in.dcm = nominal.dcm_reference.col(0) + cfg.dcm_offset;
-      const double w = std::sqrt(dynamics::kGravity / cfg.robot.com_height);
-      in.dcm_velocity = (in.dcm - nominal.vrp_reference.col(0)) * w;
+      // ξ' = D (ξ − y) with D = ω − ω'/ω (2.8); D = ω for a constant ω.
+      const double w0 = p0.omega.omega(0), wd0 = p0.omega.omega_dot(0);
+      in.dcm_velocity = (in.dcm - nominal.vrp_reference.col(0)) * (w0 - wd0 / w0);
     }
     in.step_regions = cfg.mpc.settings.step_regions;
     mp = mpc::build_problem(in, cfg.mpc.settings.weights, cfg.mpc.settings.options);
@@ -259,6 +270,22 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
                  {"steps", window},
                  {"t_end", mp.t0 + mp.samples * mp.dt}};
   j["initial_dcm"] = {in.dcm.x(), in.dcm.y()};
+  j["omega_mode"] = mpc::to_string(cfg.mpc.omega_mode);
+  {
+    // ω_k the MPC used at its samples, and the planned CoM height (and its support) there.
+    json om, zc;
+    std::vector<double> tt, ww, wd, z, zs;
+    for (int k = 0; k <= mp.samples; ++k) {
+      const double t = mp.t0 + k * mp.dt;
+      tt.push_back(t);
+      ww.push_back(mp.omega.omega(k));
+      wd.push_back(mp.omega.omega_dot(k));
+      z.push_back(heights->com(t).z);
+      zs.push_back(heights->support(t).z);
+    }
+    j["omega"] = {{"t", tt}, {"omega", ww}, {"omega_dot", wd}};
+    j["com_height"] = {{"t", tt}, {"z", z}, {"support_z", zs}};
+  }
   j["nominal_steps"] = steps_json(cfg.plan, cfg.robot);
   fd::FootstepPlan optimized = cfg.plan;
   const bool ok = sol.status == miqp::MipStatus::optimal && sol.x.size() > 0;
@@ -294,8 +321,8 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     j["vrp"] = trajectory(sol.times, sol.vrp);
     j["vrp_reference"] = trajectory(sol.times, sol.vrp_reference);
     j["dcm_reference"] = trajectory(sol.times, sol.dcm_reference);
-    // CoM from x' = ω(ξ − x) (2.2), ξ piecewise linear between samples, 20 RK4 substeps.
-    const double om = std::sqrt(dynamics::kGravity / cfg.robot.com_height);
+    // CoM from x' = ω(ξ − x) (2.2, 2.7), ξ piecewise linear between samples, 20 RK4 substeps,
+    // ω linear between the MPC's samples.
     Eigen::Matrix2Xd com(2, sol.dcm.cols());
     // Starts at x = ξ_0: exact at rest (t = 0); for a later start the CoM is not part of the
     // MPC state and this is only the CoM of a start from rest at ξ_0.
@@ -308,11 +335,14 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         auto xi = [&](double a) {
           return ((1.0 - a) * sol.dcm.col(k) + a * sol.dcm.col(k + 1)).eval();
         };
+        const double wk = mp.omega.omega(k), wk1 = mp.omega.omega(k + 1);
+        auto om = [&](double a) { return wk == wk1 ? wk : (1.0 - a) * wk + a * wk1; };
         const double a0 = static_cast<double>(s) / sub, a1 = static_cast<double>(s + 1) / sub;
-        const Eigen::Vector2d k1 = om * (xi(a0) - x);
-        const Eigen::Vector2d k2 = om * (xi(0.5 * (a0 + a1)) - (x + 0.5 * h * k1));
-        const Eigen::Vector2d k3 = om * (xi(0.5 * (a0 + a1)) - (x + 0.5 * h * k2));
-        const Eigen::Vector2d k4 = om * (xi(a1) - (x + h * k3));
+        const double am = 0.5 * (a0 + a1);
+        const Eigen::Vector2d k1 = om(a0) * (xi(a0) - x);
+        const Eigen::Vector2d k2 = om(am) * (xi(am) - (x + 0.5 * h * k1));
+        const Eigen::Vector2d k3 = om(am) * (xi(am) - (x + 0.5 * h * k2));
+        const Eigen::Vector2d k4 = om(a1) * (xi(a1) - (x + h * k3));
         x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
       }
       com.col(k + 1) = x;

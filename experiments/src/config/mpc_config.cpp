@@ -69,6 +69,24 @@ mpc::MpcControllerOptions parse_mpc_controller_options(const YAML::Node& node,
   o.terrain_regions = flag("terrain_regions", o.terrain_regions);
   o.region_margin = m.non_negative_or("region_margin", o.region_margin);
   if (m.has("export_cbf")) o.export_cbf_dir = m.string("export_cbf");
+  if (m.has("omega")) {
+    const std::string v = m.string("omega");
+    if (v == "constant") {
+      o.omega_mode = mpc::OmegaMode::constant;
+    } else if (v == "time_varying") {
+      o.omega_mode = mpc::OmegaMode::time_varying;
+    } else {
+      m.fail(m.node()["omega"], m.path("omega"), "expected constant or time_varying, got " + v);
+    }
+  }
+  if (m.has("cmp_margin")) {
+    const YAML::Node n = m.node()["cmp_margin"];
+    if (n.IsScalar() && n.Scalar() == "robot") {
+      o.cmp_margin = -1.0;
+    } else {
+      o.cmp_margin = m.non_negative("cmp_margin");
+    }
+  }
   m.finish();
   try {
     s.validate();

@@ -324,6 +324,8 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
   s.controller = controller.name();
   s.scenario = config.scenario;
   s.simulator = "reduced";
+  if (const mpc::MpcControllerOptions* o = config.mpc())
+    s.omega_mode = mpc::to_string(o->omega_mode);
   const std::vector<std::string> extras = controller.extra_columns();
   if (options.record_timeseries) {
     res.timeseries.columns = standard_columns();
@@ -465,6 +467,7 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
   j["controller"] = s.controller;
   j["scenario"] = s.scenario;
   j["simulator"] = s.simulator;
+  if (!s.omega_mode.empty()) j["omega_mode"] = s.omega_mode;
   j["model"] =
       s.simulator == "reduced" ? "reduced-order (point-mass time-varying DCM)" : "rigid-body";
   j["fell"] = s.fell;

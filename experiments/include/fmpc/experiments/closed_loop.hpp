@@ -94,7 +94,8 @@ struct StepRecord {
 struct ClosedLoopSummary {
   std::string controller;
   std::string scenario;
-  std::string simulator;  ///< "reduced" (reduced-order model) or "rigid_body"
+  std::string simulator;   ///< "reduced" (reduced-order model) or "rigid_body"
+  std::string omega_mode;  ///< the MPC's ω: "time_varying" or "constant" ("" for other controllers)
   bool fell = false;
   std::optional<double> fall_time_s;
   std::string fall_reason = "none";

@@ -1,0 +1,70 @@
+/// @file angular_momentum.cpp
+/// CoP/CMP split of the MPC's VRP (docs/mpc.md, "Angular momentum in the loop").
+#include "fmpc/mpc/angular_momentum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fmpc/reachability/support.hpp"
+
+namespace fmpc::mpc {
+
+Eigen::Vector2d nearest_point(const reachability::ConvexPolygon& polygon,
+                              const Eigen::Vector2d& p) {
+  if (polygon.contains(p)) return p;
+  const std::vector<Eigen::Vector2d>& v = polygon.vertices();
+  Eigen::Vector2d best = v.front();
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Eigen::Vector2d& a = v[k];
+    const Eigen::Vector2d ab = v[(k + 1) % v.size()] - a;
+    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector2d q = a + u * ab;
+    const double d = (p - q).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = q;
+    }
+  }
+  return best;
+}
+
+CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const reachability::ConvexPolygon& support,
+                      double cmp_margin) {
+  if (!(cmp_margin >= 0.0) || !std::isfinite(cmp_margin)) {
+    throw std::invalid_argument("cmp_margin: expected a finite distance >= 0, got " +
+                                std::to_string(cmp_margin));
+  }
+  if (!vrp.allFinite()) throw std::invalid_argument("vrp: expected a finite point, got NaN/Inf");
+  CopCmpSplit s;
+  s.cop = nearest_point(support, vrp);
+  // The CMP follows the VRP as far as the margin allows (2.9: in x-y the VRP is the CMP); the
+  // offset cmp - cop is the centroidal moment of 2.15's angular part.
+  s.cmp = cmp_margin > 0.0 ? nearest_point(support.expand(cmp_margin), vrp) : s.cop;
+  s.cmp_outside_support = std::max(0.0, support.signed_distance(s.cmp));
+  return s;
+}
+
+reachability::ConvexPolygon observed_support(const dynamics::RobotDescription& r,
+                                             const dynamics::WalkingObservation& obs) {
+  std::vector<reachability::FootContact> contacts;
+  auto add = [&](dynamics::Side side, const dynamics::FootPose& pose) {
+    reachability::FootContact c;
+    c.pose.position = pose.position.head<2>();
+    c.pose.yaw = pose.yaw;
+    c.shape =
+        side == dynamics::Side::left
+            ? reachability::FootShape{r.sole_x_min, r.sole_x_max, r.sole_y_min, r.sole_y_max}
+            : reachability::FootShape{r.sole_x_min, r.sole_x_max, -r.sole_y_max, -r.sole_y_min};
+    contacts.push_back(c);
+  };
+  if (obs.left_contact) add(dynamics::Side::left, obs.left_foot);
+  if (obs.right_contact) add(dynamics::Side::right, obs.right_foot);
+  return reachability::support_polygon(contacts);
+}
+
+}  // namespace fmpc::mpc
