@@ -31,7 +31,10 @@ using detail::KktSystem;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kStepFraction = 0.99;
-constexpr int kStallWindow = 25;          ///< iterations without halving the distance to tolerance
+constexpr int kStallWindow = 25;  ///< iterations without halving the distance to tolerance
+/// Iterations allowed after the equilibrated problem meets the tolerances for the original rows
+/// and columns to meet theirs; then the solve ends almost_solved.
+constexpr int kUnscaledWindow = 10;
 constexpr double kRetryRegFactor = 1e-4;  ///< static regularization of the second attempt, relative
 
 double seconds_since(Clock::time_point t0) {
@@ -147,20 +150,35 @@ struct Ipm::Impl {
   Eigen::VectorXd dx, dz, ds;
   double dtau = 0.0, dkappa = 0.0;
   Eigen::VectorXd dz_aff_w, ds_aff_winv, dvec, wlds, t1, t2, zaug, saug;
+  Eigen::VectorXd abs_px, abs_atz;  // |P̃||x̃| and |Ã|ᵀ|z̃| for the per-column test
 
   // Per-iteration metrics on the unscaled problem.
   struct Metrics {
     double pres = 0, dres = 0, pobj = 0, dobj = 0, gap = 0;
     double pres_ref = 0, dres_ref = 0;
     double xPx = 0, qx = 0, bz = 0;
+    // The same residuals in the equilibrated space (what the iteration itself drives to zero).
+    double spres = 0, sdres = 0, spres_ref = 0, sdres_ref = 0;
   } met;
   double normb = 0, normq = 0;
   double setup_time = 0;
 
   void build(const Problem& problem);
   void compute_residuals();
-  bool converged(double eps_abs, double eps_rel) const;
-  double convergence_ratio() const;
+  /// Largest ratio over the rows of the original problem of |(Ax + s - b)_i| to
+  /// eps_abs + eps_rel · max(|b_i|, |(Ax)_i|), and over its columns of |(Px + Aᵀz + q)_j| to
+  /// eps_abs + eps_rel · max(|q_j|, (|P||x|)_j, (|A|ᵀ|z|)_j) (all unscaled, divided by τ): the
+  /// row test is the bench's feasibility test, the column test a backward error per column.
+  double row_ratio(double eps_abs, double eps_rel);
+  /// max over the ∞-norm tests (residual norm / tolerance, gap included).
+  double global_ratio(double eps_abs, double eps_rel) const;
+  /// The termination test of the original problem: the ∞-norm tests, every row and column
+  /// within its tolerance (row_ratio ≤ 1) and κ ≤ τ.
+  bool converged(double eps_abs, double eps_rel);
+  /// The same test on the equilibrated problem with ∞-norm references (rows of very different
+  /// scales share one tolerance there); passing it alone does not make a solve `solved`.
+  bool converged_scaled(double eps_abs, double eps_rel) const;
+  double convergence_ratio();
   bool primal_infeasible() const;
   bool dual_infeasible() const;
   void initial_point();
@@ -233,13 +251,18 @@ void Ipm::Impl::build(const Problem& problem) {
             settings.dynamic_regularization_delta, settings.max_refinement_steps,
             settings.refinement_reltol,
             /*pick_cheaper=*/settings.kkt == KktBackend::automatic,
-            /*num_bound_rows=*/nub + nlb);
+            /*num_bound_rows=*/nub + nlb,
+            /*supernodal=*/settings.kkt == KktBackend::supernodal
+                ? 1
+                : (settings.kkt == KktBackend::automatic ? 0 : -1));
 
   x.setZero(n);
   z.setZero(M);
   s.setZero(M);
   Px.setZero(n);
   Atz.setZero(n);
+  abs_px.setZero(n);
+  abs_atz.setZero(n);
   rx.setZero(n);
   dx.setZero(n);
   Ax.setZero(M);
@@ -289,29 +312,90 @@ void Ipm::Impl::compute_residuals() {
   met.pres_ref = std::max({normb, nAx / tau, ns / tau});
   met.dres_ref = std::max(
       {normq, scaled_inf_norm(Px, eq.D) / (c * tau), scaled_inf_norm(Atz, eq.D) / (c * tau)});
+  met.spres = rz.lpNorm<Eigen::Infinity>() / tau;
+  met.sdres = rx.lpNorm<Eigen::Infinity>() / tau;
+  met.spres_ref = std::max({b.lpNorm<Eigen::Infinity>(), Ax.lpNorm<Eigen::Infinity>() / tau,
+                            s.lpNorm<Eigen::Infinity>() / tau});
+  met.sdres_ref = std::max({q.lpNorm<Eigen::Infinity>(), Px.lpNorm<Eigen::Infinity>() / tau,
+                            Atz.lpNorm<Eigen::Infinity>() / tau});
   met.pobj = (0.5 * met.xPx / (tau * tau) + met.qx / tau) / c;
   met.dobj = (-0.5 * met.xPx / (tau * tau) - met.bz / tau) / c;
   met.gap = std::abs(met.pobj - met.dobj);
 }
 
-bool Ipm::Impl::converged(double eps_abs, double eps_rel) const {
-  if (!(kappa <= tau)) return false;
+double Ipm::Impl::row_ratio(double eps_abs, double eps_rel) {
+  // Unscaled: (Ax)_i = (Ãx̃)_i / (E_i τ), b_i = b̃_i / E_i, (Px)_j = (P̃x̃)_j / (c D_j τ), ...;
+  // entrywise absolute values commute with the positive diagonal scalings.
+  double worst = 0.0;
+  for (int i = 0; i < M; ++i) {
+    const double e = eq.E[i];
+    const double res = std::abs(rz[i]) / (e * tau);
+    const double ref = std::max(std::abs(b[i]) / e, std::abs(Ax[i]) / (e * tau));
+    worst = std::max(worst, res / (eps_abs + eps_rel * ref));
+  }
+  abs_px.setZero();
+  abs_atz.setZero();
+  {
+    const int* cp = P.outerIndexPtr();
+    const int* ri = P.innerIndexPtr();
+    const double* v = P.valuePtr();
+    for (int j = 0; j < n; ++j) {
+      const double xj = std::abs(x[j]);
+      for (int p = cp[j]; p < cp[j + 1]; ++p) abs_px[ri[p]] += std::abs(v[p]) * xj;
+    }
+  }
+  {
+    const int* cp = A.outerIndexPtr();
+    const int* ri = A.innerIndexPtr();
+    const double* v = A.valuePtr();
+    for (int j = 0; j < n; ++j) {
+      double acc = 0.0;
+      for (int p = cp[j]; p < cp[j + 1]; ++p) acc += std::abs(v[p] * z[ri[p]]);
+      abs_atz[j] = acc;
+    }
+  }
+  const double ct = eq.c * tau;
+  for (int j = 0; j < n; ++j) {
+    const double d = eq.D[j];
+    const double res = std::abs(rx[j]) / (d * ct);
+    const double ref =
+        std::max({std::abs(q[j]) / (d * eq.c), abs_px[j] / (d * ct), abs_atz[j] / (d * ct)});
+    worst = std::max(worst, res / (eps_abs + eps_rel * ref));
+  }
+  return worst;
+}
+
+double Ipm::Impl::global_ratio(double eps_abs, double eps_rel) const {
   // The gap is measured relative to the smaller objective magnitude, with and without the
   // constant r: a large r that cancels the variable part must not loosen the test.
   const double obj_scale = std::min(
       {std::abs(met.pobj), std::abs(met.dobj), std::abs(met.pobj + r), std::abs(met.dobj + r)});
-  return met.pres <= eps_abs + eps_rel * met.pres_ref &&
-         met.dres <= eps_abs + eps_rel * met.dres_ref && met.gap <= eps_abs + eps_rel * obj_scale;
+  return std::max({met.pres / (eps_abs + eps_rel * met.pres_ref),
+                   met.dres / (eps_abs + eps_rel * met.dres_ref),
+                   met.gap / (eps_abs + eps_rel * obj_scale)});
 }
 
-/// max over the three termination tests of residual / tolerance (≤ 1: converged).
-double Ipm::Impl::convergence_ratio() const {
+bool Ipm::Impl::converged(double eps_abs, double eps_rel) {
+  if (!(kappa <= tau)) return false;
+  if (!(global_ratio(eps_abs, eps_rel) <= 1.0)) return false;
+  return row_ratio(eps_abs, eps_rel) <= 1.0;
+}
+
+bool Ipm::Impl::converged_scaled(double eps_abs, double eps_rel) const {
+  if (!(kappa <= tau)) return false;
   const double obj_scale = std::min(
       {std::abs(met.pobj), std::abs(met.dobj), std::abs(met.pobj + r), std::abs(met.dobj + r)});
+  return met.gap <= eps_abs + eps_rel * obj_scale &&
+         met.spres <= eps_abs + eps_rel * met.spres_ref &&
+         met.sdres <= eps_abs + eps_rel * met.sdres_ref;
+}
+
+/// Distance to the tolerances (≤ 1: converged): the ∞-norm tests, and once they pass, the
+/// per-row and per-column tests (computed only then, they cost two more products).
+double Ipm::Impl::convergence_ratio() {
   const IpmSettings& st = settings;
-  return std::max({met.pres / (st.eps_abs + st.eps_rel * met.pres_ref),
-                   met.dres / (st.eps_abs + st.eps_rel * met.dres_ref),
-                   met.gap / (st.eps_abs + st.eps_rel * obj_scale)});
+  const double g = global_ratio(st.eps_abs, st.eps_rel);
+  return g > 1.0 ? g : std::max(g, row_ratio(st.eps_abs, st.eps_rel));
 }
 
 bool Ipm::Impl::primal_infeasible() const {
@@ -466,16 +550,24 @@ void Ipm::Impl::run() {
   int refine = 0, dyn = 0, small_steps = 0;
 
   if (st.verbose) {
-    std::printf("ipm: n %d, rows %d (bounds %d), %s KKT dim %d, nnz(K) %ld, nnz(L) %ld\n", n, M,
-                M - m, kkt.dense() ? "dense" : "sparse", kkt.factored_dim(), kkt.nnz_kkt(),
-                kkt.nnz_factor());
+    std::printf(
+        "ipm: n %d, rows %d (bounds %d), %s KKT dim %d, nnz(K) %ld, nnz(L) %ld, flops %.3g "
+        "(simplicial %.3g)\n",
+        n, M, M - m, kkt.dense() ? "dense" : (kkt.supernodal() ? "supernodal" : "sparse"),
+        kkt.factored_dim(), kkt.nnz_kkt(), kkt.nnz_factor(), kkt.dense() ? 0.0 : kkt.factor_flops(),
+        kkt.simplicial_flops());
   }
   const Clock::time_point deadline = st.time_limit_s > 0.0
                                          ? t0 + std::chrono::duration_cast<Clock::duration>(
                                                     std::chrono::duration<double>(st.time_limit_s))
                                          : Clock::time_point{};
+  // almost_solved: the original problem within the reduced tolerances, or the equilibrated one
+  // within the full tolerances while some original row or column is not.
   auto reduced_or = [&](Status fallback) {
-    return converged(st.reduced_eps_abs, st.reduced_eps_rel) ? Status::almost_solved : fallback;
+    return converged(st.reduced_eps_abs, st.reduced_eps_rel) ||
+                   converged_scaled(st.eps_abs, st.eps_rel)
+               ? Status::almost_solved
+               : fallback;
   };
   auto stop_numerical = [&](const char* why, int iter) {
     if (st.verbose) std::printf("ipm: stopping at iteration %d: %s\n", iter, why);
@@ -495,6 +587,7 @@ void Ipm::Impl::run() {
     small_steps = 0;
     double best_ratio = kInf;
     int best_iter = iter;
+    int scaled_since = -1;  // first iteration at which only the equilibrated test passed
     for (;; ++iter) {
       compute_residuals();
       if (!std::isfinite(rtau) || !std::isfinite(met.pres) || !std::isfinite(met.dres) ||
@@ -515,6 +608,14 @@ void Ipm::Impl::run() {
       if (converged(st.eps_abs, st.eps_rel)) {
         finish(Status::solved, iter, refine, dyn, t0);
         return false;
+      }
+      if (converged_scaled(st.eps_abs, st.eps_rel)) {
+        if (scaled_since < 0) scaled_since = iter;
+        if (iter - scaled_since >= kUnscaledWindow) {
+          if (st.verbose) std::printf("ipm: original rows not within tolerance, stopping\n");
+          finish(Status::almost_solved, iter, refine, dyn, t0);
+          return false;
+        }
       }
       if (primal_infeasible()) {
         finish(Status::primal_infeasible, iter, refine, dyn, t0);

@@ -27,6 +27,15 @@ inline bool regularize_pivot(double& d, double sign, double eps, double delta) {
 /// automatic choice of the KKT back end.
 constexpr double kSparseOverhead = 1.5;
 
+/// The supernodal path is chosen when one simplicial LDLᵀ of the quasi-definite matrix takes at
+/// least this many multiply-adds (about 0.1 s on this machine's cores) and CHOLMOD's analysis of
+/// the reduced matrix does not predict more than kSupernodalFlopRatio times as many: below it
+/// the simplicial factor is fast enough, and the reduced matrix may fill more.
+constexpr double kSupernodalFlops = 1e8;
+constexpr double kSupernodalFlopRatio = 4.0;
+/// Largest number of products a_rj a_rk (entries of the reduced matrix) per factorization.
+constexpr double kSupernodalMaxPairs = 2e7;
+
 /// Refinement stops when a step improves the residual by less than this factor.
 constexpr double kStopRatio = 2.0;
 
@@ -283,7 +292,8 @@ void SparseLdl::solve2(double* x1, double* x2) const {
 
 void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones,
                       bool dense, double static_reg, double reg_eps, double reg_delta,
-                      int max_refine, double refine_reltol, bool pick_cheaper, int num_bound_rows) {
+                      int max_refine, double refine_reltol, bool pick_cheaper, int num_bound_rows,
+                      int supernodal) {
   n_ = static_cast<int>(P.cols());
   m_ = static_cast<int>(A.rows());
   N_ = n_ + m_;
@@ -387,6 +397,22 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
     dense_ = true;
     setup_dense(P, A, cones);
+  }
+  supernodal_.reset();
+  simplicial_flops_ = dense_ ? 0.0 : sparse_ldl_.factor_flops();
+  bool soc = false;
+  for (const ConeBlock& blk : rblocks_) soc = soc || blk.type == ConeType::second_order;
+  if (!dense_ && !soc && supernodal >= 0 &&
+      (supernodal > 0 || simplicial_flops_ >= kSupernodalFlops)) {
+    auto sn = std::make_unique<NormalCholesky>();
+    if (sn->setup(n_, mr_, colptr_, rowidx_, kSupernodalMaxPairs) &&
+        (supernodal > 0 || sn->factor_flops() <= kSupernodalFlopRatio * simplicial_flops_)) {
+      supernodal_ = std::move(sn);
+      sn_xdiag_.assign(n_, 0.0);
+      sn_ginv_.assign(mr_, 0.0);
+      sn_w_.assign(Nr_, 0.0);
+      sparse_ldl_ = SparseLdl();  // release the simplicial structure
+    }
   }
 }
 
@@ -596,6 +622,22 @@ KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point 
     last_dyn_ = bumped;
     return FactorStatus::ok;
   }
+  if (supernodal_) {
+    // M = P + δI + Σ_bounds a_t² / (h_t + δ) e_j e_jᵀ + AᵀG⁻¹A, G = diag(h_i + δ) (kept rows;
+    // h_i = 0 on zero-cone rows): the Schur complement of the regularized -G block.
+    std::fill(sn_xdiag_.begin(), sn_xdiag_.end(), static_reg_);
+    for (int t = 0; t < nb_; ++t) {
+      const double inv = 1.0 / (bh_[t] + static_reg_);
+      bhreg_inv_[t] = inv;
+      sn_xdiag_[bvar_[t]] += bval_[t] * bval_[t] * inv;
+    }
+    for (int i = 0; i < mr_; ++i)
+      sn_ginv_[i] = 1.0 / (-val_[colptr_[n_ + i + 1] - 1] + static_reg_);
+    const int shifts = supernodal_->factor(val_, sn_xdiag_.data(), sn_ginv_.data());
+    if (shifts < 0) return FactorStatus::breakdown;
+    last_dyn_ = shifts;
+    return FactorStatus::ok;
+  }
   std::copy(val_.begin(), val_.end(), regval_.begin());
   for (int j = 0; j < Nr_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
   // Eliminated bound rows: -(h_t + δ) pivots folded into the x diagonal.
@@ -647,9 +689,37 @@ void KktSystem::unfold_bound_rows(const double* w, double* x) const {
   std::copy(w, w + Nr_, x);
 }
 
+void KktSystem::supernodal_solve(double* w) const {
+  // Δx = M⁻¹(r_x + AᵀG⁻¹r_z), then Δz = G⁻¹(AΔx - r_z), with A read from the KKT columns.
+  double* gz = sn_w_.data() + n_;
+  for (int i = 0; i < mr_; ++i) gz[i] = sn_ginv_[i] * w[n_ + i];
+  for (int i = 0; i < mr_; ++i) {
+    const int last = colptr_[n_ + i + 1] - 1;
+    for (int p = colptr_[n_ + i]; p < last; ++p) {
+      if (rowidx_[p] < n_) w[rowidx_[p]] += val_[p] * gz[i];
+    }
+  }
+  supernodal_->solve(w);
+  for (int i = 0; i < mr_; ++i) {
+    const int last = colptr_[n_ + i + 1] - 1;
+    double acc = -w[n_ + i];
+    for (int p = colptr_[n_ + i]; p < last; ++p) {
+      if (rowidx_[p] < n_) acc += val_[p] * w[rowidx_[p]];
+    }
+    w[n_ + i] = sn_ginv_[i] * acc;
+  }
+}
+
 void KktSystem::ldl_solve(double* x) const {
   if (dense_) {
     dense_solve(x);
+    return;
+  }
+  if (supernodal_) {
+    double* w = red_.data();
+    fold_bound_rows(x, w);
+    supernodal_solve(w);
+    unfold_bound_rows(w, x);
     return;
   }
   if (nb_ == 0) {
@@ -663,6 +733,11 @@ void KktSystem::ldl_solve(double* x) const {
 }
 
 void KktSystem::ldl_solve2(double* x1, double* x2) const {
+  if (dense_ || supernodal_) {
+    ldl_solve(x1);
+    ldl_solve(x2);
+    return;
+  }
   if (dense_) {
     dense_solve(x1);
     dense_solve(x2);

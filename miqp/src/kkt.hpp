@@ -13,10 +13,12 @@
 
 #include <Eigen/Dense>
 #include <chrono>
+#include <memory>
 #include <vector>
 
 #include "cones.hpp"
 #include "fmpc/miqp/problem.hpp"
+#include "kkt_supernodal.hpp"
 
 namespace fmpc::miqp::detail {
 
@@ -95,9 +97,12 @@ class KktSystem {
   /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows. With
   /// pick_cheaper (and dense), the sparse path is used instead when its estimated work per
   /// iteration is clearly smaller.
+  /// supernodal: +1 forces the supernodal path on the sparse back end (when the cones allow
+  /// it), 0 chooses it by the simplicial factor's fill (kSupernodalFlops), -1 never.
   void setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones, bool dense,
              double static_reg, double reg_eps, double reg_delta, int max_refine,
-             double refine_reltol, bool pick_cheaper = false, int num_bound_rows = 0);
+             double refine_reltol, bool pick_cheaper = false, int num_bound_rows = 0,
+             int supernodal = 0);
   /// Writes -WᵀW of the current scaling into the (2,2) block.
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
@@ -121,9 +126,19 @@ class KktSystem {
   long nnz_kkt() const { return static_cast<long>(rowidx_.size()); }
   /// Entries of L (sparse path) or of its dense lower triangle.
   long nnz_factor() const {
-    return dense_ ? static_cast<long>(ddim_) * (ddim_ - 1) / 2 : sparse_ldl_.factor_nnz();
+    if (dense_) return static_cast<long>(ddim_) * (ddim_ - 1) / 2;
+    return supernodal_ ? supernodal_->factor_nnz() : sparse_ldl_.factor_nnz();
   }
   bool dense() const { return dense_; }
+  /// Multiply-adds of one factorization on the sparse path (simplicial or supernodal).
+  double factor_flops() const {
+    return supernodal_ ? supernodal_->factor_flops() : sparse_ldl_.factor_flops();
+  }
+  /// Sparse path through CHOLMOD's supernodal Cholesky of the reduced matrix (kkt_supernodal.hpp).
+  bool supernodal() const { return supernodal_ != nullptr; }
+  /// Multiply-adds of one simplicial LDLᵀ of the quasi-definite matrix (sparse path; 0 if the
+  /// symbolic analysis was not run).
+  double simplicial_flops() const { return simplicial_flops_; }
   int last_dynamic_regularizations() const { return last_dyn_; }
   /// ∞-norm of the residual of the last solve after refinement, relative to 1 + ‖rhs‖∞ (NaN when
   /// max_refine is 0: the residual is then not computed).
@@ -203,6 +218,13 @@ class KktSystem {
   double last_err_ = 0.0;
   DenseLdl dense_ldl_;
   SparseLdl sparse_ldl_;
+  /// Supernodal path: factor of M = P + δI + (bound terms) + AᵀG⁻¹A over the kept rows.
+  std::unique_ptr<NormalCholesky> supernodal_;
+  std::vector<double> sn_xdiag_, sn_ginv_;  ///< diagonal added to P, and G⁻¹ per kept row
+  mutable std::vector<double> sn_w_;        ///< reduced right-hand side during a solve
+  double simplicial_flops_ = 0.0;
+  /// Supernodal solve of the reduced (bound rows folded) quasi-definite system, in place.
+  void supernodal_solve(double* w) const;
 };
 
 }  // namespace fmpc::miqp::detail

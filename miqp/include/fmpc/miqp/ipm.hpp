@@ -12,9 +12,10 @@ namespace fmpc::miqp {
 
 /// How the KKT system is factored.
 enum class KktBackend {
-  automatic,  ///< dense LDLᵀ for small problems, sparse (AMD + LDLᵀ) otherwise
-  dense,
-  sparse,
+  automatic,   ///< dense LDLᵀ for small problems, sparse otherwise (supernodal by the fill)
+  dense,       ///< condensed dense LDLᵀ
+  sparse,      ///< simplicial sparse LDLᵀ (AMD + up-looking) of the quasi-definite matrix
+  supernodal,  ///< CHOLMOD supernodal Cholesky of the reduced matrix (no second-order cones)
 };
 constexpr std::string_view to_string(KktBackend k) {
   switch (k) {
@@ -24,6 +25,8 @@ constexpr std::string_view to_string(KktBackend k) {
       return "dense";
     case KktBackend::sparse:
       return "sparse";
+    case KktBackend::supernodal:
+      return "supernodal";
   }
   return "unknown";
 }
