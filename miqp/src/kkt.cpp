@@ -36,6 +36,10 @@ constexpr double kSupernodalFlopRatio = 4.0;
 /// Largest number of products a_rj a_rk (entries of the reduced matrix) per factorization.
 constexpr double kSupernodalMaxPairs = 2e7;
 
+/// Dense back end: the orthant rows are kept as one dense matrix when their entries fill at
+/// least this fraction of (rows x n).
+constexpr double kDenseRowsFill = 0.25;
+
 /// Refinement stops when a step improves the residual by less than this factor.
 constexpr double kStopRatio = 2.0;
 
@@ -90,21 +94,11 @@ int DenseLdl::factor(const double* sign, double reg_eps, double reg_delta) {
 }
 
 void DenseLdl::solve(double* x) const {
-  const int n = n_;
-  const double* L = L_.data();
-  for (int j = 0; j < n; ++j) {
-    const double xj = x[j];
-    if (xj == 0.0) continue;
-    const double* col = L + static_cast<size_t>(j) * n;
-    for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
-  }
-  for (int j = 0; j < n; ++j) x[j] /= d_[j];
-  for (int j = n - 1; j >= 0; --j) {
-    const double* col = L + static_cast<size_t>(j) * n;
-    double acc = x[j];
-    for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
-    x[j] = acc;
-  }
+  // Unit lower triangular solves on the strict lower part (Eigen's blocked TRSV), then D.
+  Eigen::Map<Eigen::VectorXd> v(x, n_);
+  L_.triangularView<Eigen::UnitLower>().solveInPlace(v);
+  v.array() /= d_.array();
+  L_.triangularView<Eigen::UnitLower>().transpose().solveInPlace(v);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -466,6 +460,37 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
   gB_ = gA_;
   gscale_.assign(groups_.size(), 1.0);
   gv_.assign(groups_.size(), 0.0);
+  const int ng = static_cast<int>(groups_.size());
+  dense_rows_ = ng > 0 && n_ > 0 &&
+                static_cast<double>(gcol_.size()) >= kDenseRowsFill * ng * static_cast<double>(n_);
+  if (dense_rows_) {
+    gdense_.setZero(ng, n_);
+    for (int gi = 0; gi < ng; ++gi) {
+      const Group& g = groups_[gi];
+      for (int c = 0; c < g.cols; ++c) gdense_(gi, gcol_[g.coff + c]) += gA_[g.coff + c];
+    }
+    gdense_scaled_.setZero(ng, n_);
+    gvec_.setZero(ng);
+    gvec2_.setZero(ng);
+    // The kept orthant rows come first (bound rows are the last cone block); the multiply
+    // treats the bound rows apart.
+    // P held densely too when it is dense enough (its lower triangle, as in prow_/pcol_).
+    dense_p_ = static_cast<double>(P.nonZeros()) >= kDenseRowsFill * n_ * static_cast<double>(n_);
+    pdense_.setZero(dense_p_ ? n_ : 0, dense_p_ ? n_ : 0);
+    orth_col_.assign(Nr_, 0);
+    ngk_ = 0;
+    for (const Group& g : groups_) {
+      if (g.row < mr_) {
+        orth_col_[n_ + g.row] = 1;
+        ++ngk_;
+      }
+    }
+  } else {
+    dense_p_ = false;
+    gdense_.resize(0, 0);
+    gdense_scaled_.resize(0, 0);
+    gvec_.resize(0);
+  }
   prow_.clear();
   pcol_.clear();
   pval_.clear();
@@ -477,6 +502,9 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
         pval_.push_back(it.value());
       }
     }
+  }
+  if (dense_p_) {
+    for (size_t t = 0; t < prow_.size(); ++t) pdense_(prow_[t], pcol_[t]) = pval_[t];
   }
   ddim_ = nsoc_ + n_ + neq;
   dsign_.assign(ddim_, 1.0);
@@ -505,7 +533,19 @@ int KktSystem::factor_dense() {
   for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
   for (int j = 0; j < n_; ++j) at(xo + j, xo + j) += static_reg_;
   // Orthant rows: F_xx += a aᵀ / (h + δ).
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  if (dense_rows_) {
+    const int ng = static_cast<int>(groups_.size());
+    for (int gi = 0; gi < ng; ++gi) {
+      const double h = identity_ ? 1.0 : cones_->h_diag(groups_[gi].row);
+      gscale_[gi] = 1.0 / std::sqrt(h + static_reg_);
+    }
+    const Eigen::Map<const Eigen::VectorXd> sc(gscale_.data(), ng);
+    gdense_scaled_.noalias() = sc.asDiagonal() * gdense_;
+    Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> Fxx(F + static_cast<size_t>(xo) * D + xo,
+                                                             n_, n_, Eigen::OuterStride<>(D));
+    Fxx.selfadjointView<Eigen::Lower>().rankUpdate(gdense_scaled_.transpose());
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double h = identity_ ? 1.0 : cones_->h_diag(g.row);
     const double sc = 1.0 / std::sqrt(h + static_reg_);
@@ -551,7 +591,12 @@ void KktSystem::dense_solve(double* x) const {
   const int xo = nsoc_;
   std::copy(x, x + n_, w + xo);
   const double* z = x + n_;
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  Eigen::Map<Eigen::VectorXd> wx(w + xo, n_);
+  if (dense_rows_) {
+    for (size_t gi = 0; gi < groups_.size(); ++gi) gvec_[gi] = gscale_[gi] * z[groups_[gi].row];
+    wx.noalias() += gdense_scaled_.transpose() * gvec_;
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double* bm = gB_.data() + g.coff;
     const int* cols = gcol_.data() + g.coff;
@@ -564,7 +609,13 @@ void KktSystem::dense_solve(double* x) const {
   dense_ldl_.solve(w);
   double* zo = x + n_;
   for (int k = 0; k < nk; ++k) zo[keep_[k]] = w[k < nsoc_ ? k : n_ + k];
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  if (dense_rows_) {
+    // Δz = (aᵀΔx - r) / (h + δ) = scale · (scaled row · Δx - scale · r).
+    gvec_ = -gvec_;
+    gvec_.noalias() += gdense_scaled_ * wx;
+    for (size_t gi = 0; gi < groups_.size(); ++gi) zo[groups_[gi].row] = gscale_[gi] * gvec_[gi];
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double* bm = gB_.data() + g.coff;
     const int* cols = gcol_.data() + g.coff;
@@ -657,6 +708,7 @@ void KktSystem::multiply(const double* x, double* y) const {
   std::fill(y, y + N_, 0.0);
   // Every column of the upper triangle ends with its (always stored) diagonal entry.
   for (int j = 0; j < Nr_; ++j) {
+    if (dense_rows_ && (orth_col_[j] || (j < n_ && dense_p_))) continue;  // below, as GEMVs
     const double xj = x[j];
     const int last = colptr_[j + 1] - 1;
     double acc = 0.0;
@@ -667,6 +719,22 @@ void KktSystem::multiply(const double* x, double* y) const {
       acc += v * x[i];
     }
     y[j] += acc + val_[last] * xj;
+  }
+  if (dense_rows_) {
+    // Orthant rows held densely: y_x += Gᵀ z_G, y_G = G x - h z_G.
+    const int ng = ngk_;
+    if (dense_p_) {
+      Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+          pdense_.selfadjointView<Eigen::Lower>() * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    }
+    for (int gi = 0; gi < ng; ++gi) gvec_[gi] = x[n_ + groups_[gi].row];
+    Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+        gdense_.topRows(ng).transpose() * gvec_.head(ng);
+    gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    for (int gi = 0; gi < ng; ++gi) {
+      const int j = n_ + groups_[gi].row;
+      y[j] = gvec2_[gi] + val_[colptr_[j + 1] - 1] * x[j];
+    }
   }
   // Bound rows: a_t x_{j_t} - h_t z_t, and their a_t z_t in the x rows.
   for (int t = 0; t < nb_; ++t) {

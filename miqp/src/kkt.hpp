@@ -193,6 +193,16 @@ class KktSystem {
   std::vector<double> gA_, gB_;     ///< its entries, and them divided by √(h + δ)
   std::vector<double> gscale_;      ///< 1/√(h + δ) of the last factorization
   mutable std::vector<double> gv_;  ///< r / √(h + δ) during a solve
+  /// Dense back end, when the orthant rows fill at least kDenseRowsFill of their n columns: the
+  /// rows as one dense matrix (rows in groups_ order), so that Σ a aᵀ/(h + δ) is one symmetric
+  /// rank-k update (BLAS-3 in Eigen) and the solve's scatter and gather are two GEMVs.
+  bool dense_rows_ = false;
+  Eigen::MatrixXd gdense_, gdense_scaled_;
+  mutable Eigen::VectorXd gvec_, gvec2_;
+  bool dense_p_ = false;  ///< dense_rows_ and P dense enough: P's lower triangle in pdense_
+  Eigen::MatrixXd pdense_;
+  int ngk_ = 0;                 ///< dense_rows_: orthant rows that are not bound rows (first)
+  std::vector<char> orth_col_;  ///< KKT column (dense_rows_): 1 on the orthant rows held densely
   std::vector<SocBlock> socblk_;
   std::vector<int> keep_;         ///< rows kept in F: second-order rows, then equality rows
   std::vector<int> kptr_, kcol_;  ///< their entries of A, by rows
