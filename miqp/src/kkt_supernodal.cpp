@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstring>
 
+extern "C" {
+#include <cholmod.h>
+}
+
 namespace fmpc::miqp::detail {
 
 namespace {
@@ -14,27 +18,36 @@ constexpr double kShifts[] = {1e-14, 1e-12, 1e-10};
 
 }  // namespace
 
+struct NormalCholesky::Impl {
+  cholmod_common common{};
+  cholmod_sparse* M = nullptr;
+  cholmod_factor* L = nullptr;
+  cholmod_dense* B = nullptr;
+  cholmod_dense* X = nullptr;
+  cholmod_dense* Y = nullptr;
+  cholmod_dense* E = nullptr;
+  Impl() { cholmod_start(&common); }
+  ~Impl() {
+    if (L) cholmod_free_factor(&L, &common);
+    if (M) cholmod_free_sparse(&M, &common);
+    if (B) cholmod_free_dense(&B, &common);
+    if (X) cholmod_free_dense(&X, &common);
+    if (Y) cholmod_free_dense(&Y, &common);
+    if (E) cholmod_free_dense(&E, &common);
+    cholmod_finish(&common);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+};
+
 NormalCholesky::NormalCholesky() = default;
 
-NormalCholesky::~NormalCholesky() { release(); }
-
-void NormalCholesky::release() {
-  if (!started_) return;
-  if (L_) cholmod_free_factor(&L_, &common_);
-  if (M_) cholmod_free_sparse(&M_, &common_);
-  if (B_) cholmod_free_dense(&B_, &common_);
-  if (X_) cholmod_free_dense(&X_, &common_);
-  if (Y_) cholmod_free_dense(&Y_, &common_);
-  if (E_) cholmod_free_dense(&E_, &common_);
-  cholmod_finish(&common_);
-  started_ = false;
-}
+NormalCholesky::~NormalCholesky() = default;
 
 bool NormalCholesky::setup(int n, int mr, const std::vector<int>& colptr,
                            const std::vector<int>& rowidx, double max_pairs) {
-  release();
+  impl_.reset();
   n_ = n;
-  mr_ = mr;
   // Rows of A (kept rows) by rows: entries and their KKT positions.
   std::vector<int> aptr(mr + 1, 0), acol, apos;
   for (int i = 0; i < mr; ++i) {
@@ -119,29 +132,32 @@ bool NormalCholesky::setup(int n, int mr, const std::vector<int>& colptr,
     }
   }
 
-  cholmod_start(&common_);
-  started_ = true;
-  common_.print = 0;
-  common_.supernodal = CHOLMOD_SUPERNODAL;
-  common_.quick_return_if_not_posdef = 1;
-  M_ = cholmod_allocate_sparse(n, n, mi.size(), /*sorted=*/1, /*packed=*/1, /*stype=*/1,
-                               CHOLMOD_REAL, &common_);
-  if (!M_) return false;
-  std::memcpy(M_->p, mp.data(), sizeof(int) * mp.size());
-  std::memcpy(M_->i, mi.data(), sizeof(int) * mi.size());
-  std::fill_n(static_cast<double*>(M_->x), mi.size(), 0.0);
-  for (int j = 0; j < n; ++j) static_cast<double*>(M_->x)[diagpos_[j]] = 1.0;
-  L_ = cholmod_analyze(M_, &common_);
-  if (!L_ || common_.status < CHOLMOD_OK) return false;
-  flops_ = common_.fl;
-  lnz_ = static_cast<long>(common_.lnz);
-  B_ = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &common_);
-  return B_ != nullptr;
+  impl_ = std::make_unique<Impl>();
+  cholmod_common& cc = impl_->common;
+  cc.print = 0;
+  cc.supernodal = CHOLMOD_SUPERNODAL;
+  cc.quick_return_if_not_posdef = 1;
+  cholmod_sparse* M = cholmod_allocate_sparse(n, n, mi.size(), /*sorted=*/1, /*packed=*/1,
+                                              /*stype=*/1, CHOLMOD_REAL, &cc);
+  if (!M) return false;
+  impl_->M = M;
+  std::memcpy(M->p, mp.data(), sizeof(int) * mp.size());
+  std::memcpy(M->i, mi.data(), sizeof(int) * mi.size());
+  std::fill_n(static_cast<double*>(M->x), mi.size(), 0.0);
+  for (int j = 0; j < n; ++j) static_cast<double*>(M->x)[diagpos_[j]] = 1.0;
+  impl_->L = cholmod_analyze(M, &cc);
+  if (!impl_->L || cc.status < CHOLMOD_OK) return false;
+  flops_ = cc.fl;
+  lnz_ = static_cast<long>(cc.lnz);
+  impl_->B = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &cc);
+  return impl_->B != nullptr;
 }
 
 int NormalCholesky::factor(const std::vector<double>& kval, const double* xdiag, const double* g) {
-  double* mx = static_cast<double*>(M_->x);
-  std::fill_n(mx, M_->nzmax, 0.0);
+  cholmod_common& cc = impl_->common;
+  cholmod_sparse* M = impl_->M;
+  double* mx = static_cast<double*>(M->x);
+  std::fill_n(mx, M->nzmax, 0.0);
   for (size_t t = 0; t < pmap_.size(); ++t) mx[pmap_[t]] += kval[pkpos_[t]];
   for (int j = 0; j < n_; ++j) mx[diagpos_[j]] += xdiag[j];
   for (size_t t = 0; t < pair_m_.size(); ++t) {
@@ -153,22 +169,23 @@ int NormalCholesky::factor(const std::vector<double>& kval, const double* xdiag,
     if (!std::isfinite(d)) return -1;
     dmax = std::max(dmax, std::abs(d));
   }
-  cholmod_factorize(M_, L_, &common_);
-  if (common_.status == CHOLMOD_OK) return 0;
+  cholmod_factorize(M, impl_->L, &cc);
+  if (cc.status == CHOLMOD_OK) return 0;
   int shifts = 0;
   for (double rel : kShifts) {
     ++shifts;
     double beta[2] = {rel * dmax, 0.0};
-    cholmod_factorize_p(M_, beta, nullptr, 0, L_, &common_);
-    if (common_.status == CHOLMOD_OK) return shifts;
+    cholmod_factorize_p(M, beta, nullptr, 0, impl_->L, &cc);
+    if (cc.status == CHOLMOD_OK) return shifts;
   }
   return -1;
 }
 
 void NormalCholesky::solve(double* x) const {
-  std::memcpy(B_->x, x, sizeof(double) * n_);
-  cholmod_solve2(CHOLMOD_A, L_, B_, nullptr, &X_, nullptr, &Y_, &E_, &common_);
-  std::memcpy(x, X_->x, sizeof(double) * n_);
+  Impl& im = *impl_;
+  std::memcpy(im.B->x, x, sizeof(double) * n_);
+  cholmod_solve2(CHOLMOD_A, im.L, im.B, nullptr, &im.X, nullptr, &im.Y, &im.E, &im.common);
+  std::memcpy(x, im.X->x, sizeof(double) * n_);
 }
 
 }  // namespace fmpc::miqp::detail

@@ -17,11 +17,8 @@
 /// kernels on the supernodes), which the up-looking simplicial LDLᵀ cannot match on factors with
 /// millions of entries. Only diagonal scalings G are supported (no second-order blocks).
 
+#include <memory>
 #include <vector>
-
-extern "C" {
-#include <cholmod.h>
-}
 
 namespace fmpc::miqp::detail {
 
@@ -49,16 +46,9 @@ class NormalCholesky {
   void solve(double* x) const;
 
  private:
-  void release();
-  int n_ = 0, mr_ = 0;
-  mutable cholmod_common common_{};
-  bool started_ = false;
-  cholmod_sparse* M_ = nullptr;
-  cholmod_factor* L_ = nullptr;
-  mutable cholmod_dense* B_ = nullptr;
-  mutable cholmod_dense* X_ = nullptr;
-  mutable cholmod_dense* Y_ = nullptr;
-  mutable cholmod_dense* E_ = nullptr;
+  struct Impl;  ///< CHOLMOD's objects (cholmod.h stays out of this header)
+  std::unique_ptr<Impl> impl_;
+  int n_ = 0;
   std::vector<int> pmap_, pkpos_;                ///< entry of P (KKT position) -> position in M
   std::vector<int> diagpos_;                     ///< column j -> position of M(j, j)
   std::vector<int> pair_m_, pair_k1_, pair_k2_;  ///< g_r a_rj1 a_rj2 added at M position
