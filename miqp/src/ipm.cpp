@@ -140,6 +140,10 @@ struct Ipm::Impl {
   ConeSet cones;
   KktSystem kkt;
   bool has_quadratic = false;
+  // Small dense problems on the dense KKT path: A and P also held densely, so the residual
+  // products are GEMVs instead of indirect CSC loops.
+  bool dense_products = false;
+  Eigen::MatrixXd Adense, Pdense;
 
   // Iterate and workspace (scaled space).
   Eigen::VectorXd x, z, s;
@@ -256,6 +260,15 @@ void Ipm::Impl::build(const Problem& problem) {
                 ? 1
                 : (settings.kkt == KktBackend::automatic ? 0 : -1));
 
+  dense_products = kkt.dense() && n > 0 && M > 0 &&
+                   static_cast<double>(A.nonZeros()) >= 0.25 * static_cast<double>(M) * n;
+  if (dense_products) {
+    Adense = Eigen::MatrixXd(A);
+    Pdense = Eigen::MatrixXd(P);
+  } else {
+    Adense.resize(0, 0);
+    Pdense.resize(0, 0);
+  }
   x.setZero(n);
   z.setZero(M);
   s.setZero(M);
@@ -290,9 +303,15 @@ void Ipm::Impl::build(const Problem& problem) {
 }
 
 void Ipm::Impl::compute_residuals() {
-  csc_mul(P, x.data(), Px.data());
-  csc_mul(A, x.data(), Ax.data());
-  csc_mul_t(A, z.data(), Atz.data());
+  if (dense_products) {
+    Px.noalias() = Pdense * x;
+    Ax.noalias() = Adense * x;
+    Atz.noalias() = Adense.transpose() * z;
+  } else {
+    csc_mul(P, x.data(), Px.data());
+    csc_mul(A, x.data(), Ax.data());
+    csc_mul_t(A, z.data(), Atz.data());
+  }
   met.xPx = x.dot(Px);
   met.qx = q.dot(x);
   met.bz = b.dot(z);

@@ -530,7 +530,13 @@ int KktSystem::factor_dense() {
   double* F = dense_ldl_.matrix();
   std::fill(F, F + static_cast<size_t>(D) * D, 0.0);
   auto at = [&](int row, int col) -> double& { return F[static_cast<size_t>(col) * D + row]; };
-  for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
+  Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> Fxx(F + static_cast<size_t>(xo) * D + xo, n_,
+                                                           n_, Eigen::OuterStride<>(D));
+  if (dense_p_) {
+    Fxx = pdense_;  // its lower triangle holds P, the rest is zero
+  } else {
+    for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
+  }
   for (int j = 0; j < n_; ++j) at(xo + j, xo + j) += static_reg_;
   // Orthant rows: F_xx += a aᵀ / (h + δ).
   if (dense_rows_) {
@@ -541,8 +547,6 @@ int KktSystem::factor_dense() {
     }
     const Eigen::Map<const Eigen::VectorXd> sc(gscale_.data(), ng);
     gdense_scaled_.noalias() = sc.asDiagonal() * gdense_;
-    Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> Fxx(F + static_cast<size_t>(xo) * D + xo,
-                                                             n_, n_, Eigen::OuterStride<>(D));
     Fxx.selfadjointView<Eigen::Lower>().rankUpdate(gdense_scaled_.transpose());
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
