@@ -383,6 +383,12 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
         groups_.clear();
         gA_.clear();
         gB_.clear();
+        // The multiply must not take the dense back end's shortcuts on the sparse path.
+        dense_rows_ = false;
+        dense_p_ = false;
+        gdense_.resize(0, 0);
+        gdense_scaled_.resize(0, 0);
+        pdense_.resize(0, 0);
       }
     }
   } else if (dense_) {
