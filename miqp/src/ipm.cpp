@@ -397,7 +397,7 @@ double Ipm::Impl::global_ratio(double eps_abs, double eps_rel) const {
 bool Ipm::Impl::converged(double eps_abs, double eps_rel) {
   if (!(kappa <= tau)) return false;
   if (!(global_ratio(eps_abs, eps_rel) <= 1.0)) return false;
-  return row_ratio(eps_abs, eps_rel) <= 1.0;
+  return !settings.row_termination || row_ratio(eps_abs, eps_rel) <= 1.0;
 }
 
 bool Ipm::Impl::converged_scaled(double eps_abs, double eps_rel) const {
@@ -414,6 +414,7 @@ bool Ipm::Impl::converged_scaled(double eps_abs, double eps_rel) const {
 double Ipm::Impl::convergence_ratio() {
   const IpmSettings& st = settings;
   const double g = global_ratio(st.eps_abs, st.eps_rel);
+  if (!st.row_termination) return g;
   return g > 1.0 ? g : std::max(g, row_ratio(st.eps_abs, st.eps_rel));
 }
 
@@ -584,7 +585,7 @@ void Ipm::Impl::run() {
   // within the full tolerances while some original row or column is not.
   auto reduced_or = [&](Status fallback) {
     return converged(st.reduced_eps_abs, st.reduced_eps_rel) ||
-                   converged_scaled(st.eps_abs, st.eps_rel)
+                   (st.row_termination && converged_scaled(st.eps_abs, st.eps_rel))
                ? Status::almost_solved
                : fallback;
   };
@@ -628,7 +629,7 @@ void Ipm::Impl::run() {
         finish(Status::solved, iter, refine, dyn, t0);
         return false;
       }
-      if (converged_scaled(st.eps_abs, st.eps_rel)) {
+      if (st.row_termination && converged_scaled(st.eps_abs, st.eps_rel)) {
         if (scaled_since < 0) scaled_since = iter;
         if (iter - scaled_since >= kUnscaledWindow) {
           if (st.verbose) std::printf("ipm: original rows not within tolerance, stopping\n");

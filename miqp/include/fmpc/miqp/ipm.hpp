@@ -49,6 +49,10 @@ struct IpmSettings {
   KktBackend kkt = KktBackend::automatic;
   int dense_threshold = 300;  ///< automatic: dense when n + m is at most this
   bool verbose = false;
+  /// `solved` also requires every row and column of the original problem within tolerance
+  /// (docs/miqp_ipm.md, "Termination"). false: only the ∞-norm tests, as before that test
+  /// existed (same iterates; for callers whose results must stay bit-identical).
+  bool row_termination = true;
   /// Early termination for branch-and-bound nodes: stop with Status::cutoff as soon as an
   /// iterate's dual residual meets the tolerances and its dual objective (incl. r) exceeds
   /// this (weak duality: every feasible point costs at least that much). +inf: never.
