@@ -27,6 +27,19 @@ inline bool regularize_pivot(double& d, double sign, double eps, double delta) {
 /// automatic choice of the KKT back end.
 constexpr double kSparseOverhead = 1.5;
 
+/// The supernodal path is chosen when one simplicial LDLᵀ of the quasi-definite matrix takes at
+/// least this many multiply-adds (about 0.1 s on this machine's cores) and CHOLMOD's analysis of
+/// the reduced matrix does not predict more than kSupernodalFlopRatio times as many: below it
+/// the simplicial factor is fast enough, and the reduced matrix may fill more.
+constexpr double kSupernodalFlops = 1e8;
+constexpr double kSupernodalFlopRatio = 4.0;
+/// Largest number of products a_rj a_rk (entries of the reduced matrix) per factorization.
+constexpr double kSupernodalMaxPairs = 2e7;
+
+/// Dense back end: the orthant rows are kept as one dense matrix when their entries fill at
+/// least this fraction of (rows x n).
+constexpr double kDenseRowsFill = 0.25;
+
 /// Refinement stops when a step improves the residual by less than this factor.
 constexpr double kStopRatio = 2.0;
 
@@ -81,21 +94,11 @@ int DenseLdl::factor(const double* sign, double reg_eps, double reg_delta) {
 }
 
 void DenseLdl::solve(double* x) const {
-  const int n = n_;
-  const double* L = L_.data();
-  for (int j = 0; j < n; ++j) {
-    const double xj = x[j];
-    if (xj == 0.0) continue;
-    const double* col = L + static_cast<size_t>(j) * n;
-    for (int i = j + 1; i < n; ++i) x[i] -= col[i] * xj;
-  }
-  for (int j = 0; j < n; ++j) x[j] /= d_[j];
-  for (int j = n - 1; j >= 0; --j) {
-    const double* col = L + static_cast<size_t>(j) * n;
-    double acc = x[j];
-    for (int i = j + 1; i < n; ++i) acc -= col[i] * x[i];
-    x[j] = acc;
-  }
+  // Unit lower triangular solves on the strict lower part (Eigen's blocked TRSV), then D.
+  Eigen::Map<Eigen::VectorXd> v(x, n_);
+  L_.triangularView<Eigen::UnitLower>().solveInPlace(v);
+  v.array() /= d_.array();
+  L_.triangularView<Eigen::UnitLower>().transpose().solveInPlace(v);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -283,7 +286,8 @@ void SparseLdl::solve2(double* x1, double* x2) const {
 
 void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones,
                       bool dense, double static_reg, double reg_eps, double reg_delta,
-                      int max_refine, double refine_reltol, bool pick_cheaper, int num_bound_rows) {
+                      int max_refine, double refine_reltol, bool pick_cheaper, int num_bound_rows,
+                      int supernodal) {
   n_ = static_cast<int>(P.cols());
   m_ = static_cast<int>(A.rows());
   N_ = n_ + m_;
@@ -379,6 +383,12 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
         groups_.clear();
         gA_.clear();
         gB_.clear();
+        // The multiply must not take the dense back end's shortcuts on the sparse path.
+        dense_rows_ = false;
+        dense_p_ = false;
+        gdense_.resize(0, 0);
+        gdense_scaled_.resize(0, 0);
+        pdense_.resize(0, 0);
       }
     }
   } else if (dense_) {
@@ -387,6 +397,22 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
     dense_ = true;
     setup_dense(P, A, cones);
+  }
+  supernodal_.reset();
+  simplicial_flops_ = dense_ ? 0.0 : sparse_ldl_.factor_flops();
+  bool soc = false;
+  for (const ConeBlock& blk : rblocks_) soc = soc || blk.type == ConeType::second_order;
+  if (!dense_ && !soc && supernodal >= 0 &&
+      (supernodal > 0 || simplicial_flops_ >= kSupernodalFlops)) {
+    auto sn = std::make_unique<NormalCholesky>();
+    if (sn->setup(n_, mr_, colptr_, rowidx_, kSupernodalMaxPairs) &&
+        (supernodal > 0 || sn->factor_flops() <= kSupernodalFlopRatio * simplicial_flops_)) {
+      supernodal_ = std::move(sn);
+      sn_xdiag_.assign(n_, 0.0);
+      sn_ginv_.assign(mr_, 0.0);
+      sn_w_.assign(Nr_, 0.0);
+      sparse_ldl_ = SparseLdl();  // release the simplicial structure
+    }
   }
 }
 
@@ -440,6 +466,37 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
   gB_ = gA_;
   gscale_.assign(groups_.size(), 1.0);
   gv_.assign(groups_.size(), 0.0);
+  const int ng = static_cast<int>(groups_.size());
+  dense_rows_ = ng > 0 && n_ > 0 &&
+                static_cast<double>(gcol_.size()) >= kDenseRowsFill * ng * static_cast<double>(n_);
+  if (dense_rows_) {
+    gdense_.setZero(ng, n_);
+    for (int gi = 0; gi < ng; ++gi) {
+      const Group& g = groups_[gi];
+      for (int c = 0; c < g.cols; ++c) gdense_(gi, gcol_[g.coff + c]) += gA_[g.coff + c];
+    }
+    gdense_scaled_.setZero(ng, n_);
+    gvec_.setZero(ng);
+    gvec2_.setZero(ng);
+    // The kept orthant rows come first (bound rows are the last cone block); the multiply
+    // treats the bound rows apart.
+    // P held densely too when it is dense enough (its lower triangle, as in prow_/pcol_).
+    dense_p_ = static_cast<double>(P.nonZeros()) >= kDenseRowsFill * n_ * static_cast<double>(n_);
+    pdense_.setZero(dense_p_ ? n_ : 0, dense_p_ ? n_ : 0);
+    orth_col_.assign(Nr_, 0);
+    ngk_ = 0;
+    for (const Group& g : groups_) {
+      if (g.row < mr_) {
+        orth_col_[n_ + g.row] = 1;
+        ++ngk_;
+      }
+    }
+  } else {
+    dense_p_ = false;
+    gdense_.resize(0, 0);
+    gdense_scaled_.resize(0, 0);
+    gvec_.resize(0);
+  }
   prow_.clear();
   pcol_.clear();
   pval_.clear();
@@ -451,6 +508,9 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
         pval_.push_back(it.value());
       }
     }
+  }
+  if (dense_p_) {
+    for (size_t t = 0; t < prow_.size(); ++t) pdense_(prow_[t], pcol_[t]) = pval_[t];
   }
   ddim_ = nsoc_ + n_ + neq;
   dsign_.assign(ddim_, 1.0);
@@ -476,10 +536,26 @@ int KktSystem::factor_dense() {
   double* F = dense_ldl_.matrix();
   std::fill(F, F + static_cast<size_t>(D) * D, 0.0);
   auto at = [&](int row, int col) -> double& { return F[static_cast<size_t>(col) * D + row]; };
-  for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
+  Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> Fxx(F + static_cast<size_t>(xo) * D + xo, n_,
+                                                           n_, Eigen::OuterStride<>(D));
+  if (dense_p_) {
+    Fxx = pdense_;  // its lower triangle holds P, the rest is zero
+  } else {
+    for (size_t p = 0; p < prow_.size(); ++p) at(xo + prow_[p], xo + pcol_[p]) = pval_[p];
+  }
   for (int j = 0; j < n_; ++j) at(xo + j, xo + j) += static_reg_;
   // Orthant rows: F_xx += a aᵀ / (h + δ).
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  if (dense_rows_) {
+    const int ng = static_cast<int>(groups_.size());
+    for (int gi = 0; gi < ng; ++gi) {
+      const double h = identity_ ? 1.0 : cones_->h_diag(groups_[gi].row);
+      gscale_[gi] = 1.0 / std::sqrt(h + static_reg_);
+    }
+    const Eigen::Map<const Eigen::VectorXd> sc(gscale_.data(), ng);
+    gdense_scaled_.noalias() = sc.asDiagonal() * gdense_;
+    Fxx.selfadjointView<Eigen::Lower>().rankUpdate(gdense_scaled_.transpose());
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double h = identity_ ? 1.0 : cones_->h_diag(g.row);
     const double sc = 1.0 / std::sqrt(h + static_reg_);
@@ -525,7 +601,12 @@ void KktSystem::dense_solve(double* x) const {
   const int xo = nsoc_;
   std::copy(x, x + n_, w + xo);
   const double* z = x + n_;
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  Eigen::Map<Eigen::VectorXd> wx(w + xo, n_);
+  if (dense_rows_) {
+    for (size_t gi = 0; gi < groups_.size(); ++gi) gvec_[gi] = gscale_[gi] * z[groups_[gi].row];
+    wx.noalias() += gdense_scaled_.transpose() * gvec_;
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double* bm = gB_.data() + g.coff;
     const int* cols = gcol_.data() + g.coff;
@@ -538,7 +619,13 @@ void KktSystem::dense_solve(double* x) const {
   dense_ldl_.solve(w);
   double* zo = x + n_;
   for (int k = 0; k < nk; ++k) zo[keep_[k]] = w[k < nsoc_ ? k : n_ + k];
-  for (size_t gi = 0; gi < groups_.size(); ++gi) {
+  if (dense_rows_) {
+    // Δz = (aᵀΔx - r) / (h + δ) = scale · (scaled row · Δx - scale · r).
+    gvec_ = -gvec_;
+    gvec_.noalias() += gdense_scaled_ * wx;
+    for (size_t gi = 0; gi < groups_.size(); ++gi) zo[groups_[gi].row] = gscale_[gi] * gvec_[gi];
+  }
+  for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
     const double* bm = gB_.data() + g.coff;
     const int* cols = gcol_.data() + g.coff;
@@ -596,6 +683,22 @@ KktSystem::FactorStatus KktSystem::factor(std::chrono::steady_clock::time_point 
     last_dyn_ = bumped;
     return FactorStatus::ok;
   }
+  if (supernodal_) {
+    // M = P + δI + Σ_bounds a_t² / (h_t + δ) e_j e_jᵀ + AᵀG⁻¹A, G = diag(h_i + δ) (kept rows;
+    // h_i = 0 on zero-cone rows): the Schur complement of the regularized -G block.
+    std::fill(sn_xdiag_.begin(), sn_xdiag_.end(), static_reg_);
+    for (int t = 0; t < nb_; ++t) {
+      const double inv = 1.0 / (bh_[t] + static_reg_);
+      bhreg_inv_[t] = inv;
+      sn_xdiag_[bvar_[t]] += bval_[t] * bval_[t] * inv;
+    }
+    for (int i = 0; i < mr_; ++i)
+      sn_ginv_[i] = 1.0 / (-val_[colptr_[n_ + i + 1] - 1] + static_reg_);
+    const int shifts = supernodal_->factor(val_, sn_xdiag_.data(), sn_ginv_.data());
+    if (shifts < 0) return FactorStatus::breakdown;
+    last_dyn_ = shifts;
+    return FactorStatus::ok;
+  }
   std::copy(val_.begin(), val_.end(), regval_.begin());
   for (int j = 0; j < Nr_; ++j) regval_[colptr_[j + 1] - 1] += sign_[j] * static_reg_;
   // Eliminated bound rows: -(h_t + δ) pivots folded into the x diagonal.
@@ -615,6 +718,7 @@ void KktSystem::multiply(const double* x, double* y) const {
   std::fill(y, y + N_, 0.0);
   // Every column of the upper triangle ends with its (always stored) diagonal entry.
   for (int j = 0; j < Nr_; ++j) {
+    if (dense_rows_ && (orth_col_[j] || (j < n_ && dense_p_))) continue;  // below, as GEMVs
     const double xj = x[j];
     const int last = colptr_[j + 1] - 1;
     double acc = 0.0;
@@ -625,6 +729,22 @@ void KktSystem::multiply(const double* x, double* y) const {
       acc += v * x[i];
     }
     y[j] += acc + val_[last] * xj;
+  }
+  if (dense_rows_) {
+    // Orthant rows held densely: y_x += Gᵀ z_G, y_G = G x - h z_G.
+    const int ng = ngk_;
+    if (dense_p_) {
+      Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+          pdense_.selfadjointView<Eigen::Lower>() * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    }
+    for (int gi = 0; gi < ng; ++gi) gvec_[gi] = x[n_ + groups_[gi].row];
+    Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+        gdense_.topRows(ng).transpose() * gvec_.head(ng);
+    gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    for (int gi = 0; gi < ng; ++gi) {
+      const int j = n_ + groups_[gi].row;
+      y[j] = gvec2_[gi] + val_[colptr_[j + 1] - 1] * x[j];
+    }
   }
   // Bound rows: a_t x_{j_t} - h_t z_t, and their a_t z_t in the x rows.
   for (int t = 0; t < nb_; ++t) {
@@ -647,9 +767,37 @@ void KktSystem::unfold_bound_rows(const double* w, double* x) const {
   std::copy(w, w + Nr_, x);
 }
 
+void KktSystem::supernodal_solve(double* w) const {
+  // Δx = M⁻¹(r_x + AᵀG⁻¹r_z), then Δz = G⁻¹(AΔx - r_z), with A read from the KKT columns.
+  double* gz = sn_w_.data() + n_;
+  for (int i = 0; i < mr_; ++i) gz[i] = sn_ginv_[i] * w[n_ + i];
+  for (int i = 0; i < mr_; ++i) {
+    const int last = colptr_[n_ + i + 1] - 1;
+    for (int p = colptr_[n_ + i]; p < last; ++p) {
+      if (rowidx_[p] < n_) w[rowidx_[p]] += val_[p] * gz[i];
+    }
+  }
+  supernodal_->solve(w);
+  for (int i = 0; i < mr_; ++i) {
+    const int last = colptr_[n_ + i + 1] - 1;
+    double acc = -w[n_ + i];
+    for (int p = colptr_[n_ + i]; p < last; ++p) {
+      if (rowidx_[p] < n_) acc += val_[p] * w[rowidx_[p]];
+    }
+    w[n_ + i] = sn_ginv_[i] * acc;
+  }
+}
+
 void KktSystem::ldl_solve(double* x) const {
   if (dense_) {
     dense_solve(x);
+    return;
+  }
+  if (supernodal_) {
+    double* w = red_.data();
+    fold_bound_rows(x, w);
+    supernodal_solve(w);
+    unfold_bound_rows(w, x);
     return;
   }
   if (nb_ == 0) {
@@ -663,6 +811,11 @@ void KktSystem::ldl_solve(double* x) const {
 }
 
 void KktSystem::ldl_solve2(double* x1, double* x2) const {
+  if (dense_ || supernodal_) {
+    ldl_solve(x1);
+    ldl_solve(x2);
+    return;
+  }
   if (dense_) {
     dense_solve(x1);
     dense_solve(x2);

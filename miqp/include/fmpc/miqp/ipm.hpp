@@ -12,9 +12,10 @@ namespace fmpc::miqp {
 
 /// How the KKT system is factored.
 enum class KktBackend {
-  automatic,  ///< dense LDLᵀ for small problems, sparse (AMD + LDLᵀ) otherwise
-  dense,
-  sparse,
+  automatic,   ///< dense LDLᵀ for small problems, sparse otherwise (supernodal by the fill)
+  dense,       ///< condensed dense LDLᵀ
+  sparse,      ///< simplicial sparse LDLᵀ (AMD + up-looking) of the quasi-definite matrix
+  supernodal,  ///< CHOLMOD supernodal Cholesky of the reduced matrix (no second-order cones)
 };
 constexpr std::string_view to_string(KktBackend k) {
   switch (k) {
@@ -24,6 +25,8 @@ constexpr std::string_view to_string(KktBackend k) {
       return "dense";
     case KktBackend::sparse:
       return "sparse";
+    case KktBackend::supernodal:
+      return "supernodal";
   }
   return "unknown";
 }
@@ -46,6 +49,10 @@ struct IpmSettings {
   KktBackend kkt = KktBackend::automatic;
   int dense_threshold = 300;  ///< automatic: dense when n + m is at most this
   bool verbose = false;
+  /// `solved` also requires every row and column of the original problem within tolerance
+  /// (docs/miqp_ipm.md, "Termination"). false: only the ∞-norm tests, as before that test
+  /// existed (same iterates; for callers whose results must stay bit-identical).
+  bool row_termination = true;
   /// Early termination for branch-and-bound nodes: stop with Status::cutoff as soon as an
   /// iterate's dual residual meets the tolerances and its dual objective (incl. r) exceeds
   /// this (weak duality: every feasible point costs at least that much). +inf: never.
