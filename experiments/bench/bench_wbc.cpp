@@ -4,8 +4,9 @@
 //
 //   BM_WbcTick        the whole controller tick (kinematics and dynamics, tasks, null space,
 //                     QP from the previous tick's active set, inverse dynamics) replayed in order
-//   BM_WbcQpHot       the recorded QPs: ActiveSetQp setup + solve from the previous tick's
-//                     active set (what the tick does)
+//   BM_WbcQpHot       the recorded QPs as the tick hands them to the active set (the ρ of
+//                     points without contact left out): ActiveSetQp setup + solve from the
+//                     previous tick's active set (what the tick does)
 //   BM_WbcQpCold      the same QPs solved cold
 //   BM_WbcQpIpm       the same QPs by our interior point (dense KKT, setup + solve)
 //   BM_WbcQpIpopt     every 20th QP by Ipopt
@@ -47,12 +48,61 @@ struct RecordedQp {
   double objective = 0.0;  // active-set optimum (½xᵀHx + gᵀx)
 };
 
+// The QP as WholeBodyQp hands it to the active set: the ρ of points without contact (no
+// equality column) and their bounds left out; the same optimum with those ρ at zero.
+struct ReducedQp {
+  Eigen::MatrixXd H, A_eq, A_in;
+  Eigen::VectorXd g, b_eq, b_in;
+  std::vector<int> full_row;  // row of the full A_in of each reduced inequality row
+  std::vector<int> row_of;    // reduced row of each full A_in row (-1: left out)
+};
+
+ReducedQp reduce(const RecordedQp& p, const Eigen::MatrixXd& A_in, int nv) {
+  std::vector<int> cols;
+  for (int c = 0; c < p.H.rows(); ++c) {
+    if (c < nv || p.A_eq.col(c).cwiseAbs().maxCoeff() > 0.0) cols.push_back(c);
+  }
+  std::vector<int> col_of(static_cast<std::size_t>(p.H.rows()), -1);
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    col_of[static_cast<std::size_t>(cols[i])] = static_cast<int>(i);
+  ReducedQp r;
+  const int n = static_cast<int>(cols.size());
+  r.H.resize(n, n);
+  r.g.resize(n);
+  r.A_eq.resize(p.A_eq.rows(), n);
+  for (int i = 0; i < n; ++i) {
+    r.g[i] = p.g[cols[static_cast<std::size_t>(i)]];
+    r.A_eq.col(i) = p.A_eq.col(cols[static_cast<std::size_t>(i)]);
+    for (int j = 0; j < n; ++j)
+      r.H(i, j) = p.H(cols[static_cast<std::size_t>(i)], cols[static_cast<std::size_t>(j)]);
+  }
+  r.b_eq = p.b_eq;
+  r.row_of.assign(static_cast<std::size_t>(A_in.rows()), -1);
+  for (int row = 0; row < A_in.rows(); ++row) {
+    Eigen::Index col = 0;
+    A_in.row(row).cwiseAbs().maxCoeff(&col);  // every row bounds a single variable
+    if (col_of[static_cast<std::size_t>(col)] < 0) continue;
+    r.row_of[static_cast<std::size_t>(row)] = static_cast<int>(r.full_row.size());
+    r.full_row.push_back(row);
+  }
+  const int m = static_cast<int>(r.full_row.size());
+  r.A_in = Eigen::MatrixXd::Zero(m, n);
+  r.b_in.resize(m);
+  for (int k = 0; k < m; ++k) {
+    const int row = r.full_row[static_cast<std::size_t>(k)];
+    for (int i = 0; i < n; ++i) r.A_in(k, i) = A_in(row, cols[static_cast<std::size_t>(i)]);
+    r.b_in[k] = p.b_in[row];
+  }
+  return r;
+}
+
 struct Recording {
   fd::Model model;
   Eigen::VectorXd q0;
   std::vector<fw::WbcSensed> sensed;
   std::vector<fw::WbcReference> refs;
   std::vector<RecordedQp> qps;
+  std::vector<ReducedQp> reduced;
   Eigen::MatrixXd A_in;
   bool fell = false;
 };
@@ -76,6 +126,7 @@ Eigen::VectorXd standing_q(const fd::Model& m) {
 const Recording& recording() {
   static const Recording rec = [] {
     Recording r{fd::load_urdf(std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.urdf"),
+                {},
                 {},
                 {},
                 {},
@@ -158,6 +209,7 @@ const Recording& recording() {
         break;
       }
     }
+    for (const RecordedQp& p : r.qps) r.reduced.push_back(reduce(p, r.A_in, m.nv));
     return r;
   }();
   return rec;
@@ -203,35 +255,39 @@ BENCHMARK(BM_WbcTick)->Unit(benchmark::kMicrosecond);
 void run_active_set(benchmark::State& state, bool hot) {
   const Recording& r = recording();
   fmpc::miqp::ActiveSetQp qp;
-  std::vector<int> warm;
+  std::vector<int> warm, warm_r;  // previous working set in full A_in rows, and this QP's rows
   warm.reserve(static_cast<std::size_t>(r.A_in.rows()));
+  warm_r.reserve(static_cast<std::size_t>(r.A_in.rows()));
   std::vector<double> us;
   std::size_t k = 0;
   int failed = 0;
-  double max_diff = 0.0, iterations = 0.0, active = 0.0;
+  double max_diff = 0.0, iterations = 0.0, active = 0.0, vars = 0.0;
   for (auto _ : state) {
     if (k == r.qps.size()) {
       k = 0;
       warm.clear();
     }
     const RecordedQp& p = r.qps[k];
+    const ReducedQp& rq = r.reduced[k];
     const double t0 = thread_cpu_us();
-    qp.setup(p.H, p.g, p.A_eq, p.b_eq, r.A_in, p.b_in);
+    qp.setup(rq.H, rq.g, rq.A_eq, rq.b_eq, rq.A_in, rq.b_in);
+    warm_r.clear();
+    for (const int row : warm) {
+      const int red = rq.row_of[static_cast<std::size_t>(row)];
+      if (red >= 0) warm_r.push_back(red);
+    }
     const fmpc::miqp::ActiveSetResult& res =
-        hot && !warm.empty() ? qp.solve(std::span<const int>(warm.data(), warm.size()))
-                             : qp.solve();
+        hot && !warm_r.empty() ? qp.solve(std::span<const int>(warm_r.data(), warm_r.size()))
+                               : qp.solve();
     us.push_back(elapsed_us(t0));
     failed += res.status != fmpc::miqp::Status::solved;
     iterations += res.iterations;
     active += static_cast<double>(res.active_set.inequalities.size());
-    warm.assign(res.active_set.inequalities.begin(), res.active_set.inequalities.end());
-    // As WholeBodyQp does: drop the bounds of ρ that no equality column uses (no contact).
-    // Every inequality row has a single ±1 entry, in the column it bounds.
-    std::erase_if(warm, [&](int row) {
-      Eigen::Index col = 0;
-      r.A_in.row(row).cwiseAbs().maxCoeff(&col);
-      return col >= r.model.nv && p.A_eq.col(col).cwiseAbs().maxCoeff() == 0.0;
-    });
+    vars += static_cast<double>(rq.H.rows());
+    warm.clear();
+    for (const int row : res.active_set.inequalities) {
+      warm.push_back(rq.full_row[static_cast<std::size_t>(row)]);
+    }
     max_diff = std::max(
         max_diff, std::abs(res.objective - p.objective) / std::max(1.0, std::abs(p.objective)));
     ++k;
@@ -242,6 +298,7 @@ void run_active_set(benchmark::State& state, bool hot) {
   const double calls = static_cast<double>(std::max<std::size_t>(1, us.size()));
   state.counters["mean_changes"] = iterations / calls;
   state.counters["mean_active"] = active / calls;
+  state.counters["mean_vars"] = vars / calls;
 }
 
 void BM_WbcQpHot(benchmark::State& state) { run_active_set(state, true); }

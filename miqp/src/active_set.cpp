@@ -200,10 +200,35 @@ void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
 
 void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::string_view field) {
   H_ = H;
-  llt_.compute(H_);
-  require_positive_definite("ActiveSetQp::setup", field, llt_, H_.cwiseAbs().maxCoeff());
-  J0_.setIdentity(n_, n_);
-  llt_.matrixU().solveInPlace(J0_);  // Lᵀ J0 = I  =>  J0 = L⁻ᵀ
+  // Trailing variables that couple to nothing and carry only a diagonal Hessian entry (e.g.
+  // regularized contact-force magnitudes) have L = diag(√h) there: only the leading block
+  // needs a Cholesky factorization, and L⁻ᵀ is block diagonal. Exact zeros are required, so
+  // the factor is the one a full factorization would give.
+  int lead = n_;
+  while (lead > 0) {
+    const int c = lead - 1;
+    bool decoupled = H_(c, c) > 0.0;
+    for (int i = 0; i < c && decoupled; ++i) decoupled = H_(i, c) == 0.0 && H_(c, i) == 0.0;
+    if (!decoupled) break;
+    --lead;
+  }
+  const double scale = H_.cwiseAbs().maxCoeff();
+  J0_.setZero(n_, n_);
+  for (int c = lead; c < n_; ++c) {
+    if (!(H_(c, c) > 1e-14 * std::max(1.0, scale))) {
+      fail("ActiveSetQp::setup", "expected " + std::string(field) +
+                                     " positive definite, got smallest squared Cholesky pivot " +
+                                     std::to_string(H_(c, c)));
+    }
+    J0_(c, c) = 1.0 / std::sqrt(H_(c, c));
+  }
+  if (lead > 0) {
+    llt_.compute(H_.topLeftCorner(lead, lead));
+    require_positive_definite("ActiveSetQp::setup", field, llt_, scale);
+    auto J0_lead = J0_.topLeftCorner(lead, lead);
+    J0_lead.setIdentity();
+    llt_.matrixU().solveInPlace(J0_lead);  // Lᵀ J0 = I  =>  J0 = L⁻ᵀ
+  }
 }
 
 void ActiveSetQp::update_g(const Eigen::Ref<const Eigen::VectorXd>& g) {

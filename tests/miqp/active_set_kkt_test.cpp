@@ -390,5 +390,49 @@ TEST(ActiveSetKkt, NoConstraintsGivesNewtonStep) {
   EXPECT_EQ(r.iterations, 0);
 }
 
+// Trailing variables with a diagonal Hessian and no coupling (as regularized contact-force
+// magnitudes) are factored without a Cholesky of their block. Moving them to the front, where
+// that shortcut does not apply, must give the same optimum.
+TEST(ActiveSetKkt, DecoupledDiagonalTailMatchesPermutedOrder) {
+  std::mt19937 rng(21);
+  const int n_lead = 8, n_tail = 6, n = n_lead + n_tail;
+  Qp p = random_qp(rng, n, 3, 12);
+  p.H.topRightCorner(n_lead, n_tail).setZero();
+  p.H.bottomLeftCorner(n_tail, n_lead).setZero();
+  p.H.bottomRightCorner(n_tail, n_tail).setZero();
+  for (int i = 0; i < n_tail; ++i) p.H(n_lead + i, n_lead + i) = 1e-3 * (1.0 + i);
+  // Permutation that puts the tail first: x_perm = P x.
+  Eigen::PermutationMatrix<Eigen::Dynamic> P(n);
+  for (int i = 0; i < n; ++i) P.indices()[i] = i < n_lead ? n_tail + i : i - n_lead;
+  Qp q;
+  q.H = P * p.H * P.transpose();
+  q.g = P * p.g;
+  q.A_eq = p.A_eq * P.transpose();
+  q.b_eq = p.b_eq;
+  q.A_in = p.A_in * P.transpose();
+  q.b_in = p.b_in;
+  ActiveSetQp a, b;
+  const ActiveSetResult& ra = solve_cold(a, p);
+  const ActiveSetResult& rb = solve_cold(b, q);
+  ASSERT_EQ(ra.status, Status::solved);
+  ASSERT_EQ(rb.status, Status::solved);
+  expect_kkt(p, ra, 1e-9);
+  const Eigen::VectorXd xb = P.transpose() * rb.x;
+  EXPECT_LE((ra.x - xb).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(ra.objective, rb.objective, 1e-10 * std::max(1.0, std::abs(ra.objective)));
+}
+
+// A decoupled tail entry that is not clearly positive is refused like any other H that is not
+// positive definite.
+TEST(ActiveSetKkt, DecoupledTailWithTinyPivotIsRefused) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);
+  H(2, 2) = 1e-20;
+  const Eigen::VectorXd g = Eigen::VectorXd::Zero(3);
+  ActiveSetQp qp;
+  EXPECT_THROW(qp.setup(H, g, Eigen::MatrixXd(0, 3), Eigen::VectorXd(0), Eigen::MatrixXd(0, 3),
+                        Eigen::VectorXd(0)),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace fmpc::miqp

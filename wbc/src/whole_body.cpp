@@ -105,6 +105,15 @@ WholeBodyQp::WholeBodyQp(const dynamics::Model& model, const WbcQpSettings& sett
   for (int k = 0; k < nrho_; ++k) A_in_(2 * nj_ + k, nv_ + k) = -1.0;
   b_in_ = Eigen::VectorXd::Zero(m_in_);
   warm_.reserve(static_cast<std::size_t>(n_ + m_in_));
+  warm_r_.reserve(static_cast<std::size_t>(n_ + m_in_));
+  Hr_ = Eigen::MatrixXd::Zero(n_, n_);
+  Aeqr_ = Eigen::MatrixXd::Zero(6, n_);
+  Ainr_ = Eigen::MatrixXd::Zero(m_in_, n_);
+  gr_ = Eigen::VectorXd::Zero(n_);
+  binr_ = Eigen::VectorXd::Zero(m_in_);
+  x_full_ = Eigen::VectorXd::Zero(n_);
+  rho_cols_.assign(static_cast<std::size_t>(nrho_), 0);
+  rho_pos_.assign(static_cast<std::size_t>(nrho_), -1);
   tau_full_ = Eigen::VectorXd::Zero(nv_);
 
   sol_.vdot = Eigen::VectorXd::Zero(nv_);
@@ -449,6 +458,84 @@ void WholeBodyQp::fail_tick() {
   }
 }
 
+void WholeBodyQp::reduce() {
+  const int E = settings_.friction.edges;
+  int nra = 0;
+  for (int k = 0; k < nrho_; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    if (sol_.point_active[static_cast<std::size_t>(k / E)]) {
+      rho_pos_[ks] = nra;
+      rho_cols_[static_cast<std::size_t>(nra)] = k;
+      ++nra;
+    } else {
+      rho_pos_[ks] = -1;
+    }
+  }
+  nr_ = nv_ + nra;
+  mr_in_ = 2 * nj_ + nra;
+  // H has no v̇-ρ coupling and a diagonal ρ block (build_hessian), so the reduced H is the v̇
+  // block plus the kept ρ diagonal.
+  auto H = Hr_.topLeftCorner(nr_, nr_);
+  H.setZero();
+  H.topLeftCorner(nv_, nv_) = H_.topLeftCorner(nv_, nv_);
+  gr_.head(nv_) = g_.head(nv_);
+  auto Aeq = Aeqr_.leftCols(nr_);
+  Aeq.leftCols(nv_) = A_eq_.leftCols(nv_);
+  auto Ain = Ainr_.topLeftCorner(mr_in_, nr_);
+  Ain.setZero();
+  for (int j = 0; j < nj_; ++j) {
+    Ain(j, 6 + j) = 1.0;
+    Ain(nj_ + j, 6 + j) = -1.0;
+  }
+  binr_.head(2 * nj_) = b_in_.head(2 * nj_);
+  for (int i = 0; i < nra; ++i) {
+    const int k = rho_cols_[static_cast<std::size_t>(i)];
+    H(nv_ + i, nv_ + i) = H_(nv_ + k, nv_ + k);
+    gr_[nv_ + i] = g_[nv_ + k];
+    Aeq.col(nv_ + i) = A_eq_.col(nv_ + k);
+    Ain(2 * nj_ + i, nv_ + i) = -1.0;
+    binr_[2 * nj_ + i] = b_in_[2 * nj_ + k];
+  }
+}
+
+bool WholeBodyQp::solve_reduced() {
+  reduce();
+  qp_.setup(Hr_.topLeftCorner(nr_, nr_), gr_.head(nr_), Aeqr_.leftCols(nr_), b_eq_,
+            Ainr_.topLeftCorner(mr_in_, nr_), binr_.head(mr_in_), settings_.active_set);
+  // The previous working set in this tick's rows; bounds of ρ left out this tick are dropped.
+  warm_r_.clear();
+  if (has_warm_) {
+    for (const int row : warm_) {
+      if (row < 2 * nj_) {
+        warm_r_.push_back(row);
+        continue;
+      }
+      const int pos = rho_pos_[static_cast<std::size_t>(row - 2 * nj_)];
+      if (pos >= 0) warm_r_.push_back(2 * nj_ + pos);
+    }
+  }
+  sol_.hot_started = has_warm_;
+  const miqp::ActiveSetResult& r =
+      has_warm_ ? qp_.solve(std::span<const int>(warm_r_.data(), warm_r_.size())) : qp_.solve();
+  sol_.qp_status = r.status;
+  sol_.iterations = r.iterations;
+  if (r.status != miqp::Status::solved || !all_finite(r.x)) return false;
+  warm_.clear();
+  for (const int row : r.active_set.inequalities) {
+    warm_.push_back(row < 2 * nj_ ? row
+                                  : 2 * nj_ + rho_cols_[static_cast<std::size_t>(row - 2 * nj_)]);
+  }
+  has_warm_ = true;
+  x_full_.setZero();
+  x_full_.head(nv_) = r.x.head(nv_);
+  for (int i = 0; i < nr_ - nv_; ++i) {
+    x_full_[nv_ + rho_cols_[static_cast<std::size_t>(i)]] = r.x[nv_ + i];
+  }
+  map_back(x_full_);
+  sol_.status = WbcStatus::solved;
+  return true;
+}
+
 const WbcSolution& WholeBodyQp::solve() {
   sol_.hot_started = false;
   sol_.iterations = 0;
@@ -466,27 +553,7 @@ const WbcSolution& WholeBodyQp::solve() {
   }
   bool ok = false;
   try {
-    qp_.setup(H_, g_, A_eq_, b_eq_, A_in_, b_in_, settings_.active_set);
-    sol_.hot_started = has_warm_;
-    const miqp::ActiveSetResult& r =
-        has_warm_ ? qp_.solve(std::span<const int>(warm_.data(), warm_.size())) : qp_.solve();
-    sol_.qp_status = r.status;
-    sol_.iterations = r.iterations;
-    if (r.status == miqp::Status::solved && all_finite(r.x)) {
-      warm_.assign(r.active_set.inequalities.begin(), r.active_set.inequalities.end());
-      // The bounds of points without contact never need to be in a working set (their ρ sit at
-      // zero in the unconstrained minimum already): keeping them would only make the next
-      // tick add them back one by one.
-      const int E = settings_.friction.edges;
-      std::erase_if(warm_, [&](int row) {
-        const int k = row - 2 * nj_;
-        return k >= 0 && !sol_.point_active[static_cast<std::size_t>(k / E)];
-      });
-      has_warm_ = true;
-      map_back(r.x);
-      sol_.status = WbcStatus::solved;
-      ok = true;
-    }
+    ok = solve_reduced();
   } catch (const std::invalid_argument&) {
     // H not positive definite after round-off or a similar setup refusal: a failed tick.
     sol_.qp_status = miqp::Status::numerical_error;

@@ -187,6 +187,8 @@ class WholeBodyQp {
   void build_bounds();
   void map_back(const Eigen::Ref<const Eigen::VectorXd>& x);
   void fail_tick();
+  void reduce();
+  bool solve_reduced();
 
   const dynamics::Model& model_;
   dynamics::Data data_;
@@ -220,8 +222,19 @@ class WholeBodyQp {
   Eigen::MatrixXd H_, A_eq_, A_in_, G_;
   Eigen::VectorXd g_, b_eq_, b_in_;
   miqp::ActiveSetQp qp_;
-  std::vector<int> warm_;
+  std::vector<int> warm_;  // previous working set, rows of the full A_in_
   bool has_warm_ = false;
+
+  // The QP the active set solves: v̇ and the ρ of the points in contact only. The ρ of a point
+  // without contact has no equality column, no gradient and a diagonal Hessian entry, so it is
+  // zero at the full QP's optimum; leaving it out (16 of the 68 variables in single support)
+  // gives the same optimum from a smaller factorization. Storage sized for the full QP.
+  int nr_ = 0, mr_in_ = 0;
+  Eigen::MatrixXd Hr_, Aeqr_, Ainr_;
+  Eigen::VectorXd gr_, binr_, x_full_;
+  std::vector<int> rho_cols_;  // full ρ index of each reduced ρ variable
+  std::vector<int> rho_pos_;   // reduced position of each full ρ (-1: left out)
+  std::vector<int> warm_r_;    // warm set in the reduced rows
   Eigen::VectorXd tau_full_;
 
   WbcSolution sol_;
