@@ -85,6 +85,7 @@ WholeBodyQp::WholeBodyQp(const dynamics::Model& model, const WbcQpSettings& sett
   vdot_p_ = Eigen::VectorXd::Zero(nv_);
 
   Jt_ = Eigen::MatrixXd::Zero(kMaxTasks * 6 + nj_, nv_);
+  Jw_ = Eigen::MatrixXd::Zero(kMaxTasks * 6, nv_);
   Q_ = Eigen::MatrixXd::Identity(nv_, nv_);
   N_ = Eigen::MatrixXd::Identity(nv_, nv_);
   qr_work_ = Eigen::VectorXd::Zero(nv_);
@@ -340,14 +341,19 @@ void WholeBodyQp::build_hessian() {
   g_.setZero();
   auto Hvv = H_.topLeftCorner(nv_, nv_);
   auto gv = g_.head(nv_);
+  // ½ w (J_r v̇ − p_r)² per row: H += w J_rᵀ J_r, g -= w p_r J_rᵀ. The rows scaled by √w are
+  // stacked so that H gets one symmetric rank-k update (a blocked product) instead of one
+  // rank-1 update per row.
+  int rows = 0;
   for (int k = 0; k < ntasks_; ++k) {
     const MotionTask& t = tasks_[static_cast<std::size_t>(k)];
     for (int r = 0; r < t.rows; ++r) {
-      // ½ w (J_r v̇ − p_r)²: H += w J_rᵀ J_r, g -= w p_r J_rᵀ.
-      Hvv.selfadjointView<Eigen::Lower>().rankUpdate(t.J.row(r).transpose(), t.weight[r]);
+      if (!(t.weight[r] > 0.0)) continue;
+      Jw_.row(rows++) = std::sqrt(t.weight[r]) * t.J.row(r);
       gv.noalias() -= (t.weight[r] * t.p[r]) * t.J.row(r).transpose();
     }
   }
+  if (rows > 0) Hvv.selfadjointView<Eigen::Lower>().rankUpdate(Jw_.topRows(rows).transpose());
   for (int j = 0; j < nj_; ++j) {
     Hvv(6 + j, 6 + j) += joint_weight_[j];
     gv[6 + j] -= joint_weight_[j] * joint_acc_[j];

@@ -218,7 +218,8 @@ class WholeBodyQp {
   Eigen::MatrixXd Q_, N_;
   Eigen::VectorXd qr_work_, scratch_;
 
-  // QP data.
+  // QP data. Jw_: the motion rows scaled by √w, stacked for one rank-k update of H.
+  Eigen::MatrixXd Jw_;
   Eigen::MatrixXd H_, A_eq_, A_in_, G_;
   Eigen::VectorXd g_, b_eq_, b_in_;
   miqp::ActiveSetQp qp_;
