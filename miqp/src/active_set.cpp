@@ -37,7 +37,6 @@ std::string dims(Eigen::Index r, Eigen::Index c) {
 template <typename Derived>
 void require_finite(std::string_view where, std::string_view field,
                     const Eigen::MatrixBase<Derived>& m) {
-  if (m.allFinite()) return;  // vectorized; the loop below only locates the entry
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
       if (!std::isfinite(m(i, j))) {
@@ -52,8 +51,6 @@ void require_finite(std::string_view where, std::string_view field,
 void require_symmetric(std::string_view where, std::string_view field,
                        const Eigen::Ref<const Eigen::MatrixXd>& H) {
   const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
-  // Vectorized test first (setup runs every control tick); the loop only locates the entry.
-  if (H.size() == 0 || (H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * scale) return;
   for (Eigen::Index j = 0; j < H.cols(); ++j) {
     for (Eigen::Index i = j + 1; i < H.rows(); ++i) {
       const double asym = std::abs(H(i, j) - H(j, i));
