@@ -119,6 +119,84 @@ __attribute__((target("avx2,fma"))) void syrk_lower_avx2(const double* B, int m,
     }
   }
 }
+
+/// y[i] += Σ_k B(k, i) v[k] for i < n (B m x n column-major, leading dimension ldb): the
+/// products with the transposed orthant rows, four columns against v at a time.
+__attribute__((target("avx2,fma"))) void gemv_t_avx2(const double* B, int ldb, int m, int n,
+                                                     const double* v, double* y) {
+  const int m4 = m & ~3;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double* b0 = B + static_cast<size_t>(i) * ldb;
+    const double* b1 = b0 + ldb;
+    const double* b2 = b1 + ldb;
+    const double* b3 = b2 + ldb;
+    __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
+    __m256d a2 = _mm256_setzero_pd(), a3 = _mm256_setzero_pd();
+    for (int k = 0; k < m4; k += 4) {
+      const __m256d w = _mm256_loadu_pd(v + k);
+      a0 = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), w, a0);
+      a1 = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), w, a1);
+      a2 = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), w, a2);
+      a3 = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), w, a3);
+    }
+    double s0 = hsum(a0), s1 = hsum(a1), s2 = hsum(a2), s3 = hsum(a3);
+    for (int k = m4; k < m; ++k) {
+      s0 += b0[k] * v[k];
+      s1 += b1[k] * v[k];
+      s2 += b2[k] * v[k];
+      s3 += b3[k] * v[k];
+    }
+    y[i] += s0;
+    y[i + 1] += s1;
+    y[i + 2] += s2;
+    y[i + 3] += s3;
+  }
+  for (; i < n; ++i) {
+    const double* bi = B + static_cast<size_t>(i) * ldb;
+    __m256d a = _mm256_setzero_pd();
+    for (int k = 0; k < m4; k += 4) {
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), _mm256_loadu_pd(v + k), a);
+    }
+    double sum = hsum(a);
+    for (int k = m4; k < m; ++k) sum += bi[k] * v[k];
+    y[i] += sum;
+  }
+}
+
+/// y[k] += Σ_i B(k, i) x[i] for k < m (B as in gemv_t_avx2): four columns per pass over y.
+__attribute__((target("avx2,fma"))) void gemv_n_avx2(const double* B, int ldb, int m, int n,
+                                                     const double* x, double* y) {
+  const int m4 = m & ~3;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double* b0 = B + static_cast<size_t>(i) * ldb;
+    const double* b1 = b0 + ldb;
+    const double* b2 = b1 + ldb;
+    const double* b3 = b2 + ldb;
+    const __m256d x0 = _mm256_set1_pd(x[i]), x1 = _mm256_set1_pd(x[i + 1]);
+    const __m256d x2 = _mm256_set1_pd(x[i + 2]), x3 = _mm256_set1_pd(x[i + 3]);
+    for (int k = 0; k < m4; k += 4) {
+      __m256d a = _mm256_loadu_pd(y + k);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), x0, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), x1, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), x2, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), x3, a);
+      _mm256_storeu_pd(y + k, a);
+    }
+    for (int k = m4; k < m; ++k) {
+      y[k] += b0[k] * x[i] + b1[k] * x[i + 1] + b2[k] * x[i + 2] + b3[k] * x[i + 3];
+    }
+  }
+  for (; i < n; ++i) {
+    const double* bi = B + static_cast<size_t>(i) * ldb;
+    const __m256d xi = _mm256_set1_pd(x[i]);
+    for (int k = 0; k < m4; k += 4) {
+      _mm256_storeu_pd(y + k, _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), xi, _mm256_loadu_pd(y + k)));
+    }
+    for (int k = m4; k < m; ++k) y[k] += bi[k] * x[i];
+  }
+}
 #endif
 
 }  // namespace
@@ -684,7 +762,16 @@ void KktSystem::dense_solve(double* x) const {
   Eigen::Map<Eigen::VectorXd> wx(w + xo, n_);
   if (dense_rows_) {
     for (size_t gi = 0; gi < groups_.size(); ++gi) gvec_[gi] = gscale_[gi] * z[groups_[gi].row];
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      gemv_t_avx2(gdense_scaled_.data(), static_cast<int>(gdense_scaled_.rows()),
+                  static_cast<int>(gvec_.size()), n_, gvec_.data(), wx.data());
+    } else {
+      wx.noalias() += gdense_scaled_.transpose() * gvec_;
+    }
+#else
     wx.noalias() += gdense_scaled_.transpose() * gvec_;
+#endif
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
@@ -702,7 +789,16 @@ void KktSystem::dense_solve(double* x) const {
   if (dense_rows_) {
     // Δz = (aᵀΔx - r) / (h + δ) = scale · (scaled row · Δx - scale · r).
     gvec_ = -gvec_;
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      gemv_n_avx2(gdense_scaled_.data(), static_cast<int>(gdense_scaled_.rows()),
+                  static_cast<int>(gvec_.size()), n_, wx.data(), gvec_.data());
+    } else {
+      gvec_.noalias() += gdense_scaled_ * wx;
+    }
+#else
     gvec_.noalias() += gdense_scaled_ * wx;
+#endif
     for (size_t gi = 0; gi < groups_.size(); ++gi) zo[groups_[gi].row] = gscale_[gi] * gvec_[gi];
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
@@ -818,9 +914,22 @@ void KktSystem::multiply(const double* x, double* y) const {
           pdense_.selfadjointView<Eigen::Lower>() * Eigen::Map<const Eigen::VectorXd>(x, n_);
     }
     for (int gi = 0; gi < ng; ++gi) gvec_[gi] = x[n_ + groups_[gi].row];
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      const int ld = static_cast<int>(gdense_.rows());
+      gemv_t_avx2(gdense_.data(), ld, ng, n_, gvec_.data(), y);
+      gvec2_.head(ng).setZero();
+      gemv_n_avx2(gdense_.data(), ld, ng, n_, x, gvec2_.data());
+    } else {
+      Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+          gdense_.topRows(ng).transpose() * gvec_.head(ng);
+      gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    }
+#else
     Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
         gdense_.topRows(ng).transpose() * gvec_.head(ng);
     gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+#endif
     for (int gi = 0; gi < ng; ++gi) {
       const int j = n_ + groups_[gi].row;
       y[j] = gvec2_[gi] + val_[colptr_[j + 1] - 1] * x[j];
