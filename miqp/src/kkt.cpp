@@ -55,10 +55,13 @@ double inf_norm(const double* v, int n) {
 }
 
 #ifdef FMPC_KKT_AVX2_SYRK
-/// True when the running CPU has AVX2 and FMA (checked once).
+/// True when the running CPU has AVX2 and FMA (checked once) and set_dense_simd has not turned
+/// the kernels off.
+bool simd_enabled = true;
+
 bool cpu_has_avx2_fma() {
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
+  return has && simd_enabled;
 }
 
 /// Sum of the four lanes of v.
@@ -200,6 +203,12 @@ __attribute__((target("avx2,fma"))) void gemv_n_avx2(const double* B, int ldb, i
 #endif
 
 }  // namespace
+
+#ifdef FMPC_KKT_AVX2_SYRK
+void set_dense_simd(bool enabled) { simd_enabled = enabled; }
+#else
+void set_dense_simd(bool /*enabled*/) {}
+#endif
 
 // ---------------------------------------------------------------------------------------------
 // Dense LDLᵀ

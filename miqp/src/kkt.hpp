@@ -92,6 +92,11 @@ class SparseLdl {
 /// a_t, the x-block diagonal gets a_t² / h_t, the right-hand side of x_{j_t} gets a_t r_t / h_t,
 /// and Δz_t = (a_t Δx_{j_t} - r_t) / h_t is recovered elementwise. The interface (dimension,
 /// solve, refinement against the unregularized full K) is that of the full system.
+/// Whether the dense back end may use its AVX2/FMA kernels (rank update and products with the
+/// orthant rows) on a CPU that has them; on by default. Off, Eigen's products run instead; tests
+/// switch it to compare the two.
+void set_dense_simd(bool enabled);
+
 class KktSystem {
  public:
   /// P: scaled, full symmetric n x n; A: scaled m x n; cones: layout of the m rows. With

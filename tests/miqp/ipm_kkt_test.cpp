@@ -175,5 +175,78 @@ TEST_P(IpmKkt, EliminatedAndCondensedSolvesMatchTheFullRegularizedMatrix) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, IpmKkt, ::testing::Values(1u, 2u, 3u, 4u, 5u));
 
+// The dense back end with the orthant rows held as one dense matrix (37 full rows of 13 columns,
+// sizes that are not multiples of the kernels' four-wide blocks): with and without its AVX2/FMA
+// kernels, the solutions (one and two right-hand sides) are those of Eigen's
+// full-pivoting LU of the regularized matrix, and agree with each other to rounding.
+TEST(IpmKktDenseRows, SimdKernelsAndEigenProductsGiveTheSameSolves) {
+  const int n = 13, m = 37;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> N(0.0, 1.0);
+  Case c;
+  c.n = n;
+  c.m = m;
+  c.cones = {{ConeType::nonnegative, m}};
+  Eigen::MatrixXd L(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) L(i, j) = N(rng);
+  const Eigen::MatrixXd Pd = L * L.transpose() / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  c.P = Pd.sparseView();
+  Eigen::MatrixXd Ad(m, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) Ad(i, j) = N(rng);
+  c.A = Ad.sparseView();
+  c.s.resize(m);
+  c.z.resize(m);
+  for (int i = 0; i < m; ++i) {
+    c.s[i] = std::pow(10.0, std::uniform_real_distribution<double>(-4, 0)(rng));
+    c.z[i] = std::pow(10.0, std::uniform_real_distribution<double>(-4, 0)(rng));
+  }
+  const double delta = 1e-8;
+  ConeSet cones;
+  cones.init(c.cones);
+  ASSERT_TRUE(cones.update_scaling(c.s.data(), c.z.data()));
+  const Eigen::MatrixXd K = full_matrix(c, delta);
+  Eigen::VectorXd rhs(n + m), rhs2(n + m);
+  for (int i = 0; i < n + m; ++i) rhs[i] = N(rng);
+  for (int i = 0; i < n + m; ++i) rhs2[i] = N(rng);
+  const Eigen::VectorXd ref = K.fullPivLu().solve(rhs), ref2 = K.fullPivLu().solve(rhs2);
+  const Eigen::VectorXd ref0 = full_matrix(c, 0.0).fullPivLu().solve(rhs);
+  Eigen::VectorXd sols[2][2];
+  for (const bool simd : {true, false}) {
+    detail::set_dense_simd(simd);
+    KktSystem kkt;
+    kkt.setup(c.P, c.A, cones, /*dense=*/true, delta, 1e-13, 2e-7, /*max_refine=*/0,
+              /*refine_reltol=*/1e-13, /*pick_cheaper=*/false, /*num_bound_rows=*/0);
+    ASSERT_TRUE(kkt.dense());
+    kkt.update_scaling(cones);
+    ASSERT_EQ(kkt.factor(), KktSystem::FactorStatus::ok);
+    Eigen::VectorXd s1(n + m), s2(n + m);
+    kkt.solve2(rhs.data(), s1.data(), rhs2.data(), s2.data());
+    // Refined solves (residual products with the unscaled rows) converge to the solution of the
+    // unregularized matrix.
+    KktSystem refined;
+    refined.setup(c.P, c.A, cones, /*dense=*/true, delta, 1e-13, 2e-7, /*max_refine=*/5,
+                  /*refine_reltol=*/1e-13, /*pick_cheaper=*/false, /*num_bound_rows=*/0);
+    refined.update_scaling(cones);
+    ASSERT_EQ(refined.factor(), KktSystem::FactorStatus::ok);
+    Eigen::VectorXd r1(n + m);
+    refined.solve(rhs.data(), r1.data());
+    EXPECT_LT((r1 - ref0).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + ref0.lpNorm<Eigen::Infinity>()))
+        << (simd ? "simd" : "eigen");
+    EXPECT_LT((s1 - ref).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + ref.lpNorm<Eigen::Infinity>()))
+        << (simd ? "simd" : "eigen");
+    EXPECT_LT((s2 - ref2).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + ref2.lpNorm<Eigen::Infinity>()))
+        << (simd ? "simd" : "eigen");
+    sols[simd ? 0 : 1][0] = s1;
+    sols[simd ? 0 : 1][1] = s2;
+  }
+  detail::set_dense_simd(true);
+  for (int k = 0; k < 2; ++k) {
+    const double scale = 1.0 + sols[1][k].lpNorm<Eigen::Infinity>();
+    EXPECT_LT((sols[0][k] - sols[1][k]).lpNorm<Eigen::Infinity>(), 1e-9 * scale);
+  }
+}
+
 }  // namespace
 }  // namespace fmpc::miqp
