@@ -4,6 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define FMPC_KKT_AVX2_SYRK 1
+#endif
+
 extern "C" {
 #include <amd.h>
 #include <ldl.h>
@@ -49,7 +54,161 @@ double inf_norm(const double* v, int n) {
   return r;
 }
 
+#ifdef FMPC_KKT_AVX2_SYRK
+/// True when the running CPU has AVX2 and FMA (checked once) and set_dense_simd has not turned
+/// the kernels off.
+bool simd_enabled = true;
+
+bool cpu_has_avx2_fma() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has && simd_enabled;
+}
+
+/// Sum of the four lanes of v.
+__attribute__((target("avx2,fma"))) inline double hsum(__m256d v) {
+  const __m128d lo = _mm256_castpd256_pd128(v), hi = _mm256_extractf128_pd(v, 1);
+  const __m128d s = _mm_add_pd(lo, hi);
+  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+}
+
+/// F's lower triangle += Bᵀ B, with B m x n column-major (leading dimension m) and F n x n
+/// column-major with leading dimension ldf: each entry F(i, j), i >= j, is the dot product of
+/// the contiguous columns i and j of B, four i at a time against one j (five loads per four
+/// fused multiply-adds). The build targets baseline x86-64 (two-wide SSE2 without FMA), where
+/// Eigen's triangular product of the same size takes about 2.5 times as many instructions; this
+/// kernel is compiled for AVX2 + FMA and used only when the CPU has them.
+__attribute__((target("avx2,fma"))) void syrk_lower_avx2(const double* B, int m, int n, double* F,
+                                                         int ldf) {
+  const int m4 = m & ~3;
+  for (int j = 0; j < n; ++j) {
+    const double* bj = B + static_cast<size_t>(j) * m;
+    double* fj = F + static_cast<size_t>(j) * ldf;
+    int i = j;
+    for (; i + 4 <= n; i += 4) {
+      const double* b0 = B + static_cast<size_t>(i) * m;
+      const double* b1 = b0 + m;
+      const double* b2 = b1 + m;
+      const double* b3 = b2 + m;
+      __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
+      __m256d a2 = _mm256_setzero_pd(), a3 = _mm256_setzero_pd();
+      for (int k = 0; k < m4; k += 4) {
+        const __m256d v = _mm256_loadu_pd(bj + k);
+        a0 = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), v, a0);
+        a1 = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), v, a1);
+        a2 = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), v, a2);
+        a3 = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), v, a3);
+      }
+      double s0 = hsum(a0), s1 = hsum(a1), s2 = hsum(a2), s3 = hsum(a3);
+      for (int k = m4; k < m; ++k) {
+        s0 += b0[k] * bj[k];
+        s1 += b1[k] * bj[k];
+        s2 += b2[k] * bj[k];
+        s3 += b3[k] * bj[k];
+      }
+      fj[i] += s0;
+      fj[i + 1] += s1;
+      fj[i + 2] += s2;
+      fj[i + 3] += s3;
+    }
+    for (; i < n; ++i) {
+      const double* bi = B + static_cast<size_t>(i) * m;
+      __m256d a = _mm256_setzero_pd();
+      for (int k = 0; k < m4; k += 4) {
+        a = _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), _mm256_loadu_pd(bj + k), a);
+      }
+      double sum = hsum(a);
+      for (int k = m4; k < m; ++k) sum += bi[k] * bj[k];
+      fj[i] += sum;
+    }
+  }
+}
+
+/// y[i] += Σ_k B(k, i) v[k] for i < n (B m x n column-major, leading dimension ldb): the
+/// products with the transposed orthant rows, four columns against v at a time.
+__attribute__((target("avx2,fma"))) void gemv_t_avx2(const double* B, int ldb, int m, int n,
+                                                     const double* v, double* y) {
+  const int m4 = m & ~3;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double* b0 = B + static_cast<size_t>(i) * ldb;
+    const double* b1 = b0 + ldb;
+    const double* b2 = b1 + ldb;
+    const double* b3 = b2 + ldb;
+    __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
+    __m256d a2 = _mm256_setzero_pd(), a3 = _mm256_setzero_pd();
+    for (int k = 0; k < m4; k += 4) {
+      const __m256d w = _mm256_loadu_pd(v + k);
+      a0 = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), w, a0);
+      a1 = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), w, a1);
+      a2 = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), w, a2);
+      a3 = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), w, a3);
+    }
+    double s0 = hsum(a0), s1 = hsum(a1), s2 = hsum(a2), s3 = hsum(a3);
+    for (int k = m4; k < m; ++k) {
+      s0 += b0[k] * v[k];
+      s1 += b1[k] * v[k];
+      s2 += b2[k] * v[k];
+      s3 += b3[k] * v[k];
+    }
+    y[i] += s0;
+    y[i + 1] += s1;
+    y[i + 2] += s2;
+    y[i + 3] += s3;
+  }
+  for (; i < n; ++i) {
+    const double* bi = B + static_cast<size_t>(i) * ldb;
+    __m256d a = _mm256_setzero_pd();
+    for (int k = 0; k < m4; k += 4) {
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), _mm256_loadu_pd(v + k), a);
+    }
+    double sum = hsum(a);
+    for (int k = m4; k < m; ++k) sum += bi[k] * v[k];
+    y[i] += sum;
+  }
+}
+
+/// y[k] += Σ_i B(k, i) x[i] for k < m (B as in gemv_t_avx2): four columns per pass over y.
+__attribute__((target("avx2,fma"))) void gemv_n_avx2(const double* B, int ldb, int m, int n,
+                                                     const double* x, double* y) {
+  const int m4 = m & ~3;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const double* b0 = B + static_cast<size_t>(i) * ldb;
+    const double* b1 = b0 + ldb;
+    const double* b2 = b1 + ldb;
+    const double* b3 = b2 + ldb;
+    const __m256d x0 = _mm256_set1_pd(x[i]), x1 = _mm256_set1_pd(x[i + 1]);
+    const __m256d x2 = _mm256_set1_pd(x[i + 2]), x3 = _mm256_set1_pd(x[i + 3]);
+    for (int k = 0; k < m4; k += 4) {
+      __m256d a = _mm256_loadu_pd(y + k);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), x0, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), x1, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), x2, a);
+      a = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), x3, a);
+      _mm256_storeu_pd(y + k, a);
+    }
+    for (int k = m4; k < m; ++k) {
+      y[k] += b0[k] * x[i] + b1[k] * x[i + 1] + b2[k] * x[i + 2] + b3[k] * x[i + 3];
+    }
+  }
+  for (; i < n; ++i) {
+    const double* bi = B + static_cast<size_t>(i) * ldb;
+    const __m256d xi = _mm256_set1_pd(x[i]);
+    for (int k = 0; k < m4; k += 4) {
+      _mm256_storeu_pd(y + k, _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), xi, _mm256_loadu_pd(y + k)));
+    }
+    for (int k = m4; k < m; ++k) y[k] += bi[k] * x[i];
+  }
+}
+#endif
+
 }  // namespace
+
+#ifdef FMPC_KKT_AVX2_SYRK
+void set_dense_simd(bool enabled) { simd_enabled = enabled; }
+#else
+void set_dense_simd(bool /*enabled*/) {}
+#endif
 
 // ---------------------------------------------------------------------------------------------
 // Dense LDLᵀ
@@ -553,7 +712,15 @@ int KktSystem::factor_dense() {
     }
     const Eigen::Map<const Eigen::VectorXd> sc(gscale_.data(), ng);
     gdense_scaled_.noalias() = sc.asDiagonal() * gdense_;
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      syrk_lower_avx2(gdense_scaled_.data(), ng, n_, Fxx.data(), D);
+    } else {
+      Fxx.selfadjointView<Eigen::Lower>().rankUpdate(gdense_scaled_.transpose());
+    }
+#else
     Fxx.selfadjointView<Eigen::Lower>().rankUpdate(gdense_scaled_.transpose());
+#endif
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
@@ -604,7 +771,16 @@ void KktSystem::dense_solve(double* x) const {
   Eigen::Map<Eigen::VectorXd> wx(w + xo, n_);
   if (dense_rows_) {
     for (size_t gi = 0; gi < groups_.size(); ++gi) gvec_[gi] = gscale_[gi] * z[groups_[gi].row];
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      gemv_t_avx2(gdense_scaled_.data(), static_cast<int>(gdense_scaled_.rows()),
+                  static_cast<int>(gvec_.size()), n_, gvec_.data(), wx.data());
+    } else {
+      wx.noalias() += gdense_scaled_.transpose() * gvec_;
+    }
+#else
     wx.noalias() += gdense_scaled_.transpose() * gvec_;
+#endif
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
     const Group& g = groups_[gi];
@@ -622,7 +798,16 @@ void KktSystem::dense_solve(double* x) const {
   if (dense_rows_) {
     // Δz = (aᵀΔx - r) / (h + δ) = scale · (scaled row · Δx - scale · r).
     gvec_ = -gvec_;
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      gemv_n_avx2(gdense_scaled_.data(), static_cast<int>(gdense_scaled_.rows()),
+                  static_cast<int>(gvec_.size()), n_, wx.data(), gvec_.data());
+    } else {
+      gvec_.noalias() += gdense_scaled_ * wx;
+    }
+#else
     gvec_.noalias() += gdense_scaled_ * wx;
+#endif
     for (size_t gi = 0; gi < groups_.size(); ++gi) zo[groups_[gi].row] = gscale_[gi] * gvec_[gi];
   }
   for (size_t gi = 0; !dense_rows_ && gi < groups_.size(); ++gi) {
@@ -738,9 +923,22 @@ void KktSystem::multiply(const double* x, double* y) const {
           pdense_.selfadjointView<Eigen::Lower>() * Eigen::Map<const Eigen::VectorXd>(x, n_);
     }
     for (int gi = 0; gi < ng; ++gi) gvec_[gi] = x[n_ + groups_[gi].row];
+#ifdef FMPC_KKT_AVX2_SYRK
+    if (cpu_has_avx2_fma()) {
+      const int ld = static_cast<int>(gdense_.rows());
+      gemv_t_avx2(gdense_.data(), ld, ng, n_, gvec_.data(), y);
+      gvec2_.head(ng).setZero();
+      gemv_n_avx2(gdense_.data(), ld, ng, n_, x, gvec2_.data());
+    } else {
+      Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
+          gdense_.topRows(ng).transpose() * gvec_.head(ng);
+      gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+    }
+#else
     Eigen::Map<Eigen::VectorXd>(y, n_).noalias() +=
         gdense_.topRows(ng).transpose() * gvec_.head(ng);
     gvec2_.head(ng).noalias() = gdense_.topRows(ng) * Eigen::Map<const Eigen::VectorXd>(x, n_);
+#endif
     for (int gi = 0; gi < ng; ++gi) {
       const int j = n_ + groups_[gi].row;
       y[j] = gvec2_[gi] + val_[colptr_[j + 1] - 1] * x[j];
