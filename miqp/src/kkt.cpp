@@ -71,58 +71,6 @@ __attribute__((target("avx2,fma"))) inline double hsum(__m256d v) {
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
 }
 
-/// F's lower triangle += Bᵀ B, with B m x n column-major (leading dimension m) and F n x n
-/// column-major with leading dimension ldf: each entry F(i, j), i >= j, is the dot product of
-/// the contiguous columns i and j of B, four i at a time against one j (five loads per four
-/// fused multiply-adds). The build targets baseline x86-64 (two-wide SSE2 without FMA), where
-/// Eigen's triangular product of the same size takes about 2.5 times as many instructions; this
-/// kernel is compiled for AVX2 + FMA and used only when the CPU has them.
-__attribute__((target("avx2,fma"))) void syrk_lower_avx2(const double* B, int m, int n, double* F,
-                                                         int ldf) {
-  const int m4 = m & ~3;
-  for (int j = 0; j < n; ++j) {
-    const double* bj = B + static_cast<size_t>(j) * m;
-    double* fj = F + static_cast<size_t>(j) * ldf;
-    int i = j;
-    for (; i + 4 <= n; i += 4) {
-      const double* b0 = B + static_cast<size_t>(i) * m;
-      const double* b1 = b0 + m;
-      const double* b2 = b1 + m;
-      const double* b3 = b2 + m;
-      __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
-      __m256d a2 = _mm256_setzero_pd(), a3 = _mm256_setzero_pd();
-      for (int k = 0; k < m4; k += 4) {
-        const __m256d v = _mm256_loadu_pd(bj + k);
-        a0 = _mm256_fmadd_pd(_mm256_loadu_pd(b0 + k), v, a0);
-        a1 = _mm256_fmadd_pd(_mm256_loadu_pd(b1 + k), v, a1);
-        a2 = _mm256_fmadd_pd(_mm256_loadu_pd(b2 + k), v, a2);
-        a3 = _mm256_fmadd_pd(_mm256_loadu_pd(b3 + k), v, a3);
-      }
-      double s0 = hsum(a0), s1 = hsum(a1), s2 = hsum(a2), s3 = hsum(a3);
-      for (int k = m4; k < m; ++k) {
-        s0 += b0[k] * bj[k];
-        s1 += b1[k] * bj[k];
-        s2 += b2[k] * bj[k];
-        s3 += b3[k] * bj[k];
-      }
-      fj[i] += s0;
-      fj[i + 1] += s1;
-      fj[i + 2] += s2;
-      fj[i + 3] += s3;
-    }
-    for (; i < n; ++i) {
-      const double* bi = B + static_cast<size_t>(i) * m;
-      __m256d a = _mm256_setzero_pd();
-      for (int k = 0; k < m4; k += 4) {
-        a = _mm256_fmadd_pd(_mm256_loadu_pd(bi + k), _mm256_loadu_pd(bj + k), a);
-      }
-      double sum = hsum(a);
-      for (int k = m4; k < m; ++k) sum += bi[k] * bj[k];
-      fj[i] += sum;
-    }
-  }
-}
-
 /// y[i] += Σ_k B(k, i) v[k] for i < n (B m x n column-major, leading dimension ldb): the
 /// products with the transposed orthant rows, four columns against v at a time.
 __attribute__((target("avx2,fma"))) void gemv_t_avx2(const double* B, int ldb, int m, int n,
@@ -164,6 +112,22 @@ __attribute__((target("avx2,fma"))) void gemv_t_avx2(const double* B, int ldb, i
     double sum = hsum(a);
     for (int k = m4; k < m; ++k) sum += bi[k] * v[k];
     y[i] += sum;
+  }
+}
+
+/// F's lower triangle += Bᵀ B, with B m x n column-major (leading dimension m) and F n x n
+/// column-major with leading dimension ldf: each entry F(i, j), i >= j, is the dot product of
+/// the contiguous columns i and j of B, four i at a time against one j (five loads per four
+/// fused multiply-adds). The build targets baseline x86-64 (two-wide SSE2 without FMA), where
+/// Eigen's triangular product of the same size takes about 2.5 times as many instructions; this
+/// kernel is compiled for AVX2 + FMA and used only when the CPU has them.
+__attribute__((target("avx2,fma"))) void syrk_lower_avx2(const double* B, int m, int n, double* F,
+                                                         int ldf) {
+  // Column j of the lower triangle, F(j..n-1, j), is the transposed product of B's columns
+  // j..n-1 with column j.
+  for (int j = 0; j < n; ++j) {
+    const double* bj = B + static_cast<size_t>(j) * m;
+    gemv_t_avx2(bj, m, m, n - j, bj, F + static_cast<size_t>(j) * ldf + j);
   }
 }
 
