@@ -4,6 +4,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -146,8 +147,11 @@ def test_sweep_shard_slurm_without_the_array_variables_is_an_error(tmp_path):
 
 
 def test_the_gil_is_released_while_a_simulation_runs(source_dir):
-    # A background simulation (about a second of C++) must let this thread run Python: a
-    # fixed amount of Python work finishes while the simulation is still going.
+    # While a background simulation runs (a fraction of a second of C++), this thread keeps
+    # running Python and stamps the time after each small chunk of work. If the C++ call held
+    # the GIL, no stamp could fall inside it: the largest gap between stamps would span the
+    # whole C++ part, most of the run. With the GIL released the gaps are scheduler slices.
+    # The test compares against the run's own length, so a loaded machine slows both sides.
     config = os.path.join(source_dir, "data", "sims", "atlas_icp_walk.yaml")
     started = threading.Event()
     done = []
@@ -157,16 +161,22 @@ def test_the_gil_is_released_while_a_simulation_runs(source_dir):
         done.append(fm.simulate(config))
 
     t = threading.Thread(target=background)
+    t0 = time.perf_counter()
     t.start()
     started.wait()
-    threading.Event().wait(0.05)  # let the background thread enter the C++ call
-    total = 0
-    for i in range(200000):
-        total += i
-    still_running = t.is_alive()
+    stamps = [time.perf_counter()]
+    while t.is_alive():
+        total = 0
+        for i in range(1000):
+            total += i
+        stamps.append(time.perf_counter())
     t.join()
-    assert done and total > 0
-    assert still_running, "the simulation held the GIL: Python work could not run beside it"
+    run = time.perf_counter() - t0
+    largest_gap = max(b - a for a, b in zip(stamps, stamps[1:])) if len(stamps) > 1 else run
+    assert done and len(stamps) > 2
+    assert largest_gap < 0.5 * run, (
+        f"the simulation held the GIL: no Python ran for {largest_gap:.3f} s of a {run:.3f} s run"
+    )
 
 
 @pytest.mark.parametrize("env, shard", [
