@@ -17,6 +17,7 @@
 
 #include "cones.hpp"
 #include "equilibration.hpp"
+#include "fmpc/miqp/refuse.hpp"
 #include "kkt.hpp"
 
 namespace fmpc::miqp {
@@ -41,49 +42,43 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-[[noreturn]] void fail(const std::string& field, const std::string& expected, double got) {
-  std::ostringstream os;
-  os << field << ": expected " << expected << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
-
 void validate_settings(const IpmSettings& s) {
   auto nonneg = [](const char* name, double v) {
     if (!(v >= 0.0) || !std::isfinite(v))
-      fail(std::string("IpmSettings::") + name, "a finite value >= 0", v);
+      refuse(std::string("IpmSettings::") + name, "a finite value >= 0", v);
   };
   auto positive = [](const char* name, double v) {
     if (!(v > 0.0) || !std::isfinite(v))
-      fail(std::string("IpmSettings::") + name, "a finite value > 0", v);
+      refuse(std::string("IpmSettings::") + name, "a finite value > 0", v);
   };
   nonneg("eps_abs", s.eps_abs);
   nonneg("eps_rel", s.eps_rel);
   if (s.eps_abs == 0.0 && s.eps_rel == 0.0)
-    fail("IpmSettings::eps_abs", "eps_abs or eps_rel > 0", 0);
+    refuse("IpmSettings::eps_abs", "eps_abs or eps_rel > 0", 0);
   positive("eps_infeasible", s.eps_infeasible);
   nonneg("reduced_eps_abs", s.reduced_eps_abs);
   nonneg("reduced_eps_rel", s.reduced_eps_rel);
-  if (s.max_iterations < 0) fail("IpmSettings::max_iterations", "a value >= 0", s.max_iterations);
-  if (std::isnan(s.time_limit_s)) fail("IpmSettings::time_limit_s", "a number", s.time_limit_s);
+  if (s.max_iterations < 0) refuse("IpmSettings::max_iterations", "a value >= 0", s.max_iterations);
+  if (std::isnan(s.time_limit_s)) refuse("IpmSettings::time_limit_s", "a number", s.time_limit_s);
   if (std::isnan(s.dual_cutoff))
-    fail("IpmSettings::dual_cutoff", "a number or +inf", s.dual_cutoff);
+    refuse("IpmSettings::dual_cutoff", "a number or +inf", s.dual_cutoff);
   if (s.equilibrate_iterations < 0) {
-    fail("IpmSettings::equilibrate_iterations", "a value >= 0", s.equilibrate_iterations);
+    refuse("IpmSettings::equilibrate_iterations", "a value >= 0", s.equilibrate_iterations);
   }
   nonneg("static_regularization", s.static_regularization);
   positive("dynamic_regularization_eps", s.dynamic_regularization_eps);
   positive("dynamic_regularization_delta", s.dynamic_regularization_delta);
   if (s.max_refinement_steps < 0) {
-    fail("IpmSettings::max_refinement_steps", "a value >= 0", s.max_refinement_steps);
+    refuse("IpmSettings::max_refinement_steps", "a value >= 0", s.max_refinement_steps);
   }
   nonneg("refinement_reltol", s.refinement_reltol);
   if (s.dense_threshold < 0)
-    fail("IpmSettings::dense_threshold", "a value >= 0", s.dense_threshold);
+    refuse("IpmSettings::dense_threshold", "a value >= 0", s.dense_threshold);
 }
 
 void check_finite(const char* field, const Eigen::Ref<const Eigen::VectorXd>& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) fail(field, "finite entries", v[i]);
+    if (!std::isfinite(v[i])) refuse(field, "finite entries", v[i]);
   }
 }
 
@@ -782,7 +777,7 @@ void Ipm::setup(const Problem& problem, const IpmSettings& settings) {
   problem.validate();
   check_finite("Problem::q", problem.q);
   check_finite("Problem::b", problem.b);
-  if (!std::isfinite(problem.r)) fail("Problem::r", "a finite value", problem.r);
+  if (!std::isfinite(problem.r)) refuse("Problem::r", "a finite value", problem.r);
   auto fresh = std::make_unique<Impl>();
   fresh->settings = settings;
   fresh->build(problem);
@@ -797,7 +792,7 @@ void Ipm::update_q(const Eigen::Ref<const Eigen::VectorXd>& q) {
     throw std::invalid_argument("Ipm::update_q: expected setup() first, got none");
   }
   Impl& d = *impl_;
-  if (q.size() != d.n) fail("q", "size " + std::to_string(d.n), static_cast<double>(q.size()));
+  if (q.size() != d.n) refuse("q", "size " + std::to_string(d.n), static_cast<double>(q.size()));
   check_finite("q", q);
   d.q = d.eq.c * d.eq.D.cwiseProduct(q);
 }
@@ -807,7 +802,7 @@ void Ipm::update_b(const Eigen::Ref<const Eigen::VectorXd>& b) {
     throw std::invalid_argument("Ipm::update_b: expected setup() first, got none");
   }
   Impl& d = *impl_;
-  if (b.size() != d.m) fail("b", "size " + std::to_string(d.m), static_cast<double>(b.size()));
+  if (b.size() != d.m) refuse("b", "size " + std::to_string(d.m), static_cast<double>(b.size()));
   check_finite("b", b);
   d.b.head(d.m) = d.eq.E.head(d.m).cwiseProduct(b);
 }
@@ -823,18 +818,19 @@ void Ipm::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
   auto check_pattern = [&](const char* field, const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<int>& finite_vars) {
     if (v.size() == 0) {
-      if (!finite_vars.empty()) fail(field, "size " + std::to_string(d.n), 0);
+      if (!finite_vars.empty()) refuse(field, "size " + std::to_string(d.n), 0);
       return;
     }
-    if (v.size() != d.n) fail(field, "size " + std::to_string(d.n), static_cast<double>(v.size()));
+    if (v.size() != d.n)
+      refuse(field, "size " + std::to_string(d.n), static_cast<double>(v.size()));
     size_t t = 0;
     for (int i = 0; i < d.n; ++i) {
-      if (std::isnan(v[i])) fail(field, "no NaN", v[i]);
+      if (std::isnan(v[i])) refuse(field, "no NaN", v[i]);
       const bool fin = std::isfinite(v[i]);
       const bool was = t < finite_vars.size() && finite_vars[t] == i;
       if (fin != was) {
-        fail(std::string(field) + "[" + std::to_string(i) + "]",
-             was ? "a finite bound (as at setup)" : "an infinite bound (as at setup)", v[i]);
+        refuse(std::string(field) + "[" + std::to_string(i) + "]",
+               was ? "a finite bound (as at setup)" : "an infinite bound (as at setup)", v[i]);
       }
       if (was) ++t;
     }
@@ -843,7 +839,7 @@ void Ipm::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lb,
   check_pattern("lb", lb, d.lb_var);
   if (lb.size() == d.n && ub.size() == d.n) {
     for (int i = 0; i < d.n; ++i) {
-      if (lb[i] > ub[i]) fail("lb[" + std::to_string(i) + "]", "<= ub", lb[i]);
+      if (lb[i] > ub[i]) refuse("lb[" + std::to_string(i) + "]", "<= ub", lb[i]);
     }
   }
   for (int t = 0; t < nub; ++t) d.b[d.m + t] = d.eq.E[d.m + t] * ub[d.ub_var[t]];
