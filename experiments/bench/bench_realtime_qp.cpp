@@ -21,6 +21,7 @@
 #include "fmpc/miqp/ipm.hpp"
 #include "fmpc/miqp/ipopt_adapter.hpp"
 #include "fmpc/miqp/problem.hpp"
+#include "fmpc/miqp/test_problems.hpp"
 
 namespace {
 
@@ -33,33 +34,20 @@ struct RealtimeQp {
   std::vector<Eigen::VectorXd> perturbed_g;
 };
 
+// The shared generator's QP (miqp/test_problems.hpp), then 64 linear terms perturbed by 1%
+// drawn from the same stream: the changing data of a real-time loop.
 RealtimeQp make_qp(int n, int m, int active, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> N(0.0, 1.0);
-  std::uniform_real_distribution<double> U(0.1, 1.0);
-  auto gauss = [&](int r, int c) {
-    Eigen::MatrixXd M(r, c);
-    for (int j = 0; j < c; ++j)
-      for (int i = 0; i < r; ++i) M(i, j) = N(rng);
-    return M;
-  };
+  const fmpc::miqp::test_problems::DenseInequalityQp q =
+      fmpc::miqp::test_problems::realtime_qp(n, m, active, rng);
   RealtimeQp p;
-  const Eigen::MatrixXd M = gauss(n, n);
-  p.H = M.transpose() * M / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
-  p.A_in = gauss(m, n);
+  p.H = q.H;
+  p.A_in = q.G;
+  p.b_in = q.h;
+  p.g = q.g;
   p.A_eq.resize(0, n);
   p.b_eq.resize(0);
-  const Eigen::VectorXd x_star = gauss(n, 1);
-  p.b_in = p.A_in * x_star;
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
-  for (int i = 0; i < m; ++i) {
-    if (i < active) {
-      z[i] = U(rng);
-    } else {
-      p.b_in[i] += U(rng);
-    }
-  }
-  p.g = -(p.H * x_star + p.A_in.transpose() * z);
   for (int k = 0; k < 64; ++k) {
     Eigen::VectorXd gk = p.g;
     for (int i = 0; i < n; ++i) gk[i] *= 1.0 + 0.01 * N(rng);

@@ -454,4 +454,31 @@ ClosedForm ball_projection(int n, bool outside, std::uint64_t seed) {
   return out;
 }
 
+DenseInequalityQp realtime_qp(int n, int m, int active, std::mt19937& rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.1, 1.0);
+  auto gauss = [&](int r, int c) {
+    Eigen::MatrixXd M(r, c);
+    for (int j = 0; j < c; ++j)
+      for (int i = 0; i < r; ++i) M(i, j) = N(rng);
+    return M;
+  };
+  DenseInequalityQp p;
+  const Eigen::MatrixXd M = gauss(n, n);
+  p.H = M.transpose() * M / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
+  p.G = gauss(m, n);
+  p.x = gauss(n, 1);
+  p.h = p.G * p.x;
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
+  for (int i = 0; i < m; ++i) {
+    if (i < active) {
+      z[i] = U(rng);
+    } else {
+      p.h[i] += U(rng);
+    }
+  }
+  p.g = -(p.H * p.x + p.G.transpose() * z);
+  return p;
+}
+
 }  // namespace fmpc::miqp::test_problems

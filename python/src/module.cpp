@@ -245,35 +245,16 @@ std::vector<double> time_cxx_solve_qp(const py::object& P, const py::object& q, 
   return times;
 }
 
-// The real-time QP of experiments/bench/bench_realtime_qp.cpp (same draws from the same seed):
-// H = MᵀM/n + I/2, m random rows of which the first `active` hold at the planted x*.
+// The real-time QP of experiments/bench/bench_realtime_qp.cpp (miqp/test_problems.hpp's
+// generator, same draws from the same seed).
 py::dict realtime_qp(int n, int m, int active, unsigned seed) {
   std::mt19937 rng(seed);
-  std::normal_distribution<double> N(0.0, 1.0);
-  std::uniform_real_distribution<double> U(0.1, 1.0);
-  auto gauss = [&](int r, int c) {
-    Eigen::MatrixXd M(r, c);
-    for (int j = 0; j < c; ++j)
-      for (int i = 0; i < r; ++i) M(i, j) = N(rng);
-    return M;
-  };
-  const Eigen::MatrixXd M = gauss(n, n);
-  const Eigen::MatrixXd H = M.transpose() * M / n + 0.5 * Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd G = gauss(m, n);
-  const Eigen::VectorXd x_star = gauss(n, 1);
-  Eigen::VectorXd h = G * x_star;
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(m);
-  for (int i = 0; i < m; ++i) {
-    if (i < active) {
-      z[i] = U(rng);
-    } else {
-      h[i] += U(rng);
-    }
-  }
-  const Eigen::VectorXd g = -(H * x_star + G.transpose() * z);
+  const miqp::test_problems::DenseInequalityQp q =
+      miqp::test_problems::realtime_qp(n, m, active, rng);
   // C-ordered copies: what a NumPy user passes.
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  return py::dict("P"_a = RowMajor(H), "q"_a = g, "G"_a = RowMajor(G), "h"_a = h, "x"_a = x_star);
+  return py::dict("P"_a = RowMajor(q.H), "q"_a = q.g, "G"_a = RowMajor(q.G), "h"_a = q.h,
+                  "x"_a = q.x);
 }
 
 py::object optional_number(bool present, double v) { return present ? py::cast(v) : py::none(); }

@@ -11,6 +11,7 @@
 /// minimizer when P is positive definite.
 
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "fmpc/miqp/problem.hpp"
@@ -76,6 +77,18 @@ Problem primal_infeasible_qp(int n, int m_in, std::uint64_t seed,
 /// `linear` P = 0 (an unbounded LP). `direction`, when given, receives d (‖d‖ = 1).
 Problem dual_infeasible_qp(int n, int m_in, bool linear, std::uint64_t seed,
                            Eigen::VectorXd* direction = nullptr);
+
+/// The small dense QP of the real-time benchmarks (bench_realtime_qp, the Python overhead
+/// bench): minimize ½xᵀHx + gᵀx s.t. G x ≤ h with H = MᵀM/n + I/2 (M Gaussian n × n), G
+/// Gaussian m × n, a Gaussian x*, the first `active` rows active at x* with multipliers drawn
+/// from U(0.1, 1) and the others slack by U(0.1, 1), and g = −(Hx* + Gᵀz*). It draws from the
+/// caller's std::mt19937 (not a seed) so that a caller can keep drawing from the same stream,
+/// as the benchmark does for its perturbed linear terms.
+struct DenseInequalityQp {
+  Eigen::MatrixXd H, G;
+  Eigen::VectorXd g, h, x;  ///< x: the planted minimizer
+};
+DenseInequalityQp realtime_qp(int n, int m, int active, std::mt19937& rng);
 
 /// A problem with its closed-form minimizer.
 struct ClosedForm {
