@@ -23,64 +23,99 @@ std::vector<ConeType> row_types(const Problem& p) {
   return t;
 }
 
-// Drops the rows of `f` without variables after checking their constants: a linear row
-// (zero or nonnegative cone) holds when b_i = 0 or b_i ≥ 0; a second-order block goes only
-// when all of its rows are empty and (b_t, b_u) lies in the cone. Returns false when a
-// constant violates its cone (the assignment is infeasible). Other rows keep their order.
-bool drop_constant_rows(Problem& f, double tol) {
+// Tidies the rows of a fixed problem `f` for the convex solvers, without changing its feasible
+// set (beyond rounding):
+// - a row without variables is dropped after its constant is checked against its cone (a
+//   linear row holds when b_i = 0, resp. b_i >= 0; a second-order block goes only when all of
+//   its rows are empty and (b_t, b_u) lies in the cone);
+// - two nonnegative rows a x <= b and -a x <= -b' (coefficients exactly opposite, b' equal to
+//   b up to `tol`) become the equality a x = (b + b')/2. A big-M pair around a chord,
+//   v - (g θ + h) <= M (1 - z) and (g θ + h) - v <= M (1 - z), is such a pair once z = 1; as
+//   two inequalities it leaves the fixed problem without a strict interior, which an interior
+//   point needs. The rounding of b - M can leave b' and b apart by about 1e-16.
+// Returns false when a constant violates its cone (the assignment is infeasible). The result
+// holds the zero rows (the merged pairs after them), then the nonnegative rows, then the
+// second-order blocks, each in their original order.
+bool tidy_fixed_rows(Problem& f, double tol) {
   const RowMatrix A = f.A;
-  std::vector<char> keep(static_cast<std::size_t>(f.num_rows()), 1);
-  std::vector<Cone> cones;
+  const int m = f.num_rows();
+  auto nnz = [&](int i) { return A.outerIndexPtr()[i + 1] - A.outerIndexPtr()[i]; };
+  std::vector<int> zero_rows, nonneg_rows;
+  std::vector<std::pair<int, int>> soc_blocks;  // (first row, dim)
   int row = 0;
-  auto empty = [&](int i) { return A.outerIndexPtr()[i + 1] == A.outerIndexPtr()[i]; };
   for (const Cone& c : f.cones) {
     if (c.type == ConeType::second_order) {
       bool all_empty = true;
-      for (int i = row; i < row + c.dim; ++i) all_empty = all_empty && empty(i);
+      for (int i = row; i < row + c.dim; ++i) all_empty = all_empty && nnz(i) == 0;
       if (all_empty && c.dim > 0) {
         const double t = f.b[row];
         const double u = c.dim > 1 ? f.b.segment(row + 1, c.dim - 1).norm() : 0.0;
         if (u > t + tol * (1.0 + std::abs(t))) return false;
-        std::fill(keep.begin() + row, keep.begin() + row + c.dim, 0);
-      } else {
-        cones.push_back(c);
+      } else if (c.dim > 0) {
+        soc_blocks.emplace_back(row, c.dim);
       }
     } else {
-      int kept = 0;
       for (int i = row; i < row + c.dim; ++i) {
-        if (!empty(i)) {
-          ++kept;
+        if (nnz(i) > 0) {
+          (c.type == ConeType::zero ? zero_rows : nonneg_rows).push_back(i);
           continue;
         }
         const double b = f.b[i];
         const double bad = c.type == ConeType::zero ? std::abs(b) : -b;
         if (bad > tol * (1.0 + std::abs(b))) return false;
-        keep[static_cast<std::size_t>(i)] = 0;
       }
-      if (kept > 0) cones.push_back(Cone{c.type, kept});
     }
     row += c.dim;
   }
-  std::vector<int> rows;
-  for (int i = 0; i < f.num_rows(); ++i)
-    if (keep[static_cast<std::size_t>(i)]) rows.push_back(i);
-  if (static_cast<int>(rows.size()) == f.num_rows()) return true;
-  // Keep the selected rows of A (as R A with R the row selection) and of b.
-  SparseMatrix R(static_cast<int>(rows.size()), f.num_rows());
+  // Opposite nonnegative pairs.
+  auto opposite = [&](int i, int k) {
+    if (nnz(i) != nnz(k) || std::abs(f.b[i] + f.b[k]) > tol * (1.0 + std::abs(f.b[i])))
+      return false;
+    RowMatrix::InnerIterator a(A, i), b(A, k);
+    for (; a && b; ++a, ++b)
+      if (a.col() != b.col() || a.value() != -b.value()) return false;
+    return true;
+  };
+  std::vector<char> merged(static_cast<std::size_t>(m), 0);
+  std::vector<std::pair<int, double>> equalities;  // (row of a, right-hand side)
+  std::vector<int> inequalities;
+  for (std::size_t u = 0; u < nonneg_rows.size(); ++u) {
+    const int i = nonneg_rows[u];
+    if (merged[static_cast<std::size_t>(i)]) continue;
+    for (std::size_t v = u + 1; v < nonneg_rows.size(); ++v) {
+      const int k = nonneg_rows[v];
+      if (merged[static_cast<std::size_t>(k)] || !opposite(i, k)) continue;
+      merged[static_cast<std::size_t>(i)] = merged[static_cast<std::size_t>(k)] = 1;
+      equalities.emplace_back(i, 0.5 * (f.b[i] - f.b[k]));
+      break;
+    }
+    if (!merged[static_cast<std::size_t>(i)]) inequalities.push_back(i);
+  }
+  // Reassemble: (source row, right-hand side) in the new order.
+  std::vector<std::pair<int, double>> rows;
+  for (int i : zero_rows) rows.emplace_back(i, f.b[i]);
+  rows.insert(rows.end(), equalities.begin(), equalities.end());
+  const int num_zero = static_cast<int>(rows.size());
+  for (int i : inequalities) rows.emplace_back(i, f.b[i]);
+  const int num_nonneg = static_cast<int>(inequalities.size());
+  for (const auto& [first, dim] : soc_blocks)
+    for (int i = first; i < first + dim; ++i) rows.emplace_back(i, f.b[i]);
+  std::vector<Cone> cones;
+  if (num_zero > 0) cones.push_back(Cone{ConeType::zero, num_zero});
+  if (num_nonneg > 0) cones.push_back(Cone{ConeType::nonnegative, num_nonneg});
+  for (const auto& [first, dim] : soc_blocks) cones.push_back(Cone{ConeType::second_order, dim});
   std::vector<Triplet> t;
   Eigen::VectorXd b(static_cast<Eigen::Index>(rows.size()));
-  std::vector<std::string> names;
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    t.emplace_back(static_cast<int>(k), rows[k], 1.0);
-    b[static_cast<Eigen::Index>(k)] = f.b[rows[k]];
-    if (static_cast<int>(f.row_names.size()) == f.num_rows())
-      names.push_back(f.row_names[static_cast<std::size_t>(rows[k])]);
+    for (RowMatrix::InnerIterator it(A, rows[k].first); it; ++it)
+      t.emplace_back(static_cast<int>(k), it.col(), it.value());
+    b[static_cast<Eigen::Index>(k)] = rows[k].second;
   }
-  R.setFromTriplets(t.begin(), t.end());
-  f.A = R * f.A;
+  f.A = SparseMatrix(static_cast<int>(rows.size()), f.num_vars());
+  f.A.setFromTriplets(t.begin(), t.end());
   f.b = b;
   f.cones = cones;
-  f.row_names = names;
+  f.row_names.clear();  // rows are reordered; the fixed problem's rows are not reported
   return true;
 }
 
@@ -139,8 +174,7 @@ std::vector<BinaryFamily> binary_families(const Problem& p) {
       throw std::invalid_argument("integer variable " + std::to_string(j) +
                                   ": expected a binary (bounds within [0, 1] or a member of a "
                                   "row sum = 1), got bounds [" +
-                                  std::to_string(lower(j)) + ", " + std::to_string(upper(j)) +
-                                  "]");
+                                  std::to_string(lower(j)) + ", " + std::to_string(upper(j)) + "]");
     out.push_back(BinaryFamily{{j}, false});
   }
   return out;
@@ -157,10 +191,9 @@ BinaryEnumeration enumerate_binaries(const Problem& p, const ConvexSolver& solve
   for (const BinaryFamily& f : e.families) {
     e.assignments *= f.choices();
     if (e.assignments > settings.max_assignments)
-      throw std::invalid_argument("binaries: expected at most " +
-                                  std::to_string(settings.max_assignments) +
-                                  " assignments, got more (" + std::to_string(e.families.size()) +
-                                  " families)");
+      throw std::invalid_argument(
+          "binaries: expected at most " + std::to_string(settings.max_assignments) +
+          " assignments, got more (" + std::to_string(e.families.size()) + " families)");
   }
   std::vector<int> vars;
   for (const BinaryFamily& f : e.families) vars.insert(vars.end(), f.vars.begin(), f.vars.end());
@@ -184,7 +217,7 @@ BinaryEnumeration enumerate_binaries(const Problem& p, const ConvexSolver& solve
     fixed.problem.integer_vars.clear();
     fixed.problem.sos1_groups.clear();
     Status& status = e.statuses[static_cast<std::size_t>(code)];
-    if (!drop_constant_rows(fixed.problem, settings.constant_row_tol)) {
+    if (!tidy_fixed_rows(fixed.problem, settings.constant_row_tol)) {
       status = Status::primal_infeasible;
       ++e.infeasible;
       continue;

@@ -44,6 +44,7 @@ struct BinaryEnumerationSettings {
   long max_assignments = 100000;
   /// A row whose variables are all fixed is dropped after its constant is checked against its
   /// cone to this tolerance (relative to 1 + |b|); a violation makes the assignment infeasible.
+  /// Two opposite inequalities a x <= b, -a x <= -b' with |b - b'| within it become a x = b.
   double constant_row_tol = 1e-9;
 };
 
@@ -51,13 +52,14 @@ struct BinaryEnumerationSettings {
 /// choices_f in family f (family 0 varies fastest).
 struct BinaryEnumeration {
   std::vector<BinaryFamily> families;
-  long assignments = 0;  ///< product of the families' choices
-  long skipped = 0;      ///< not solved: BinaryEnumerationSettings::keep returned false
-  long solved = 0;       ///< Status::solved
-  long infeasible = 0;   ///< Status::primal_infeasible, or a violated constant row
-  long failed = 0;       ///< any other status (the optimum may hide there: check it is 0)
-  std::vector<Status> statuses;   ///< per assignment (skipped ones: numerical_error)
-  std::vector<double> objectives; ///< per assignment: p.objective of the solution, NaN unless solved
+  long assignments = 0;          ///< product of the families' choices
+  long skipped = 0;              ///< not solved: BinaryEnumerationSettings::keep returned false
+  long solved = 0;               ///< Status::solved
+  long infeasible = 0;           ///< Status::primal_infeasible, or a violated constant row
+  long failed = 0;               ///< any other status (the optimum may hide there: check it is 0)
+  std::vector<Status> statuses;  ///< per assignment (skipped ones: numerical_error)
+  std::vector<double>
+      objectives;  ///< per assignment: p.objective of the solution, NaN unless solved
   double objective = std::numeric_limits<double>::infinity();  ///< best over the solved ones
   Eigen::VectorXd x;        ///< full-size solution of the best assignment (empty when none)
   std::vector<int> choice;  ///< the best assignment's choice per family
@@ -66,8 +68,10 @@ struct BinaryEnumeration {
 };
 
 /// Enumerates the assignments of p's binaries (binary_families), fixes each one by substitution
-/// (fix_variables), drops the rows left without variables (checking their constants), solves
-/// what remains with `solver` and keeps the lowest p.objective over the solved assignments.
+/// (fix_variables), drops the rows left without variables (checking their constants), merges
+/// pairs of opposite inequalities into equalities (a big-M pair around a chord, once its binary
+/// is 1: as two inequalities it leaves no strict interior for an interior point), solves what
+/// remains with `solver` and keeps the lowest p.objective over the solved assignments.
 /// Throws std::invalid_argument when p has no integer variable, more than max_assignments
 /// assignments, or families binary_families refuses.
 BinaryEnumeration enumerate_binaries(const Problem& p, const ConvexSolver& solver,
