@@ -119,6 +119,41 @@ TEST(EnumerateBinaries, KeepSkipsAssignmentsBeforeSolving) {
   EXPECT_NEAR(e.objective, best, 1e-7);
 }
 
+// Variables x, v, z: minimize ½(x − 1)² + ½(v + 1)² − 2z subject to the big-M pair
+// v − x <= 10(1 − z), x − v <= 10(1 − z), z ∈ [0, 1] integer. With z = 1 the pair is v = x
+// written as two opposite inequalities (no strict interior): optimum x = v = 0, cost 1 − 2 = −1.
+// With z = 0 the rows are slack: x = 1, v = −1, cost 0. The enumeration merges the pair into
+// v = x and must keep those optima.
+TEST(EnumerateBinaries, BigMPairOfASelectedBinaryKeepsItsOptimumWhenMerged) {
+  DenseProblem d;
+  d.P = Eigen::MatrixXd::Zero(3, 3);
+  d.P(0, 0) = d.P(1, 1) = 1.0;
+  d.q = Eigen::Vector3d(-1.0, 1.0, -2.0);
+  d.r = 1.0;
+  d.A = Eigen::MatrixXd::Zero(2, 3);
+  d.A.row(0) << -1, 1, 10;  // s = 10 − (v − x + 10 z) >= 0
+  d.A.row(1) << 1, -1, 10;
+  d.b = Eigen::Vector2d(10.0, 10.0);
+  d.cones = {{ConeType::nonnegative, 2}};
+  d.lb = Eigen::Vector3d(-kInf, -kInf, 0.0);
+  d.ub = Eigen::Vector3d(kInf, kInf, 1.0);
+  Problem p = d.to_sparse();
+  p.integer_vars = {2};
+  for (const ConvexSolver& solver :
+       {ConvexSolver([](const Problem& q) { return solve_ipm(q); }),
+        ConvexSolver([](const Problem& q) { return solve_ipopt(q); })}) {
+    const BinaryEnumeration e = enumerate_binaries(p, solver);
+    ASSERT_EQ(e.assignments, 2);
+    EXPECT_EQ(e.statuses[0], Status::solved);
+    EXPECT_EQ(e.statuses[1], Status::solved);
+    EXPECT_NEAR(e.objectives[0], 0.0, 1e-7);
+    EXPECT_NEAR(e.objectives[1], -1.0, 1e-7);
+    EXPECT_EQ(e.choice, (std::vector<int>{1}));
+    EXPECT_NEAR(e.x[0], 0.0, 1e-6);
+    EXPECT_NEAR(e.x[1], 0.0, 1e-6);
+  }
+}
+
 TEST(EnumerateBinaries, RefusesWhatItCannotEnumerate) {
   auto ipm = [](const Problem& q) { return solve_ipm(q); };
   Problem none = small_problem();
