@@ -16,6 +16,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,7 @@ struct Exported {
   double loop_objective = 0.0;
   double loop_bound = 0.0;  ///< the loop's proven lower bound (MpcSolution::best_bound)
   long loop_nodes = 0;
+  Eigen::VectorXd loop_x;        ///< the loop's solution vector
   double omega_departure = 0.0;  ///< max over the window of |ω/ω_0 − 1| (ω_0 = √(g/z_0))
 };
 
@@ -76,6 +79,7 @@ ExportedRun run_and_export(const std::string& name, int m, SinCosBinaries binari
     e.loop_objective = sol.objective;
     e.loop_bound = sol.best_bound;
     e.loop_nodes = sol.nodes;
+    e.loop_x = sol.x;
     for (Eigen::Index k = 0; k < p.omega.omega.size(); ++k)
       e.omega_departure = std::max(e.omega_departure, std::abs(p.omega.omega(k) / omega0 - 1.0));
     out.push_back(std::move(e));
@@ -270,6 +274,11 @@ TEST_P(ExportedMiqcp, FileGivesTheLoopsObjectiveAndEnumerationByIpmAndIpoptAgree
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const long kept = by_ipm.assignments - by_ipm.skipped;
+    // How far the loop's steps are from the file's optimal ones (reported).
+    double step_gap = 0.0;
+    for (const StepVars& v : e->problem.steps)
+      step_gap = std::max(
+          step_gap, std::hypot(e->loop_x[v.px] - tight.x[v.px], e->loop_x[v.py] - tight.x[v.py]));
     // Per assignment: both solvers agree where both solved it; every kept assignment is solved
     // by at least one of them or certified infeasible by the IPM (Ipopt's "infeasible" is a
     // local verdict without a certificate), so the union covers the whole enumeration.
@@ -291,17 +300,18 @@ TEST_P(ExportedMiqcp, FileGivesTheLoopsObjectiveAndEnumerationByIpmAndIpoptAgree
         if (std::isfinite(v)) best_union = std::min(best_union, v);
     }
     std::printf(
-        "%s m %d %s %s (t0 %.2f s, %ld loop nodes): loop %.10e (bound %.10e), fmpc solve "
+        "%s m %d %s %s (t0 %.2f s, %ld loop nodes, steps %.1e m from the optimum): loop %.10e "
+        "(bound %.10e), fmpc solve "
         "%.10e, tight B&B %.10e, enumeration IPM %.10e, Ipopt %.10e; assignments %ld, kept %ld "
         "(IPM solved %ld infeasible %ld failed %ld; Ipopt solved %ld infeasible %ld failed %ld; "
         "both %ld); rel. diff. to tight B&B: loop %.1e, fmpc solve %.1e, IPM %.1e, Ipopt %.1e; "
         "IPM vs Ipopt per assignment max %.1e; IPM at 1e-11/1e-10/1e-9/1e-8: %ld/%ld/%ld/%ld, "
         "Ipopt %ld/%ld/%ld/%ld; %.2f s (IPM %.2f s, Ipopt %.2f s)\n",
         cs.config.c_str(), cs.m, std::string(to_string(cs.binaries)).c_str(),
-        e->file.filename().c_str(), e->problem.t0, e->loop_nodes, e->loop_objective, e->loop_bound,
-        dflt.objective, tight.objective, by_ipm.objective, by_ipopt.objective, by_ipm.assignments,
-        kept, by_ipm.solved, by_ipm.infeasible, by_ipm.failed, by_ipopt.solved, by_ipopt.infeasible,
-        by_ipopt.failed, both, rel(e->loop_objective, tight.objective),
+        e->file.filename().c_str(), e->problem.t0, e->loop_nodes, step_gap, e->loop_objective,
+        e->loop_bound, dflt.objective, tight.objective, by_ipm.objective, by_ipopt.objective,
+        by_ipm.assignments, kept, by_ipm.solved, by_ipm.infeasible, by_ipm.failed, by_ipopt.solved,
+        by_ipopt.infeasible, by_ipopt.failed, both, rel(e->loop_objective, tight.objective),
         rel(dflt.objective, tight.objective), rel(by_ipm.objective, tight.objective),
         rel(by_ipopt.objective, tight.objective), worst_pair, ipm_levels[0], ipm_levels[1],
         ipm_levels[2], ipm_levels[3], ipopt_levels[0], ipopt_levels[1], ipopt_levels[2],
