@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -229,6 +230,11 @@ struct Case {
   int m;
   SinCosBinaries binaries;
 };
+
+// Names the case in test output (config, m, binaries) instead of its bytes.
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.config << " m = " << c.m << " " << to_string(c.binaries);
+}
 
 class ExportedMiqcp : public ::testing::TestWithParam<Case> {};
 
