@@ -40,7 +40,8 @@ void MpcWalkingController::set_observer(RecedingHorizonController::SolveObserver
 }
 
 std::vector<std::string> MpcWalkingController::extra_columns() const {
-  return {"mpc_dcm_initial_x", "mpc_dcm_initial_y", "mpc_nodes", "mpc_failed"};
+  return {"mpc_dcm_initial_x", "mpc_dcm_initial_y", "mpc_nodes",
+          "mpc_failed",        "mpc_vrp_x",         "mpc_vrp_y"};
 }
 
 void MpcWalkingController::reset(const dynamics::ControllerContext& context) {
@@ -119,11 +120,11 @@ dynamics::WalkingCommand MpcWalkingController::tick(const dynamics::WalkingObser
     }
   }
   if (recs.empty()) {
-    cmd.extras = {obs.dcm.x(), obs.dcm.y(), 0.0, 0.0};
+    cmd.extras = {obs.dcm.x(), obs.dcm.y(), 0.0, 0.0, c.vrp.x(), c.vrp.y()};
   } else {
     const SolveRecord& r = recs.back();
-    cmd.extras = {r.dcm_initial.x(), r.dcm_initial.y(), static_cast<double>(r.nodes),
-                  r.accepted ? 0.0 : 1.0};
+    cmd.extras = {r.dcm_initial.x(),      r.dcm_initial.y(), static_cast<double>(r.nodes),
+                  r.accepted ? 0.0 : 1.0, c.vrp.x(),         c.vrp.y()};
   }
   return cmd;
 }

@@ -50,7 +50,8 @@ class MpcWalkingController : public dynamics::WalkingController {
   std::string name() const override { return "mpc"; }
   void reset(const dynamics::ControllerContext& context) override;
   dynamics::WalkingCommand tick(const dynamics::WalkingObservation& observation) override;
-  /// predicted DCM of the last request (x, y), nodes of the last solve, step adjustment.
+  /// Initial DCM of the last request (x, y), nodes of the last solve, its failed flag, and the
+  /// VRP the tracking law asks for this tick (x, y), before it is split into CoP and CMP.
   std::vector<std::string> extra_columns() const override;
   /// Called with every problem solved (set before reset; kept across resets).
   void set_observer(RecedingHorizonController::SolveObserver observer);
