@@ -72,37 +72,13 @@ std::optional<double> push_direction(const YAML::Node& cfg) {
   return std::nullopt;
 }
 
-// The capture problem of the run's push (docs/capturability_push_bound.md): the ICP
-// reference at the push start about the stance ankle, the sole rectangles grown by the CMP bound
-// the run may use, the reach box with the left/right alternation, the plan's later timing, the
-// footholds fixed when the controller does not adjust steps, and the pushed step's touchdown
-// anywhere from the minimum swing time (speed-up) to the nominal one on the simulator's steps.
-// nullopt (empty fields) when the run has no single push during a swing or its feet do not
-// share one yaw.
-std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig& c,
-                                                          const YAML::Node& cfg,
-                                                          std::size_t* pushed_step) {
-  namespace fd = dynamics;
-  const fd::RobotDescription& r = c.robot;
-  if (c.pushes.size() != 1 || c.plan.steps.empty()) return std::nullopt;
-  const sim::Push& push = c.pushes.front();
-  const std::optional<double> dir = push_direction(cfg);
-  if (!dir) return std::nullopt;
-  std::optional<fd::Phase> swing;
-  for (const fd::Phase& ph : fd::timeline(c.plan))
-    if (ph.kind == fd::PhaseKind::swing && ph.t_begin <= push.start && push.start < ph.t_end)
-      swing = ph;
-  if (!swing) return std::nullopt;
-  const std::size_t k0 = swing->step_index;
-  *pushed_step = k0;
-  const double yaw = swing->stance.yaw;
-  for (std::size_t k = k0; k < c.plan.steps.size(); ++k)
-    if (std::abs(c.plan.steps[k].yaw - yaw) > 1e-12) return std::nullopt;
-  const Eigen::Matrix2d rt = reachability::rotation(yaw).transpose();
+}  // namespace
 
+double capture_cmp_margin(const ClosedLoopConfig& c) {
+  const dynamics::RobotDescription& r = c.robot;
   // The CMP bound the run may use: the controller's (ICP with angular momentum: cmp_expand or
-  // the robot's margin for the variant; without angular momentum the CMP is the CoP), never
-  // more than the simulator's clipping; other controllers: the simulator's.
+  // the robot's margin for the variant; without angular momentum the CMP is the CoP; the MPC:
+  // its cmp_margin, the robot's when negative), never more than the simulator's clipping.
   const double sim_margin = c.sim.cmp_margin >= 0.0
                                 ? c.sim.cmp_margin
                                 : std::max(r.cmp_margin, r.cmp_margin_plan_inversion);
@@ -113,8 +89,39 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
              : icp->step_adjustment == wbc::StepAdjustmentMode::plan_inversion
                  ? r.cmp_margin_plan_inversion
                  : r.cmp_margin;
-    margin = std::min(margin, sim_margin);
+  } else if (const mpc::MpcControllerOptions* m = c.mpc()) {
+    margin = m->cmp_margin >= 0.0 ? m->cmp_margin : r.cmp_margin;
   }
+  return std::min(margin, sim_margin);
+}
+
+// The capture problem of the run's push (docs/capturability_push_bound.md): the ICP
+// reference at the push start about the stance ankle, the sole rectangles grown by the CMP bound
+// the run may use, the reach box with the left/right alternation, the plan's later timing, the
+// footholds fixed when the controller does not adjust steps, and the pushed step's touchdown
+// anywhere from the minimum swing time (speed-up) to the nominal one on the simulator's steps.
+// nullopt (empty fields) when the run has no single push during a swing or its feet do not
+// share one yaw.
+std::optional<dynamics::PushBoundProblem> capture_bound_problem(
+    const ClosedLoopConfig& c, double direction, std::size_t* pushed_step,
+    const std::optional<Eigen::Vector2d>& dcm_at_push) {
+  namespace fd = dynamics;
+  const fd::RobotDescription& r = c.robot;
+  if (c.pushes.size() != 1 || c.plan.steps.empty()) return std::nullopt;
+  const sim::Push& push = c.pushes.front();
+  std::optional<fd::Phase> swing;
+  for (const fd::Phase& ph : fd::timeline(c.plan))
+    if (ph.kind == fd::PhaseKind::swing && ph.t_begin <= push.start && push.start < ph.t_end)
+      swing = ph;
+  if (!swing) return std::nullopt;
+  const std::size_t k0 = swing->step_index;
+  if (pushed_step) *pushed_step = k0;
+  const double yaw = swing->stance.yaw;
+  for (std::size_t k = k0; k < c.plan.steps.size(); ++k)
+    if (std::abs(c.plan.steps[k].yaw - yaw) > 1e-12) return std::nullopt;
+  const Eigen::Matrix2d rt = reachability::rotation(yaw).transpose();
+
+  const double margin = capture_cmp_margin(c);
   const auto sole = [&](fd::Side side) {
     fd::Box2 b;
     b.lo = Eigen::Vector2d(r.sole_x_min, side == fd::Side::left ? r.sole_y_min : -r.sole_y_max);
@@ -131,7 +138,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
   fd::PushBoundProblem p;
   p.omega = std::sqrt(fd::kGravity / r.com_height);
   p.mass = r.mass;
-  p.direction = rt * Eigen::Vector2d(std::cos(*dir), std::sin(*dir));
+  p.direction = rt * Eigen::Vector2d(std::cos(direction), std::sin(direction));
   p.duration = push.duration;
   // The reference the controller tracks, from the simulator's initial CoM at rest.
   const auto centre = [&](fd::Side side, const fd::FootPose& f) {
@@ -143,7 +150,7 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
                                        centre(fd::Side::right, c.plan.initial_right));
   const fd::IcpPlanner planner(c.plan, fd::IcpPlannerSettings::for_robot(r), start);
   const Eigen::Vector2d stance = swing->stance.position.head<2>();
-  p.icp = rt * (planner.sample(push.start).dcm - stance);
+  p.icp = rt * ((dcm_at_push ? *dcm_at_push : planner.sample(push.start).dcm) - stance);
   p.stance_cop = sole(swing->stance_side);
   p.touchdown_max = swing->t_end - push.start;
   p.touchdown_min = p.touchdown_max;
@@ -167,6 +174,8 @@ std::optional<dynamics::PushBoundProblem> capture_problem(const ClosedLoopConfig
   p.validate();
   return p;
 }
+
+namespace {
 
 // Key of a problem: every number in shortest round-trip form.
 std::string problem_key(const dynamics::PushBoundProblem& p) {
@@ -197,7 +206,8 @@ void add_capture_bound(const ClosedLoopConfig& c, const YAML::Node& cfg, SweepSu
   std::optional<dynamics::PushBoundProblem> p;
   std::string why;
   try {
-    p = capture_problem(c, cfg, &k0);
+    const std::optional<double> dir = push_direction(cfg);
+    if (dir) p = capture_bound_problem(c, *dir, &k0);
   } catch (const std::invalid_argument& e) {
     why = e.what();
   }

@@ -9,9 +9,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "fmpc/dynamics/capturability_push_bound.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep_spec.hpp"
 
 namespace fmpc::experiments {
@@ -59,5 +62,23 @@ void register_capturability_case(SweepCaseRegistry& registry);
 /// optional single `push` mapping (the keys of a `pushes` element) that a sweep can vary and
 /// bisect on; fields: the run's summary and the capturability bound of its robot and gait.
 void register_closed_loop_case(SweepCaseRegistry& registry);
+
+/// The CMP bound [m] outside the soles that the capturability bound of a closed-loop config
+/// allows: the controller's (ICP: 0 without angular momentum, else cmp_expand or the robot's
+/// margin for the variant; MPC: its cmp_margin, the robot's when negative), never more than the
+/// simulator's clipping.
+double capture_cmp_margin(const ClosedLoopConfig& config);
+
+/// The capturability LP's problem (docs/capturability_push_bound.md) of a config with exactly
+/// one push during a swing, for a force in direction `direction` [rad, world frame] with the
+/// push's start and duration: the controller's CMP bound, the reach box, the steps fixed at the
+/// plan when an ICP controller does not adjust them, the speed-up's earliest touchdown.
+/// nullopt when there is no single push during a swing or the remaining feet do not share a
+/// yaw. `pushed_step`, when given, receives the index of the pushed swing's step. The ICP at the
+/// push start is `dcm_at_push` (world frame, e.g. measured in an unpushed run of the same
+/// controller) when given, else the ICP planner's reference, which the ICP controllers track.
+std::optional<dynamics::PushBoundProblem> capture_bound_problem(
+    const ClosedLoopConfig& config, double direction, std::size_t* pushed_step = nullptr,
+    const std::optional<Eigen::Vector2d>& dcm_at_push = std::nullopt);
 
 }  // namespace fmpc::experiments
