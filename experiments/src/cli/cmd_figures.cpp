@@ -33,13 +33,59 @@ const char* kFiguresUsage =
     "Exit code 0 when every selected figure was made, 1 when some could not be (see\n"
     "index.md), 2 for usage errors.\n";
 
-// One figure: an fmpc command and, for sweeps, a plot script run on its results.csv.
+// One figure: one or more fmpc commands (figures that overlay several runs put each run in a
+// subfolder of the figure's folder) and, where the command draws nothing itself, a plot script
+// run on their output.
 struct Figure {
   std::string id;
-  std::string what;                  ///< dissertation analog
-  std::vector<std::string> command;  ///< fmpc arguments; "{OUT}" is the figure folder
-  std::vector<std::string> plot;     ///< script and arguments ("{OUT}" as above); may be empty
+  std::string what;                                ///< dissertation analog
+  std::vector<std::vector<std::string>> commands;  ///< fmpc arguments; "{OUT}": figure folder
+  std::vector<std::string> plot;  ///< script and arguments ("{OUT}" as above); may be empty
 };
+
+// The chapter 2 figures drawn by scripts/plot_ch2.py from one or two runs each.
+void add_chapter2_overlays(std::vector<Figure>& f, const std::string& data,
+                           const std::string& scripts) {
+  const std::string ch2 = scripts + "/plot_ch2.py";
+  const auto sim = [&](const std::string& config, const std::string& sub) {
+    return std::vector<std::string>{"sim", data + "/sims/" + config + ".yaml", "--out",
+                                    "{OUT}/" + sub, "--no-plot"};
+  };
+  f.push_back(
+      {"fig2_5_omega_height",
+       "Figure 2.5: omega(t), CoM and VRP height over the cinder blocks, constant omega "
+       "dashed",
+       {{"plan", data + "/mpc/cinder_blocks.yaml", "--out", "{OUT}/time_varying", "--no-plot"},
+        {"plan", data + "/mpc/cinder_blocks_constant_omega.yaml", "--out", "{OUT}/constant",
+         "--no-plot"}},
+       {ch2, "omega", "{OUT}/time_varying", "{OUT}/constant", "{OUT}/omega_height"}});
+  f.push_back({"fig2_9_step_adjustment",
+               "Figure 2.9: 210 N lateral push with and without step adjustment (CMP on the CoP)",
+               {sim("escher_mpc_push_lateral_210n_no_cmp", "with_adjustment"),
+                sim("escher_mpc_push_lateral_210n_no_cmp_fixed_steps", "fixed_steps")},
+               {ch2, "overlay", "{OUT}/with_adjustment", "{OUT}/fixed_steps",
+                "{OUT}/step_adjustment", "--labels", "with_adjustment,fixed_steps", "--title",
+                "Figure 2.9 analog: 210 N lateral push, with and without step adjustment"}});
+  f.push_back({"fig2_23_vrp_cmp",
+               "Figure 2.23: 270 N forward push, VRP and CMP leaving the support (CMP margin)",
+               {sim("escher_mpc_push_forward_270n", "run")},
+               {ch2, "vrp_cmp", "{OUT}/run", "{OUT}/vrp_cmp"}});
+  f.push_back({"fig2_24_dcm_prediction",
+               "Figure 2.24: predicted initial DCM of each solve against the DCM when it takes "
+               "effect (0.5 m walk)",
+               {sim("escher_mpc_walk_0.5m", "with_prediction"),
+                sim("escher_mpc_walk_0.5m_no_prediction", "without_prediction")},
+               {ch2, "prediction", "{OUT}/with_prediction", "{OUT}/without_prediction",
+                "{OUT}/dcm_prediction"}});
+  f.push_back({"fig2_25_footholds",
+               "Figure 2.25: footholds with and without DCM prediction in one figure",
+               {sim("escher_mpc_walk_0.5m", "with_prediction"),
+                sim("escher_mpc_walk_0.5m_no_prediction", "without_prediction")},
+               {ch2, "overlay", "{OUT}/with_prediction", "{OUT}/without_prediction",
+                "{OUT}/footholds", "--labels", "with_prediction,without_prediction", "--title",
+                "Figure 2.25 analog: 0.5 m walk, feet with (black) and without (blue) DCM "
+                "prediction"}});
+}
 
 std::vector<Figure> figure_set(const std::string& data, const std::string& scripts) {
   const std::string atlas_weight = "1530.36";  // 156 kg x 9.81 m/s^2
@@ -48,29 +94,28 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
     f.push_back({"fig2_" + std::to_string(8 + k) + "_mpc_plan_" + std::to_string(k),
                  "Figure 2." + std::to_string(8 + k) + ": MPC footstep plan, Table 2.1 row " +
                      std::to_string(k),
-                 {"plan", data + "/mpc/plan_" + std::to_string(k) + ".yaml", "--out", "{OUT}"},
+                 {{"plan", data + "/mpc/plan_" + std::to_string(k) + ".yaml", "--out", "{OUT}"}},
                  {}});
   const std::vector<std::pair<std::string, std::string>> sims{
       {"fig2_13_mpc_walk", "escher_mpc_walk_0.5m"},
       {"fig2_14_mpc_turn", "escher_mpc_turn"},
       {"fig2_15_mpc_cinder_blocks", "escher_mpc_cinder_blocks"},
-      {"fig2_19_mpc_push_forward", "escher_mpc_push_forward_270n"},
-      {"fig2_20_mpc_push_lateral", "escher_mpc_push_lateral_210n"},
-      {"fig2_21_mpc_push_two", "escher_mpc_push_lateral_180n_forward_220n"},
-      {"fig2_25_mpc_no_prediction", "escher_mpc_walk_0.5m_no_prediction"},
+      {"fig2_19_mpc_push_lateral", "escher_mpc_push_lateral_210n"},
+      {"fig2_20_mpc_push_two", "escher_mpc_push_lateral_180n_forward_220n"},
+      {"fig2_21_mpc_push_forward", "escher_mpc_push_forward_270n"},
   };
   const std::vector<std::string> sim_titles{"Figure 2.13: walking, DCM/VRP traces",
                                             "Figure 2.14: turning",
                                             "Figure 2.15: cinder blocks",
-                                            "Figure 2.19: forward push recovery",
-                                            "Figure 2.20: lateral push recovery",
-                                            "Figure 2.21: two pushes",
-                                            "Figure 2.25: without DCM prediction (with: fig2_13)"};
+                                            "Figure 2.19: 210 N lateral push recovery",
+                                            "Figure 2.20: 180 N lateral + 220 N forward push",
+                                            "Figure 2.21: 270 N forward push recovery"};
   for (std::size_t i = 0; i < sims.size(); ++i)
     f.push_back({sims[i].first,
                  sim_titles[i],
-                 {"sim", data + "/sims/" + sims[i].second + ".yaml", "--out", "{OUT}"},
+                 {{"sim", data + "/sims/" + sims[i].second + ".yaml", "--out", "{OUT}"}},
                  {}});
+  add_chapter2_overlays(f, data, scripts);
   const std::vector<std::vector<std::string>> sweeps{
       {"fig3_8_push_variants", "Figure 3.8: max push, feedback variants", "variant",
        "speed,plan.step_length"},
@@ -84,27 +129,27 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
   for (const auto& s : sweeps)
     f.push_back({s[0],
                  s[1],
-                 {"sweep", data + "/sweeps/" + s[0] + ".yaml", "--out", "{OUT}", "--resume",
-                  "--progress", "lines"},
+                 {{"sweep", data + "/sweeps/" + s[0] + ".yaml", "--out", "{OUT}", "--resume",
+                   "--progress", "lines"}},
                  {scripts + "/plot_push_polar.py", "{OUT}/results.csv", "{OUT}/" + s[0], "--series",
                   s[2], "--panels", s[3], "--scale", atlas_weight, "--unit", "body weights",
                   "--bound", "capture_bound_push_n", "--title", s[1]}});
   f.push_back({"fig4_7_timing",
                "Figure 4.7: step timing for a knee bound, 0.2/0.4/0.6 m steps",
-               {"timing", data + "/timing/slow_0.2m.yaml", data + "/timing/slow_0.4m.yaml",
-                data + "/timing/slow_0.6m.yaml", "--max-knee-bend",
-                "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0,1.1,1.2,1.3,1.4", "--out", "{OUT}"},
+               {{"timing", data + "/timing/slow_0.2m.yaml", data + "/timing/slow_0.4m.yaml",
+                 data + "/timing/slow_0.6m.yaml", "--max-knee-bend",
+                 "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0,1.1,1.2,1.3,1.4", "--out", "{OUT}"}},
                {}});
   for (const char* plan :
        {"straight_4x0.2m", "turning_8x0.2rad", "stairs_3x0.3m", "cinder_blocks_8"})
     f.push_back({std::string("icp_plan_") + plan,
                  std::string("ICP/CMP reference of ") + plan + " (chapters 3-4 planner)",
-                 {"plan-icp", data + "/plans/" + plan + ".yaml", "--out", "{OUT}"},
+                 {{"plan-icp", data + "/plans/" + plan + ".yaml", "--out", "{OUT}"}},
                  {}});
   f.push_back({"capturability",
                "N-step capture margins (Koolen et al.) over step time, reach, foot, CMP margin",
-               {"sweep", data + "/sweeps/capturability_atlas.yaml", "--out", "{OUT}", "--resume",
-                "--progress", "lines"},
+               {{"sweep", data + "/sweeps/capturability_atlas.yaml", "--out", "{OUT}", "--resume",
+                 "--progress", "lines"}},
                {scripts + "/plot_capturability.py", "{OUT}/results.csv", "{OUT}/capturability"}});
   return f;
 }
@@ -189,20 +234,22 @@ int cmd_figures(const CommandArgs& args, std::ostream& out, std::ostream& err) {
     const fs::path dir = root / f.id;
     fs::create_directories(dir);
     const fs::path log = dir / "log.txt";
-    std::vector<std::string> cmd = substitute(f.command, dir.string());
-    if (cmd.front() == "sweep") {
-      cmd.push_back("--jobs");
-      cmd.push_back(jobs);
-    }
     err << "figures: " << f.id << " ..." << std::flush;
     const auto t0 = std::chrono::steady_clock::now();
     int code = 0;
-    {
+    std::string command;
+    for (const std::vector<std::string>& c : f.commands) {
+      std::vector<std::string> cmd = substitute(c, dir.string());
+      if (cmd.front() == "sweep") {
+        cmd.push_back("--jobs");
+        cmd.push_back(jobs);
+      }
+      command += (command.empty() ? "fmpc " : " && fmpc ") + shell_line(cmd);
       std::ofstream lout(log, std::ios::app);
       lout << "$ fmpc " << shell_line(cmd) << "\n";
       code = run_cli(cmd, lout, lout);
+      if (code != 0) break;
     }
-    std::string command = "fmpc " + shell_line(cmd);
     if (code == 0 && !f.plot.empty()) {
       std::vector<std::string> plot = substitute(f.plot, dir.string());
       plot.insert(plot.begin(), python);
