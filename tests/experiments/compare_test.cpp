@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -80,6 +81,110 @@ TEST(Compare, MaxPushIsRecoveredAndTheBracketEndFalls) {
   };
   EXPECT_FALSE(fell_at(max_push));
   EXPECT_TRUE(fell_at(2000.0));
+  fs::remove_all(dir);
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream f(path);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A copy of a shipped config in `dir` with the robot path made absolute and `extra` appended
+// (the shipped configs end with their controller mapping, so indented keys land in it).
+std::string variant(const fs::path& dir, const std::string& name, const std::string& shipped,
+                    const std::string& extra) {
+  std::string text = file_text(data(shipped));
+  const std::string rel = "robot: ../robots/";
+  const std::size_t at = text.find(rel);
+  if (at != std::string::npos) text.replace(at, rel.size(), "robot: " + data("robots/"));
+  const fs::path p = dir / (name + ".yaml");
+  std::ofstream(p) << text << extra;
+  return p.string();
+}
+
+// The report lists each controller's limits as its config sets them, and every push that was
+// recovered (and fell somewhere below the bracket's end) is a fraction in (0, 1] of the
+// capturability bound for those limits; a larger CMP margin gives a larger bound. The bound
+// keeps the swings after the pushed one at the plan's timing, which a speed-up shortens too:
+// there the report says the bound is no upper bound.
+TEST(Compare, ReportListsEachControllersLimitsAndPushesAsFractionsOfTheBound) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_compare_limits_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string mpc = data("sims/escher_mpc_push_forward_270n.yaml");
+  const std::string mpc_const = variant(dir, "mpc_const", "sims/escher_mpc_push_forward_270n.yaml",
+                                        "  omega: constant\n  cmp_margin: 0.05\n");
+  const std::string icp_no_am = data("compare/escher_icp_push_forward_270n_no_am.yaml");
+  const std::string icp_speed =
+      variant(dir, "icp_speed", "compare/escher_icp_push_forward_270n.yaml",
+              "  speed_up: dynamics\n  min_swing_time: 0.8\nsimulator: {latency: 0.012}\n");
+  {
+    std::ofstream f(dir / "spec.yaml");
+    f << "controllers:\n"
+      << "  - {name: mpc, config: " << mpc << "}\n"
+      << "  - {name: mpc_const, config: " << mpc_const << "}\n"
+      << "  - {name: icp_no_am, config: " << icp_no_am << "}\n"
+      << "  - {name: icp_speed, config: " << icp_speed << "}\n"
+      << "push_directions_deg: [0]\npush_step: 2\npush_duration_s: 0.1\n"
+      << "max_force_n: 1500\ntolerance_n: 50\n";
+  }
+  const CliResult r =
+      cli({"compare", (dir / "spec.yaml").string(), "--out", (dir / "out").string()});
+  ASSERT_LE(r.code, 1) << r.err;  // 1: only the figure is missing
+  const nlohmann::json rep = nlohmann::json::parse(file_text((dir / "out/report.json").string()));
+  ASSERT_EQ(rep["controllers"].size(), 4u);
+  const auto limits = [&](std::size_t i) { return rep["controllers"][i]["limits"]; };
+  // mpc: cmp_margin unset -> the robot's 0.10 m; omega unset -> time_varying; solve latency 0.05.
+  EXPECT_DOUBLE_EQ(limits(0)["cmp_margin_m"].get<double>(), 0.10);
+  EXPECT_EQ(limits(0)["omega_mode"], "time_varying");
+  EXPECT_DOUBLE_EQ(limits(0)["latency_s"].get<double>(), 0.05);
+  EXPECT_EQ(limits(0)["swing_speed_up"], "none");
+  EXPECT_NE(limits(0)["step_region"].get<std::string>().find("lens"), std::string::npos);
+  EXPECT_DOUBLE_EQ(limits(1)["cmp_margin_m"].get<double>(), 0.05);
+  EXPECT_EQ(limits(1)["omega_mode"], "constant");
+  // icp without angular momentum: the CMP on the CoP, plan-inversion steps, constant omega.
+  EXPECT_DOUBLE_EQ(limits(2)["cmp_margin_m"].get<double>(), 0.0);
+  EXPECT_EQ(limits(2)["step_adjustment"], "plan_inversion");
+  EXPECT_EQ(limits(2)["swing_speed_up"], "none");
+  EXPECT_TRUE(limits(2)["min_swing_time_s"].is_null());
+  EXPECT_DOUBLE_EQ(limits(2)["latency_s"].get<double>(), 0.0);
+  EXPECT_EQ(limits(2)["omega_mode"], "constant (LIPM)");
+  // icp with angular momentum, plan inversion: the robot's cmp_margin_plan_inversion, capped by
+  // the simulator's clipping (both 0.10 m for ESCHER); the speed-up and the runner's latency.
+  EXPECT_DOUBLE_EQ(limits(3)["cmp_margin_m"].get<double>(), 0.10);
+  EXPECT_EQ(limits(3)["swing_speed_up"], "dynamics");
+  EXPECT_DOUBLE_EQ(limits(3)["min_swing_time_s"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(limits(3)["latency_s"].get<double>(), 0.012);
+
+  std::vector<double> bounds;
+  for (const nlohmann::json& c : rep["controllers"]) {
+    ASSERT_EQ(c["max_push"].size(), 1u);
+    const nlohmann::json& p = c["max_push"][0];
+    const double push = p["max_push_n"].get<double>();
+    const double bound = p["capture_bound_push_n"].get<double>();
+    bounds.push_back(bound);
+    ASSERT_GT(push, 0.0) << c["name"];
+    ASSERT_FALSE(p["recovered_at_max"].get<bool>()) << c["name"];
+    const double fraction = p["fraction_of_bound"].get<double>();
+    EXPECT_NEAR(fraction, push / bound, 1e-12) << c["name"];
+    EXPECT_GT(fraction, 0.0) << c["name"];
+    const bool speed_up = c["limits"]["swing_speed_up"] != "none";
+    EXPECT_EQ(c["bound_is_upper_bound"].get<bool>(), !speed_up) << c["name"];
+    if (!speed_up) {
+      EXPECT_LE(fraction, 1.0) << c["name"] << ": " << push << " N above the bound " << bound;
+    }
+  }
+  EXPECT_GT(bounds[0], bounds[1]) << "the MPC's 0.10 m margin against 0.05 m";
+  EXPECT_GT(bounds[3], bounds[2]) << "the ICP with angular momentum against without";
+  const std::string md = file_text((dir / "out/report.md").string());
+  EXPECT_NE(md.find("## Limits of each controller"), std::string::npos);
+  EXPECT_NE(md.find("fraction of the capturability bound"), std::string::npos);
+  const auto rows = read_csv(dir / "out/compare.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_NE(std::find(rows[0].begin(), rows[0].end(), "max_push_fraction"), rows[0].end());
   fs::remove_all(dir);
 }
 
