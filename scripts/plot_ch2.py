@@ -214,8 +214,9 @@ def cmd_overlay(a):
             w.writerow(row)
 
     colors = ["black", "tab:blue"]
-    fig = plt.figure(figsize=(13, 7))
-    top = fig.add_subplot(1, 2, 1)
+    fig = plt.figure(figsize=(13, 9))
+    grid = fig.add_gridspec(2, 2, height_ratios=[1.0, 1.0])
+    top = fig.add_subplot(grid[0, :])
     sole = meta["sole"]
     for side, key in (("left", "initial_left"), ("right", "initial_right")):
         x, y, yaw = meta[key]
@@ -236,12 +237,12 @@ def cmd_overlay(a):
                  label="%s: DCM, feet (max adjustment %.1f cm)%s"
                  % (lab, 100 * s["max_step_adjustment_m"], fell))
     top.plot([], [], color="0.6", ls=":", label="nominal feet")
-    top.set_aspect("equal")
+    top.set_aspect("equal", adjustable="datalim")
     top.set_xlabel("x [m]")
     top.set_ylabel("y [m]")
-    top.legend(fontsize=8, loc="upper left")
+    top.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3)
     for i, axis in enumerate(("x", "y")):
-        ax = fig.add_subplot(2, 2, 2 * (i + 1))
+        ax = fig.add_subplot(grid[1, i])
         for lab, rows, c in zip(labels, series, colors):
             t = [float(r["t"]) for r in rows]
             ax.plot(t, [float(r["dcm_" + axis]) for r in rows], color=c, label=lab + ": DCM")
@@ -250,9 +251,8 @@ def cmd_overlay(a):
         for p in meta["pushes"]:
             ax.axvspan(p["start"], p["start"] + p["duration"], color="tab:red", alpha=0.2)
         ax.set_ylabel("DCM %s [m]" % axis)
+        ax.set_xlabel("t [s]")
         ax.legend(fontsize=7)
-        if i == 1:
-            ax.set_xlabel("t [s]")
     fig.suptitle("%s\n(%s)" % (a.title, REDUCED), fontsize=10)
     save(fig, a.prefix)
     return 0
