@@ -245,8 +245,8 @@ TEST(StepTiming, RefusesBadInput) {
   s.feedback_gain = 2.5;
   EXPECT_THROW(optimize_step_timing(planner, plan, atlas_leg(), 0, s), std::invalid_argument);
   EXPECT_THROW(LegGeometry::from_robot(dynamics::escher_like()), std::invalid_argument);
-  dynamics::FootPose a, b;
-  b.position = {0.3, 0.2, 0.1};
+  dynamics::FootPose a, b;  // both sphere centres in one place: no axis
+  b.position = {0.0, 2.0 * atlas_leg().hip_half_width, 0.0};
   EXPECT_THROW(feasibility_region(atlas_leg(), KneeBounds{}, a, dynamics::Side::right, b),
                std::invalid_argument);
 }

@@ -73,29 +73,130 @@ void KneeBounds::validate() const {
         "max_bend", "in (min_bend, pi)", max_bend);
 }
 
-double FeasibilityRegion::required_adjustment(const Eigen::Vector2d& com) const {
-  const double u = along(com);
-  if (u > half_width) return half_width - u;    // beyond F_max: move back (4.12)
-  if (u < -half_width) return -half_width - u;  // behind F_min: move forward
-  return 0.0;
+double FeasibilityRegion::best_hip_height(const Eigen::Vector2d& com) const {
+  // Each leg is at most l_max long, so the hip height H is at most z_j + √(l_max² − d_j²); the
+  // hips stay above both ankles (a leg never points up).
+  const double d_t = (com - trail_center).norm(), d_l = (com - lead_center).norm();
+  const double l2 = max_length * max_length;
+  if (d_t > max_length || d_l > max_length) return std::numeric_limits<double>::quiet_NaN();
+  const double h =
+      std::min(trail_height + std::sqrt(l2 - d_t * d_t), lead_height + std::sqrt(l2 - d_l * d_l));
+  if (h < std::max(trail_height, lead_height)) return std::numeric_limits<double>::quiet_NaN();
+  return h;
 }
 
 bool FeasibilityRegion::contains(const Eigen::Vector2d& com, double tol) const {
-  return std::abs(along(com)) <= half_width + tol &&
-         (com - trail_center).norm() <= max_length + tol &&
-         (com - lead_center).norm() <= max_length + tol;
+  // Both leg lengths grow with the hip height above their ankles, so the highest allowed height
+  // is the best: the region holds `com` exactly when both legs are at least l_min long there.
+  const double d_t = (com - trail_center).norm(), d_l = (com - lead_center).norm();
+  const double l = max_length + tol;
+  if (d_t > l || d_l > l) return false;
+  const double h = std::min(trail_height + std::sqrt(std::max(0.0, l * l - d_t * d_t)),
+                            lead_height + std::sqrt(std::max(0.0, l * l - d_l * d_l)));
+  if (h < std::max(trail_height, lead_height) - tol) return false;
+  const double zt = std::max(0.0, h - trail_height), zl = std::max(0.0, h - lead_height);
+  return std::min(std::sqrt(d_t * d_t + zt * zt), std::sqrt(d_l * d_l + zl * zl)) >=
+         min_length - tol;
+}
+
+namespace {
+
+// u coordinates of the intersections of two circles in the vertical (u, z) plane.
+void circle_intersections(double ua, double za, double ra, double ub, double zb, double rb,
+                          std::vector<double>& out) {
+  const double du = ub - ua, dz = zb - za;
+  const double d2 = du * du + dz * dz, d = std::sqrt(d2);
+  if (!(d > 0.0) || d > ra + rb || d < std::abs(ra - rb)) return;
+  const double a = (ra * ra - rb * rb + d2) / (2.0 * d);  // from centre a along the centre line
+  const double h = std::sqrt(std::max(0.0, ra * ra - a * a));
+  const double um = ua + a * du / d;
+  out.push_back(um + h * dz / d);
+  out.push_back(um - h * dz / d);
+}
+
+// u coordinates where a circle (centre uc, zc, radius r) crosses the horizontal line z.
+void circle_at_height(double uc, double zc, double r, double z, std::vector<double>& out) {
+  const double dz = z - zc;
+  if (std::abs(dz) > r) return;
+  const double w = std::sqrt(r * r - dz * dz);
+  out.push_back(uc - w);
+  out.push_back(uc + w);
+}
+
+}  // namespace
+
+std::vector<AxisInterval> FeasibilityRegion::intervals(double v) const {
+  // On the line at normal offset v the spheres of radius l about the ankles cut the vertical
+  // plane through the line in circles of radius √(l² − v²) about (∓D/2, z_ankle). The region's
+  // edges on the line are where one of the two conditions of a common hip height changes sign:
+  // the trailing leg's lowest height (on its inner circle, or its ankle height) meets the
+  // leading leg's highest (on its outer circle), or the other way round; and the ends of the
+  // outer disks. Those are circle-circle and circle-line intersections, in closed form; between
+  // consecutive candidates the region is tested at the midpoint.
+  std::vector<AxisInterval> out;
+  const double r_max2 = max_length * max_length - v * v;
+  if (!(r_max2 > 0.0)) return out;
+  const double r_max = std::sqrt(r_max2);
+  const double r_min = std::sqrt(std::max(0.0, min_length * min_length - v * v));
+  const double ut = -0.5 * distance, ul = 0.5 * distance;
+  const double lo = std::max(ut - r_max, ul - r_max), hi = std::min(ut + r_max, ul + r_max);
+  if (!(hi > lo)) return out;
+  std::vector<double> c = {lo, hi, ut - r_min, ut + r_min, ul - r_min, ul + r_min};
+  circle_intersections(ut, trail_height, r_min, ul, lead_height, r_max, c);
+  circle_intersections(ul, lead_height, r_min, ut, trail_height, r_max, c);
+  circle_at_height(ul, lead_height, r_max, trail_height, c);
+  circle_at_height(ut, trail_height, r_max, lead_height, c);
+  std::vector<double> u;
+  for (double x : c)
+    if (x >= lo && x <= hi) u.push_back(x);
+  std::sort(u.begin(), u.end());
+  const Eigen::Vector2d m = midpoint();
+  for (std::size_t k = 0; k + 1 < u.size(); ++k) {
+    if (!(u[k + 1] > u[k])) continue;
+    const double mid = 0.5 * (u[k] + u[k + 1]);
+    if (!contains(m + mid * axis + v * normal)) continue;
+    if (!out.empty() && out.back().upper >= u[k]) {
+      out.back().upper = u[k + 1];
+    } else {
+      out.push_back({u[k], u[k + 1]});
+    }
+  }
+  return out;
+}
+
+double FeasibilityRegion::edge(double v, double u, bool lower) const {
+  double best = std::numeric_limits<double>::quiet_NaN();
+  for (const AxisInterval& i : intervals(v)) {
+    const double e = lower ? i.lower : i.upper;
+    if (std::isnan(best) || std::abs(e - u) < std::abs(best - u)) best = e;
+  }
+  return best;
+}
+
+double FeasibilityRegion::required_adjustment(const Eigen::Vector2d& com) const {
+  const double u = along(com);
+  std::vector<AxisInterval> iv = intervals(across(com));
+  if (iv.empty()) iv = intervals(0.0);
+  double best = std::numeric_limits<double>::infinity();
+  for (const AxisInterval& i : iv) {
+    if (u >= i.lower && u <= i.upper) return 0.0;
+    // beyond F_max: move back; behind F_min: move forward (4.12)
+    const double move = u > i.upper ? i.upper - u : i.lower - u;
+    if (std::abs(move) < std::abs(best)) best = move;
+  }
+  return std::isfinite(best) ? best : 0.0;
 }
 
 double FeasibilityRegion::required_knee_bend(const LegGeometry& leg,
                                              const Eigen::Vector2d& com) const {
-  // The hip height h (above the ankles) is free: the farther foot limits it to
-  // h² ≤ l_max² − d_far², and the nearer leg then has length² = d_near² + h², so the best h makes
-  // the farther leg as long as allowed and the nearer one bends most.
+  // The hip height is free: the best one is the highest both legs reach (best_hip_height),
+  // where the leg that limits it is as long as allowed and the other one bends most.
+  const double h = best_hip_height(com);
+  if (std::isnan(h)) return std::numeric_limits<double>::infinity();
   const double d_t = (com - trail_center).norm(), d_l = (com - lead_center).norm();
-  const double d_far = std::max(d_t, d_l), d_near = std::min(d_t, d_l);
-  if (d_far > max_length) return std::numeric_limits<double>::infinity();
-  const double near_length = std::sqrt(max_length * max_length - d_far * d_far + d_near * d_near);
-  return knee_bend_from_length(leg, std::min(near_length, max_length));
+  const double zt = h - trail_height, zl = h - lead_height;
+  const double shorter = std::min(std::sqrt(d_t * d_t + zt * zt), std::sqrt(d_l * d_l + zl * zl));
+  return knee_bend_from_length(leg, std::min(shorter, max_length));
 }
 
 FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& bounds,
@@ -103,12 +204,6 @@ FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& b
                                      const fd::FootPose& lead) {
   leg.validate();
   bounds.validate();
-  if (std::abs(trail.position.z() - lead.position.z()) > 1e-9) {
-    throw std::invalid_argument(
-        "feasibility_region: expected both ankles at one height (the straight edges of 4.9), "
-        "got z " +
-        std::to_string(trail.position.z()) + " and " + std::to_string(lead.position.z()));
-  }
   // Hips ±hip_half_width across the mean yaw; a sphere about an ankle becomes, for the CoM, a
   // sphere about the ankle minus that hip's offset (the CoM-to-hip vector is held constant).
   const double yaw = std::atan2(std::sin(trail.yaw) + std::sin(lead.yaw),
@@ -118,6 +213,8 @@ FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& b
   FeasibilityRegion r;
   r.trail_center = xy(trail.position) - trail_sign * leg.hip_half_width * left_of;
   r.lead_center = xy(lead.position) + trail_sign * leg.hip_half_width * left_of;
+  r.trail_height = trail.position.z();
+  r.lead_height = lead.position.z();
   const Eigen::Vector2d d = r.lead_center - r.trail_center;
   r.distance = d.norm();
   if (!(r.distance > 1e-6)) {
@@ -129,7 +226,14 @@ FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& b
   r.normal = Eigen::Vector2d(-r.axis.y(), r.axis.x());
   r.min_length = leg_length(leg, bounds.max_bend);
   r.max_length = leg_length(leg, bounds.min_bend);
-  // d_l² − d_r² = 2 u D along the axis (u from the midpoint), so |u| ≤ (l_max² − l_min²)/(2D).
+  const double rise = std::abs(r.lead_height - r.trail_height);
+  if (!(rise < r.max_length)) {
+    throw std::invalid_argument("feasibility_region: expected the ankles less than l_max = " +
+                                std::to_string(r.max_length) + " m apart in height, got " +
+                                std::to_string(rise));
+  }
+  // Flat ground: d_l² − d_r² = 2 u D along the axis (u from the midpoint), so
+  // |u| ≤ (l_max² − l_min²)/(2D).
   r.half_width = (r.max_length * r.max_length - r.min_length * r.min_length) / (2.0 * r.distance);
   return r;
 }
@@ -267,6 +371,21 @@ TimingProblem::TimingProblem(fd::IcpPlanner& planner, const fd::FootstepPlan& pl
   f0_ = touchdown_com(planner, step);
   ++evaluations_;
   required_ = region_.required_adjustment(f0_);
+}
+
+double TimingProblem::remaining(const Eigen::Vector2d& f) const {
+  const double e = region_.edge(region_.across(f), region_.along(f), required_ > 0.0);
+  if (std::isnan(e)) return required_ - region_.axis.dot(f - f0_);
+  return e - region_.along(f);
+}
+
+Eigen::Vector2d TimingProblem::remaining_gradient(const Eigen::Vector2d& f) const {
+  // d(edge(v) − u)/df = edge'(v) n̂ − ŝ; edge'(v) by a central difference (zero on flat ground).
+  const double v = region_.across(f), u = region_.along(f), h = 1e-6;
+  const bool lower = required_ > 0.0;
+  const double ep = region_.edge(v + h, u, lower), em = region_.edge(v - h, u, lower);
+  const double slope = std::isnan(ep) || std::isnan(em) ? 0.0 : (ep - em) / (2.0 * h);
+  return slope * region_.normal - region_.axis;
 }
 
 Eigen::VectorXd TimingProblem::timing(const Eigen::VectorXd& dT) const {
@@ -431,7 +550,7 @@ TimingResult optimize_step_timing(fd::IcpPlanner& planner, const fd::FootstepPla
     TimingIteration rec;
     rec.target = target;
     rec.achieved = s_par.dot(f - p.initial_com());
-    rec.error = p.required() - rec.achieved;  // e∥ of 4.24
+    rec.error = p.remaining(f);  // e∥ of 4.24, on the line through the new CoM
     out.history.push_back(rec);
     if (std::abs(rec.error) < settings.tolerance && change < settings.timing_tolerance) {
       out.status = TimingStatus::converged;

@@ -59,10 +59,13 @@ double parallel_constraint(const std::vector<double>& v, std::vector<double>& gr
   auto* d = static_cast<NloptData*>(data);
   d->at(v, !grad.empty());
   if (!grad.empty()) {
-    const Eigen::VectorXd g = (d->problem->region().axis.transpose() * d->G).transpose();
+    // The constraint is −remaining(f) = 0: the CoM on the targeted edge (on flat ground
+    // ŝᵀ(f − f0) − Δx∥,r).
+    const Eigen::Vector2d df = -d->problem->remaining_gradient(d->f);
+    const Eigen::VectorXd g = (df.transpose() * d->G).transpose();
     for (Eigen::Index j = 0; j < g.size(); ++j) grad[static_cast<std::size_t>(j)] = g[j];
   }
-  return d->problem->region().axis.dot(d->f - d->problem->initial_com()) - d->problem->required();
+  return -d->problem->remaining(d->f);
 }
 
 }  // namespace
@@ -111,7 +114,7 @@ TimingResult solve_step_timing_nlopt(fd::IcpPlanner& planner, const fd::Footstep
   if (failed) {
     out.status = TimingStatus::qp_failed;
   } else {
-    const bool feasible = std::abs(out.required - out.achieved) < settings.tolerance;
+    const bool feasible = std::abs(p.remaining(out.com)) < settings.tolerance;
     if (code == nlopt::MAXEVAL_REACHED) {
       out.status = TimingStatus::max_iterations;
     } else if (feasible) {

@@ -9,11 +9,13 @@
 /// free and both ankles at one height the x-y region is a band between two lines perpendicular to
 /// s_l → s_r (4.9): a height h exists with l_min² ≤ d_j² + h² ≤ l_max² for both legs j exactly
 /// when d_lead² − d_trail² and its opposite are ≤ l_max² − l_min², and d_l² − d_r² is linear
-/// along the axis. The required adjustment Δx∥ is the distance along the axis to the band (4.11,
-/// 4.12). The durations (4.14) of the step's transfer, swing and the following transfer are then
-/// moved by a QP on the finite-difference gradient of the touchdown CoM (4.16-4.23) inside a
-/// feedback loop on the adjustment target (4.24); the same nonlinear problem is also solved
-/// directly by NLopt for comparison. See docs/step_timing.md.
+/// along the axis. With the ankles at different heights (stairs) the edges bend into the arcs of
+/// 4.10, computed here from the circles about each ankle at its own height. The required
+/// adjustment Δx∥ is the distance along the axis to the region (4.11, 4.12). The durations (4.14)
+/// of the step's transfer, swing and the following transfer are then moved by a QP on the
+/// finite-difference gradient of the touchdown CoM (4.16-4.23) inside a feedback loop on the
+/// adjustment target (4.24); the same nonlinear problem is also solved directly by NLopt for
+/// comparison. See docs/step_timing.md.
 
 #include <cstddef>
 #include <string>
@@ -53,23 +55,51 @@ struct KneeBounds {
   void validate() const;
 };
 
-/// The x-y CoM feasibility region at one touchdown (4.8-4.10) for ankles at equal height.
+/// A closed interval [lower, upper] of the coordinate along a region's axis.
+struct AxisInterval {
+  double lower = 0.0;
+  double upper = 0.0;
+};
+
+/// The x-y CoM feasibility region at one touchdown (4.8-4.10). With both ankles at one height it
+/// is the band of 4.9 cut by the circles of radius l_max; with the ankles at different heights
+/// (stairs) the straight edges become the curves where the hip meets the inner sphere of one leg
+/// and the outer sphere of the other (docs/step_timing.md, "Feet at different heights").
 struct FeasibilityRegion {
   Eigen::Vector2d trail_center = Eigen::Vector2d::Zero();  ///< sphere centre of the trailing foot
   Eigen::Vector2d lead_center = Eigen::Vector2d::Zero();   ///< ... of the leading (landing) foot
-  Eigen::Vector2d axis = Eigen::Vector2d::UnitX();         ///< unit vector trail → lead
-  Eigen::Vector2d normal = Eigen::Vector2d::UnitY();       ///< axis turned by +90°
-  double distance = 0.0;                                   ///< D = |lead − trail|
-  double min_length = 0.0;                                 ///< l_min (max_bend)
-  double max_length = 0.0;                                 ///< l_max (min_bend)
-  double half_width = 0.0;  ///< F_min, F_max at ±(l_max² − l_min²)/(2D) about the midpoint
+  double trail_height = 0.0;                          ///< ankle height of the trailing foot [m]
+  double lead_height = 0.0;                           ///< ankle height of the leading foot [m]
+  Eigen::Vector2d axis = Eigen::Vector2d::UnitX();    ///< unit vector trail → lead
+  Eigen::Vector2d normal = Eigen::Vector2d::UnitY();  ///< axis turned by +90°
+  double distance = 0.0;                              ///< D = |lead − trail| (horizontal)
+  double min_length = 0.0;                            ///< l_min (max_bend)
+  double max_length = 0.0;                            ///< l_max (min_bend)
+  /// F_min, F_max at ±(l_max² − l_min²)/(2D) about the midpoint: the band of 4.9, exact only for
+  /// ankles at one height (on uneven ground use `intervals`).
+  double half_width = 0.0;
 
   Eigen::Vector2d midpoint() const { return 0.5 * (trail_center + lead_center); }
   /// Coordinate of `com` along the axis, from the midpoint.
   double along(const Eigen::Vector2d& com) const { return axis.dot(com - midpoint()); }
-  /// Δx∥ of 4.12, signed along `axis`: zero inside the band, else the move to its nearest edge.
+  /// Coordinate of `com` along the normal, from the midpoint.
+  double across(const Eigen::Vector2d& com) const { return normal.dot(com - midpoint()); }
+  /// Highest hip height (world z) with both legs at most l_max long and the hips above both
+  /// ankles, for the CoM at `com`; NaN when no such height exists (a foot out of reach).
+  double best_hip_height(const Eigen::Vector2d& com) const;
+  /// Feasible parts of the line at `across` = v, as intervals of `along`, in increasing order
+  /// (closed-form edges: intersections of the circles of radius l_min and l_max about each
+  /// ankle, at its own height, with the vertical plane through the line). Empty when none.
+  std::vector<AxisInterval> intervals(double across) const;
+  /// The edge on the line at `across` that a CoM at `along` moving forward (`lower` = true: the
+  /// nearest lower end of an interval) or back (the nearest upper end) meets; NaN when the line
+  /// misses the region.
+  double edge(double across, double along, bool lower) const;
+  /// Δx∥ of 4.12, signed along `axis`: zero inside the region, else the move along the axis to
+  /// the nearest edge on the line through `com` (on the axis itself when that line misses the
+  /// region).
   double required_adjustment(const Eigen::Vector2d& com) const;
-  /// Inside the band and within l_max of both centres (tol in metres).
+  /// Some hip height keeps both legs between l_min and l_max (tol in metres of leg length).
   bool contains(const Eigen::Vector2d& com, double tol = 0.0) const;
   /// Smallest achievable largest knee bend over CoM heights with the CoM at `com` and the other
   /// leg at min_bend or straighter; +inf when a foot is out of reach (farther than l_max).
@@ -77,9 +107,9 @@ struct FeasibilityRegion {
 };
 
 /// Region at a touchdown: `trail` and `lead` are the ankle poses of the two feet, the hips sit
-/// ±hip_half_width across the mean yaw. Throws std::invalid_argument for ankles at different
-/// heights (the band of 4.9 needs constant height; the arcs of 4.10 are not built) or a
-/// degenerate distance.
+/// ±hip_half_width across the mean yaw. The ankles may be at different heights (stairs up or
+/// down). Throws std::invalid_argument for a degenerate horizontal distance or a height
+/// difference of l_max or more (no hip reaches both feet).
 FeasibilityRegion feasibility_region(const LegGeometry& leg, const KneeBounds& bounds,
                                      const dynamics::FootPose& trail, dynamics::Side trail_side,
                                      const dynamics::FootPose& lead);

@@ -33,6 +33,13 @@ class TimingProblem {
   /// Δx∥,r of 4.12 at the initial timing.
   double required() const { return required_; }
 
+  /// Signed move along the axis still needed from a touchdown CoM `f` to the edge the
+  /// adjustment aims at, on the line through `f` (the e∥ of 4.24). On flat ground the edge is a
+  /// straight line and this is Δx∥,r − ŝᵀ(f − f0); on uneven ground the edge curves, so a CoM
+  /// that moved across the axis meets it elsewhere.
+  double remaining(const Eigen::Vector2d& f) const;
+  /// ∂remaining/∂f (2-vector), for gradients of constraints on `remaining`.
+  Eigen::Vector2d remaining_gradient(const Eigen::Vector2d& f) const;
   /// Extended timing for the offsets.
   Eigen::VectorXd timing(const Eigen::VectorXd& dT) const;
   /// f(T0 + ΔT): the CoM at touchdown (replans).
