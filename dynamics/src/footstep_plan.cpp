@@ -81,6 +81,17 @@ void FootstepPlan::validate() const {
     if (!std::isfinite(steps[i].transfer_time) || steps[i].transfer_time < 0.0) {
       refuse(f + ".transfer_time", "a non-negative duration", steps[i].transfer_time);
     }
+    const double ts = steps[i].transfer_split, ss = steps[i].swing_split;
+    if (!std::isnan(ts) && !(ts >= 0.0 && ts <= 1.0)) {
+      refuse(f + ".transfer_split", "a fraction in [0, 1] (or unset)", ts);
+    }
+    if (!std::isnan(ss) && !(ss > 0.0 && ss < 1.0)) {
+      refuse(f + ".swing_split", "a fraction in (0, 1) (or unset)", ss);
+    }
+  }
+  if (!std::isnan(final_transfer_split) &&
+      !(final_transfer_split >= 0.0 && final_transfer_split <= 1.0)) {
+    refuse("final_transfer_split", "a fraction in [0, 1] (or unset)", final_transfer_split);
   }
   if (!std::isfinite(final_transfer_time) || final_transfer_time <= 0.0) {
     refuse("final_transfer_time", "a positive duration", final_transfer_time);

@@ -98,16 +98,19 @@ IcpPlanner::IcpPlanner(const FootstepPlan& plan, const IcpPlannerSettings& setti
     : plan_(plan), settings_(settings) {
   plan_.validate();
   settings_.validate();
+  // A step's own split (set by a timing optimization) overrides the settings' one.
+  auto split = [](double own, double fallback) { return std::isnan(own) ? fallback : own; };
   for (const Step& s : plan_.steps) {
     StepDurations d;
-    d.initial_transfer = settings_.transfer_split * s.transfer_time;
+    d.initial_transfer = split(s.transfer_split, settings_.transfer_split) * s.transfer_time;
     d.end_transfer = s.transfer_time - d.initial_transfer;
-    d.initial_swing = settings_.swing_split * s.swing_time;
+    d.initial_swing = split(s.swing_split, settings_.swing_split) * s.swing_time;
     d.end_swing = s.swing_time - d.initial_swing;
     durations_.push_back(d);
   }
-  final_durations_ = Eigen::Vector2d(settings_.transfer_split * plan_.final_transfer_time,
-                                     (1.0 - settings_.transfer_split) * plan_.final_transfer_time);
+  const double fs = split(plan_.final_transfer_split, settings_.transfer_split);
+  final_durations_ =
+      Eigen::Vector2d(fs * plan_.final_transfer_time, (1.0 - fs) * plan_.final_transfer_time);
   const Eigen::Vector2d lc =
       foot_frame_point(plan_.initial_left, settings_.sole_center_x, settings_.sole_center_y);
   const Eigen::Vector2d rc =

@@ -318,6 +318,29 @@ void set_extended_timing(fd::IcpPlanner& planner, const Eigen::VectorXd& timing)
   planner.set_final_transfer_durations(timing.tail<2>());
 }
 
+fd::FootstepPlan plan_with_timing(const fd::FootstepPlan& plan, const Eigen::VectorXd& timing) {
+  const auto n = static_cast<Eigen::Index>(plan.steps.size());
+  if (timing.size() != 4 * n + 2) {
+    throw std::invalid_argument("plan_with_timing: expected " + std::to_string(4 * n + 2) +
+                                " entries, got " + std::to_string(timing.size()));
+  }
+  auto split = [](double first, double total) {
+    return total > 0.0 ? first / total : std::numeric_limits<double>::quiet_NaN();
+  };
+  fd::FootstepPlan out = plan;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    fd::Step& s = out.steps[static_cast<std::size_t>(i)];
+    s.transfer_time = timing[4 * i] + timing[4 * i + 1];
+    s.transfer_split = split(timing[4 * i], s.transfer_time);
+    s.swing_time = timing[4 * i + 2] + timing[4 * i + 3];
+    s.swing_split = split(timing[4 * i + 2], s.swing_time);
+  }
+  out.final_transfer_time = timing[4 * n] + timing[4 * n + 1];
+  out.final_transfer_split = split(timing[4 * n], out.final_transfer_time);
+  out.validate();
+  return out;
+}
+
 Eigen::Vector2d touchdown_com(const fd::IcpPlanner& planner, std::size_t step) {
   return planner.sample(planner.transfer_start(step + 1)).com;
 }

@@ -42,6 +42,9 @@ Args timing_args() {
       .option("fixed-gradient", false,
               "keep the gradient of the original timing (the dissertation's loop) instead of "
               "re-evaluating it at every iterate")
+      .option("write-plans", false,
+              "also write each plan with the loop's adjusted timing to DIR/plans/"
+              "STEM_knee<RAD>.yaml (for fmpc sim)")
       .option("no-plot", false, "write the CSV and JSON files only")
       .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
       .option("help", false, "show this help");
@@ -62,6 +65,8 @@ const char* kTimingUsage =
     "  timing.json       the same with settings, feedback-loop history and solve times\n"
     "  timing.png/.svg   durations against the knee bound, one panel per plan (Figure 4.7),\n"
     "                    drawn by scripts/plot_timing.py with /usr/bin/python3\n"
+    "  plans/*.yaml      with --write-plans: each plan and bound with the adjusted timing\n"
+    "                    (durations and heel/toe splits per step), knee bends in its header\n"
     "Exit code 0 when everything was written, 2 for usage errors or an invalid plan or robot,\n"
     "1 when the figure could not be drawn (the CSV and JSON files are still written).\n";
 
@@ -119,6 +124,37 @@ json result_json(const wbc::TimingResult& r, double seconds) {
     hist.push_back({{"target", h.target}, {"achieved", h.achieved}, {"error", h.error}});
   j["history"] = hist;
   return j;
+}
+
+// A plan with the loop's adjusted timing, and the knee bend each touchdown needs before and after
+// (recomputed on the final timing: a later touchdown's change moves an earlier one slightly).
+struct WrittenPlan {
+  std::string source;
+  double bound = 0.0;
+  fd::FootstepPlan plan;
+  std::vector<double> nominal_bends, adjusted_bends;
+  std::string file;
+};
+
+std::vector<double> touchdown_bends(const fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
+                                    const wbc::LegGeometry& leg, const wbc::KneeBounds& knee) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const wbc::FeasibilityRegion r = wbc::touchdown_region(leg, knee, plan, i);
+    out.push_back(r.required_knee_bend(leg, wbc::touchdown_com(planner, i)));
+  }
+  return out;
+}
+
+std::string bend_list(const std::vector<double>& v) {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    os << (i ? ", " : "");
+    os.setf(std::ios::fixed);
+    os.precision(3);
+    os << v[i];
+  }
+  return os.str();
 }
 
 struct Row {
@@ -189,6 +225,7 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   const fd::IcpPlannerSettings planner_settings = fd::IcpPlannerSettings::for_robot(robot);
 
   std::vector<Row> rows;
+  std::vector<WrittenPlan> written;
   for (std::size_t pi = 0; pi < plans.size(); ++pi) {
     const fd::FootstepPlan& plan = plans[pi];
     const double length =
@@ -215,6 +252,18 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         row.loop_s = std::chrono::duration<double>(t1 - t0).count();
         row.nlopt_s = std::chrono::duration<double>(t2 - t1).count();
         rows.push_back(std::move(row));
+      }
+      if (args.has("write-plans")) {
+        WrittenPlan w;
+        w.source = args.positional()[pi];
+        w.bound = bound;
+        w.plan = wbc::plan_with_timing(plan, wbc::extended_timing(loop_planner));
+        w.nominal_bends =
+            touchdown_bends(fd::IcpPlanner(plan, planner_settings), plan, leg, s.knee);
+        w.adjusted_bends = touchdown_bends(loop_planner, plan, leg, s.knee);
+        w.file = "plans/" + fs::path(w.source).stem().string() + "_knee" + shortest_number(bound) +
+                 ".yaml";
+        written.push_back(std::move(w));
       }
     }
   }
@@ -280,6 +329,29 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
                               {"max", settings.max_segment}};
     meta["plans"] = args.positional();
     meta["results"] = results;
+    if (!written.empty()) fs::create_directories(dir / "plans");
+    json wj = json::array();
+    for (const WrittenPlan& w : written) {
+      std::ostringstream header;
+      header << "Adjusted by fmpc timing " << w.source << " --max-knee-bend "
+             << shortest_number(w.bound) << " --step " << step_spec << " (QP loop, "
+             << (settings.relinearize ? "relinearized" : "fixed gradient") << ").\n"
+             << "Knee bend at each touchdown [rad], nominal timing: " << bend_list(w.nominal_bends)
+             << "\nadjusted timing: " << bend_list(w.adjusted_bends) << "\n"
+             << "transfer_split / swing_split: share of T_iniDS / T_iniSS (4.14) in each phase.";
+      save_plan(w.plan, (dir / w.file).string(), header.str());
+      json j;
+      j["file"] = w.file;
+      j["plan"] = w.source;
+      j["max_knee_bend"] = w.bound;
+      json nb = json::array(), ab = json::array();
+      for (double v : w.nominal_bends) nb.push_back(json_number(v));
+      for (double v : w.adjusted_bends) ab.push_back(json_number(v));
+      j["nominal_knee_bends"] = nb;
+      j["adjusted_knee_bends"] = ab;
+      wj.push_back(j);
+    }
+    if (!written.empty()) meta["written_plans"] = wj;
     open_out(dir / "timing.json") << meta.dump(2) << "\n";
   } catch (const std::runtime_error& e) {
     err << "fmpc timing: " << e.what() << "\n";
@@ -299,6 +371,9 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       << " already within the bound, " << rows.size() - converged - unchanged
       << " not reached; NLopt agrees (same status, durations within 1 ms) on " << agree
       << "; files in " << dir.string() << "\n";
+  for (const WrittenPlan& w : written)
+    out << "timing: wrote " << (dir / w.file).string() << " (touchdown knee bends "
+        << bend_list(w.nominal_bends) << " -> " << bend_list(w.adjusted_bends) << ")\n";
   if (args.has("no-plot")) return 0;
   const std::string why = draw(args.get("python", "/usr/bin/python3"), dir);
   if (!why.empty()) {

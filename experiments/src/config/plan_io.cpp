@@ -30,6 +30,8 @@ fd::Step read_step(YamlMap m, double swing_time, double transfer_time) {
   s.yaw = m.number_or("yaw", 0.0);
   s.swing_time = m.has("swing_time") ? m.positive("swing_time") : swing_time;
   s.transfer_time = m.non_negative_or("transfer_time", transfer_time);
+  if (m.has("transfer_split")) s.transfer_split = m.number("transfer_split");
+  if (m.has("swing_split")) s.swing_split = m.number("swing_split");
   m.finish();
   return s;
 }
@@ -178,6 +180,10 @@ fd::FootstepPlan parse_plan(const std::string& text, const std::string& file) {
   const double transfer_time = m.non_negative_or("transfer_time", defaults.transfer_time);
   plan.final_transfer_time =
       m.has("final_transfer_time") ? m.positive("final_transfer_time") : transfer_time;
+  if (m.has("final_transfer_split")) {
+    nodes["final_transfer_split"] = root["final_transfer_split"];
+    plan.final_transfer_split = m.number("final_transfer_split");
+  }
   const YAML::Node steps = m.sequence("steps");
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string key = m.path("steps", i);
@@ -203,6 +209,8 @@ std::string plan_to_yaml(const fd::FootstepPlan& plan, const std::string& header
   os << "initial_left: " << pose_yaml(plan.initial_left) << "\n";
   os << "initial_right: " << pose_yaml(plan.initial_right) << "\n";
   os << "final_transfer_time: " << num(plan.final_transfer_time) << "\n";
+  if (!std::isnan(plan.final_transfer_split))
+    os << "final_transfer_split: " << num(plan.final_transfer_split) << "\n";
   if (plan.steps.empty()) {
     os << "steps: []\n";
     return os.str();
@@ -211,7 +219,10 @@ std::string plan_to_yaml(const fd::FootstepPlan& plan, const std::string& header
   for (const fd::Step& s : plan.steps) {
     os << "  - {side: " << fd::to_string(s.side) << ", position: " << vec(s.position)
        << ", yaw: " << num(s.yaw) << ", swing_time: " << num(s.swing_time)
-       << ", transfer_time: " << num(s.transfer_time) << "}\n";
+       << ", transfer_time: " << num(s.transfer_time);
+    if (!std::isnan(s.transfer_split)) os << ", transfer_split: " << num(s.transfer_split);
+    if (!std::isnan(s.swing_split)) os << ", swing_split: " << num(s.swing_split);
+    os << "}\n";
   }
   return os.str();
 }

@@ -3,6 +3,7 @@
 // transfer (double support) and swing (single support) phases they imply, and generators for the
 // dissertation's scenarios (straight walking, turning, stepping in place, stairs, cinder blocks).
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,11 @@ struct Step {
   double yaw = 0.0;
   double swing_time = 0.6;
   double transfer_time = 0.2;
+  /// Share of the transfer before the CMP moves onto the new stance heel (T_iniDS / transfer of
+  /// 4.14) and of the swing before it moves to the toe (T_iniSS / swing), for the heel/toe ICP
+  /// planner; NaN (the default): the planner's own split. Set by a timing optimization.
+  double transfer_split = std::numeric_limits<double>::quiet_NaN();
+  double swing_split = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// An initial double-support stance followed by steps and a final transfer to rest.
@@ -41,6 +47,8 @@ struct FootstepPlan {
   FootPose initial_right;
   std::vector<Step> steps;
   double final_transfer_time = 0.2;
+  /// As Step::transfer_split, for the final transfer; NaN: the planner's own split.
+  double final_transfer_split = std::numeric_limits<double>::quiet_NaN();
 
   /// Throws std::invalid_argument ("expected ..., got ...") for non-finite values, non-positive
   /// swing or final transfer times, or negative transfer times.

@@ -197,6 +197,14 @@ struct TimingResult {
 Eigen::VectorXd extended_timing(const dynamics::IcpPlanner& planner);
 /// Sets it (4n + 2 entries) and replans.
 void set_extended_timing(dynamics::IcpPlanner& planner, const Eigen::VectorXd& timing);
+/// The plan with its durations replaced by an extended timing vector (4n + 2 entries): each
+/// step's transfer_time and swing_time are the sums of its 4.14 pairs and its transfer_split and
+/// swing_split the shares of the first of each pair (unset for a zero transfer), the final
+/// transfer likewise. An IcpPlanner built on it reproduces the timing; controllers that only use
+/// the phase durations (the MPC) see the adjusted transfers and swings. Throws
+/// std::invalid_argument for a wrong size or a non-positive swing.
+dynamics::FootstepPlan plan_with_timing(const dynamics::FootstepPlan& plan,
+                                        const Eigen::VectorXd& timing);
 /// CoM of the plan at the touchdown of `step` (the function f of 4.15, analytic 4.5 and 4.7).
 Eigen::Vector2d touchdown_com(const dynamics::IcpPlanner& planner, std::size_t step);
 

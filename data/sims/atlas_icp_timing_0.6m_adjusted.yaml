@@ -1,0 +1,14 @@
+# Chapter 4 (Figure 4.5's setting) in the reduced-order loop: three 0.6 m steps, the slow 2.5 s
+# swing + 2.5 s transfer timing adjusted for at most 0.6 rad of knee bend at each touchdown
+# (data/timing/slow_0.6m_knee0.6.yaml, written by `fmpc timing data/timing/slow_0.6m.yaml
+# --max-knee-bend 0.6 --step all --write-plans`; the last touchdown reaches 0.90 rad only).
+# Atlas-like robot, reduced-order simulator (not a full-body model).
+# ICP feedback with plan-inversion step adjustment.
+scenario: atlas_icp_timing_0.6m_adjusted
+robot: ../robots/atlas.yaml
+plan: ../timing/slow_0.6m_knee0.6.yaml
+controller:
+  type: icp
+  step_adjustment: plan_inversion
+simulator:
+  control_dt: 0.004

@@ -1,0 +1,14 @@
+# Chapter 4 (Figure 4.5's setting) in the reduced-order loop: three 0.6 m steps at the slow 2.5 s
+# swing + 2.5 s transfer timing with the nominal durations; the touchdowns need about 1.34 rad of
+# knee bend (docs/step_timing.md). The _adjusted config walks the same steps with the timing
+# `fmpc timing data/timing/slow_0.6m.yaml --max-knee-bend 0.6 --step all --write-plans` chose.
+# Atlas-like robot, reduced-order simulator (not a full-body model).
+# ICP feedback with plan-inversion step adjustment.
+scenario: atlas_icp_timing_0.6m_nominal
+robot: ../robots/atlas.yaml
+plan: ../timing/slow_0.6m.yaml
+controller:
+  type: icp
+  step_adjustment: plan_inversion
+simulator:
+  control_dt: 0.004
