@@ -1,0 +1,190 @@
+// Chapter 4's adjusted step timings in the reduced-order closed loop: the shipped plans written by
+// `fmpc timing --write-plans` hold the timing the optimization chooses (recomputed here), both
+// controllers walk nominal and adjusted plans (flat 0.6 m steps and stairs up and down) to the
+// end without falling, the touchdowns and lift-offs of the loop happen at the adjusted times,
+// and with the ICP controller the closed-loop CoM at the adjusted touchdowns needs far less knee
+// bend than at the nominal ones.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/icp_planner.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/wbc/step_timing.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace fd = fmpc::dynamics;
+namespace fe = fmpc::experiments;
+namespace fw = fmpc::wbc;
+
+fs::path data_dir() { return fs::path(FMPC_SOURCE_DIR) / "data"; }
+
+// The timing `fmpc timing PLAN --max-knee-bend BOUND --step all` chooses: every touchdown in
+// order, the current transfer frozen after the first.
+Eigen::VectorXd adjusted_timing(const fd::FootstepPlan& plan, double bound) {
+  const fd::RobotDescription robot = fd::atlas_like();
+  fd::IcpPlanner planner(plan, fd::IcpPlannerSettings::for_robot(robot));
+  fw::TimingSettings s;
+  s.knee.max_bend = bound;
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    s.adjust_current_transfer = i == 0;
+    fw::optimize_step_timing(planner, plan, fw::LegGeometry::from_robot(robot), i, s);
+  }
+  return fw::extended_timing(planner);
+}
+
+struct Case {
+  std::string plan, adjusted;
+  double bound;
+};
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> c = {{"slow_0.6m", "slow_0.6m_knee0.6", 0.6},
+                                      {"slow_stairs_0.15m", "slow_stairs_0.15m_knee1", 1.0}};
+  return c;
+}
+
+TEST(TimingLoop, ShippedAdjustedPlansHoldTheOptimizedTiming) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.adjusted);
+    const fd::FootstepPlan nominal =
+        fe::load_plan((data_dir() / "timing" / (c.plan + ".yaml")).string());
+    const fd::FootstepPlan shipped =
+        fe::load_plan((data_dir() / "timing" / (c.adjusted + ".yaml")).string());
+    const Eigen::VectorXd T = adjusted_timing(nominal, c.bound);
+    // The planner on the shipped file reproduces the four durations of every step.
+    const fd::IcpPlanner p(shipped, fd::IcpPlannerSettings::for_robot(fd::atlas_like()));
+    const Eigen::VectorXd shipped_T = fw::extended_timing(p);
+    ASSERT_EQ(shipped_T.size(), T.size());
+    EXPECT_LT((shipped_T - T).cwiseAbs().maxCoeff(), 1e-12);
+    // And the timing moved (it is not the nominal one), the footsteps did not.
+    const Eigen::VectorXd T0 = fw::extended_timing(
+        fd::IcpPlanner(nominal, fd::IcpPlannerSettings::for_robot(fd::atlas_like())));
+    EXPECT_GT((T - T0).cwiseAbs().maxCoeff(), 0.5);
+    ASSERT_EQ(shipped.steps.size(), nominal.steps.size());
+    for (std::size_t i = 0; i < nominal.steps.size(); ++i)
+      EXPECT_EQ(shipped.steps[i].position, nominal.steps[i].position);
+  }
+}
+
+// Column index of a time series.
+std::size_t column(const fe::TimeSeries& ts, const std::string& name) {
+  for (std::size_t j = 0; j < ts.columns.size(); ++j)
+    if (ts.columns[j] == name) return j;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+// Knee bend the closed-loop CoM needs at each touchdown: the row where steps_completed grows,
+// the feet where the simulator has them, the region of 4.8-4.10 recomputed from them.
+std::vector<double> loop_touchdown_bends(const fe::ClosedLoopResult& r,
+                                         const fd::FootstepPlan& plan, double bound) {
+  const fe::TimeSeries& ts = r.timeseries;
+  const std::size_t nc = ts.columns.size(), sc = column(ts, "steps_completed");
+  const fw::LegGeometry leg = fw::LegGeometry::from_robot(fd::atlas_like());
+  std::vector<double> out;
+  for (std::size_t k = 1; k < ts.rows(); ++k) {
+    const double* row = &ts.values[k * nc];
+    if (row[sc] == ts.values[(k - 1) * nc + sc]) continue;
+    const std::size_t i = static_cast<std::size_t>(row[sc]) - 1;  // the step that landed
+    auto foot = [&](const char* p) {
+      fd::FootPose f;
+      f.position = {row[column(ts, std::string(p) + "_x")], row[column(ts, std::string(p) + "_y")],
+                    row[column(ts, std::string(p) + "_z")]};
+      return f;
+    };
+    const bool left_landed = plan.steps[i].side == fd::Side::left;
+    const fd::FootPose lead = foot(left_landed ? "left" : "right");
+    const fd::FootPose trail = foot(left_landed ? "right" : "left");
+    const fw::FeasibilityRegion region =
+        fw::feasibility_region(leg, fw::KneeBounds{bound, 0.0}, trail,
+                               left_landed ? fd::Side::right : fd::Side::left, lead);
+    out.push_back(region.required_knee_bend(
+        leg, Eigen::Vector2d(row[column(ts, "com_x")], row[column(ts, "com_y")])));
+  }
+  return out;
+}
+
+// Times at which steps_completed grows (touchdowns) and a contact flag drops (lift-offs).
+void events(const fe::TimeSeries& ts, std::vector<double>& touchdowns,
+            std::vector<double>& liftoffs) {
+  const std::size_t nc = ts.columns.size(), sc = column(ts, "steps_completed"), t = column(ts, "t"),
+                    lc = column(ts, "left_contact"), rc = column(ts, "right_contact");
+  for (std::size_t k = 1; k < ts.rows(); ++k) {
+    const double* a = &ts.values[(k - 1) * nc];
+    const double* b = &ts.values[k * nc];
+    if (b[sc] != a[sc]) touchdowns.push_back(b[t]);
+    if (b[lc] < a[lc] || b[rc] < a[rc]) liftoffs.push_back(b[t]);
+  }
+}
+
+class TimingLoopRun : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TimingLoopRun, NominalAndAdjustedWalkToTheEndAtTheirTimes) {
+  const std::string name = GetParam();  // e.g. "icp_timing_0.6m"
+  const bool stairs = name.find("stairs") != std::string::npos;
+  const Case& c = cases()[stairs ? 1 : 0];
+  std::vector<double> first_bends[2];
+  for (int adjusted = 0; adjusted < 2; ++adjusted) {
+    const std::string file =
+        "atlas_" + name + (adjusted ? "_adjusted" : "_nominal") + std::string(".yaml");
+    SCOPED_TRACE(file);
+    const fe::ClosedLoopConfig cfg =
+        fe::load_closed_loop_config((data_dir() / "sims" / file).string());
+    const fe::ClosedLoopResult r = fe::run_closed_loop(cfg);
+    EXPECT_FALSE(r.summary.fell) << r.summary.fall_reason;
+    EXPECT_EQ(r.summary.failed_solves, 0);
+    ASSERT_EQ(r.summary.steps.size(), cfg.plan.steps.size());
+    for (const fe::StepRecord& s : r.summary.steps) EXPECT_TRUE(s.landed) << "step " << s.index;
+    // The loop's lift-offs and touchdowns are the plan's phase boundaries (to a control tick).
+    std::vector<double> td, lo;
+    events(r.timeseries, td, lo);
+    const std::vector<fd::Phase> phases = fd::timeline(cfg.plan);
+    std::vector<double> plan_td, plan_lo;
+    for (const fd::Phase& p : phases) {
+      if (p.kind != fd::PhaseKind::swing) continue;
+      plan_lo.push_back(p.t_begin);
+      plan_td.push_back(p.t_end);
+    }
+    ASSERT_EQ(td.size(), plan_td.size());
+    ASSERT_EQ(lo.size(), plan_lo.size());
+    for (std::size_t i = 0; i < td.size(); ++i) {
+      EXPECT_NEAR(td[i], plan_td[i], cfg.control_dt + 1e-9) << "touchdown " << i;
+      EXPECT_NEAR(lo[i], plan_lo[i], cfg.control_dt + 1e-9) << "lift-off " << i;
+    }
+    if (adjusted) {
+      // The adjusted file's durations are what the loop walked: the touchdown of step 1 moved
+      // by more than a second from the nominal 10 s (the shortened transfer before it).
+      EXPECT_LT(plan_td[1], 10.0 - 1.0);
+    }
+    first_bends[adjusted] = loop_touchdown_bends(r, cfg.plan, c.bound);
+  }
+  ASSERT_FALSE(first_bends[0].empty());
+  ASSERT_FALSE(first_bends[1].empty());
+  for (int a = 0; a < 2; ++a) {
+    for (double b : first_bends[a]) EXPECT_TRUE(std::isfinite(b));  // both feet always in reach
+  }
+  if (name.rfind("icp", 0) == 0) {
+    // The ICP controller tracks the heel/toe ICP plan the timing was optimized on: at the first
+    // touchdown its CoM needs more than the bound with the nominal timing and stays within
+    // 0.05 rad of it with the adjusted one. (The MPC plans its own DCM reference, on which the
+    // same durations do not move the touchdown CoM the same way: docs/step_timing.md.)
+    EXPECT_GT(first_bends[0][0], c.bound + 0.09);
+    EXPECT_LT(first_bends[1][0], c.bound + 0.05);
+    EXPECT_LT(first_bends[1][0], first_bends[0][0] - 0.09);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, TimingLoopRun,
+                         ::testing::Values("icp_timing_0.6m", "mpc_timing_0.6m",
+                                           "icp_timing_stairs", "mpc_timing_stairs"));
+
+}  // namespace
