@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <ostream>
@@ -18,6 +19,7 @@
 
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/args.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
 #include "fmpc/experiments/plan_io.hpp"
@@ -45,6 +47,14 @@ Args timing_args() {
       .option("write-plans", false,
               "also write each plan with the loop's adjusted timing to DIR/plans/"
               "STEM_knee<RAD>.yaml (for fmpc sim)")
+      .option("geometry", false,
+              "also write sections.csv and regions.csv: the hip section through both ankles and "
+              "the x-y CoM region of every touchdown, with its CoM before and after (Figures "
+              "4.3, 4.4)")
+      .option("loop", true,
+              "comma list of fmpc sim configs to run in the reduced-order loop: loop.csv (knee "
+              "bend of the closed-loop CoM in every double support) and loop_touchdowns.csv "
+              "(Figure 4.5)")
       .option("no-plot", false, "write the CSV and JSON files only")
       .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
       .option("help", false, "show this help");
@@ -65,6 +75,8 @@ const char* kTimingUsage =
     "  timing.json       the same with settings, feedback-loop history and solve times\n"
     "  timing.png/.svg   durations against the knee bound, one panel per plan (Figure 4.7),\n"
     "                    drawn by scripts/plot_timing.py with /usr/bin/python3\n"
+    "  sections.csv, regions.csv  with --geometry: each touchdown's region (4.8-4.10)\n"
+    "  loop.csv, loop_touchdowns.csv, loop.json  with --loop: the closed-loop knee bend\n"
     "  plans/*.yaml      with --write-plans: each plan and bound with the adjusted timing\n"
     "                    (durations and heel/toe splits per step), knee bends in its header\n"
     "Exit code 0 when everything was written, 2 for usage errors or an invalid plan or robot,\n"
@@ -155,6 +167,99 @@ std::string bend_list(const std::vector<double>& v) {
     os << v[i];
   }
   return os.str();
+}
+
+// --geometry: the vertical section through both ankles (v = 0) and the x-y region of one
+// touchdown, with the touchdown CoM before (nominal) and after (adjusted).
+void write_section(std::ostream& csv, const std::string& key, const wbc::FeasibilityRegion& r) {
+  // CoM-space hip heights on the axis: the lowest and highest common height of both legs
+  // within [l_min, l_max] (hips above the ankles), from the closed-form region test.
+  const double D = r.distance, L = r.max_length, l = r.min_length;
+  for (double u = -0.5 * D - L; u <= 0.5 * D + L + 1e-12; u += 2e-3) {
+    const double dt = std::abs(u + 0.5 * D), dl = std::abs(u - 0.5 * D);
+    if (dt > L || dl > L) continue;
+    const double hi = std::min(r.trail_height + std::sqrt(L * L - dt * dt),
+                               r.lead_height + std::sqrt(L * L - dl * dl));
+    const double lo = std::max({r.trail_height + std::sqrt(std::max(0.0, l * l - dt * dt)),
+                                r.lead_height + std::sqrt(std::max(0.0, l * l - dl * dl)),
+                                std::max(r.trail_height, r.lead_height)});
+    if (!(hi >= lo)) continue;
+    csv << key << ',' << shortest_number(u) << ',' << shortest_number(lo) << ','
+        << shortest_number(hi) << '\n';
+  }
+}
+
+void write_region(std::ostream& csv, const std::string& key, const wbc::FeasibilityRegion& r) {
+  const Eigen::Vector2d m = r.midpoint();
+  for (double v = -r.max_length; v <= r.max_length + 1e-12; v += 2e-3) {
+    for (const wbc::AxisInterval& i : r.intervals(v)) {
+      const Eigen::Vector2d a = m + i.lower * r.axis + v * r.normal;
+      const Eigen::Vector2d b = m + i.upper * r.axis + v * r.normal;
+      csv << key << ',' << shortest_number(v) << ',' << shortest_number(i.lower) << ','
+          << shortest_number(i.upper) << ',' << shortest_number(a.x()) << ','
+          << shortest_number(a.y()) << ',' << shortest_number(b.x()) << ','
+          << shortest_number(b.y()) << '\n';
+    }
+  }
+}
+
+// --loop: one closed-loop run; the knee bend of its CoM whenever both feet are down, the region
+// of 4.8-4.10 from the feet where the simulator has them.
+struct LoopRun {
+  std::string config, scenario, controller;
+  ClosedLoopSummary summary;
+  std::vector<double> t, bend;              // double-support rows
+  std::vector<std::size_t> touchdown_rows;  // indices into t of the touchdown ticks
+  std::vector<std::size_t> touchdown_steps;
+  double dcm_error_max = 0.0, dcm_error_rms = 0.0;
+};
+
+LoopRun run_loop(const std::string& file, const wbc::LegGeometry& leg,
+                 const wbc::KneeBounds& knee) {
+  LoopRun out;
+  out.config = file;
+  const ClosedLoopConfig cfg = load_closed_loop_config(file);
+  const ClosedLoopResult r = run_closed_loop(cfg);
+  out.scenario = r.summary.scenario;
+  out.controller = cfg.controller_type();
+  out.summary = r.summary;
+  const TimeSeries& ts = r.timeseries;
+  auto col = [&](const std::string& name) {
+    for (std::size_t j = 0; j < ts.columns.size(); ++j)
+      if (ts.columns[j] == name) return j;
+    throw std::runtime_error("timeseries without column " + name);
+  };
+  const std::size_t nc = ts.columns.size(), ct = col("t"), cx = col("com_x"), cy = col("com_y"),
+                    lc = col("left_contact"), rc = col("right_contact"),
+                    sc = col("steps_completed"), dx = col("dcm_x"), dy = col("dcm_y"),
+                    rx = col("dcm_ref_x"), ry = col("dcm_ref_y");
+  const std::size_t lx = col("left_x"), rxf = col("right_x");
+  double sq = 0.0;
+  for (std::size_t k = 0; k < ts.rows(); ++k) {
+    const double* row = &ts.values[k * nc];
+    const double e = std::hypot(row[dx] - row[rx], row[dy] - row[ry]);
+    out.dcm_error_max = std::max(out.dcm_error_max, e);
+    sq += e * e;
+    const auto done = static_cast<std::size_t>(row[sc]);
+    if (row[lc] < 0.5 || row[rc] < 0.5 || done == 0 || done > cfg.plan.steps.size()) continue;
+    // Both feet down after step done − 1 landed: it leads, the other foot trails.
+    const fd::Side lead_side = cfg.plan.steps[done - 1].side;
+    fd::FootPose left, right;
+    left.position = {row[lx], row[lx + 1], row[lx + 2]};
+    right.position = {row[rxf], row[rxf + 1], row[rxf + 2]};
+    const bool ll = lead_side == fd::Side::left;
+    const wbc::FeasibilityRegion region = wbc::feasibility_region(
+        leg, knee, ll ? right : left, ll ? fd::Side::right : fd::Side::left, ll ? left : right);
+    const bool touchdown = k > 0 && ts.values[(k - 1) * nc + sc] != row[sc];
+    if (touchdown) {
+      out.touchdown_rows.push_back(out.t.size());
+      out.touchdown_steps.push_back(done - 1);
+    }
+    out.t.push_back(row[ct]);
+    out.bend.push_back(region.required_knee_bend(leg, Eigen::Vector2d(row[cx], row[cy])));
+  }
+  out.dcm_error_rms = ts.rows() ? std::sqrt(sq / static_cast<double>(ts.rows())) : 0.0;
+  return out;
 }
 
 struct Row {
@@ -268,6 +373,21 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     }
   }
 
+  std::vector<LoopRun> loop_runs;
+  if (args.has("loop")) {
+    std::stringstream ls(args.get("loop", ""));
+    try {
+      for (std::string file; std::getline(ls, file, ',');)
+        loop_runs.push_back(run_loop(file, leg, wbc::KneeBounds{bends.front(), min_bend}));
+    } catch (const ConfigError& e) {
+      err << "fmpc timing: --loop: " << e.what() << "\n";
+      return 2;
+    } catch (const std::invalid_argument& e) {
+      err << "fmpc timing: --loop: " << e.what() << "\n";
+      return 2;
+    }
+  }
+
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
@@ -307,6 +427,71 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       j["nlopt"] = result_json(r.nlopt, r.nlopt_s);
       j["max_abs_diff_s"] = diff;
       results.push_back(j);
+    }
+    if (args.has("geometry")) {
+      std::ofstream sec = open_out(dir / "sections.csv");
+      std::ofstream reg = open_out(dir / "regions.csv");
+      std::ofstream geo = open_out(dir / "touchdowns.csv");
+      sec << "plan,max_knee_bend,step,u,hip_low,hip_high\n";
+      reg << "plan,max_knee_bend,step,v,lower,upper,lower_x,lower_y,upper_x,upper_y\n";
+      geo << "plan,max_knee_bend,step,status,trail_x,trail_y,trail_z,lead_x,lead_y,lead_z,"
+             "axis_x,axis_y,distance,min_length,max_length,half_width,com0_x,com0_y,com_x,"
+             "com_y,u0,v0,u,v,hip0,hip,required_m,initial_knee_bend,knee_bend\n";
+      for (const Row& r : rows) {
+        const wbc::FeasibilityRegion& g = r.loop.region;
+        const std::string key =
+            r.plan + ',' + shortest_number(r.bound) + ',' + std::to_string(r.loop.step);
+        write_section(sec, key, g);
+        write_region(reg, key, g);
+        geo << key << ',' << wbc::to_string(r.loop.status) << ','
+            << shortest_number(g.trail_center.x()) << ',' << shortest_number(g.trail_center.y())
+            << ',' << shortest_number(g.trail_height) << ',' << shortest_number(g.lead_center.x())
+            << ',' << shortest_number(g.lead_center.y()) << ',' << shortest_number(g.lead_height)
+            << ',' << shortest_number(g.axis.x()) << ',' << shortest_number(g.axis.y()) << ','
+            << shortest_number(g.distance) << ',' << shortest_number(g.min_length) << ','
+            << shortest_number(g.max_length) << ',' << shortest_number(g.half_width) << ','
+            << shortest_number(r.loop.initial_com.x()) << ','
+            << shortest_number(r.loop.initial_com.y()) << ',' << shortest_number(r.loop.com.x())
+            << ',' << shortest_number(r.loop.com.y()) << ','
+            << shortest_number(g.along(r.loop.initial_com)) << ','
+            << shortest_number(g.across(r.loop.initial_com)) << ','
+            << shortest_number(g.along(r.loop.com)) << ',' << shortest_number(g.across(r.loop.com))
+            << ',' << shortest_number(g.best_hip_height(r.loop.initial_com)) << ','
+            << shortest_number(g.best_hip_height(r.loop.com)) << ','
+            << shortest_number(r.loop.required) << ',' << shortest_number(r.loop.initial_knee_bend)
+            << ',' << shortest_number(r.loop.knee_bend) << '\n';
+      }
+    }
+    if (!loop_runs.empty()) {
+      std::ofstream lc = open_out(dir / "loop.csv");
+      std::ofstream lt = open_out(dir / "loop_touchdowns.csv");
+      lc << "scenario,controller,t,knee_bend\n";
+      lt << "scenario,controller,step,t,knee_bend\n";
+      json lj = json::array();
+      for (const LoopRun& L : loop_runs) {
+        for (std::size_t k = 0; k < L.t.size(); ++k)
+          lc << L.scenario << ',' << L.controller << ',' << shortest_number(L.t[k]) << ','
+             << shortest_number(L.bend[k]) << '\n';
+        json tds = json::array();
+        for (std::size_t j = 0; j < L.touchdown_rows.size(); ++j) {
+          const std::size_t k = L.touchdown_rows[j];
+          lt << L.scenario << ',' << L.controller << ',' << L.touchdown_steps[j] << ','
+             << shortest_number(L.t[k]) << ',' << shortest_number(L.bend[k]) << '\n';
+          tds.push_back(json_number(L.bend[k]));
+        }
+        json j;
+        j["config"] = L.config;
+        j["scenario"] = L.scenario;
+        j["controller"] = L.controller;
+        j["fell"] = L.summary.fell;
+        j["max_step_adjustment_m"] = L.summary.max_step_adjustment_m;
+        j["failed_solves"] = L.summary.failed_solves;
+        j["dcm_error_max_m"] = L.dcm_error_max;
+        j["dcm_error_rms_m"] = L.dcm_error_rms;
+        j["touchdown_knee_bends"] = tds;
+        lj.push_back(j);
+      }
+      open_out(dir / "loop.json") << lj.dump(2) << "\n";
     }
     json meta;
     meta["robot"] = robot.name;
@@ -371,6 +556,15 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       << " already within the bound, " << rows.size() - converged - unchanged
       << " not reached; NLopt agrees (same status, durations within 1 ms) on " << agree
       << "; files in " << dir.string() << "\n";
+  for (const LoopRun& L : loop_runs) {
+    out << "timing: loop " << L.scenario << " (" << L.controller
+        << "): " << (L.summary.fell ? "fell" : "kept walking") << ", touchdown knee bends";
+    for (std::size_t k : L.touchdown_rows)
+      out << ' ' << std::fixed << std::setprecision(3) << L.bend[k];
+    out << ", max step adjustment " << std::setprecision(4) << L.summary.max_step_adjustment_m
+        << " m, DCM error max " << L.dcm_error_max << " m, rms " << L.dcm_error_rms << " m\n";
+    out.unsetf(std::ios::fixed);
+  }
   for (const WrittenPlan& w : written)
     out << "timing: wrote " << (dir / w.file).string() << " (touchdown knee bends "
         << bend_list(w.nominal_bends) << " -> " << bend_list(w.adjusted_bends) << ")\n";
