@@ -95,6 +95,46 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
                 data + "/timing/slow_0.6m.yaml", "--max-knee-bend",
                 "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0,1.1,1.2,1.3,1.4", "--out", "{OUT}"},
                {}});
+  // Chapter 4, Figures 4.3-4.5 analogs: the feasibility geometry of flat and stair touchdowns
+  // and the adjusted timings walked in the reduced-order loop (docs/step_timing.md).
+  {
+    const std::vector<std::string> geometry{"timing",
+                                            data + "/timing/slow_0.6m.yaml",
+                                            data + "/timing/slow_stairs_0.15m.yaml",
+                                            "--max-knee-bend",
+                                            "0.6,1.0",
+                                            "--step",
+                                            "all",
+                                            "--geometry",
+                                            "--no-plot",
+                                            "--out",
+                                            "{OUT}"};
+    const std::vector<std::string> panels{"slow_0.6m:0:0.6", "slow_stairs_0.15m:0",
+                                          "slow_stairs_0.15m:4"};
+    std::vector<std::string> sections{scripts + "/plot_timing_geometry.py", "sections", "{OUT}",
+                                      "1.0"};
+    std::vector<std::string> regions{scripts + "/plot_timing_geometry.py", "regions", "{OUT}",
+                                     "1.0"};
+    sections.insert(sections.end(), panels.begin(), panels.end());
+    regions.insert(regions.end(), panels.begin(), panels.end());
+    f.push_back({"fig4_3_hip_region",
+                 "Figure 4.3: hip feasible region between the feet, flat and stairs up/down",
+                 geometry, sections});
+    f.push_back({"fig4_4_com_region",
+                 "Figure 4.4: CoM feasibility region and adjustment, flat and stairs up/down",
+                 geometry, regions});
+    std::string configs;
+    for (const char* plan : {"0.6m", "stairs"})
+      for (const char* c : {"icp", "mpc"})
+        for (const char* kind : {"nominal", "adjusted"})
+          configs += (configs.empty() ? "" : ",") + data + "/sims/atlas_" + c + "_timing_" + plan +
+                     "_" + kind + ".yaml";
+    f.push_back({"fig4_5_timing_loop",
+                 "Figure 4.5: walking with nominal vs adjusted timing (knee bend in the loop)",
+                 {"timing", data + "/timing/slow_0.6m.yaml", "--max-knee-bend", "0.6", "--loop",
+                  configs, "--no-plot", "--out", "{OUT}"},
+                 {scripts + "/plot_timing_loop.py", "{OUT}", "0.6", "1.0"}});
+  }
   for (const char* plan :
        {"straight_4x0.2m", "turning_8x0.2rad", "stairs_3x0.3m", "cinder_blocks_8"})
     f.push_back({std::string("icp_plan_") + plan,

@@ -171,21 +171,27 @@ std::string bend_list(const std::vector<double>& v) {
 
 // --geometry: the vertical section through both ankles (v = 0) and the x-y region of one
 // touchdown, with the touchdown CoM before (nominal) and after (adjusted).
-void write_section(std::ostream& csv, const std::string& key, const wbc::FeasibilityRegion& r) {
-  // CoM-space hip heights on the axis: the lowest and highest common height of both legs
-  // within [l_min, l_max] (hips above the ankles), from the closed-form region test.
-  const double D = r.distance, L = r.max_length, l = r.min_length;
+void write_section(std::ostream& csv, const std::string& key, const wbc::FeasibilityRegion& r,
+                   double v) {
+  // CoM-space hip heights on the line at `v` across the axis (the adjusted CoM's line): the
+  // lowest and highest common height of both legs within [l_min, l_max] (hips above the
+  // ankles); the spheres cut that vertical plane in circles of radius √(l² − v²).
+  const double D = r.distance;
+  const double L2 = r.max_length * r.max_length - v * v;
+  const double l2 = std::max(0.0, r.min_length * r.min_length - v * v);
+  if (!(L2 > 0.0)) return;
+  const double L = std::sqrt(L2);
   for (double u = -0.5 * D - L; u <= 0.5 * D + L + 1e-12; u += 2e-3) {
     const double dt = std::abs(u + 0.5 * D), dl = std::abs(u - 0.5 * D);
     if (dt > L || dl > L) continue;
-    const double hi = std::min(r.trail_height + std::sqrt(L * L - dt * dt),
-                               r.lead_height + std::sqrt(L * L - dl * dl));
-    const double lo = std::max({r.trail_height + std::sqrt(std::max(0.0, l * l - dt * dt)),
-                                r.lead_height + std::sqrt(std::max(0.0, l * l - dl * dl)),
+    const double hi =
+        std::min(r.trail_height + std::sqrt(L2 - dt * dt), r.lead_height + std::sqrt(L2 - dl * dl));
+    const double lo = std::max({r.trail_height + std::sqrt(std::max(0.0, l2 - dt * dt)),
+                                r.lead_height + std::sqrt(std::max(0.0, l2 - dl * dl)),
                                 std::max(r.trail_height, r.lead_height)});
     if (!(hi >= lo)) continue;
-    csv << key << ',' << shortest_number(u) << ',' << shortest_number(lo) << ','
-        << shortest_number(hi) << '\n';
+    csv << key << ',' << shortest_number(v) << ',' << shortest_number(u) << ','
+        << shortest_number(lo) << ',' << shortest_number(hi) << '\n';
   }
 }
 
@@ -432,7 +438,7 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       std::ofstream sec = open_out(dir / "sections.csv");
       std::ofstream reg = open_out(dir / "regions.csv");
       std::ofstream geo = open_out(dir / "touchdowns.csv");
-      sec << "plan,max_knee_bend,step,u,hip_low,hip_high\n";
+      sec << "plan,max_knee_bend,step,v,u,hip_low,hip_high\n";
       reg << "plan,max_knee_bend,step,v,lower,upper,lower_x,lower_y,upper_x,upper_y\n";
       geo << "plan,max_knee_bend,step,status,trail_x,trail_y,trail_z,lead_x,lead_y,lead_z,"
              "axis_x,axis_y,distance,min_length,max_length,half_width,com0_x,com0_y,com_x,"
@@ -441,7 +447,7 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         const wbc::FeasibilityRegion& g = r.loop.region;
         const std::string key =
             r.plan + ',' + shortest_number(r.bound) + ',' + std::to_string(r.loop.step);
-        write_section(sec, key, g);
+        write_section(sec, key, g, g.across(r.loop.com));
         write_region(reg, key, g);
         geo << key << ',' << wbc::to_string(r.loop.status) << ','
             << shortest_number(g.trail_center.x()) << ',' << shortest_number(g.trail_center.y())
