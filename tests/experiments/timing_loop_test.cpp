@@ -16,6 +16,7 @@
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/wbc/step_timing.hpp"
 
 namespace {
@@ -72,6 +73,37 @@ TEST(TimingLoop, ShippedAdjustedPlansHoldTheOptimizedTiming) {
     ASSERT_EQ(shipped.steps.size(), nominal.steps.size());
     for (std::size_t i = 0; i < nominal.steps.size(); ++i)
       EXPECT_EQ(shipped.steps[i].position, nominal.steps[i].position);
+  }
+}
+
+TEST(TimingLoop, PlanSplitsRoundTripAndBadOnesNameTheirLine) {
+  fd::FootstepPlan plan = fe::load_plan((data_dir() / "timing" / "slow_0.6m.yaml").string());
+  plan.steps[1].transfer_split = 0.1048;
+  plan.steps[1].swing_split = 0.3;
+  plan.final_transfer_split = 0.25;
+  const fd::FootstepPlan back = fe::parse_plan(fe::plan_to_yaml(plan), "mem.yaml");
+  EXPECT_EQ(back.steps[1].transfer_split, 0.1048);
+  EXPECT_EQ(back.steps[1].swing_split, 0.3);
+  EXPECT_EQ(back.final_transfer_split, 0.25);
+  EXPECT_TRUE(std::isnan(back.steps[0].transfer_split));  // unset stays unset
+  // The planner uses a step's own split, and the settings' one elsewhere.
+  const fd::IcpPlanner p(back, fd::IcpPlannerSettings::for_robot(fd::atlas_like()));
+  EXPECT_DOUBLE_EQ(p.step_durations(1).initial_transfer, 0.1048 * 2.5);
+  EXPECT_DOUBLE_EQ(p.step_durations(1).initial_swing, 0.3 * 2.5);
+  EXPECT_DOUBLE_EQ(p.step_durations(0).initial_transfer, 0.5 * 2.5);
+  EXPECT_DOUBLE_EQ(p.final_transfer_durations()[0], 0.25 * 2.5);
+  const std::string bad =
+      "initial_left: {position: [0, 0.125, 0]}\n"
+      "initial_right: {position: [0, -0.125, 0]}\n"
+      "steps:\n"
+      "  - {side: left, position: [0.3, 0.125, 0], swing_split: 1.5}\n";
+  try {
+    fe::parse_plan(bad, "bad.yaml");
+    ADD_FAILURE() << "a swing split of 1.5 was accepted";
+  } catch (const fe::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad.yaml:4"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("swing_split"), std::string::npos) << msg;
   }
 }
 

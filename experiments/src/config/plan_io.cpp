@@ -30,8 +30,20 @@ fd::Step read_step(YamlMap m, double swing_time, double transfer_time) {
   s.yaw = m.number_or("yaw", 0.0);
   s.swing_time = m.has("swing_time") ? m.positive("swing_time") : swing_time;
   s.transfer_time = m.non_negative_or("transfer_time", transfer_time);
-  if (m.has("transfer_split")) s.transfer_split = m.number("transfer_split");
-  if (m.has("swing_split")) s.swing_split = m.number("swing_split");
+  // Shares of T_iniDS and T_iniSS (4.14) in the step's transfer and swing; checked here so an
+  // error names the key's line.
+  if (m.has("transfer_split")) {
+    s.transfer_split = m.number("transfer_split");
+    if (!(s.transfer_split >= 0.0 && s.transfer_split <= 1.0))
+      m.fail(m.node()["transfer_split"], m.path("transfer_split"),
+             "expected a fraction in [0, 1], got " + shortest_number(s.transfer_split));
+  }
+  if (m.has("swing_split")) {
+    s.swing_split = m.number("swing_split");
+    if (!(s.swing_split > 0.0 && s.swing_split < 1.0))
+      m.fail(m.node()["swing_split"], m.path("swing_split"),
+             "expected a fraction in (0, 1), got " + shortest_number(s.swing_split));
+  }
   m.finish();
   return s;
 }
@@ -181,8 +193,10 @@ fd::FootstepPlan parse_plan(const std::string& text, const std::string& file) {
   plan.final_transfer_time =
       m.has("final_transfer_time") ? m.positive("final_transfer_time") : transfer_time;
   if (m.has("final_transfer_split")) {
-    nodes["final_transfer_split"] = root["final_transfer_split"];
     plan.final_transfer_split = m.number("final_transfer_split");
+    if (!(plan.final_transfer_split >= 0.0 && plan.final_transfer_split <= 1.0))
+      m.fail(root["final_transfer_split"], m.path("final_transfer_split"),
+             "expected a fraction in [0, 1], got " + shortest_number(plan.final_transfer_split));
   }
   const YAML::Node steps = m.sequence("steps");
   for (std::size_t i = 0; i < steps.size(); ++i) {

@@ -217,7 +217,9 @@ TimingResult optimize_step_timing(dynamics::IcpPlanner& planner, const dynamics:
 
 /// The same nonlinear problem solved directly by NLopt (SLSQP, central-difference gradients):
 ///   minimize ‖ΔT‖²_R_T + ‖ΔT_ini − ΔT_end‖²_R_α + Q⊥ (n̂ᵀ(f(T + ΔT) − f(T)))²
-///   subject to ŝᵀ(f(T + ΔT) − f(T)) = Δx∥,r and the segment bounds,
+///   subject to ŝᵀ(f(T + ΔT) − f(T)) = Δx∥,r and the segment bounds
+/// (on uneven ground: the touchdown CoM on the targeted edge of its own line, which on flat
+/// ground is the same equality),
 /// whose KKT points are the fixed points of the relinearized loop. Leaves the planner with the
 /// result's timing. `iterations` counts objective evaluations.
 TimingResult solve_step_timing_nlopt(dynamics::IcpPlanner& planner,
