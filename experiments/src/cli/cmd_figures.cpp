@@ -164,10 +164,12 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
     regions.insert(regions.end(), panels.begin(), panels.end());
     f.push_back({"fig4_3_hip_region",
                  "Figure 4.3: hip feasible region between the feet, flat and stairs up/down",
-                 geometry, sections});
+                 {geometry},
+                 sections});
     f.push_back({"fig4_4_com_region",
                  "Figure 4.4: CoM feasibility region and adjustment, flat and stairs up/down",
-                 geometry, regions});
+                 {geometry},
+                 regions});
     std::string configs;
     for (const char* plan : {"0.6m", "stairs"})
       for (const char* c : {"icp", "mpc"})
@@ -176,8 +178,8 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
                      "_" + kind + ".yaml";
     f.push_back({"fig4_5_timing_loop",
                  "Figure 4.5: walking with nominal vs adjusted timing (knee bend in the loop)",
-                 {"timing", data + "/timing/slow_0.6m.yaml", "--max-knee-bend", "0.6", "--loop",
-                  configs, "--no-plot", "--out", "{OUT}"},
+                 {{"timing", data + "/timing/slow_0.6m.yaml", "--max-knee-bend", "0.6", "--loop",
+                   configs, "--no-plot", "--out", "{OUT}"}},
                  {scripts + "/plot_timing_loop.py", "{OUT}", "0.6", "1.0"}});
   }
   for (const char* plan :
