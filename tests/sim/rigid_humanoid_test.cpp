@@ -26,18 +26,19 @@ const dynamics::Model& atlas() {
   return model;
 }
 
-experiments::RigidSimRunConfig stand_config(RigidIntegrator integrator) {
-  experiments::RigidSimRunConfig c = experiments::load_rigid_sim_config(
+experiments::ClosedLoopConfig stand_config(RigidIntegrator integrator) {
+  experiments::ClosedLoopConfig c = experiments::load_closed_loop_config(
       std::string(FMPC_SOURCE_DIR) + "/data/sims/stand_atlas.yaml");
-  c.sim.integrator = integrator;
-  c.sim.fixed_step = 1e-4;  // at 0.2 ms the explicit contact chatters (docs/rigid_sim.md)
+  c.rigid_body->sim.integrator = integrator;
+  c.rigid_body->sim.fixed_step =
+      1e-4;  // at 0.2 ms the explicit contact chatters (docs/rigid_sim.md)
   return c;
 }
 
 TEST(RigidHumanoid, StaticStandingContactForcesSumToTheWeight) {
   for (RigidIntegrator mode : {RigidIntegrator::semi_implicit, RigidIntegrator::cvode}) {
-    experiments::RigidSimRunConfig c = stand_config(mode);
-    c.duration = mode == RigidIntegrator::cvode ? 0.6 : 1.5;
+    experiments::ClosedLoopConfig c = stand_config(mode);
+    c.rigid_body->duration = mode == RigidIntegrator::cvode ? 0.6 : 1.5;
     const experiments::RigidSimRunResult r = experiments::run_rigid_sim(c, true);
     ASSERT_EQ(r.status, RigidSimStatus::running) << to_string(mode) << r.summary.dump();
     const double weight = r.summary["weight_n"].get<double>();
@@ -79,12 +80,12 @@ TEST(RigidHumanoid, CvodeAndSemiImplicitAgreeOnADrop) {
   // Released 2 cm above the ground while holding the posture: impact, bounce, settle.
   double z_cv[400], z_si[400];
   for (RigidIntegrator mode : {RigidIntegrator::cvode, RigidIntegrator::semi_implicit}) {
-    experiments::RigidSimRunConfig c = stand_config(mode);
-    c.sole_clearance = 0.02;
-    c.duration = 0.399;
-    c.sim.fixed_step = 1e-4;
-    c.sim.rel_tol = 1e-7;
-    c.sim.abs_tol = 1e-8;
+    experiments::ClosedLoopConfig c = stand_config(mode);
+    c.rigid_body->sole_clearance = 0.02;
+    c.rigid_body->duration = 0.399;
+    c.rigid_body->sim.fixed_step = 1e-4;
+    c.rigid_body->sim.rel_tol = 1e-7;
+    c.rigid_body->sim.abs_tol = 1e-8;
     const experiments::RigidSimRunResult r = experiments::run_rigid_sim(c, true);
     ASSERT_EQ(r.status, RigidSimStatus::running);
     const auto& ts = r.timeseries;
@@ -217,10 +218,10 @@ TEST(RigidHumanoid, SaveAndRestoreReproduceStandingBitwise) {
 }
 
 TEST(RigidHumanoid, PassiveDropCollapsesAndIsDetectedAsAFall) {
-  experiments::RigidSimRunConfig c = experiments::load_rigid_sim_config(
+  experiments::ClosedLoopConfig c = experiments::load_closed_loop_config(
       std::string(FMPC_SOURCE_DIR) + "/data/sims/drop_atlas.yaml");
-  c.sim.integrator = RigidIntegrator::semi_implicit;
-  c.sim.fall_height = 0.6;
+  c.rigid_body->sim.integrator = RigidIntegrator::semi_implicit;
+  c.rigid_body->sim.fall_height = 0.6;
   const experiments::RigidSimRunResult r = experiments::run_rigid_sim(c, false);
   EXPECT_EQ(r.status, RigidSimStatus::fell);
   EXPECT_TRUE(r.summary["fell"].get<bool>());
@@ -230,7 +231,7 @@ TEST(RigidHumanoid, ConfigErrorsNameFileLineAndKey) {
   const std::string text =
       "robot: " + kAtlas + "\nduration: 1.0\nsimulator:\n  type: rigid_body\n  integrator: rk45\n";
   try {
-    experiments::parse_rigid_sim_config(text, "bad.yaml", ".");
+    experiments::parse_closed_loop_config(text, "bad.yaml", ".");
     FAIL() << "accepted integrator rk45";
   } catch (const fmpc::experiments::ConfigError& e) {
     EXPECT_EQ(e.file(), "bad.yaml");
@@ -241,7 +242,7 @@ TEST(RigidHumanoid, ConfigErrorsNameFileLineAndKey) {
                               "\nduration: 1.0\nsimulator:\n  type: rigid_body\ninitial:\n"
                               "  posture:\n    l_leg_knee: 0.3\n";
   try {
-    experiments::parse_rigid_sim_config(posture, "bad.yaml", ".");
+    experiments::parse_closed_loop_config(posture, "bad.yaml", ".");
     FAIL() << "accepted an unknown joint";
   } catch (const fmpc::experiments::ConfigError& e) {
     EXPECT_EQ(e.key(), "initial.posture.l_leg_knee");

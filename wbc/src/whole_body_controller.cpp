@@ -1,5 +1,6 @@
 #include "fmpc/wbc/whole_body_controller.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -304,7 +305,10 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
     }
     qp_.set_privileged(vdot_p_);
   }
-  return qp_.solve().tau;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::VectorXd& tau = qp_.solve().tau;
+  qp_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return tau;
 }
 
 }  // namespace fmpc::wbc

@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 const char* kSimUsage =
     "usage: fmpc sim CONFIG.yaml --out DIR [--no-plot] [--python PATH]\n"
     "Runs one closed-loop walk (controller: icp variants or mpc; simulator: reduced-order, or\n"
-    "rigid_body where built) described by CONFIG.yaml (docs/closed_loop.md; examples in\n"
+    "rigid_body through the whole-body controller, or a rigid-body drop / posture hold)\n"
+    "described by CONFIG.yaml (docs/closed_loop.md, docs/rigid_sim.md; examples in\n"
     "data/sims/) and writes into DIR:\n"
     "  summary.json     controller, scenario, fell, fall_time_s, steps (nominal, planned,\n"
     "                   achieved), max_step_adjustment_m, solves, failed_solves,\n"
@@ -71,7 +72,9 @@ nlohmann::json meta_json(const ClosedLoopConfig& c, const std::string& file) {
   m["config"] = file;
   m["model"] = c.simulator == SimulatorKind::reduced
                    ? "reduced-order point-mass (time-varying DCM), not a full-body model"
-                   : "rigid-body";
+                   : "rigid-body (URDF " + c.rigid_body->robot_urdf +
+                         ") under the whole-body "
+                         "controller";
   m["robot"] = c.robot.name;
   m["mass"] = c.robot.mass;
   m["sole"] = {{"x_min", c.robot.sole_x_min},
@@ -119,6 +122,10 @@ int max_push(const Args& args, const std::string& file, const fs::path& dir, std
   nlohmann::json j;
   try {
     ClosedLoopConfig config = load_closed_loop_config(file);
+    if (config.rigid_body)
+      throw std::invalid_argument(
+          "--max-push: expected a reduced-order config, got simulator rigid_body (the push "
+          "bisection runs on the reduced-order simulator)");
     config.pushes.clear();
     const std::unique_ptr<dynamics::WalkingController> probe = make_controller(config);
     j["controller"] = probe->name();
@@ -179,13 +186,18 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   const fs::path dir = args.get("out", "");
   const std::string file = args.positional()[0];
 
-  // Standalone rigid-body runs (drop, posture hold: docs/rigid_sim.md) have their own schema.
-  if (is_rigid_sim_config(file)) return run_rigid_sim_command(file, dir.string(), out, err);
   ClosedLoopConfig config;
   ClosedLoopResult result;
   if (args.has("max-push")) return max_push(args, file, dir, out, err);
   try {
     config = load_closed_loop_config(file);
+  } catch (const ConfigError& e) {
+    err << "fmpc sim: " << e.what() << "\n";
+    return 2;
+  }
+  // Rigid-body runs without a walking controller (drop, posture hold: docs/rigid_sim.md).
+  if (config.standalone_rigid_body()) return run_rigid_sim_command(config, dir.string(), out, err);
+  try {
     if (args.has("export-cbf")) {
       // The MPC adapter's own export_cbf option (docs/mpc.md).
       mpc::MpcControllerOptions* mpc = config.mpc();
@@ -213,13 +225,33 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     return 2;
   }
   const ClosedLoopSummary& s = result.summary;
-  out << "fmpc sim: " << s.scenario << " with " << s.controller << " ("
-      << (s.simulator == "reduced" ? "reduced-order model" : s.simulator) << "): "
-      << (s.fell ? "FELL at " + std::to_string(*s.fall_time_s) + " s (" + s.fall_reason + ")"
-                 : std::string("kept walking"))
-      << ", max step adjustment " << std::fixed << std::setprecision(4) << s.max_step_adjustment_m
-      << " m, max CMP outside support " << s.max_cmp_outside_support_m << " m, " << s.solves
-      << " solves (" << s.failed_solves << " failed)\n";
+  if (s.wbc) {
+    // The full stack: the whole-body controller's numbers (docs/closed_loop.md).
+    const WbcRunSummary& w = *s.wbc;
+    std::size_t landed = 0;
+    for (const StepRecord& r : s.steps) landed += r.landed ? 1 : 0;
+    out << "fmpc sim: " << s.scenario << " with " << s.controller << " -> wbc (rigid_body): "
+        << (s.fell ? "FELL at " + std::to_string(*s.fall_time_s) + " s (" + s.fall_reason + ")"
+                   : std::string("walked to the end"))
+        << ", " << landed << "/" << s.steps.size() << " steps landed, max foothold error "
+        << std::fixed << std::setprecision(4) << w.max_foothold_error_m << " m, max stance slip "
+        << w.max_stance_slip_m << " m\n"
+        << "  real-time factor " << std::setprecision(3) << w.real_time_factor << ", QP median "
+        << std::setprecision(1) << 1e6 * w.qp_median_s << " us (p99 " << 1e6 * w.qp_p99_s
+        << "), tick median " << 1e6 * w.tick_median_s << " us, " << w.qp_failed << " failed QPs, "
+        << w.torque_clamped_ticks << " clamped ticks, mean stance knee " << std::setprecision(3)
+        << w.mean_stance_knee_angle_rad << " rad, toe-off " << w.toe_off_fraction
+        << " of double support, " << s.solves << " controller solves (" << s.failed_solves
+        << " failed)\n";
+  } else {
+    out << "fmpc sim: " << s.scenario << " with " << s.controller << " ("
+        << (s.simulator == "reduced" ? "reduced-order model" : s.simulator) << "): "
+        << (s.fell ? "FELL at " + std::to_string(*s.fall_time_s) + " s (" + s.fall_reason + ")"
+                   : std::string("kept walking"))
+        << ", max step adjustment " << std::fixed << std::setprecision(4) << s.max_step_adjustment_m
+        << " m, max CMP outside support " << s.max_cmp_outside_support_m << " m, " << s.solves
+        << " solves (" << s.failed_solves << " failed)\n";
+  }
   if (args.has("no-plot")) return 0;
   const std::string why = draw(args.get("python", "/usr/bin/python3"), dir);
   if (!why.empty()) {

@@ -47,9 +47,11 @@ nlohmann::json vec_json(const Eigen::Vector3d& v) {
   return nlohmann::json::array({json_number(v.x()), json_number(v.y()), json_number(v.z())});
 }
 
+}  // namespace
+
 // ------------------------------------------------------------------------------ config parsing
 
-void read_controller(YamlMap& root, ClosedLoopConfig& c) {
+void read_walking_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (!root.has("controller")) return;
   YamlMap m = root.map("controller");
   if (m.choice("type", {"icp", "mpc"}) == "mpc") {
@@ -100,6 +102,8 @@ void read_controller(YamlMap& root, ClosedLoopConfig& c) {
   c.controller = o;
 }
 
+namespace {
+
 void read_simulator(YamlMap& root, ClosedLoopConfig& c) {
   if (!root.has("simulator")) return;
   YamlMap m = root.map("simulator");
@@ -138,15 +142,30 @@ double push_start_time(const dynamics::FootstepPlan& plan, std::size_t step,
 }
 
 void ClosedLoopConfig::validate() const {
+  if (standalone_rigid_body()) {
+    if (!(control_dt > 0.0) || !std::isfinite(control_dt))
+      refuse("control_dt", "a positive period", control_dt);
+    return;
+  }
   robot.validate();
   plan.validate();
-  sim.validate();
   std::visit([](const auto& options) { options.validate(); }, controller);
-  for (const sim::Push& p : pushes) p.validate();
   if (!(control_dt > 0.0) || !std::isfinite(control_dt))
     refuse("control_dt", "a positive period", control_dt);
-  steps_of(control_dt, sim.dt, "control_dt", true);
-  if (control_dt < sim.dt - 1e-12) refuse("control_dt", "at least sim.dt", control_dt);
+  if (rigid_body) {
+    // The walking controller ticks on whole-body ticks.
+    const double wdt = rigid_body->wbc_dt;
+    if (!(wdt > 0.0) || !std::isfinite(wdt)) refuse("wbc.dt", "a positive period", wdt);
+    const double k = std::round(control_dt / wdt);
+    if (k < 1.0 || std::abs(k * wdt - control_dt) > 1e-9)
+      throw std::invalid_argument("control_dt: expected a whole multiple of wbc.dt = " +
+                                  std::to_string(wdt) + ", got " + std::to_string(control_dt));
+  } else {
+    sim.validate();
+    for (const sim::Push& p : pushes) p.validate();
+    steps_of(control_dt, sim.dt, "control_dt", true);
+    if (control_dt < sim.dt - 1e-12) refuse("control_dt", "at least sim.dt", control_dt);
+  }
   if (!(latency >= 0.0) || !std::isfinite(latency))
     refuse("latency", "a finite delay >= 0", latency);
   if (!(settle_time >= 0.0) || !std::isfinite(settle_time))
@@ -154,6 +173,7 @@ void ClosedLoopConfig::validate() const {
 }
 
 std::string ClosedLoopConfig::controller_type() const {
+  if (standalone_rigid_body()) return to_string(rigid_body->joint_controller);
   return std::holds_alternative<mpc::MpcControllerOptions>(controller) ? "mpc" : "icp";
 }
 
@@ -179,7 +199,7 @@ ClosedLoopConfig parse_closed_loop_config(const YAML::Node& doc, const std::stri
     }
   }
   if (rigid) {
-    c.simulator = SimulatorKind::rigid_body;  // the rest is the rigid-body run's schema
+    read_rigid_body_config(root, base.string(), c);  // rigid_sim_run.hpp, docs/rigid_sim.md
     return c;
   }
   try {
@@ -191,7 +211,7 @@ ClosedLoopConfig parse_closed_loop_config(const YAML::Node& doc, const std::stri
     root.fail(doc["robot"], "robot", e.what());
   }
   c.plan = read_plan(root, "plan", base.string());
-  read_controller(root, c);
+  read_walking_controller(root, c);
   read_simulator(root, c);
   for (const PushConfig& p : read_pushes(root, &c.plan, SimulatorKind::reduced))
     c.pushes.push_back(p.reduced());
@@ -211,6 +231,12 @@ ClosedLoopConfig load_closed_loop_config(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_closed_loop_config(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+const std::vector<std::string>& measured_summary_fields() {
+  static const std::vector<std::string> fields = {"wbc.qp_median_s", "wbc.qp_p99_s",
+                                                  "wbc.tick_median_s", "wbc.real_time_factor"};
+  return fields;
 }
 
 const std::vector<std::string>& standard_columns() {
@@ -418,6 +444,26 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
   j["failed_solves"] = s.failed_solves;
   j["max_cmp_outside_support_m"] = json_number(s.max_cmp_outside_support_m);
   j["simulated_time_s"] = json_number(s.simulated_time_s);
+  if (s.wbc) {
+    const WbcRunSummary& w = *s.wbc;
+    j["wbc"] = {{"qp_median_s", json_number(w.qp_median_s)},
+                {"qp_p99_s", json_number(w.qp_p99_s)},
+                {"tick_median_s", json_number(w.tick_median_s)},
+                {"real_time_factor", json_number(w.real_time_factor)},
+                {"measured",
+                 "qp_median_s, qp_p99_s, tick_median_s and real_time_factor are "
+                 "wall-clock measurements; every other field is simulated"},
+                {"ticks", w.ticks},
+                {"qp_failed", w.qp_failed},
+                {"qp_fallback", w.qp_fallback},
+                {"torque_clamped_ticks", w.torque_clamped_ticks},
+                {"mean_stance_knee_angle_rad", json_number(w.mean_stance_knee_angle_rad)},
+                {"toe_off_fraction", json_number(w.toe_off_fraction)},
+                {"max_stance_slip_m", json_number(w.max_stance_slip_m)},
+                {"max_foothold_error_m", json_number(w.max_foothold_error_m)},
+                {"standing_base_height_m", json_number(w.standing_base_height_m)},
+                {"min_base_height_m", json_number(w.min_base_height_m)}};
+  }
   return j;
 }
 
@@ -464,6 +510,13 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
       j["tick_max_s"] = sorted.back();
     }
     j["tick_seconds"] = t;
+    const Timings& tm = result.timings;
+    if (!tm.wbc_tick_seconds.empty()) {
+      // The rigid-body stack: every whole-body tick and QP solve, and the whole run.
+      j["wall_s"] = tm.wall_seconds;
+      j["wbc_tick_seconds"] = tm.wbc_tick_seconds;
+      j["qp_seconds"] = tm.qp_seconds;
+    }
     f << j.dump(1) << "\n";
   }
 }

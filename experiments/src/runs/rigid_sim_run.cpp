@@ -19,114 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void read_simulator(YamlMap& root, RigidSimRunConfig& c) {
-  YamlMap m = root.map("simulator");
-  m.choice("type", {"rigid_body"});
-  if (m.has("integrator"))
-    c.sim.integrator = m.choice("integrator", {"cvode", "semi_implicit"}) == "cvode"
-                           ? sim::RigidIntegrator::cvode
-                           : sim::RigidIntegrator::semi_implicit;
-  if (m.has("fixed_step")) c.sim.fixed_step = m.positive("fixed_step");
-  if (m.has("rel_tol")) c.sim.rel_tol = m.positive("rel_tol");
-  if (m.has("abs_tol")) c.sim.abs_tol = m.positive("abs_tol");
-  c.sim.initial_step = m.non_negative_or("initial_step", c.sim.initial_step);
-  if (m.has("contact_jacobian")) {
-    const std::string j = m.choice("contact_jacobian", {"supplied", "finite_difference"});
-    c.sim.contact_jacobian = j == "supplied";
-  }
-  if (m.has("control_dt")) c.control_dt = m.positive("control_dt");
-  if (m.has("max_speed")) c.sim.max_speed = m.positive("max_speed");
-  m.finish();
-}
-
-void read_contact(YamlMap& root, RigidSimRunConfig& c) {
-  if (!root.has("contact")) return;
-  YamlMap m = root.map("contact");
-  sim::ContactParameters& p = c.sim.contact;
-  if (m.has("stiffness")) p.stiffness = m.positive("stiffness");
-  if (m.has("exponent")) p.exponent = m.positive("exponent");
-  p.dissipation = m.non_negative_or("dissipation", p.dissipation);
-  p.friction = m.non_negative_or("friction", p.friction);
-  if (m.has("slip_velocity")) p.slip_velocity = m.positive("slip_velocity");
-  if (m.has("toes")) c.toe_contacts = m.choice("toes", {"true", "false"}) == "true";
-  try {
-    p.validate();
-  } catch (const std::invalid_argument& e) {
-    m.fail(m.node(), "contact", e.what());
-  }
-  m.finish();
-}
-
-void read_initial(YamlMap& root, RigidSimRunConfig& c) {
-  if (!root.has("initial")) return;
-  YamlMap m = root.map("initial");
-  c.sole_clearance = m.non_negative_or("sole_clearance", 0.0);
-  if (m.has("center_com")) c.center_com = m.choice("center_com", {"true", "false"}) == "true";
-  if (m.has("base_xy_yaw")) c.base_xy_yaw = m.vector3("base_xy_yaw");
-  if (m.has("base_velocity")) c.base_velocity = m.vector3("base_velocity");
-  if (m.has("posture")) {
-    YamlMap p = m.map("posture");
-    for (const auto& kv : p.node()) {
-      const std::string name = kv.first.as<std::string>();
-      c.posture[name] = p.number(name);
-    }
-    p.finish();
-  }
-  m.finish();
-}
-
-void read_controller(YamlMap& root, RigidSimRunConfig& c) {
-  if (!root.has("controller")) return;
-  YamlMap m = root.map("controller");
-  c.controller = m.choice("type", {"none", "pd_posture"});
-  c.kp = m.non_negative_or("kp", 0.0);
-  c.kd = m.non_negative_or("kd", 0.0);
-  if (m.has("gains")) {
-    YamlMap g = m.map("gains");
-    for (const auto& kv : g.node()) {
-      const std::string key = kv.first.as<std::string>();
-      const Eigen::Vector2d kpkd = g.vector2(key);
-      if (kpkd.minCoeff() < 0.0)
-        g.fail(kv.second, g.path(key), "expected [kp, kd] >= 0, got a negative gain");
-      c.gains[key] = {kpkd[0], kpkd[1]};
-    }
-    g.finish();
-  }
-  m.finish();
-}
-
-void read_limits_and_events(YamlMap& root, RigidSimRunConfig& c, const dynamics::Model* model) {
-  if (root.has("torque_limits")) {
-    const std::string t = root.choice("torque_limits", {"urdf", "none"});
-    if (t == "urdf" && model) c.sim.torque_limit = model->effort_limit;
-  }
-  if (root.has("fall")) {
-    YamlMap m = root.map("fall");
-    c.sim.fall_height = m.number_or("base_height", c.sim.fall_height);
-    if (m.has("tilt")) c.sim.fall_tilt = m.positive("tilt");
-    m.finish();
-  }
-  if (root.has("sensors")) {
-    YamlMap m = root.map("sensors");
-    if (m.has("seed")) c.sim.seed = static_cast<std::uint64_t>(m.non_negative("seed"));
-    if (m.has("noise")) {
-      YamlMap n = m.map("noise");
-      sim::SensorNoise& s = c.sim.noise;
-      s.joint_position = n.non_negative_or("joint_position", 0.0);
-      s.joint_velocity = n.non_negative_or("joint_velocity", 0.0);
-      s.base_position = n.non_negative_or("base_position", 0.0);
-      s.base_orientation = n.non_negative_or("base_orientation", 0.0);
-      s.base_linear_velocity = n.non_negative_or("base_linear_velocity", 0.0);
-      s.base_angular_velocity = n.non_negative_or("base_angular_velocity", 0.0);
-      s.force = n.non_negative_or("force", 0.0);
-      s.torque = n.non_negative_or("torque", 0.0);
-      n.finish();
-    }
-    m.finish();
-  }
-}
-
-double joint_gain_lookup(const RigidSimRunConfig& c, const std::string& joint, bool kp) {
+double joint_gain_lookup(const RigidBodySimOptions& c, const std::string& joint, bool kp) {
   std::size_t best = 0;
   double value = kp ? c.kp : c.kd;
   for (const auto& [key, g] : c.gains) {
@@ -142,80 +35,9 @@ std::string status_reason(sim::RigidSimStatus s) { return sim::to_string(s); }
 
 }  // namespace
 
-RigidSimRunConfig parse_rigid_sim_config(const std::string& text, const std::string& file,
-                                         const std::string& base_dir) {
-  const YAML::Node doc = load_yaml_string(text, file);
-  YamlMap root(doc, file, "");
-  RigidSimRunConfig c;
-  c.file = file;
-  c.scenario = root.has("scenario") ? root.string("scenario") : fs::path(file).stem().string();
-  c.robot_urdf = resolve_config_path(root.string("robot"), base_dir);
-  if (!fs::exists(c.robot_urdf))
-    root.fail(doc["robot"], "robot", "expected a readable URDF file, got " + c.robot_urdf);
-  c.duration = root.positive("duration");
-  read_simulator(root, c);
-  read_contact(root, c);
-  if (root.has("terrain")) {
-    c.terrain_config = read_terrain(root, SimulatorKind::rigid_body);
-    c.terrain = c.terrain_config.solids();
-  }
-  read_initial(root, c);
-  read_controller(root, c);
-  for (const PushConfig& p : read_pushes(root, nullptr, SimulatorKind::rigid_body))
-    c.pushes.push_back(p.wrench());
-  // Joint names and torque limits need the model.
-  dynamics::Model model;
-  try {
-    model = dynamics::load_urdf(c.robot_urdf);
-  } catch (const std::exception& e) {
-    root.fail(doc["robot"], "robot", e.what());
-  }
-  read_limits_and_events(root, c, &model);
-  for (const auto& [name, angle] : c.posture) {
-    if (!std::isfinite(angle)) root.fail(doc["initial"]["posture"], "initial.posture", "NaN");
-    try {
-      model.joint_index(name);
-    } catch (const std::invalid_argument&) {
-      root.fail(doc["initial"]["posture"][name], "initial.posture." + name,
-                "expected a joint of " + model.name + ", got '" + name + "'");
-    }
-  }
-  root.finish();
-  try {
-    c.sim.validate();
-  } catch (const std::invalid_argument& e) {
-    root.fail(doc, "", e.what());
-  }
-  return c;
-}
-
-RigidSimRunConfig load_rigid_sim_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, 0, "", "expected a readable config file, got none");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_rigid_sim_config(ss.str(), path, fs::path(path).parent_path().string());
-}
-
-bool is_rigid_sim_config(const std::string& path) {
-  try {
-    const YAML::Node doc = YAML::LoadFile(path);
-    if (!doc.IsMap() || doc["plan"]) return false;
-    const YAML::Node s = doc["simulator"];
-    return s && s.IsMap() && s["type"] && s["type"].IsScalar() &&
-           s["type"].as<std::string>() == "rigid_body";
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
-RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
-  const dynamics::Model model = dynamics::load_urdf(c.robot_urdf);
-  sim::HumanoidSystem robot(model, sim::default_foot_contacts(c.toe_contacts));
-  sim::RigidSim simulator(robot, c.terrain, c.sim);
-  for (const sim::WrenchPush& p : c.pushes) simulator.add_push(p);
+RigidInitialState rigid_initial_state(const dynamics::Model& model, sim::HumanoidSystem& robot,
+                                      const RigidBodySimOptions& c) {
   const int nj = model.njoints();
-
   // Initial state: the posture, base upright at (x, y, yaw), lowest contact point placed.
   Eigen::VectorXd q = model.neutral();
   for (const auto& [name, angle] : c.posture) q[7 + model.joint_index(name)] = angle;
@@ -276,13 +98,36 @@ RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
   q[2] = ground - lowest + (c.sole_clearance > 0.0 ? c.sole_clearance : -static_depth);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(model.nv);
   v.head<3>() = yaw.toRotationMatrix().transpose() * c.base_velocity;  // base-frame linear
-  simulator.reset(q, v);
-  const Eigen::VectorXd q_ref = q.tail(nj);
+  RigidInitialState init;
+  init.q = q;
+  init.v = v;
+  init.ground = ground;
+  robot.update(q, v);
+  init.com = robot.com();
+  return init;
+}
+
+RigidSimRunResult run_rigid_sim(const ClosedLoopConfig& config, bool record) {
+  if (!config.standalone_rigid_body())
+    throw std::invalid_argument(
+        "controller: expected none or pd_posture for a standalone rigid-body run, got " +
+        config.controller_type());
+  const RigidBodySimOptions& c = *config.rigid_body;
+  const dynamics::Model model = dynamics::load_urdf(c.robot_urdf);
+  sim::HumanoidSystem robot(model, sim::default_foot_contacts(c.toe_contacts));
+  sim::RigidSim simulator(robot, c.terrain, c.sim);
+  for (const sim::WrenchPush& p : c.pushes) simulator.add_push(p);
+  const int nj = model.njoints();
+  const RigidInitialState init = rigid_initial_state(model, robot, c);
+  const double ground = init.ground;
+  simulator.reset(init.q, init.v);
+  const Eigen::VectorXd q_ref = init.q.tail(nj);
+  const bool pd = c.joint_controller == JointController::pd_posture;
   Eigen::VectorXd kp(nj), kd(nj);
   for (int j = 0; j < nj; ++j) {
     const std::string& name = model.joint_names[static_cast<std::size_t>(j + 1)];
-    kp[j] = c.controller == "pd_posture" ? joint_gain_lookup(c, name, true) : 0.0;
-    kd[j] = c.controller == "pd_posture" ? joint_gain_lookup(c, name, false) : 0.0;
+    kp[j] = pd ? joint_gain_lookup(c, name, true) : 0.0;
+    kd[j] = pd ? joint_gain_lookup(c, name, false) : 0.0;
   }
 
   RigidSimRunResult out;
@@ -295,7 +140,7 @@ RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
                            "right_cop_y", "total_fz", "energy",     "max_abs_torque", "rhs_calls"})
     ts.columns.push_back(name);
   const double weight = model.total_mass() * robot.gravity();
-  const long ticks = std::lround(c.duration / c.control_dt);
+  const long ticks = std::lround(c.duration / config.control_dt);
   double fz_tail = 0.0;
   long tail_count = 0;
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(nj);
@@ -350,13 +195,13 @@ RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
                             static_cast<double>(simulator.counters().rhs_calls)};
       ts.values.insert(ts.values.end(), std::begin(row), std::end(row));
     }
-    if (k > ticks - std::lround(0.1 / c.control_dt)) {
+    if (k > ticks - std::lround(0.1 / config.control_dt)) {
       fz_tail += r.total_normal_force;
       ++tail_count;
     }
     if (k == ticks || simulator.status() != sim::RigidSimStatus::running) break;
     tau = kp.cwiseProduct(q_ref - r.joint_position) - kd.cwiseProduct(r.joint_velocity);
-    simulator.step(tau, c.control_dt);
+    simulator.step(tau, config.control_dt);
     tau = simulator.applied_torque();
   }
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -365,8 +210,8 @@ RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& c, bool record) {
   out.status = simulator.status();
   robot.update(simulator.q(), simulator.v());
   nlohmann::json& s = out.summary;
-  s["controller"] = c.controller;
-  s["scenario"] = c.scenario;
+  s["controller"] = to_string(c.joint_controller);
+  s["scenario"] = config.scenario;
   s["simulator"] = "rigid_body";
   s["integrator"] = sim::to_string(c.sim.integrator);
   s["robot"] = model.name;
@@ -434,16 +279,10 @@ void write_rigid_sim(const RigidSimRunResult& r, const std::string& dir) {
   }
 }
 
-int run_rigid_sim_command(const std::string& config_path, const std::string& out_dir,
+int run_rigid_sim_command(const ClosedLoopConfig& config, const std::string& out_dir,
                           std::ostream& out, std::ostream& err) {
-  RigidSimRunConfig c;
-  try {
-    c = load_rigid_sim_config(config_path);
-  } catch (const std::exception& e) {
-    err << "fmpc sim: " << e.what() << "\n";
-    return 2;
-  }
-  const RigidSimRunResult r = run_rigid_sim(c);
+  const RigidBodySimOptions& c = *config.rigid_body;
+  const RigidSimRunResult r = run_rigid_sim(config);
   try {
     write_rigid_sim(r, out_dir);
   } catch (const std::exception& e) {
@@ -451,7 +290,7 @@ int run_rigid_sim_command(const std::string& config_path, const std::string& out
     return 2;
   }
   const double rtf = r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0;
-  out << "rigid_body " << c.scenario << " (" << sim::to_string(c.sim.integrator)
+  out << "rigid_body " << config.scenario << " (" << sim::to_string(c.sim.integrator)
       << "): " << r.summary["status"].get<std::string>() << " after " << r.simulated_seconds
       << " s simulated; mean normal force over the last 0.1 s "
       << r.summary["mean_normal_force_last_0.1s_n"].get<double>() << " N (weight "
@@ -463,16 +302,6 @@ int run_rigid_sim_command(const std::string& config_path, const std::string& out
                                : 0.0)
       << " us each incl. overhead)\nwrote " << out_dir << "\n";
   return 0;
-}
-
-ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
-                                dynamics::WalkingController& controller,
-                                const RunOptions& /*options*/) {
-  throw std::invalid_argument(
-      "simulator: walking controllers (" + controller.name() + ", scenario " + config.scenario +
-      ") need a whole-body controller to drive the rigid-body humanoid, which is not built yet; "
-      "expected reduced, got rigid_body (rigid-body configs without a plan run a drop or a PD "
-      "posture hold: docs/rigid_sim.md)");
 }
 
 }  // namespace fmpc::experiments

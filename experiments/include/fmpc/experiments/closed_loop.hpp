@@ -22,6 +22,7 @@
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
 #include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/experiments/rigid_body_options.hpp"
 #include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/mpc/walking_controller.hpp"
 #include "fmpc/reachability/terrain.hpp"
@@ -39,21 +40,31 @@ using ControllerOptions = std::variant<wbc::IcpControllerOptions, mpc::MpcContro
 struct ClosedLoopConfig {
   std::string scenario = "unnamed";  ///< written as "scenario" in summary.json
   ControllerOptions controller;      ///< the ICP controller with its defaults unless set
-  /// For `simulator: {type: rigid_body}` the reader stops after `scenario` and the simulator
-  /// type (the rigid-body run has its own schema; the reduced-order fields keep their defaults).
   SimulatorKind simulator = SimulatorKind::reduced;
+  /// The rigid-body simulator's options; set exactly when simulator is rigid_body (the
+  /// reduced-order `sim` then keeps its defaults and is not used).
+  std::optional<RigidBodySimOptions> rigid_body;
+  /// The reduced-order description the walking controllers plan with. On the rigid body it is
+  /// `reduced_model:` (default atlas) with the mass and CoM height of the URDF's initial state.
   dynamics::RobotDescription robot;
   dynamics::FootstepPlan plan;
   std::optional<reachability::Terrain> terrain;
   std::vector<sim::Push> pushes;
   sim::ReducedSimSettings sim;
-  double control_dt = 0.004;  ///< 250 Hz; a whole multiple of sim.dt
-  double latency = 0.0;       ///< simulated solve latency, rounded to sim steps [s]
-  double settle_time = 1.0;   ///< simulated time after the plan's end [s]
+  /// The walking controller's period (250 Hz), a whole multiple of sim.dt (reduced) or of the
+  /// whole-body control period (rigid body). A standalone rigid-body run ticks its joint
+  /// controller at this period (default there 1 kHz).
+  double control_dt = 0.004;
+  double latency = 0.0;      ///< simulated solve latency, rounded to sim steps [s]
+  double settle_time = 1.0;  ///< simulated time after the plan's end [s]
   /// Throws std::invalid_argument ("FIELD: expected ..., got ...").
   void validate() const;
-  /// "icp" or "mpc".
+  /// "icp" or "mpc"; on the rigid body without a walking plan "none" or "pd_posture".
   std::string controller_type() const;
+  /// True for a rigid-body run without a walking controller (a drop or a posture hold).
+  bool standalone_rigid_body() const {
+    return rigid_body && rigid_body->joint_controller != JointController::whole_body;
+  }
   /// The ICP controller's options, or null when the controller is the MPC.
   wbc::IcpControllerOptions* icp() { return std::get_if<wbc::IcpControllerOptions>(&controller); }
   const wbc::IcpControllerOptions* icp() const {
@@ -86,6 +97,25 @@ struct StepRecord {
   bool landed = false;  ///< false: not reached before the end or the fall (planned/achieved NaN)
 };
 
+/// The `wbc` object of a rigid-body walk's summary.json. The fields marked measured come from
+/// steady_clock and change from run to run; everything else is simulated and reproducible.
+struct WbcRunSummary {
+  double qp_median_s = 0.0;       ///< measured: the whole-body QP solve, median over ticks
+  double qp_p99_s = 0.0;          ///< measured
+  double tick_median_s = 0.0;     ///< measured: a whole 1 kHz tick (estimate, WBC, torques)
+  double real_time_factor = 0.0;  ///< measured: simulated / wall time of the whole run
+  long ticks = 0;
+  long qp_failed = 0;    ///< ticks whose QP neither the active set nor the IPM solved (held)
+  long qp_fallback = 0;  ///< ticks solved by the IPM fallback
+  long torque_clamped_ticks = 0;
+  double mean_stance_knee_angle_rad = 0.0;  ///< over the flat stance feet's ticks
+  double toe_off_fraction = 0.0;  ///< share of double-support ticks with a foot in toe-off
+  double max_stance_slip_m = 0.0;
+  double max_foothold_error_m = 0.0;  ///< max over landed steps of |achieved − planned| (x-y)
+  double standing_base_height_m = 0.0;
+  double min_base_height_m = 0.0;
+};
+
 /// summary.json of one run.
 struct ClosedLoopSummary {
   std::string controller;
@@ -101,7 +131,12 @@ struct ClosedLoopSummary {
   long failed_solves = 0;
   double max_cmp_outside_support_m = 0.0;
   double simulated_time_s = 0.0;
+  std::optional<WbcRunSummary> wbc;  ///< rigid-body walks only
 };
+
+/// The fields of summary.json that are measured (wall clock), not simulated: the ones a
+/// bit-identity check of two runs leaves out, as "object.key".
+const std::vector<std::string>& measured_summary_fields();
 
 /// timeseries.csv: the standard columns then the extras, one row per control tick.
 struct TimeSeries {
@@ -116,6 +151,9 @@ const std::vector<std::string>& standard_columns();
 /// Measured wall-clock time of each controller tick (timings.json; never compared for identity).
 struct Timings {
   std::vector<double> tick_seconds;
+  std::vector<double> wbc_tick_seconds;  ///< rigid-body walks: each whole-body tick
+  std::vector<double> qp_seconds;        ///< rigid-body walks: each whole-body QP solve
+  double wall_seconds = 0.0;             ///< rigid-body walks: the whole run
 };
 
 /// Everything a run produced.

@@ -1,9 +1,10 @@
 #pragma once
 /// @file rigid_sim_run.hpp
-/// Runs of the rigid-body simulator (`sim/rigid_sim.hpp`) on a URDF humanoid from a config file:
-/// a passive drop, or standing under a joint PD posture hold (docs/rigid_sim.md). `fmpc sim
-/// CONFIG.yaml --out DIR` comes here when the config's `simulator.type` is `rigid_body` and it
-/// has no walking plan. Examples: data/sims/drop_atlas.yaml, data/sims/stand_atlas.yaml.
+/// Runs of the rigid-body simulator (`sim/rigid_sim.hpp`) on a URDF humanoid: a passive drop or
+/// a joint PD posture hold (docs/rigid_sim.md; data/sims/drop_atlas.yaml, stand_atlas.yaml),
+/// and the full stack, a walking controller driving the whole-body controller
+/// (docs/closed_loop.md; data/sims/atlas_wbc_walk.yaml). The config is the one closed-loop
+/// config (closed_loop.hpp) with its rigid_body options.
 
 #include <map>
 #include <optional>
@@ -16,49 +17,30 @@
 
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sim_inputs.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
 #include "fmpc/sim/rigid_sim.hpp"
+#include "fmpc/sim/rigid_sim_humanoid.hpp"
 
 namespace fmpc::experiments {
 
-/// A rigid-body run read from YAML (every field has a default but the robot).
-struct RigidSimRunConfig {
-  std::string file;                ///< the config file (for messages)
-  std::string scenario = "stand";  ///< written as "scenario" in summary.json
-  std::string robot_urdf;          ///< resolved path of the URDF
-  double duration = 2.0;           ///< simulated time [s]
-  double control_dt = 0.001;       ///< control tick (1 kHz): PD update and CVODE restart [s]
-  sim::RigidSimSettings sim;
-  bool toe_contacts = false;     ///< add the toe points to the four sole corners of each foot
-  TerrainConfig terrain_config;  ///< the `terrain:` block as read (sim_inputs.hpp)
-  sim::ContactTerrain terrain = sim::ContactTerrain::flat();  ///< its solids
-  /// Initial state: joint angles by name (others 0), base yaw-pitch-roll free (identity),
-  /// lowest contact point `sole_clearance` above the ground (0: placed at the static
-  /// penetration of its share of the weight), base linear velocity (world).
-  std::map<std::string, double> posture;
-  double sole_clearance = 0.0;
-  /// Shift the posture so the CoM is over the centre of the sole corners (x): δ is added to
-  /// every `*_leg_hpy` and subtracted from every `*_leg_aky` (feet stay parallel to the pelvis),
-  /// δ found by bisection. A PD hold without a balance controller stands only so.
-  bool center_com = false;
-  Eigen::Vector3d base_xy_yaw = Eigen::Vector3d::Zero();  ///< x, y, yaw of the base
-  Eigen::Vector3d base_velocity = Eigen::Vector3d::Zero();
-  /// Controller: "none" (zero torques, a passive drop) or "pd_posture" (hold the initial
-  /// posture: τ = kp (q_ref − q) − kd q̇ from the sensed joint states).
-  std::string controller = "none";
-  double kp = 0.0, kd = 0.0;
-  /// Gains by joint-name substring (the longest match wins), e.g. {"_leg_": {3000, 60}}.
-  std::map<std::string, std::pair<double, double>> gains;
-  std::vector<sim::WrenchPush> pushes;
+/// The initial state of a rigid-body run (RigidBodySimOptions: posture, centred CoM, base
+/// pose and velocity, the feet on the ground).
+struct RigidInitialState {
+  Eigen::VectorXd q, v;
+  double ground = 0.0;  ///< height of the surface under the base [m]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
 };
+/// Builds it with `robot`'s kinematics (whose state it changes). Throws std::invalid_argument
+/// when center_com cannot centre the CoM.
+RigidInitialState rigid_initial_state(const dynamics::Model& model, sim::HumanoidSystem& robot,
+                                      const RigidBodySimOptions& options);
 
-/// Reads a rigid-body run config; errors are ConfigError (file, line, key).
-RigidSimRunConfig load_rigid_sim_config(const std::string& path);
-RigidSimRunConfig parse_rigid_sim_config(const std::string& text, const std::string& file,
-                                         const std::string& base_dir);
-/// True when the YAML file is a standalone rigid-body run (simulator.type: rigid_body and no
-/// walking plan); false for anything else, including unreadable files.
-bool is_rigid_sim_config(const std::string& path);
+/// The config reader's rigid-body part (docs/rigid_sim.md): everything of `root` but `scenario`
+/// into `config` (its rigid_body set), checked before any simulation; errors are ConfigError.
+void read_rigid_body_config(YamlMap& root, const std::string& base_dir, ClosedLoopConfig& config);
+/// `controller: {type: icp | mpc, ...}` of `root` into config.controller (ConfigError).
+void read_walking_controller(YamlMap& root, ClosedLoopConfig& config);
 
 /// What a run produced.
 struct RigidSimRunResult {
@@ -70,18 +52,21 @@ struct RigidSimRunResult {
   sim::RigidSimStatus status = sim::RigidSimStatus::running;
 };
 
-/// Runs a config; `measure` times the run with steady_clock (for the real-time factor).
-RigidSimRunResult run_rigid_sim(const RigidSimRunConfig& config, bool record = true);
+/// Runs a standalone rigid-body config (config.standalone_rigid_body()); the run is timed with
+/// steady_clock for the real-time factor. Throws std::invalid_argument for other configs.
+RigidSimRunResult run_rigid_sim(const ClosedLoopConfig& config, bool record = true);
 /// Writes summary.json, timeseries.csv and timings.json into dir.
 void write_rigid_sim(const RigidSimRunResult& result, const std::string& dir);
 /// `fmpc sim CONFIG --out DIR` for rigid-body configs: runs, writes, prints the real-time
 /// factor. Returns the exit code (0 ran, 2 bad config).
-int run_rigid_sim_command(const std::string& config_path, const std::string& out_dir,
+int run_rigid_sim_command(const ClosedLoopConfig& config, const std::string& out_dir,
                           std::ostream& out, std::ostream& err);
 
-/// The closed-loop hook (docs/closed_loop.md): walking controllers command CoP/CMP and steps,
-/// which the rigid-body humanoid can only follow through a whole-body controller that does not
-/// exist yet; this refuses the config with that reason (std::invalid_argument).
+/// The full stack on the rigid body (docs/closed_loop.md): the walking controller at its period
+/// with the simulated latency, its command mapped to the whole-body controller's reference, the
+/// WholeBodyController at wbc_dt, sim::RigidSim integrating the torques. The controller's
+/// observation is estimated from the sensors only. Falls (base low or tilted, a stance foot
+/// slipping) end the run with fell and a reason.
 ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
                                 dynamics::WalkingController& controller, const RunOptions& options);
 

@@ -103,6 +103,8 @@ class WholeBodyController {
 
   const WbcSolution& solution() const { return qp_.solution(); }
   const WbcTickInfo& info() const { return info_; }
+  /// Measured (steady_clock) wall time of the last tick's QP solve [s]; nothing depends on it.
+  double last_qp_seconds() const { return qp_seconds_; }
   WholeBodyQp& qp() { return qp_; }
   const WholeBodyControllerSettings& settings() const { return settings_; }
   /// Builds (q, v) in the model's conventions from world-frame base readings.
@@ -138,6 +140,7 @@ class WholeBodyController {
   int pelvis_frame_ = 0, chest_frame_ = 0;
   Eigen::VectorXd joint_acc_, joint_w_, vdot_p_;
   WbcTickInfo info_;
+  double qp_seconds_ = 0.0;
 };
 
 }  // namespace fmpc::wbc
