@@ -247,17 +247,23 @@ void check_walking_plan(YamlMap& root, const ClosedLoopConfig& c, const fd::Mode
                     " m, width " + std::to_string(r.reach_y_min) + " to " +
                     std::to_string(r.reach_y_max) + " m), got forward " + std::to_string(rel.x()) +
                     " m, width " + std::to_string(lateral) + " m");
+    // The surface under the step: the first solid met coming down from 0.5 m above it.
     sim::TerrainContact tc;
-    bool ground = false;
-    for (double z = st.position.z() + 0.05; z > st.position.z() - 0.05 && !ground; z -= 1e-3)
-      ground =
-          c.rigid_body->terrain.query(Eigen::Vector3d(st.position.x(), st.position.y(), z), tc);
-    if (!ground)
+    double surface = std::numeric_limits<double>::quiet_NaN();
+    for (double z = st.position.z() + 0.5; z > st.position.z() - 0.5; z -= 1e-3) {
+      if (c.rigid_body->terrain.query(Eigen::Vector3d(st.position.x(), st.position.y(), z), tc)) {
+        surface = z + tc.depth;
+        break;
+      }
+    }
+    if (!(std::abs(surface - st.position.z()) <= 0.05))
       root.fail(plan_node, key,
-                "expected terrain within 0.05 m of the step's height " +
+                "expected a terrain surface within 0.05 m of the step's height " +
                     std::to_string(st.position.z()) + " m under (" +
                     std::to_string(st.position.x()) + ", " + std::to_string(st.position.y()) +
-                    "), got no surface there");
+                    "), got " +
+                    (std::isfinite(surface) ? "the surface at " + std::to_string(surface) + " m"
+                                            : std::string("no surface within 0.5 m")));
     feet[sw].position = st.position;
     feet[sw].yaw = st.yaw;
   }

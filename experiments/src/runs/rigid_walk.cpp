@@ -339,7 +339,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       res.timings.wbc_tick_seconds.push_back(seconds_since(tick_start));
     }
     ++w.ticks;
-    if (sol.status == wbc::WbcStatus::held) ++w.qp_failed;
+    if (sol.status == wbc::WbcStatus::held || sol.status == wbc::WbcStatus::damped) ++w.qp_failed;
     if (sol.status == wbc::WbcStatus::solved_fallback) ++w.qp_fallback;
     if (sol.clamped_joints > 0) ++w.torque_clamped_ticks;
 

@@ -105,7 +105,7 @@ struct WbcRunSummary {
   double tick_median_s = 0.0;     ///< measured: a whole 1 kHz tick (estimate, WBC, torques)
   double real_time_factor = 0.0;  ///< measured: simulated / wall time of the whole run
   long ticks = 0;
-  long qp_failed = 0;    ///< ticks whose QP neither the active set nor the IPM solved (held)
+  long qp_failed = 0;    ///< ticks neither the active set nor the IPM solved (held, damped)
   long qp_fallback = 0;  ///< ticks solved by the IPM fallback
   long torque_clamped_ticks = 0;
   double mean_stance_knee_angle_rad = 0.0;  ///< over the flat stance feet's ticks

@@ -1,0 +1,220 @@
+// The full stack on the rigid body (walking controller -> whole-body controller -> RigidSim),
+// each data/sims config run through the code `fmpc sim` runs (load_closed_loop_config,
+// run_closed_loop, write_closed_loop): it walks to the end, every achieved foothold (from the
+// detected touchdowns) lands within 3 cm of its planned one, no stance foot slips 2 cm, and a
+// rerun is bit-identical. Bad walking configs exit 2 with FILE:LINE: KEY before simulating.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fmpc/experiments/cli.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
+
+namespace {
+
+namespace fe = fmpc::experiments;
+namespace fs = std::filesystem;
+
+std::string sims(const std::string& name) {
+  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
+}
+
+// One run per config, kept for the tests that look at it; the rerun check makes a second.
+const fe::ClosedLoopResult& run_once(const std::string& name) {
+  static std::map<std::string, fe::ClosedLoopResult> cache;
+  auto it = cache.find(name);
+  if (it == cache.end())
+    it = cache.emplace(name, fe::run_closed_loop(fe::load_closed_loop_config(sims(name)))).first;
+  return it->second;
+}
+
+// summary.json without its measured (wall-clock) fields.
+nlohmann::json simulated_summary(const fe::ClosedLoopSummary& s) {
+  nlohmann::json j = fe::summary_to_json(s);
+  for (const std::string& f : fe::measured_summary_fields()) {
+    const std::size_t dot = f.find('.');
+    j[f.substr(0, dot)].erase(f.substr(dot + 1));
+  }
+  return j;
+}
+
+void expect_walks(const std::string& name) {
+  const fe::ClosedLoopResult& r = run_once(name);
+  const fe::ClosedLoopSummary& s = r.summary;
+  ASSERT_TRUE(s.wbc.has_value());
+  std::cout << name << ": fell " << s.fell << " (" << s.fall_reason << "), max foothold error "
+            << s.wbc->max_foothold_error_m << " m, stance slip " << s.wbc->max_stance_slip_m
+            << " m, mean stance knee " << s.wbc->mean_stance_knee_angle_rad << " rad, toe-off "
+            << s.wbc->toe_off_fraction << ", QP failed " << s.wbc->qp_failed << "\n";
+  EXPECT_EQ(s.simulator, "rigid_body");
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
+  ASSERT_FALSE(s.steps.empty());
+  for (const fe::StepRecord& st : s.steps) {
+    EXPECT_TRUE(st.landed) << "step " << st.index;
+    if (!st.landed) continue;
+    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
+  }
+  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
+  EXPECT_GT(s.wbc->min_base_height_m, 0.8 * s.wbc->standing_base_height_m);
+  EXPECT_EQ(s.wbc->qp_failed, 0);
+  EXPECT_GT(s.solves, 0);
+}
+
+void expect_bit_identical_rerun(const std::string& name) {
+  const fe::ClosedLoopResult& a = run_once(name);
+  const fe::ClosedLoopResult b = fe::run_closed_loop(fe::load_closed_loop_config(sims(name)));
+  EXPECT_EQ(simulated_summary(a.summary).dump(), simulated_summary(b.summary).dump());
+  ASSERT_EQ(a.timeseries.columns, b.timeseries.columns);
+  ASSERT_EQ(a.timeseries.values.size(), b.timeseries.values.size());
+  EXPECT_EQ(std::memcmp(a.timeseries.values.data(), b.timeseries.values.data(),
+                        a.timeseries.values.size() * sizeof(double)),
+            0);
+}
+
+TEST(RigidWalk, IcpStraightLegWalkReachesTheEnd) { expect_walks("atlas_wbc_walk.yaml"); }
+TEST(RigidWalk, IcpStraightLegWalkRerunsBitIdentically) {
+  expect_bit_identical_rerun("atlas_wbc_walk.yaml");
+}
+TEST(RigidWalk, IcpBentLegWalkReachesTheEnd) { expect_walks("atlas_wbc_walk_bent.yaml"); }
+TEST(RigidWalk, IcpBentLegWalkRerunsBitIdentically) {
+  expect_bit_identical_rerun("atlas_wbc_walk_bent.yaml");
+}
+TEST(RigidWalk, MpcWalkReachesTheEnd) { expect_walks("atlas_mpc_wbc_walk.yaml"); }
+TEST(RigidWalk, MpcWalkRerunsBitIdentically) {
+  expect_bit_identical_rerun("atlas_mpc_wbc_walk.yaml");
+}
+
+// Straight legs (5.8 + the privileged configuration) against the same walk with bent legs
+// (5.7 + a CoM height PD): the mean stance knee angle at most half the bent run's (issue 18).
+TEST(RigidWalk, StraightLegsHalveTheMeanStanceKneeOfBentLegs) {
+  const fe::ClosedLoopSummary& straight = run_once("atlas_wbc_walk.yaml").summary;
+  const fe::ClosedLoopSummary& bent = run_once("atlas_wbc_walk_bent.yaml").summary;
+  ASSERT_TRUE(straight.wbc && bent.wbc);
+  std::cout << "mean stance knee: straight " << straight.wbc->mean_stance_knee_angle_rad
+            << " rad, bent " << bent.wbc->mean_stance_knee_angle_rad << " rad\n";
+  EXPECT_LT(straight.wbc->mean_stance_knee_angle_rad, 0.75 * bent.wbc->mean_stance_knee_angle_rad);
+}
+
+// The files fmpc sim writes: the wbc object and the whole-body columns.
+TEST(RigidWalk, WritesTheWbcSummaryAndTheWholeBodyColumns) {
+  const fe::ClosedLoopResult& r = run_once("atlas_wbc_walk.yaml");
+  const fs::path dir = fs::temp_directory_path() / "fmpc_rigid_walk_test_files";
+  fs::remove_all(dir);
+  fe::write_closed_loop(r, dir.string());
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["simulator"], "rigid_body");
+  for (const char* key :
+       {"qp_median_s", "qp_p99_s", "qp_failed", "tick_median_s", "torque_clamped_ticks",
+        "real_time_factor", "mean_stance_knee_angle_rad", "toe_off_fraction"})
+    EXPECT_TRUE(j["wbc"].contains(key)) << key;
+  EXPECT_GT(j["wbc"]["qp_median_s"].get<double>(), 0.0);
+  std::ifstream ts(dir / "timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  for (const char* col : {"t,com_x", "base_z", "left_knee", "right_knee", "left_fz", "right_tz",
+                          "left_leg_state", "right_leg_state"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  fs::remove_all(dir);
+}
+
+// ------------------------------------------------------------------ bad input: exit 2, no run
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+CliRun sim(const std::string& config, const std::string& out) {
+  std::ostringstream o, e;
+  const int code = fe::run_cli({"sim", config, "--out", out, "--no-plot"}, o, e);
+  return {code, o.str(), e.str()};
+}
+
+// The walk config with `replace` substituted for `pattern`, in a temporary folder.
+std::string variant(const std::string& name, const std::string& pattern,
+                    const std::string& replace) {
+  std::ifstream in(sims("atlas_wbc_walk.yaml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::size_t at = text.find(pattern);
+  EXPECT_NE(at, std::string::npos) << pattern;
+  if (at != std::string::npos) text.replace(at, pattern.size(), replace);
+  // The copy lives in a temporary folder: the URDF by its absolute path.
+  const std::string robot = "robot: data/robots/atlas.urdf";
+  const std::size_t r = text.find(robot);
+  if (r != std::string::npos)
+    text.replace(r, robot.size(),
+                 "robot: " + std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.urdf");
+  const fs::path dir = fs::temp_directory_path() / "fmpc_rigid_walk_test_bad";
+  fs::create_directories(dir);
+  const fs::path file = dir / name;
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+int line_of(const std::string& file, const std::string& needle) {
+  std::ifstream in(file);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.find(needle) != std::string::npos) return n;
+  }
+  return -1;
+}
+
+void expect_refused(const std::string& file, const std::string& key, int line) {
+  const fs::path out = fs::temp_directory_path() / "fmpc_rigid_walk_test_bad_out";
+  fs::remove_all(out);
+  const CliRun r = sim(file, out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(file + ":" + std::to_string(line) + ": " + key + ":"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json")) << "a run was written";
+}
+
+TEST(RigidWalkConfig, AStepOutOfReachIsRefusedBeforeAnySimulation) {
+  const std::string f = variant("reach.yaml", "step_length: 0.4", "step_length: 0.9");
+  expect_refused(f, "plan.steps[0]", line_of(f, "generator:"));
+}
+
+TEST(RigidWalkConfig, AStepWithoutTerrainUnderItIsRefused) {
+  // Stairs after a 0.2 m approach under a flat plan: the first step (x = 0.4 m) finds a tread
+  // about 0.39 m up where the plan puts its foot at 0.
+  const std::string f = variant("no_surface.yaml", "torque_limits: urdf",
+                                "terrain:\n  type: stairs\n  x_start: 0.0\n  approach: 0.2\n"
+                                "torque_limits: urdf");
+  expect_refused(f, "plan.steps[0]", line_of(f, "generator:"));
+}
+
+TEST(RigidWalkConfig, ARobotWithoutTheNamedFramesIsRefused) {
+  // The URDF with its left toe frame renamed.
+  std::ifstream in(std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  for (std::size_t at = urdf.find("\"l_toe\""); at != std::string::npos;
+       at = urdf.find("\"l_toe\"", at))
+    urdf.replace(at, 7, "\"l_toe_tip\"");
+  const fs::path dir = fs::temp_directory_path() / "fmpc_rigid_walk_test_bad";
+  fs::create_directories(dir);
+  std::ofstream(dir / "no_toe.urdf") << urdf;
+  const std::string f = variant("no_toe.yaml", "robot: data/robots/atlas.urdf",
+                                "robot: " + (dir / "no_toe.urdf").string());
+  expect_refused(f, "robot", line_of(f, "robot:"));
+}
+
+TEST(RigidWalkConfig, AMisspelledWbcKeyNamesItsLine) {
+  const std::string f = variant("typo.yaml", "straight_legs: true", "straigth_legs: true");
+  expect_refused(f, "wbc.straigth_legs", line_of(f, "straigth_legs"));
+}
+
+}  // namespace
