@@ -109,10 +109,11 @@ struct GaitState {
 };
 
 // The observation of 2.2 from the sensed state: CoM and its velocity from the model, the DCM
-// with the reduced model's ω, the soles' poses.
+// with the reduced model's ω, the soles' poses, the sensed CoP.
 fd::WalkingObservation observe(const fd::Model& m, fd::Data& d, const wbc::WbcSensed& s,
                                const sim::SensorReading& r, const GaitState& g, double omega,
-                               double ground, const std::array<int, 2>& soles) {
+                               const Eigen::Vector2d& applied_cmp,
+                               const std::array<int, 2>& soles) {
   fd::centroidal_momentum(m, d, s.q, s.v);
   fd::WalkingObservation o;
   o.time = s.time;
@@ -133,13 +134,18 @@ fd::WalkingObservation observe(const fd::Model& m, fd::Data& d, const wbc::WbcSe
   o.swing_side = g.swing_side;
   o.phase_start_time = g.phase_start_time;
   o.cop = r.cop;
-  // The CMP of the sensed ground force: where its line through the CoM meets the ground.
+  o.cmp = applied_cmp;  // the CMP the whole-body controller was given over the last tick
+  return o;
+}
+
+// The CMP of the sensed ground force: where its line through the CoM meets the ground. The
+// regularized friction chatters at the integrator's step, so sampled at a tick its horizontal
+// part is noisy (the normal forces, and so the CoP, are not).
+Eigen::Vector2d force_cmp(const sim::SensorReading& r, const Eigen::Vector3d& com, double ground) {
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
   for (const sim::Wrench& w : r.group_wrench) f += w.force;
-  o.cmp = f.z() > 1e-6
-              ? Eigen::Vector2d(d.com.head<2>() - (d.com.z() - ground) / f.z() * f.head<2>())
-              : Eigen::Vector2d(d.com.head<2>());
-  return o;
+  if (!(f.z() > 1e-6)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return com.head<2>() - (com.z() - ground) / f.z() * f.head<2>();
 }
 
 // The base's tilt: the angle between its z axis and the world's.
@@ -192,7 +198,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   ctx.plan = config.plan;
   ctx.control_dt = config.control_dt;
   ctx.latency = config.latency;
-  ctx.initial = observe(model, est, sensed, reading, gait, omega, init.ground, soles);
+  ctx.initial = observe(model, est, sensed, reading, gait, omega, init.com.head<2>(), soles);
   controller.reset(ctx);
   wbc.reset(reading.t);
   const double sole_z0 =
@@ -221,7 +227,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
                                   kRigidExtras.end());
     res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
   }
-  const std::size_t wbc_col = standard_columns().size() + 13;  // cmp_cmd_x
+  const std::size_t wbc_col = standard_columns().size() + 13;  // cmp_force_x
 
   const std::size_t n = config.plan.steps.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -259,7 +265,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     bool recorded = false;
     if (k % per_tick == 0) {
       const fd::WalkingObservation obs =
-          observe(model, est, sensed, reading, gait, omega, init.ground, soles);
+          observe(model, est, sensed, reading, gait, omega, current.cmp, soles);
       const auto t0 = Clock::now();
       dynamics::WalkingCommand cmd = controller.tick(obs);
       if (options.measure_timings) res.timings.tick_seconds.push_back(seconds_since(t0));
@@ -394,10 +400,15 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       w.max_stance_slip_m = std::max(w.max_stance_slip_m, (p - anchor[f]).norm());
     }
     if (recorded) {
+      // The CMP the whole-body controller is given from this tick on (as the reduced-order
+      // runner writes the applied one).
+      res.timeseries.values[row + 12] = current.cmp.x();
+      res.timeseries.values[row + 13] = current.cmp.y();
       double* v = &res.timeseries.values[row + wbc_col];
       const Eigen::Quaterniond& qb = reading.base_orientation;
-      const double vals[] = {current.cmp.x(),
-                             current.cmp.y(),
+      const Eigen::Vector2d fc = force_cmp(reading, est.com, init.ground);
+      const double vals[] = {fc.x(),
+                             fc.y(),
                              reading.base_position.x(),
                              reading.base_position.y(),
                              reading.base_position.z(),
