@@ -522,6 +522,11 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
 }
 
 PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search) {
+  // The bisection sets reduced-order pushes (config.pushes), which the rigid body does not read.
+  if (config.rigid_body)
+    throw std::invalid_argument(
+        "simulator: expected reduced for the push bisection, got rigid_body (its pushes are "
+        "wrenches in the rigid-body block; the bisection is not built for it)");
   if (!(search.duration > 0.0)) refuse("duration", "a positive duration", search.duration);
   if (!(search.tolerance > 0.0)) refuse("tolerance", "a positive force", search.tolerance);
   if (!(search.max_force > 0.0)) refuse("max_force", "a positive force", search.max_force);
