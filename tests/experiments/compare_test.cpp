@@ -110,6 +110,8 @@ TEST(Demo, WritesTheComparisonReportAndAFootstepPlan) {
   EXPECT_TRUE(fs::exists(dir / "compare/report.md"));
   EXPECT_EQ(read_csv(dir / "compare/compare.csv").size(), 1u + 2u * 4u);  // 2 controllers x 4
   EXPECT_TRUE(fs::exists(dir / "plan/plan.json"));
+  EXPECT_TRUE(fs::exists(dir / "full_body/summary.json"));
+  EXPECT_NE(r.out.find("walked to the end"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("comparison report"), std::string::npos);
   fs::remove_all(dir);
 }

@@ -1,8 +1,9 @@
 /// @file cmd_demo.cpp
 /// `fmpc demo [--out DIR]`: the README's main command. A small `fmpc compare` (the footstep MPC
 /// against the ICP feedback QP on the same pushed walk, data/compare/demo_small.yaml), one
-/// footstep-plan figure (`fmpc plan data/mpc/plan_1.yaml`), and the solver table of the embedded
-/// problems; prints where the report and the figures are.
+/// footstep-plan figure (`fmpc plan data/mpc/plan_1.yaml`), the full-body walk of
+/// data/sims/atlas_wbc_walk.yaml (the whole stack on the rigid body), and the solver table of the
+/// embedded problems; prints where the report and the figures are.
 #include <filesystem>
 #include <ostream>
 
@@ -25,8 +26,12 @@ const char* kDemoUsage =
     "     against the ICP feedback QP on the same pushed walk, with the largest recoverable\n"
     "     push in four directions (report.md, compare.csv, max_push.png/.svg);\n"
     "  3. `fmpc plan data/mpc/plan_1.yaml --out DIR/plan`: one MPC footstep plan and its\n"
-    "     figure (plan.png/.svg).\n"
-    "DIR defaults to fmpc_demo. --solvers-only runs step 1 alone. Reduced-order simulator.\n";
+    "     figure (plan.png/.svg);\n"
+    "  4. `fmpc sim data/sims/atlas_wbc_walk.yaml --out DIR/full_body`: the full stack, the\n"
+    "     ICP feedback controller driving the whole-body controller on the rigid-body humanoid\n"
+    "     (ten 0.4 m steps; summary.json, timeseries.csv, sim.png/.svg).\n"
+    "DIR defaults to fmpc_demo. --solvers-only runs step 1 alone. Steps 2-3 use the\n"
+    "reduced-order simulator, step 4 the rigid-body one.\n";
 
 }  // namespace
 
@@ -52,11 +57,19 @@ int cmd_demo(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   out << "\n== fmpc plan " << (data / "mpc/plan_1.yaml").string() << "\n";
   const int rc_plan =
       cmd_plan({(data / "mpc/plan_1.yaml").string(), "--out", (dir / "plan").string()}, out, err);
+  // The full stack: the ICP feedback controller driving the whole-body controller on the
+  // rigid-body humanoid (docs/closed_loop.md), ten 0.4 m steps.
+  out << "\n== fmpc sim " << (data / "sims/atlas_wbc_walk.yaml").string() << "\n";
+  const int rc_walk =
+      cmd_sim({(data / "sims/atlas_wbc_walk.yaml").string(), "--out", (dir / "full_body").string()},
+              out, err);
   out << "\ndemo outputs:\n"
       << "  comparison report   " << (dir / "compare/report.md").string() << "\n"
       << "  push polar figure   " << (dir / "compare/max_push.png").string() << " (.svg)\n"
-      << "  footstep plan       " << (dir / "plan").string() << " (JSON, PNG, SVG)\n";
-  for (int r : {rc_compare, rc_plan})
+      << "  footstep plan       " << (dir / "plan").string() << " (JSON, PNG, SVG)\n"
+      << "  full-body walk      " << (dir / "full_body").string()
+      << " (summary.json with its wbc object, timeseries.csv, sim.png/.svg)\n";
+  for (int r : {rc_compare, rc_plan, rc_walk})
     if (r > rc) rc = r;
   return rc;
 }
