@@ -11,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "fmpc/experiments/cli.hpp"
@@ -89,6 +90,22 @@ TEST(RigidWalk, IcpBentLegWalkRerunsBitIdentically) {
 TEST(RigidWalk, MpcWalkReachesTheEnd) { expect_walks("atlas_mpc_wbc_walk.yaml"); }
 TEST(RigidWalk, MpcWalkRerunsBitIdentically) {
   expect_bit_identical_rerun("atlas_mpc_wbc_walk.yaml");
+}
+
+TEST(RigidWalk, TurnInPlaceReachesTheEnd) { expect_walks("atlas_wbc_turn.yaml"); }
+TEST(RigidWalk, TurnInPlaceRerunsBitIdentically) {
+  expect_bit_identical_rerun("atlas_wbc_turn.yaml");
+}
+
+// The turn lands every foot at its planned yaw, the last ones at 90 degrees.
+TEST(RigidWalk, TurnInPlaceEndsNinetyDegreesAround) {
+  const fe::ClosedLoopSummary& s = run_once("atlas_wbc_turn.yaml").summary;
+  ASSERT_EQ(s.steps.size(), 6u);
+  for (const fe::StepRecord& st : s.steps) {
+    ASSERT_TRUE(st.landed) << st.index;
+    EXPECT_NEAR(st.achieved.z(), st.planned.z(), 0.02) << "step " << st.index;
+  }
+  EXPECT_NEAR(s.steps.back().achieved.z(), std::numbers::pi / 2.0, 0.02);
 }
 
 // Straight legs (5.8 + the privileged configuration) against the same walk with bent legs
