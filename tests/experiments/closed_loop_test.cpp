@@ -229,7 +229,7 @@ TEST(ClosedLoop, ShippedSimConfigsLoad) {
     if (e.path().extension() != ".yaml") continue;
     SCOPED_TRACE(e.path().string());
     const fe::ClosedLoopConfig c = fe::load_closed_loop_config(e.path().string());
-    if (c.simulator != fe::SimulatorKind::reduced) continue;  // the rigid-body run's own schema
+    if (c.standalone_rigid_body()) continue;  // a drop or a posture hold: no plan
     EXPECT_FALSE(c.plan.steps.empty());
     ++n;
   }
