@@ -125,6 +125,7 @@ void read_wbc(YamlMap& root, RigidBodySimOptions& o) {
   if (m.has("dt")) o.wbc_dt = m.positive("dt");
   if (m.has("straight_legs")) s.straight_legs = yes(m, "straight_legs");
   if (m.has("toe_off")) s.toe_off_enabled = yes(m, "toe_off");
+  o.swing_target_freeze = m.non_negative_or("swing_target_freeze", o.swing_target_freeze);
   s.momentum_weight = m.non_negative_or("momentum_weight", s.momentum_weight);
   s.angular_momentum_weight =
       m.non_negative_or("angular_momentum_weight", s.angular_momentum_weight);

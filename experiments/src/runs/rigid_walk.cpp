@@ -335,7 +335,14 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     ref.cmp = current.cmp;
     ref.com_height = com_z_ref;
     ref.pelvis_yaw = pelvis_yaw;
+    // The swing target, held over the last swing_target_freeze before its touchdown time.
+    const bool frozen = gait.in_swing && current.step.active &&
+                        current.step.index == ref.step.index && ref.step.active &&
+                        sensed.time >= current.step.touchdown_time - o.swing_target_freeze &&
+                        o.swing_target_freeze > 0.0;
+    const dynamics::FootPose held = ref.step.target;
     ref.step = current.step;
+    if (frozen) ref.step.target = held;
     ref.desired_icp = current.dcm_ref;
     const Eigen::VectorXd& tau = wbc.tick(sensed, ref);
     const wbc::WbcSolution& sol = wbc.solution();

@@ -57,8 +57,12 @@ struct RigidBodySimOptions {
 
   // Walking (joint_controller == whole_body).
   wbc::WholeBodyControllerSettings wbc;
-  double wbc_dt = 0.001;              ///< whole-body control period (1 kHz) [s]
-  double swing_height = -1.0;         ///< swing apex above the start [m]; < 0: the WBC's
+  double wbc_dt = 0.001;       ///< whole-body control period (1 kHz) [s]
+  double swing_height = -1.0;  ///< swing apex above the start [m]; < 0: the WBC's
+  /// The swing target the WBC is given stops following the walking controller's re-planned
+  /// foothold this long before the touchdown time [s] (0: it follows to the end). A step
+  /// adjustment's gain grows as the touchdown nears, and the rigid foot has to reach the target.
+  double swing_target_freeze = 0.0;
   double fall_height_fraction = 0.8;  ///< fell: base below this share of its standing height
   bool fall_height_given = false;     ///< `fall.base_height` set an absolute height instead
   double max_stance_slip = 0.02;      ///< fell: a flat stance foot moved this far [m]
