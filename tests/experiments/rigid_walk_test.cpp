@@ -108,6 +108,20 @@ TEST(RigidWalk, TurnInPlaceEndsNinetyDegreesAround) {
   EXPECT_NEAR(s.steps.back().achieved.z(), std::numbers::pi / 2.0, 0.02);
 }
 
+// Pushes in the middle of step 4's swing, recovered by moving that step (plan inversion).
+TEST(RigidWalk, LateralPushInSwingIsRecoveredByMovingTheStep) {
+  expect_walks("atlas_wbc_push_lateral.yaml");
+  const fe::ClosedLoopSummary& s = run_once("atlas_wbc_push_lateral.yaml").summary;
+  ASSERT_GE(s.steps.size(), 5u);
+  EXPECT_GT(s.steps[4].achieved.y() - s.steps[4].nominal.y(), 0.05);  // toward the push
+}
+TEST(RigidWalk, ForwardPushInSwingIsRecoveredByMovingTheStep) {
+  expect_walks("atlas_wbc_push_forward.yaml");
+  const fe::ClosedLoopSummary& s = run_once("atlas_wbc_push_forward.yaml").summary;
+  ASSERT_GE(s.steps.size(), 5u);
+  EXPECT_GT(s.steps[4].achieved.x() - s.steps[4].nominal.x(), 0.05);
+}
+
 // Straight legs (5.8 + the privileged configuration) against the same walk with bent legs
 // (5.7 + a CoM height PD): the mean stance knee angle at most half the bent run's (issue 18).
 TEST(RigidWalk, StraightLegsHalveTheMeanStanceKneeOfBentLegs) {
