@@ -1,9 +1,9 @@
 /// @file cmd_demo.cpp
 /// `fmpc demo [--out DIR]`: the README's main command. A small `fmpc compare` (the footstep MPC
 /// against the ICP feedback QP on the same pushed walk, data/compare/demo_small.yaml), one
-/// footstep-plan figure (`fmpc plan data/mpc/plan_1.yaml`), the full-body walk of
-/// data/sims/atlas_wbc_walk.yaml (the whole stack on the rigid body), and the solver table of the
-/// embedded problems; prints where the report and the figures are.
+/// footstep-plan figure (`fmpc plan data/mpc/plan_1.yaml`), the pushed full-body walk of
+/// data/sims/atlas_wbc_push_lateral.yaml (the whole stack on the rigid body), and the solver
+/// table of the embedded problems; prints where the report and the figures are.
 #include <filesystem>
 #include <ostream>
 
@@ -27,9 +27,10 @@ const char* kDemoUsage =
     "     push in four directions (report.md, compare.csv, max_push.png/.svg);\n"
     "  3. `fmpc plan data/mpc/plan_1.yaml --out DIR/plan`: one MPC footstep plan and its\n"
     "     figure (plan.png/.svg);\n"
-    "  4. `fmpc sim data/sims/atlas_wbc_walk.yaml --out DIR/full_body`: the full stack, the\n"
-    "     ICP feedback controller driving the whole-body controller on the rigid-body humanoid\n"
-    "     (ten 0.4 m steps; summary.json, timeseries.csv, sim.png/.svg).\n"
+    "  4. `fmpc sim data/sims/atlas_wbc_push_lateral.yaml --out DIR/full_body`: the full\n"
+    "     stack, the ICP feedback controller driving the whole-body controller on the\n"
+    "     rigid-body humanoid (ten 0.4 m steps, a 350 N push in a swing recovered by a step\n"
+    "     adjustment; summary.json, timeseries.csv, sim.png/.svg).\n"
     "DIR defaults to fmpc_demo. --solvers-only runs step 1 alone. Steps 2-3 use the\n"
     "reduced-order simulator, step 4 the rigid-body one.\n";
 
