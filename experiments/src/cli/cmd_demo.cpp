@@ -59,11 +59,10 @@ int cmd_demo(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   const int rc_plan =
       cmd_plan({(data / "mpc/plan_1.yaml").string(), "--out", (dir / "plan").string()}, out, err);
   // The full stack: the ICP feedback controller driving the whole-body controller on the
-  // rigid-body humanoid (docs/closed_loop.md), ten 0.4 m steps.
-  out << "\n== fmpc sim " << (data / "sims/atlas_wbc_walk.yaml").string() << "\n";
-  const int rc_walk =
-      cmd_sim({(data / "sims/atlas_wbc_walk.yaml").string(), "--out", (dir / "full_body").string()},
-              out, err);
+  // rigid-body humanoid (docs/closed_loop.md), ten 0.4 m steps and a 350 N push in a swing.
+  const fs::path walk = data / "sims/atlas_wbc_push_lateral.yaml";
+  out << "\n== fmpc sim " << walk.string() << "\n";
+  const int rc_walk = cmd_sim({walk.string(), "--out", (dir / "full_body").string()}, out, err);
   out << "\ndemo outputs:\n"
       << "  comparison report   " << (dir / "compare/report.md").string() << "\n"
       << "  push polar figure   " << (dir / "compare/max_push.png").string() << " (.svg)\n"
