@@ -111,12 +111,38 @@ struct WalkResult {
   double final_icp_error = 0.0;
   double max_stance_slip = 0.0;   ///< xy drift of a flat stance foot since it came down
   double mean_stance_knee = 0.0;  ///< mean knee angle of the legs in flat contact [rad]
+  /// Share of the double-support ticks between two steps (after the first touchdown, before
+  /// the last lift-off) with the trailing foot in toe-off.
+  double toe_off_fraction = 0.0;
+  double rms_icp_error = 0.0;  ///< RMS of ‖ξ − ξ_r‖ over the walk
+  double max_icp_error = 0.0;
+  int clamped_ticks = 0;
+};
+
+std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
+  os << "fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
+     << ", max foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
+     << ", failed " << r.failed_ticks << ", clamped " << r.clamped_ticks << ", max stance slip "
+     << r.max_stance_slip << ", mean stance knee " << r.mean_stance_knee << ", toe-off fraction "
+     << r.toe_off_fraction << ", ICP error rms " << r.rms_icp_error << " max " << r.max_icp_error
+     << " final " << r.final_icp_error;
+  return os;
+}
+
+/// A walking scenario: the plan, the terrain the simulator stands on, the controller settings.
+struct WalkSetup {
+  fd::FootstepPlan plan;
+  fs::ContactTerrain terrain = fs::ContactTerrain::flat(0.0);
+  fw::WholeBodyControllerSettings controller;
+  double icp_gain = 1.5;  ///< k/ω of the ICP feedback
+  double settle = 1.0;    ///< simulated time after the plan's end [s]
 };
 
 // Walks a footstep plan: the ICP planner's reference, the ICP feedback
 // r_cmp = ξ − ξ̇_r/ω + (k/ω)(ξ − ξ_r) and the steps' swing commands; a step counts as landed
 // when the controller detects its touchdown from the foot force.
-WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
+WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
+  const fd::FootstepPlan& plan = setup.plan;
   const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
   fs::HumanoidSystem system(m, fs::default_foot_contacts());
   fs::RigidSimSettings ss;
@@ -127,7 +153,7 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
   ss.torque_limit = m.effort_limit;
   ss.fall_height = 0.5;
   ss.fall_tilt = 1.0;
-  fs::RigidSim sim(system, fs::ContactTerrain::flat(0.0), ss);
+  fs::RigidSim sim(system, setup.terrain, ss);
   sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
 
   fd::Data d(m);
@@ -140,10 +166,8 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
   const fd::IcpPlanner planner(plan, ps, fd::center_of_mass(m, d).head<2>());
   const std::vector<fd::Phase> phases = fd::timeline(plan);
 
-  fw::WholeBodyControllerSettings cs;
-  cs.straight_legs = straight_legs;
-  fw::WholeBodyController wbc(m, q0, cs);
-  const double k = 1.5 * omega;
+  fw::WholeBodyController wbc(m, q0, setup.controller);
+  const double k = setup.icp_gain * omega;
   WalkResult out;
   fw::WbcSensed s;
   fw::WbcReference ref;
@@ -154,7 +178,11 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
   std::array<bool, 2> anchored{false, false};
   double knee_sum = 0.0;
   long knee_count = 0;
-  const int ticks = static_cast<int>(std::lround((plan.duration() + 1.0) / dt));
+  long ds_ticks = 0, ds_toe_ticks = 0;
+  double icp_sq = 0.0;
+  long icp_count = 0;
+  fd::Data dd(m);
+  const int ticks = static_cast<int>(std::lround((plan.duration() + setup.settle) / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
     fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
@@ -186,43 +214,52 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
       }
     }
     const Eigen::VectorXd& tau = wbc.tick(s, ref);
+    const fw::WbcTickInfo& info = wbc.info();
     if (wbc.solution().status != fw::WbcStatus::solved) ++out.failed_ticks;
+    if (wbc.solution().clamped_joints > 0) ++out.clamped_ticks;
     for (int f = 0; f < 2; ++f) {
-      out.toe_off_ticks +=
-          wbc.info().contact[static_cast<std::size_t>(f)] == fw::ContactMode::toe_off;
+      out.toe_off_ticks += info.contact[static_cast<std::size_t>(f)] == fw::ContactMode::toe_off;
     }
-    {
-      // Stance slip: a flat foot's sole origin against where it was when it became flat.
-      fd::Data dd(m);
-      fd::forward_kinematics(m, dd, s.q);
-      for (int f = 0; f < 2; ++f) {
-        const std::size_t fi = static_cast<std::size_t>(f);
-        const Eigen::Vector2d p =
-            fd::frame_placement(m, dd, m.frame_id(f == 0 ? "l_sole" : "r_sole")).p.head<2>();
-        if (wbc.info().contact[fi] != fw::ContactMode::flat) {
-          anchored[fi] = false;
-          continue;
-        }
-        knee_sum += s.q[7 + m.joint_index(f == 0 ? "l_leg_kny" : "r_leg_kny")];
-        ++knee_count;
-        if (!anchored[fi]) {
-          anchor[fi] = p;
-          anchored[fi] = true;
-        }
-        out.max_stance_slip = std::max(out.max_stance_slip, (p - anchor[fi]).norm());
+    const bool double_support =
+        info.contact[0] != fw::ContactMode::none && info.contact[1] != fw::ContactMode::none;
+    if (double_support && out.steps_landed > 0 && out.steps_landed < plan.steps.size()) {
+      ++ds_ticks;
+      const std::size_t trailing = plan.steps[out.steps_landed].side == fd::Side::left ? 0 : 1;
+      ds_toe_ticks += info.contact[trailing] == fw::ContactMode::toe_off;
+    }
+    // Stance slip: a flat foot's sole origin against where it was when it became flat.
+    fd::forward_kinematics(m, dd, s.q);
+    for (int f = 0; f < 2; ++f) {
+      const std::size_t fi = static_cast<std::size_t>(f);
+      const Eigen::Vector2d p =
+          fd::frame_placement(m, dd, m.frame_id(f == 0 ? "l_sole" : "r_sole")).p.head<2>();
+      if (info.contact[fi] != fw::ContactMode::flat) {
+        anchored[fi] = false;
+        continue;
       }
+      knee_sum += s.q[7 + m.joint_index(f == 0 ? "l_leg_kny" : "r_leg_kny")];
+      ++knee_count;
+      if (!anchored[fi]) {
+        anchor[fi] = p;
+        anchored[fi] = true;
+      }
+      out.max_stance_slip = std::max(out.max_stance_slip, (p - anchor[fi]).norm());
     }
-    if (wbc.info().touchdown) {
+    if (info.touchdown) {
       const fd::Step& st = plan.steps[out.steps_landed];
-      fd::Data dd(m);
-      fd::forward_kinematics(m, dd, s.q);
       const Eigen::Vector3d p =
           fd::frame_placement(m, dd, m.frame_id(st.side == fd::Side::left ? "l_sole" : "r_sole")).p;
       out.max_foothold_error =
           std::max(out.max_foothold_error, (p.head<2>() - st.position.head<2>()).norm());
       ++out.steps_landed;
     }
-    out.final_icp_error = (wbc.info().icp - ir.dcm).norm();
+    const double icp_error = (info.icp - ir.dcm).norm();
+    out.final_icp_error = icp_error;
+    if (s.time <= plan.duration()) {
+      icp_sq += icp_error * icp_error;
+      ++icp_count;
+      out.max_icp_error = std::max(out.max_icp_error, icp_error);
+    }
     if (sim.step(tau, dt) != fs::RigidSimStatus::running) {
       out.fell = true;
       out.fall_time = sim.time();
@@ -231,7 +268,17 @@ WalkResult walk(const fd::Model& m, fd::FootstepPlan plan, bool straight_legs) {
     out.min_base_height = std::min(out.min_base_height, sim.q()[2] / q0[2]);
   }
   out.mean_stance_knee = knee_count > 0 ? knee_sum / static_cast<double>(knee_count) : 0.0;
+  out.toe_off_fraction =
+      ds_ticks > 0 ? static_cast<double>(ds_toe_ticks) / static_cast<double>(ds_ticks) : 0.0;
+  out.rms_icp_error = icp_count > 0 ? std::sqrt(icp_sq / static_cast<double>(icp_count)) : 0.0;
   return out;
+}
+
+WalkResult walk(const fd::Model& m, const fd::FootstepPlan& plan, bool straight_legs) {
+  WalkSetup setup;
+  setup.plan = plan;
+  setup.controller.straight_legs = straight_legs;
+  return walk(m, setup);
 }
 
 class WbcSimTest : public ::testing::Test {
@@ -332,3 +379,46 @@ TEST_F(WbcSimTest, WalksWithStraightLegs) {
 }
 
 }  // namespace
+
+// Issue 18's walk: ten 0.4 m steps at a 0.8 s step time (0.6 s swing, 0.2 s transfer; the
+// dissertation's Atlas walked steps of about this length at 0.6-0.8 s per step).
+fd::FootstepPlan long_fast_steps() {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.6;
+  timing.transfer_time = 0.2;
+  timing.final_transfer_time = 0.6;
+  return fd::straight_walking(10, 0.4, 0.178, timing);
+}
+
+// The walking criteria shared by the scenarios: no fall (base above 80% of its standing
+// height), every step landed within 3 cm of its plan, no flat stance foot slipping 2 cm.
+void expect_walked(const WalkResult& r, std::size_t steps) {
+  EXPECT_FALSE(r.fell) << "fell at " << r.fall_time;
+  EXPECT_EQ(r.steps_landed, steps);
+  EXPECT_LT(r.max_foothold_error, 0.03);
+  EXPECT_GT(r.min_base_height, 0.8);
+  EXPECT_LT(r.max_stance_slip, 0.02);
+  EXPECT_EQ(r.failed_ticks, 0);
+}
+
+TEST_F(WbcSimTest, WalksLongFastStepsWithBentLegs) {
+  const fd::FootstepPlan plan = long_fast_steps();
+  const WalkResult r = walk(*model_, plan, false);
+  std::cout << "long steps, bent: " << r << "\n";
+  expect_walked(r, plan.steps.size());
+}
+
+// Straight legs (5.8, the privileged configuration 5.9-5.10 and the Figure 5.5 leg states)
+// against the bent-leg run of the same plan: the knees at most half as bent, toe-off (5.5)
+// emerging in at least half of the double support, the ICP tracked no worse than 20% beyond
+// the bent run.
+TEST_F(WbcSimTest, WalksLongFastStepsWithStraightLegsAndToeOff) {
+  const fd::FootstepPlan plan = long_fast_steps();
+  const WalkResult r = walk(*model_, plan, true);
+  const WalkResult bent = walk(*model_, plan, false);
+  std::cout << "long steps, straight: " << r << "\nlong steps, bent: " << bent << "\n";
+  expect_walked(r, plan.steps.size());
+  EXPECT_LE(r.mean_stance_knee, 0.5 * bent.mean_stance_knee);
+  EXPECT_GE(r.toe_off_fraction, 0.5);
+  EXPECT_LE(r.rms_icp_error, 1.2 * bent.rms_icp_error);
+}

@@ -24,7 +24,7 @@ struct LegStateSettings {
   /// Straight -> Collapsed once the other leg's swing is past this fraction.
   double collapse_fraction = 0.6;
   double extend_fraction = 0.5;  ///< Bent -> Extend past this fraction of the own swing
-  double knee_straight = 0.15;   ///< privileged knee angle when straight [rad]
+  double knee_straight = 0.08;   ///< privileged knee angle when straight [rad]
   double knee_collapsed = 0.45;  ///< [rad]
   double knee_bent = 1.1;        ///< [rad]
   double knee_extend = 0.2;      ///< [rad]

@@ -21,8 +21,11 @@ namespace fmpc::wbc {
 struct ToeOffSettings {
   double icp_foothold_distance = 0.25;  ///< criterion 2 [m]
   double cop_toe_distance = 0.06;       ///< criterion 3 [m]
-  double cmp_polygon_distance = 0.03;   ///< criterion 4 [m]
-  double knee_max = 0.6;                ///< criterion 5: trailing knee angle at most [rad]
+  /// Criterion 4 [m]. 6 cm: on 0.4 m steps the feedback CMP of a trailing foot that is about
+  /// to roll sits a few cm behind the toe polygon; 3 cm delayed toe-off by ~0.1 s and the
+  /// leading knee collapsed meanwhile (docs/wbc.md).
+  double cmp_polygon_distance = 0.06;
+  double knee_max = 0.6;  ///< criterion 5: trailing knee angle at most [rad]
 };
 
 struct ToeOffInput {
