@@ -7,13 +7,17 @@
 #include <array>
 #include <cmath>
 #include <iostream>
+#include <memory>
 
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/dynamics/rigid_body.hpp"
+#include "fmpc/dynamics/robot.hpp"
+#include "fmpc/dynamics/walking_controller.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
 #include "fmpc/sim/rigid_sim.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
+#include "fmpc/wbc/icp_controller.hpp"
 #include "fmpc/wbc/whole_body_controller.hpp"
 #include "wbc/wbc_test_util.hpp"
 
@@ -117,6 +121,13 @@ struct WalkResult {
   double rms_icp_error = 0.0;  ///< RMS of ‖ξ − ξ_r‖ over the walk
   double max_icp_error = 0.0;
   int clamped_ticks = 0;
+  /// Largest change of a commanded touchdown target within one swing (step adjustment) [m].
+  double max_retarget = 0.0;
+  /// Largest jump of the swing reference (position, velocity) across one tick's re-plan.
+  double max_swing_position_jump = 0.0;
+  double max_swing_velocity_jump = 0.0;
+  /// Largest distance of an achieved foothold from its nominal (unadjusted) step [m].
+  double max_step_adjustment = 0.0;
 };
 
 std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
@@ -125,7 +136,9 @@ std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
      << ", failed " << r.failed_ticks << ", clamped " << r.clamped_ticks << ", max stance slip "
      << r.max_stance_slip << ", mean stance knee " << r.mean_stance_knee << ", toe-off fraction "
      << r.toe_off_fraction << ", ICP error rms " << r.rms_icp_error << " max " << r.max_icp_error
-     << " final " << r.final_icp_error;
+     << " final " << r.final_icp_error << ", max retarget " << r.max_retarget << ", swing jump "
+     << r.max_swing_position_jump << " m " << r.max_swing_velocity_jump
+     << " m/s, max step adjustment " << r.max_step_adjustment;
   return os;
 }
 
@@ -134,8 +147,12 @@ struct WalkSetup {
   fd::FootstepPlan plan;
   fs::ContactTerrain terrain = fs::ContactTerrain::flat(0.0);
   fw::WholeBodyControllerSettings controller;
-  double icp_gain = 1.5;  ///< k/ω of the ICP feedback
+  double icp_gain = 1.5;  ///< k/ω of the hand-written ICP feedback
   double settle = 1.0;    ///< simulated time after the plan's end [s]
+  std::vector<fs::WrenchPush> pushes;
+  /// The balance layer (footholds, CMP, swing commands) through the closed-loop interface;
+  /// without it the ICP planner's reference and the hand-written ICP feedback drive the WBC.
+  fd::WalkingController* balance = nullptr;
 };
 
 // Walks a footstep plan: the ICP planner's reference, the ICP feedback
@@ -155,10 +172,12 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   ss.fall_tilt = 1.0;
   fs::RigidSim sim(system, setup.terrain, ss);
   sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
+  for (const fs::WrenchPush& p : setup.pushes) sim.add_push(p);
 
   fd::Data d(m);
   fd::forward_kinematics(m, d, q0);
   const double com_height = fd::center_of_mass(m, d).z();
+  const int sole_frame[2] = {m.frame_id("l_sole"), m.frame_id("r_sole")};
   const double omega = std::sqrt(9.81 / com_height);
   fd::IcpPlannerSettings ps;
   ps.omega = omega;
@@ -182,6 +201,29 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   double icp_sq = 0.0;
   long icp_count = 0;
   fd::Data dd(m);
+  auto foot_pose = [&](int f) {
+    const fd::Transform X = fd::frame_placement(m, dd, sole_frame[f]);
+    fd::FootPose pose;
+    pose.position = X.p;
+    pose.yaw = std::atan2(X.R(1, 0), X.R(0, 0));
+    return pose;
+  };
+  fd::WalkingObservation obs;
+  if (setup.balance) {
+    fd::ControllerContext ctx;
+    ctx.robot = fd::atlas_like();
+    ctx.robot.com_height = com_height;
+    ctx.plan = plan;
+    ctx.control_dt = 0.001;
+    ctx.initial.com = fd::center_of_mass(m, d);
+    ctx.initial.dcm = ctx.initial.com;
+    ctx.initial.omega = omega;
+    setup.balance->reset(ctx);
+  }
+  double phase_start = 0.0;
+  bool was_swinging = false;
+  Eigen::Vector3d swing_target_start = Eigen::Vector3d::Zero();
+  fd::StepCommand last_step;
   const int ticks = static_cast<int>(std::lround((plan.duration() + setup.settle) / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
@@ -196,10 +238,36 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
     }
     const fd::IcpSample ir = planner.sample(s.time);
     const Eigen::Vector2d xi = t == 0 ? ir.dcm : wbc.info().icp;
+    fd::forward_kinematics(m, dd, s.q);
+    Eigen::Vector2d dcm_ref = ir.dcm;
     ref.cmp = xi - ir.dcm_velocity / omega + (k / omega) * (xi - ir.dcm);
     ref.desired_icp = ir.dcm;
     ref.step = fd::StepCommand{};
-    if (out.steps_landed < plan.steps.size()) {
+    if (setup.balance) {
+      // What the robot senses, in the closed-loop protocol's terms (the CoM from the previous
+      // tick's kinematics, as the ICP above).
+      const fw::WbcTickInfo& prev = wbc.info();
+      obs.time = s.time;
+      obs.com = t == 0 ? fd::center_of_mass(m, dd) : prev.com;
+      obs.com_velocity = t == 0 ? Eigen::Vector3d::Zero() : prev.com_velocity;
+      obs.dcm = obs.com + obs.com_velocity / omega;
+      obs.omega = omega;
+      obs.left_foot = foot_pose(0);
+      obs.right_foot = foot_pose(1);
+      obs.left_contact = prev.contact[0] != fw::ContactMode::none;
+      obs.right_contact = prev.contact[1] != fw::ContactMode::none;
+      obs.steps_completed = out.steps_landed;
+      obs.in_swing = !obs.left_contact || !obs.right_contact;
+      obs.swing_side = obs.left_contact ? fd::Side::right : fd::Side::left;
+      obs.phase_start_time = phase_start;
+      obs.cop = r.cop;
+      obs.cmp = r.cop;
+      const fd::WalkingCommand cmd = setup.balance->tick(obs);
+      ref.cmp = cmd.cmp;
+      ref.desired_icp = cmd.dcm_ref;
+      dcm_ref = cmd.dcm_ref;
+      ref.step = cmd.step;
+    } else if (out.steps_landed < plan.steps.size()) {
       const std::size_t i = out.steps_landed;
       for (const fd::Phase& ph : phases) {
         if (ph.kind == fd::PhaseKind::swing && ph.step_index == i) {
@@ -213,8 +281,30 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
         }
       }
     }
+    // The swing reference before this tick's re-plan, at this tick's time.
+    const bool had_swing = wbc.swing() != nullptr;
+    const fw::SwingSample before = had_swing ? wbc.swing()->sample(s.time) : fw::SwingSample{};
     const Eigen::VectorXd& tau = wbc.tick(s, ref);
     const fw::WbcTickInfo& info = wbc.info();
+    if (had_swing && wbc.swing()) {
+      const fw::SwingSample after = wbc.swing()->sample(s.time);
+      out.max_swing_position_jump =
+          std::max(out.max_swing_position_jump, (after.position - before.position).norm());
+      out.max_swing_velocity_jump =
+          std::max(out.max_swing_velocity_jump, (after.velocity - before.velocity).norm());
+    }
+    const bool swinging = wbc.swing() != nullptr;
+    if (swinging && !was_swinging) {
+      phase_start = s.time;
+      swing_target_start = ref.step.target.position;
+    }
+    if (!swinging && was_swinging) phase_start = s.time;
+    if (swinging && ref.step.active) {
+      out.max_retarget = std::max(out.max_retarget,
+                                  (ref.step.target.position - swing_target_start).head<2>().norm());
+      last_step = ref.step;
+    }
+    was_swinging = swinging;
     if (wbc.solution().status != fw::WbcStatus::solved) ++out.failed_ticks;
     if (wbc.solution().clamped_joints > 0) ++out.clamped_ticks;
     for (int f = 0; f < 2; ++f) {
@@ -228,7 +318,6 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
       ds_toe_ticks += info.contact[trailing] == fw::ContactMode::toe_off;
     }
     // Stance slip: a flat foot's sole origin against where it was when it became flat.
-    fd::forward_kinematics(m, dd, s.q);
     for (int f = 0; f < 2; ++f) {
       const std::size_t fi = static_cast<std::size_t>(f);
       const Eigen::Vector2d p =
@@ -246,14 +335,18 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
       out.max_stance_slip = std::max(out.max_stance_slip, (p - anchor[fi]).norm());
     }
     if (info.touchdown) {
+      // The achieved foothold against the planned one: the step's target as last commanded
+      // (the nominal step without a balance layer that adjusts it).
       const fd::Step& st = plan.steps[out.steps_landed];
-      const Eigen::Vector3d p =
-          fd::frame_placement(m, dd, m.frame_id(st.side == fd::Side::left ? "l_sole" : "r_sole")).p;
+      const Eigen::Vector3d p = foot_pose(st.side == fd::Side::left ? 0 : 1).position;
+      const Eigen::Vector3d planned = setup.balance ? last_step.target.position : st.position;
       out.max_foothold_error =
-          std::max(out.max_foothold_error, (p.head<2>() - st.position.head<2>()).norm());
+          std::max(out.max_foothold_error, (p.head<2>() - planned.head<2>()).norm());
+      out.max_step_adjustment =
+          std::max(out.max_step_adjustment, (p.head<2>() - st.position.head<2>()).norm());
       ++out.steps_landed;
     }
-    const double icp_error = (info.icp - ir.dcm).norm();
+    const double icp_error = (info.icp - dcm_ref).norm();
     out.final_icp_error = icp_error;
     if (s.time <= plan.duration()) {
       icp_sq += icp_error * icp_error;
@@ -421,4 +514,77 @@ TEST_F(WbcSimTest, WalksLongFastStepsWithStraightLegsAndToeOff) {
   EXPECT_LE(r.mean_stance_knee, 0.5 * bent.mean_stance_knee);
   EXPECT_GE(r.toe_off_fraction, 0.5);
   EXPECT_LE(r.rms_icp_error, 1.2 * bent.rms_icp_error);
+}
+
+// A balance layer whose touchdown target of one step moves mid-swing: the inner controller's
+// command with `offset` added to step `index`'s target from time `at` on.
+class MovedTargetController final : public fd::WalkingController {
+ public:
+  MovedTargetController(std::unique_ptr<fd::WalkingController> inner, std::size_t index, double at,
+                        const Eigen::Vector2d& offset)
+      : inner_(std::move(inner)), index_(index), at_(at), offset_(offset) {}
+  std::string name() const override { return "moved_target"; }
+  void reset(const fd::ControllerContext& context) override { inner_->reset(context); }
+  fd::WalkingCommand tick(const fd::WalkingObservation& observation) override {
+    fd::WalkingCommand cmd = inner_->tick(observation);
+    if (cmd.step.active && cmd.step.index == index_ && observation.time >= at_)
+      cmd.step.target.position.head<2>() += offset_;
+    return cmd;
+  }
+
+ private:
+  std::unique_ptr<fd::WalkingController> inner_;
+  std::size_t index_;
+  double at_;
+  Eigen::Vector2d offset_;
+};
+
+// Six 0.2 m steps at 0.6 s swing and 0.2 s transfer, for the re-targeting scenarios (the third
+// step, left, swings over [1.8, 2.4] s).
+fd::FootstepPlan six_steps() {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.6;
+  timing.transfer_time = 0.2;
+  timing.final_transfer_time = 0.6;
+  return fd::straight_walking(6, 0.2, 0.178, timing);
+}
+
+// A touchdown target that moves 8 cm outward halfway through the swing (the chapter 3 ICP
+// controller, without its own step adjustment, drives the WBC; it replans its reference from
+// the achieved foothold): the swing re-plans from its current reference state, so the
+// reference has no jump, and the foot lands at the new target.
+TEST_F(WbcSimTest, SwingFollowsATargetMovedMidSwing) {
+  fw::IcpControllerOptions o;
+  MovedTargetController balance(fw::make_icp_controller(o), 2, 2.1, Eigen::Vector2d(0.0, 0.08));
+  WalkSetup setup;
+  setup.plan = six_steps();
+  setup.controller.straight_legs = true;
+  setup.balance = &balance;
+  const WalkResult r = walk(*model_, setup);
+  std::cout << "moved target: " << r << "\n";
+  expect_walked(r, setup.plan.steps.size());
+  EXPECT_NEAR(r.max_retarget, 0.08, 1e-9);
+  EXPECT_GT(r.max_step_adjustment, 0.06);  // the foot went to the moved target
+  EXPECT_LT(r.max_swing_position_jump, 1e-4);
+  EXPECT_LT(r.max_swing_velocity_jump, 1e-3);
+}
+
+// A 300 N lateral push for 0.1 s in the middle of a swing, toward the swing foot: the ICP
+// feedback QP's step adjustment (3.14-3.29, simple model) moves the touchdown target during
+// the swing and the WBC follows it; the robot recovers and walks on.
+TEST_F(WbcSimTest, RecoversAMidSwingLateralPushByStepping) {
+  fw::IcpControllerOptions o;
+  o.step_adjustment = fw::StepAdjustmentMode::simple;
+  const std::unique_ptr<fd::WalkingController> balance = fw::make_icp_controller(o);
+  WalkSetup setup;
+  setup.plan = six_steps();
+  setup.controller.straight_legs = true;
+  setup.balance = balance.get();
+  setup.pushes.push_back(fs::WrenchPush::force_push(2.0, 0.1, 300.0, Eigen::Vector3d::UnitY()));
+  const WalkResult r = walk(*model_, setup);
+  std::cout << "mid-swing push: " << r << "\n";
+  expect_walked(r, setup.plan.steps.size());
+  EXPECT_GT(r.max_step_adjustment, 0.05);  // recovered by stepping out
+  EXPECT_LT(r.max_swing_position_jump, 1e-4);
+  EXPECT_LT(r.max_swing_velocity_jump, 1e-3);
 }

@@ -77,10 +77,10 @@ void SwingTrajectory::fit_base(const Eigen::Vector3d& p, const Eigen::Vector3d& 
 }
 
 void SwingTrajectory::retarget(const dynamics::FootPose& end, double time) {
-  if (time >= t1_ - 1e-3) {  // too late to re-plan smoothly: keep the descent
-    end_ = end;
-    return;
-  }
+  // Too late to re-plan smoothly: the foot is in its final descent (5.4.2), whose position
+  // follows end_; moving end_ now would make the reference jump, so the descent keeps its
+  // touchdown point.
+  if (time >= t1_ - 1e-3) return;
   const SwingSample s = base_sample(time);
   end_ = end;
   fit_base(s.position, s.velocity, s.acceleration, s.yaw, s.yaw_rate, s.yaw_acceleration,

@@ -41,7 +41,8 @@ class SwingTrajectory {
   SwingTrajectory(const dynamics::FootPose& start, const dynamics::FootPose& end, double t0,
                   double t1, const SwingSettings& settings = {});
   /// Moves the end pose (a re-planned touchdown) keeping the timing; the path from now on is
-  /// re-planned from the current reference state so that it stays continuous.
+  /// re-planned from the current reference state so that it stays continuous. From 1 ms before
+  /// the expected touchdown on, the target is kept (the final descent is not moved sideways).
   void retarget(const dynamics::FootPose& end, double time);
   /// Sample at t: clamped to the start before t0; after t1 the foot keeps descending at the
   /// touchdown velocity (5.4.2).

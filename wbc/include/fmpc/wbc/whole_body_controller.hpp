@@ -103,6 +103,8 @@ class WholeBodyController {
 
   const WbcSolution& solution() const { return qp_.solution(); }
   const WbcTickInfo& info() const { return info_; }
+  /// The swing foot's reference trajectory of the current swing (nullptr in double support).
+  const SwingTrajectory* swing() const { return swing_ ? &*swing_ : nullptr; }
   WholeBodyQp& qp() { return qp_; }
   const WholeBodyControllerSettings& settings() const { return settings_; }
   /// Builds (q, v) in the model's conventions from world-frame base readings.
