@@ -8,6 +8,9 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <numbers>
+
+#include <Eigen/Geometry>
 
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/icp_planner.hpp"
@@ -128,6 +131,10 @@ struct WalkResult {
   double max_swing_velocity_jump = 0.0;
   /// Largest distance of an achieved foothold from its nominal (unadjusted) step [m].
   double max_step_adjustment = 0.0;
+  double max_foothold_yaw_error = 0.0;  ///< |achieved − planned| foot yaw at touchdown [rad]
+  double final_base_yaw = 0.0;          ///< pelvis yaw at the end [rad]
+  /// Largest height error of an achieved foothold against its planned one [m].
+  double max_foothold_height_error = 0.0;
 };
 
 std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
@@ -138,7 +145,9 @@ std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
      << r.toe_off_fraction << ", ICP error rms " << r.rms_icp_error << " max " << r.max_icp_error
      << " final " << r.final_icp_error << ", max retarget " << r.max_retarget << ", swing jump "
      << r.max_swing_position_jump << " m " << r.max_swing_velocity_jump
-     << " m/s, max step adjustment " << r.max_step_adjustment;
+     << " m/s, max step adjustment " << r.max_step_adjustment << ", max foothold yaw error "
+     << r.max_foothold_yaw_error << ", max foothold height error " << r.max_foothold_height_error
+     << ", final base yaw " << r.final_base_yaw;
   return os;
 }
 
@@ -344,6 +353,12 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
           std::max(out.max_foothold_error, (p.head<2>() - planned.head<2>()).norm());
       out.max_step_adjustment =
           std::max(out.max_step_adjustment, (p.head<2>() - st.position.head<2>()).norm());
+      out.max_foothold_height_error =
+          std::max(out.max_foothold_height_error, std::abs(p.z() - planned.z()));
+      const double yaw = foot_pose(st.side == fd::Side::left ? 0 : 1).yaw;
+      out.max_foothold_yaw_error =
+          std::max(out.max_foothold_yaw_error,
+                   std::abs(std::remainder(yaw - st.yaw, 2.0 * std::numbers::pi)));
       ++out.steps_landed;
     }
     const double icp_error = (info.icp - dcm_ref).norm();
@@ -359,6 +374,11 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
       break;
     }
     out.min_base_height = std::min(out.min_base_height, sim.q()[2] / q0[2]);
+  }
+  {
+    const Eigen::Quaterniond o(sim.q()[3], sim.q()[4], sim.q()[5], sim.q()[6]);
+    const Eigen::Matrix3d R = o.toRotationMatrix();
+    out.final_base_yaw = std::atan2(R(1, 0), R(0, 0));
   }
   out.mean_stance_knee = knee_count > 0 ? knee_sum / static_cast<double>(knee_count) : 0.0;
   out.toe_off_fraction =
@@ -587,4 +607,37 @@ TEST_F(WbcSimTest, RecoversAMidSwingLateralPushByStepping) {
   EXPECT_GT(r.max_step_adjustment, 0.05);  // recovered by stepping out
   EXPECT_LT(r.max_swing_position_jump, 1e-4);
   EXPECT_LT(r.max_swing_velocity_jump, 1e-3);
+}
+
+// Turning 90 degrees in place over six steps (each foot turns 30 degrees per step; 0.6 s swing,
+// 0.3 s transfer), straight legs, the pelvis yaw following the feet.
+TEST_F(WbcSimTest, TurnsNinetyDegreesInPlaceOverSixSteps) {
+  fd::GaitTiming timing;
+  timing.swing_time = 0.6;
+  timing.transfer_time = 0.3;
+  timing.final_transfer_time = 0.6;
+  WalkSetup setup;
+  // The feet turn in pairs about the stance midpoint, the left (inner to a left turn) first:
+  // both at 30, then 60, then 90 degrees, so the robot ends squared up at 90 degrees.
+  setup.plan = fd::standing_stance(0.178);
+  for (int k = 0; k < 6; ++k) {
+    const double yaw = (k / 2 + 1) * std::numbers::pi / 6.0;
+    const fd::Side side = k % 2 == 0 ? fd::Side::left : fd::Side::right;
+    const double y = side == fd::Side::left ? 0.089 : -0.089;
+    fd::Step st;
+    st.side = side;
+    st.position = Eigen::Vector3d(-std::sin(yaw) * y, std::cos(yaw) * y, 0.0);
+    st.yaw = yaw;
+    st.swing_time = timing.swing_time;
+    st.transfer_time = timing.transfer_time;
+    setup.plan.steps.push_back(st);
+  }
+  setup.plan.final_transfer_time = timing.final_transfer_time;
+  setup.controller.straight_legs = true;
+  setup.controller.pelvis_yaw_from_feet = true;
+  const WalkResult r = walk(*model_, setup);
+  std::cout << "turn: " << r << "\n";
+  expect_walked(r, setup.plan.steps.size());
+  EXPECT_LT(r.max_foothold_yaw_error, 0.05);
+  EXPECT_NEAR(r.final_base_yaw, 0.5 * std::numbers::pi, 0.05);
 }

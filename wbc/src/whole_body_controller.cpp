@@ -268,10 +268,24 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
     }
   }
   const double t_late = swing_ ? s.time - swing_->end_time() : 0.0;
+  double pelvis_yaw = ref.pelvis_yaw;
+  if (settings_.pelvis_yaw_from_feet) {
+    // The mean heading (of unit vectors, so that it is right across ±π) of the two feet, the
+    // swing foot's taken from its reference so that the pelvis turns with the swing.
+    Eigen::Vector2d heading = Eigen::Vector2d::Zero();
+    for (Side side : kSides) {
+      const double yaw =
+          swing_ && swing_side_ == side
+              ? swing_->sample(s.time).yaw
+              : yaw_of(dynamics::frame_placement(model_, d, qp_.foot(side).sole_frame).R);
+      heading += Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+    }
+    pelvis_yaw = std::atan2(heading.y(), heading.x());
+  }
   add_orientation_task(
-      pelvis_frame_, ref.pelvis_yaw, settings_.pelvis,
+      pelvis_frame_, pelvis_yaw, settings_.pelvis,
       settings_.pelvis_weight * late_pelvis_weight_factor(t_late, settings_.swing));
-  add_orientation_task(chest_frame_, ref.pelvis_yaw, settings_.chest, settings_.chest_weight);
+  add_orientation_task(chest_frame_, pelvis_yaw, settings_.chest, settings_.chest_weight);
   // Posture of the arms and neck toward the nominal configuration.
   for (int j = 0; j < model_.njoints(); ++j) {
     const std::string& name = model_.joint_names[static_cast<std::size_t>(j + 1)];

@@ -37,6 +37,9 @@ struct WholeBodyControllerSettings {
   /// Straight legs (5.8 + the privileged configuration, vertical momentum free) or bent legs
   /// (5.7 with a CoM height PD and no privileged term).
   bool straight_legs = false;
+  /// Pelvis and chest yaw from the feet (the mean heading of the stance foot and the swing
+  /// foot's reference, or of both feet in double support) instead of WbcReference::pelvis_yaw.
+  bool pelvis_yaw_from_feet = false;
 
   double momentum_weight = 10.0;          ///< CoM acceleration rows (x, y; z when bent)
   double angular_momentum_weight = 0.05;  ///< k̇ damping (0 leaves it free as 5.7 does)
