@@ -66,6 +66,49 @@ TEST(SwingTrajectory, RetargetIsContinuousAndReachesTheNewFoothold) {
   EXPECT_LT((traj.sample(0.6).position - Eigen::Vector3d(0.5, 0.1, 0.02)).norm(), 1e-12);
 }
 
+// A step up: with lift_fraction the foot rises in place for that share of the swing, then
+// moves horizontally; position, velocity and acceleration stay continuous at the switch and
+// across a re-target before or after it, and the end conditions are those of the plain swing.
+TEST(SwingTrajectory, LiftFractionHoldsTheFootHorizontallyFirst) {
+  fw::SwingSettings s;
+  s.height = 0.18;
+  s.lift_fraction = 0.3;
+  fw::SwingTrajectory traj(pose(0, 0.1, 0, 0), pose(0.36, 0.1, 0.2, 0.2), 1.0, 1.8, s);
+  const double t_xy = 1.0 + 0.3 * 0.8;
+  for (double t = 1.0; t <= t_xy; t += 0.02) {
+    const fw::SwingSample a = traj.sample(t);
+    EXPECT_LT((a.position.head<2>() - Eigen::Vector2d(0, 0.1)).norm(), 1e-12) << t;
+    EXPECT_LT(a.velocity.head<2>().norm(), 1e-12) << t;
+    EXPECT_NEAR(a.yaw, 0.0, 1e-12);
+  }
+  EXPECT_GT(traj.sample(t_xy).position.z(), 0.05);  // it has risen meanwhile
+  auto expect_derivatives = [](const fw::SwingTrajectory& tr, double t0, double t1) {
+    for (double t = t0; t < t1; t += 0.01) {
+      const double h = 1e-5;
+      const fw::SwingSample p = tr.sample(t + h), m = tr.sample(t - h), c = tr.sample(t);
+      EXPECT_LT(((p.position - m.position) / (2 * h) - c.velocity).norm(), 1e-6) << t;
+      EXPECT_LT(((p.velocity - m.velocity) / (2 * h) - c.acceleration).norm(), 1e-3) << t;
+    }
+  };
+  expect_derivatives(traj, 1.01, 1.79);
+  const fw::SwingSample end = traj.sample(1.8);
+  EXPECT_LT((end.position - Eigen::Vector3d(0.36, 0.1, 0.2)).norm(), 1e-12);
+  EXPECT_LT((end.velocity - Eigen::Vector3d(0, 0, -s.touchdown_velocity)).norm(), 1e-12);
+  EXPECT_NEAR(end.yaw, 0.2, 1e-12);
+  // Re-targets before and after the horizontal motion starts.
+  for (const double at : {1.1, 1.5}) {
+    fw::SwingTrajectory moved = traj;
+    const fw::SwingSample before = moved.sample(at);
+    moved.retarget(pose(0.4, 0.15, 0.2, 0.2), at);
+    const fw::SwingSample after = moved.sample(at);
+    EXPECT_LT((after.position - before.position).norm(), 1e-12);
+    EXPECT_LT((after.velocity - before.velocity).norm(), 1e-10);
+    EXPECT_LT((after.acceleration - before.acceleration).norm(), 1e-8);
+    EXPECT_LT((moved.sample(1.8).position - Eigen::Vector3d(0.4, 0.15, 0.2)).norm(), 1e-12);
+    expect_derivatives(moved, at + 0.01, 1.79);
+  }
+}
+
 TEST(LiftOffScaling, AlphaRisesFromItsStartToOne) {
   fw::SwingSettings s;
   s.alpha_start = 0.1;

@@ -17,6 +17,7 @@
 #include "fmpc/dynamics/rigid_body.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_controller.hpp"
+#include "fmpc/reachability/terrain.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
 #include "fmpc/sim/rigid_sim.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
@@ -135,6 +136,9 @@ struct WalkResult {
   double final_base_yaw = 0.0;          ///< pelvis yaw at the end [rad]
   /// Largest height error of an achieved foothold against its planned one [m].
   double max_foothold_height_error = 0.0;
+  /// Largest force on the swing foot between 5% and 85% of its swing (it hit the terrain) [N].
+  double max_swing_force = 0.0;
+  double final_com_rise = 0.0;  ///< CoM height at the end minus at the start [m]
 };
 
 std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
@@ -147,7 +151,8 @@ std::ostream& operator<<(std::ostream& os, const WalkResult& r) {
      << r.max_swing_position_jump << " m " << r.max_swing_velocity_jump
      << " m/s, max step adjustment " << r.max_step_adjustment << ", max foothold yaw error "
      << r.max_foothold_yaw_error << ", max foothold height error " << r.max_foothold_height_error
-     << ", final base yaw " << r.final_base_yaw;
+     << ", final base yaw " << r.final_base_yaw << ", max swing force " << r.max_swing_force
+     << ", CoM rise " << r.final_com_rise;
   return os;
 }
 
@@ -187,6 +192,7 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   fd::forward_kinematics(m, d, q0);
   const double com_height = fd::center_of_mass(m, d).z();
   const int sole_frame[2] = {m.frame_id("l_sole"), m.frame_id("r_sole")};
+  const int toe_frame[2] = {m.frame_id("l_toe"), m.frame_id("r_toe")};
   const double omega = std::sqrt(9.81 / com_height);
   fd::IcpPlannerSettings ps;
   ps.omega = omega;
@@ -248,6 +254,18 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
     const fd::IcpSample ir = planner.sample(s.time);
     const Eigen::Vector2d xi = t == 0 ? ir.dcm : wbc.info().icp;
     fd::forward_kinematics(m, dd, s.q);
+    // The CoM height plan of the bent-leg mode follows the flat feet (stairs).
+    {
+      double z = 0.0;
+      int n = 0;
+      for (int f = 0; f < 2; ++f) {
+        if (t > 0 && wbc.info().contact[static_cast<std::size_t>(f)] != fw::ContactMode::flat)
+          continue;
+        z += foot_pose(f).position.z();
+        ++n;
+      }
+      ref.com_height = com_height + z / std::max(n, 1);
+    }
     Eigen::Vector2d dcm_ref = ir.dcm;
     ref.cmp = xi - ir.dcm_velocity / omega + (k / omega) * (xi - ir.dcm);
     ref.desired_icp = ir.dcm;
@@ -303,6 +321,14 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
           std::max(out.max_swing_velocity_jump, (after.velocity - before.velocity).norm());
     }
     const bool swinging = wbc.swing() != nullptr;
+    if (swinging) {
+      const double frac = wbc.swing()->fraction(s.time);
+      const int f = info.contact[0] == fw::ContactMode::none ? 0 : 1;
+      if (frac > 0.05 && frac < 0.85) {
+        out.max_swing_force =
+            std::max(out.max_swing_force, r.group_wrench[static_cast<std::size_t>(f)].force.norm());
+      }
+    }
     if (swinging && !was_swinging) {
       phase_start = s.time;
       swing_target_start = ref.step.target.position;
@@ -373,7 +399,22 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
       out.fall_time = sim.time();
       break;
     }
-    out.min_base_height = std::min(out.min_base_height, sim.q()[2] / q0[2]);
+    // Base height above the mean ground height under the feet in contact (a flat foot's sole
+    // origin, a toe-off foot's toe line), against the standing height.
+    double support_z = 0.0;
+    int in_contact = 0;
+    for (int f = 0; f < 2; ++f) {
+      const fw::ContactMode mode = info.contact[static_cast<std::size_t>(f)];
+      if (mode == fw::ContactMode::none) continue;
+      support_z += mode == fw::ContactMode::flat ? foot_pose(f).position.z()
+                                                 : fd::frame_placement(m, dd, toe_frame[f]).p.z();
+      ++in_contact;
+    }
+    if (in_contact > 0) {
+      out.min_base_height =
+          std::min(out.min_base_height, (sim.q()[2] - support_z / in_contact) / q0[2]);
+    }
+    out.final_com_rise = info.com.z() - com_height;
   }
   {
     const Eigen::Quaterniond o(sim.q()[3], sim.q()[4], sim.q()[5], sim.q()[6]);
@@ -640,4 +681,44 @@ TEST_F(WbcSimTest, TurnsNinetyDegreesInPlaceOverSixSteps) {
   expect_walked(r, setup.plan.steps.size());
   EXPECT_LT(r.max_foothold_yaw_error, 0.05);
   EXPECT_NEAR(r.final_base_yaw, 0.5 * std::numbers::pi, 0.05);
+}
+
+// Up five 0.19685 m stairs (Figure 5.12) with straight legs, one stair per step pair (the
+// leading foot up, the trailing one joining it), 0.8 s swing and 0.4 s transfer. Treads of
+// 0.36 m, each foothold 2 cm behind the tread's middle, so that the toe has room to the next
+// riser after the toe-off has rolled the ankle forward. The step-up swing lifts before it
+// moves horizontally (the swing foot must not touch the terrain in flight), the CoM height
+// follows the stairs through the privileged knees, and the trailing foot's toe-off may start
+// wherever its CoP is (criterion 3 of 5.5.1 off: the trailing foot below carries little load).
+TEST_F(WbcSimTest, ClimbsFiveStairs) {
+  constexpr double kTread = 0.36;
+  constexpr int kStairs = 5;
+  fmpc::reachability::StairsSpec spec;
+  spec.tread = kTread;
+  spec.steps_up = kStairs;
+  spec.steps_down = 0;
+  spec.x_start = 0.0425 + 0.5 * kTread;  // the first foothold's sole centre mid-tread
+  WalkSetup setup;
+  setup.terrain = fs::ContactTerrain::stairs(spec);
+  setup.plan = fd::standing_stance(0.178);
+  for (int k = 1; k <= kStairs; ++k) {
+    for (const fd::Side side : {fd::Side::left, fd::Side::right}) {
+      fd::Step st;
+      st.side = side;
+      st.position = Eigen::Vector3d(k * kTread - 0.02, side == fd::Side::left ? 0.089 : -0.089,
+                                    k * spec.rise);
+      st.swing_time = 0.8;
+      st.transfer_time = 0.4;
+      setup.plan.steps.push_back(st);
+    }
+  }
+  setup.plan.final_transfer_time = 0.6;
+  setup.controller.straight_legs = true;
+  setup.controller.toe_off.cop_toe_distance = 1.0;
+  const WalkResult r = walk(*model_, setup);
+  std::cout << "stairs: " << r << "\n";
+  expect_walked(r, setup.plan.steps.size());
+  EXPECT_LT(r.max_foothold_height_error, 0.01);
+  EXPECT_LT(r.max_swing_force, 1.0);  // no swing foot touched a riser or an edge
+  EXPECT_NEAR(r.final_com_rise, kStairs * spec.rise, 0.03);
 }

@@ -49,10 +49,20 @@ void SwingTrajectory::Quintic::eval(double u, double T, double& p, double& v, do
 
 SwingTrajectory::SwingTrajectory(const dynamics::FootPose& start, const dynamics::FootPose& end,
                                  double t0, double t1, const SwingSettings& settings)
-    : settings_(settings), end_(end), t_start_(t0), t_fit_(t0), t1_(t1) {
+    : settings_(settings),
+      end_(end),
+      t_start_(t0),
+      t_fit_(t0),
+      t1_(t1),
+      t_xy_(t0 + settings.lift_fraction * (t1 - t0)),
+      t_fit_xy_(t_xy_) {
   if (!(t1 > t0)) {
     throw std::invalid_argument("SwingTrajectory: expected touchdown time > lift-off time, got " +
                                 std::to_string(t1) + " <= " + std::to_string(t0));
+  }
+  if (!(settings.lift_fraction >= 0.0 && settings.lift_fraction < 1.0)) {
+    throw std::invalid_argument("SwingSettings: lift_fraction: expected in [0, 1), got " +
+                                std::to_string(settings.lift_fraction));
   }
   if (!(settings.height >= 0.0) || !(settings.touchdown_velocity >= 0.0)) {
     throw std::invalid_argument(
@@ -67,13 +77,16 @@ void SwingTrajectory::fit_base(const Eigen::Vector3d& p, const Eigen::Vector3d& 
                                const Eigen::Vector3d& a, double yaw, double yaw_rate,
                                double yaw_acc, double t) {
   t_fit_ = t;
+  t_fit_xy_ = std::max(t, t_xy_);
   const double T = t1_ - t;
-  const double vz = -settings_.touchdown_velocity;
-  for (int k = 0; k < 3; ++k) {
-    base_[static_cast<std::size_t>(k)].fit(p[k], v[k], a[k], end_.position[k], k == 2 ? vz : 0.0,
-                                           0.0, T);
+  const double T_xy = t1_ - t_fit_xy_;
+  base_[2].fit(p.z(), v.z(), a.z(), end_.position.z(), -settings_.touchdown_velocity, 0.0, T);
+  // Before t_xy_ the horizontal state is the start at rest, so fitting from it over
+  // [t_fit_xy_, t1] is continuous.
+  for (int k = 0; k < 2; ++k) {
+    base_[static_cast<std::size_t>(k)].fit(p[k], v[k], a[k], end_.position[k], 0.0, 0.0, T_xy);
   }
-  base_[3].fit(yaw, yaw_rate, yaw_acc, end_.yaw, 0.0, 0.0, T);
+  base_[3].fit(yaw, yaw_rate, yaw_acc, end_.yaw, 0.0, 0.0, T_xy);
 }
 
 void SwingTrajectory::retarget(const dynamics::FootPose& end, double time) {
@@ -101,13 +114,21 @@ SwingSample SwingTrajectory::base_sample(double time) const {
     return s;
   }
   const double u = std::clamp((time - t_fit_) / T, 0.0, 1.0);
-  for (int k = 0; k < 3; ++k) {
-    base_[static_cast<std::size_t>(k)].eval(u, T, s.position[k], s.velocity[k], s.acceleration[k]);
+  base_[2].eval(u, T, s.position.z(), s.velocity.z(), s.acceleration.z());
+  const double T_xy = t1_ - t_fit_xy_;
+  const double u_xy = std::clamp((time - t_fit_xy_) / T_xy, 0.0, 1.0);
+  for (int k = 0; k < 2; ++k) {
+    base_[static_cast<std::size_t>(k)].eval(u_xy, T_xy, s.position[k], s.velocity[k],
+                                            s.acceleration[k]);
   }
-  base_[3].eval(u, T, s.yaw, s.yaw_rate, s.yaw_acceleration);
+  base_[3].eval(u_xy, T_xy, s.yaw, s.yaw_rate, s.yaw_acceleration);
   if (time < t_fit_) {  // before lift-off: at rest at the start
-    s.velocity.setZero();
-    s.acceleration.setZero();
+    s.velocity.z() = 0.0;
+    s.acceleration.z() = 0.0;
+  }
+  if (time < t_fit_xy_) {  // before the horizontal motion starts: at rest horizontally
+    s.velocity.head<2>().setZero();
+    s.acceleration.head<2>().setZero();
     s.yaw_rate = 0.0;
     s.yaw_acceleration = 0.0;
   }

@@ -1,5 +1,6 @@
 #include "fmpc/wbc/whole_body_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -166,6 +167,13 @@ void WholeBodyController::update_contacts(const WbcSensed& s, const WbcReference
     start.yaw = yaw_of(X.R);
     SwingSettings ss = settings_.swing;
     if (ref.swing_height >= 0.0) ss.height = ref.swing_height;
+    const double rise = ref.step.target.position.z() - start.position.z();
+    if (rise > settings_.step_up_rise) {
+      // The bump rides on the straight line between the ends, so its apex at mid-swing is
+      // rise / 2 + height above the start.
+      ss.height = std::max(ss.height, 0.5 * rise + settings_.step_up_clearance);
+      ss.lift_fraction = std::max(ss.lift_fraction, settings_.step_up_lift_fraction);
+    }
     const double t1 = std::max(ref.step.touchdown_time, s.time + 0.05);
     swing_.emplace(start, ref.step.target, s.time, t1, ss);
     swing_index_ = ref.step.index;

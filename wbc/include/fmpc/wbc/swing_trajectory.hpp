@@ -24,6 +24,10 @@ struct SwingSettings {
   double swing_weight_rate = 10.0;  ///< [1/s]
   double pelvis_weight_rate = 5.0;  ///< [1/s]
   double pelvis_weight_floor = 0.1;
+  /// Share of the swing spent lifting before the foot moves horizontally (x, y and yaw start
+  /// at t0 + lift_fraction (t1 − t0)); 0 moves all axes together. A step up a stair uses it so
+  /// that the toe rises above the riser before it moves toward it.
+  double lift_fraction = 0.0;
 };
 
 /// Position, velocity and acceleration of the swing foot's sole origin and its yaw.
@@ -69,6 +73,8 @@ class SwingTrajectory {
   double t_start_ = 0.0;         ///< lift-off (the bump's start)
   double t_fit_ = 0.0;           ///< start of the current base fit (lift-off or the last retarget)
   double t1_ = 1.0;              ///< expected touchdown
+  double t_xy_ = 0.0;            ///< start of the horizontal motion (lift_fraction)
+  double t_fit_xy_ = 0.0;        ///< start of the current fit of x, y and yaw
   std::array<Quintic, 4> base_;  // x, y, z, yaw
 };
 

@@ -40,6 +40,12 @@ struct WholeBodyControllerSettings {
   /// Pelvis and chest yaw from the feet (the mean heading of the stance foot and the swing
   /// foot's reference, or of both feet in double support) instead of WbcReference::pelvis_yaw.
   bool pelvis_yaw_from_feet = false;
+  /// A swing whose target is more than step_up_rise above its start is a step up (a stair):
+  /// the foot lifts for step_up_lift_fraction of the swing before it moves horizontally, and
+  /// the apex is step_up_clearance above the target (swing height = rise / 2 + clearance).
+  double step_up_rise = 0.05;
+  double step_up_clearance = 0.08;
+  double step_up_lift_fraction = 0.3;
 
   double momentum_weight = 10.0;          ///< CoM acceleration rows (x, y; z when bent)
   double angular_momentum_weight = 0.05;  ///< k̇ damping (0 leaves it free as 5.7 does)
