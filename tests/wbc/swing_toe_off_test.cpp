@@ -109,6 +109,45 @@ TEST(SwingTrajectory, LiftFractionHoldsTheFootHorizontallyFirst) {
   }
 }
 
+// A step down: with drop_fraction the straight-line height stays at the start's until that
+// share of the swing (the foot rises by the bump only), then descends to the target; the path
+// stays smooth and ends as the plain one.
+TEST(SwingTrajectory, DropFractionDelaysTheDescent) {
+  fw::SwingSettings s;
+  s.height = 0.1;
+  s.drop_fraction = 0.5;
+  fw::SwingSettings plain_settings = s;
+  plain_settings.drop_fraction = 0.0;
+  fw::SwingSettings no_bump = s;
+  no_bump.height = 0.0;
+  const fd::FootPose a = pose(0, 0.1, 0.15, 0), b = pose(0.4, 0.1, 0.0, 0);
+  const fw::SwingTrajectory traj(a, b, 0.0, 0.8, s);
+  const fw::SwingTrajectory flat(a, b, 0.0, 0.8, no_bump);
+  const fw::SwingTrajectory plain(a, b, 0.0, 0.8, plain_settings);
+  for (double t = 0.0; t <= 0.4; t += 0.02) {
+    EXPECT_NEAR(flat.sample(t).position.z(), 0.15, 1e-12) << t;
+    EXPECT_NEAR(flat.sample(t).velocity.z(), 0.0, 1e-12) << t;
+    // Never lower than the plain swing while the edge is being left.
+    EXPECT_GE(traj.sample(t).position.z(), plain.sample(t).position.z() - 1e-12) << t;
+  }
+  for (double t = 0.01; t < 0.79; t += 0.01) {
+    const double h = 1e-5;
+    const fw::SwingSample p = traj.sample(t + h), m = traj.sample(t - h), c = traj.sample(t);
+    EXPECT_LT(((p.position - m.position) / (2 * h) - c.velocity).norm(), 1e-6) << t;
+    EXPECT_LT(((p.velocity - m.velocity) / (2 * h) - c.acceleration).norm(), 1e-3) << t;
+  }
+  const fw::SwingSample end = traj.sample(0.8);
+  EXPECT_LT((end.position - b.position).norm(), 1e-12);
+  EXPECT_LT((end.velocity - Eigen::Vector3d(0, 0, -s.touchdown_velocity)).norm(), 1e-12);
+  fw::SwingTrajectory moved = traj;
+  const fw::SwingSample before = moved.sample(0.5);
+  moved.retarget(pose(0.45, 0.12, 0.0, 0), 0.5);
+  const fw::SwingSample after = moved.sample(0.5);
+  EXPECT_LT((after.position - before.position).norm(), 1e-12);
+  EXPECT_LT((after.velocity - before.velocity).norm(), 1e-10);
+  EXPECT_LT((moved.sample(0.8).position - Eigen::Vector3d(0.45, 0.12, 0.0)).norm(), 1e-12);
+}
+
 TEST(LiftOffScaling, AlphaRisesFromItsStartToOne) {
   fw::SwingSettings s;
   s.alpha_start = 0.1;

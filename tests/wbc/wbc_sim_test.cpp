@@ -532,8 +532,6 @@ TEST_F(WbcSimTest, WalksWithStraightLegs) {
   EXPECT_LT(r.mean_stance_knee, 0.6 * bent.mean_stance_knee);
 }
 
-}  // namespace
-
 // Issue 18's walk: ten 0.4 m steps at a 0.8 s step time (0.6 s swing, 0.2 s transfer; the
 // dissertation's Atlas walked steps of about this length at 0.6-0.8 s per step).
 fd::FootstepPlan long_fast_steps() {
@@ -722,3 +720,41 @@ TEST_F(WbcSimTest, ClimbsFiveStairs) {
   EXPECT_LT(r.max_swing_force, 1.0);  // no swing foot touched a riser or an edge
   EXPECT_NEAR(r.final_com_rise, kStairs * spec.rise, 0.03);
 }
+
+// The cinder-block course of Figures 2.15-2.16 (tiers 0.4 m long: 0.075 m up, 0.075 m up,
+// 0.15 m up, then 0.075, 0.075 and 0.15 m down to the ground), one tier per step pair, 0.8 s
+// swing and 0.4 s transfer, straight legs. The footholds sit 3 cm behind the tier's middle on
+// the way up (room to the next riser) and 3 cm ahead of it on the way down (room behind the
+// heel to the edge left behind); a step down moves out over the edge before it descends.
+TEST_F(WbcSimTest, WalksOverCinderBlocks) {
+  fmpc::reachability::CinderBlockSpec spec;
+  const double length = spec.block_length;
+  spec.x_start = 0.0425 + 0.5 * length;  // the first foothold's sole centre mid-tier
+  WalkSetup setup;
+  setup.terrain = fs::ContactTerrain::cinder_blocks(spec);
+  setup.plan = fd::standing_stance(0.178);
+  double z = 0.0;
+  for (std::size_t k = 1; k <= spec.height_changes.size(); ++k) {
+    const double change = spec.height_changes[k - 1];
+    z += change;
+    for (const fd::Side side : {fd::Side::left, fd::Side::right}) {
+      fd::Step st;
+      st.side = side;
+      st.position = Eigen::Vector3d(static_cast<double>(k) * length + (change > 0 ? -0.03 : 0.03),
+                                    side == fd::Side::left ? 0.089 : -0.089, z);
+      st.swing_time = 0.8;
+      st.transfer_time = 0.4;
+      setup.plan.steps.push_back(st);
+    }
+  }
+  setup.plan.final_transfer_time = 0.6;
+  setup.controller.straight_legs = true;
+  setup.controller.toe_off.cop_toe_distance = 1.0;  // as on the stairs
+  const WalkResult r = walk(*model_, setup);
+  std::cout << "cinder blocks: " << r << "\n";
+  expect_walked(r, setup.plan.steps.size());
+  EXPECT_LT(r.max_foothold_height_error, 0.01);
+  EXPECT_LT(r.max_swing_force, 1.0);  // no swing foot touched a riser or an edge
+}
+
+}  // namespace

@@ -55,10 +55,16 @@ SwingTrajectory::SwingTrajectory(const dynamics::FootPose& start, const dynamics
       t_fit_(t0),
       t1_(t1),
       t_xy_(t0 + settings.lift_fraction * (t1 - t0)),
-      t_fit_xy_(t_xy_) {
+      t_fit_xy_(t_xy_),
+      t_z_(t0 + settings.drop_fraction * (t1 - t0)),
+      t_fit_z_(t_z_) {
   if (!(t1 > t0)) {
     throw std::invalid_argument("SwingTrajectory: expected touchdown time > lift-off time, got " +
                                 std::to_string(t1) + " <= " + std::to_string(t0));
+  }
+  if (!(settings.drop_fraction >= 0.0 && settings.drop_fraction < 1.0)) {
+    throw std::invalid_argument("SwingSettings: drop_fraction: expected in [0, 1), got " +
+                                std::to_string(settings.drop_fraction));
   }
   if (!(settings.lift_fraction >= 0.0 && settings.lift_fraction < 1.0)) {
     throw std::invalid_argument("SwingSettings: lift_fraction: expected in [0, 1), got " +
@@ -78,9 +84,11 @@ void SwingTrajectory::fit_base(const Eigen::Vector3d& p, const Eigen::Vector3d& 
                                double yaw_acc, double t) {
   t_fit_ = t;
   t_fit_xy_ = std::max(t, t_xy_);
-  const double T = t1_ - t;
+  t_fit_z_ = std::max(t, t_z_);
   const double T_xy = t1_ - t_fit_xy_;
-  base_[2].fit(p.z(), v.z(), a.z(), end_.position.z(), -settings_.touchdown_velocity, 0.0, T);
+  const double T_z = t1_ - t_fit_z_;
+  // Before t_z_ the straight-line height is the start's, at rest (as x, y before t_xy_).
+  base_[2].fit(p.z(), v.z(), a.z(), end_.position.z(), -settings_.touchdown_velocity, 0.0, T_z);
   // Before t_xy_ the horizontal state is the start at rest, so fitting from it over
   // [t_fit_xy_, t1] is continuous.
   for (int k = 0; k < 2; ++k) {
@@ -104,7 +112,6 @@ double SwingTrajectory::fraction(double time) const { return (time - t_start_) /
 
 SwingSample SwingTrajectory::base_sample(double time) const {
   SwingSample s;
-  const double T = t1_ - t_fit_;
   if (time >= t1_) {
     // 5.4.2: past the expected touchdown the foot keeps going down at constant speed.
     s.position = end_.position;
@@ -113,8 +120,9 @@ SwingSample SwingTrajectory::base_sample(double time) const {
     s.yaw = end_.yaw;
     return s;
   }
-  const double u = std::clamp((time - t_fit_) / T, 0.0, 1.0);
-  base_[2].eval(u, T, s.position.z(), s.velocity.z(), s.acceleration.z());
+  const double T_z = t1_ - t_fit_z_;
+  const double u_z = std::clamp((time - t_fit_z_) / T_z, 0.0, 1.0);
+  base_[2].eval(u_z, T_z, s.position.z(), s.velocity.z(), s.acceleration.z());
   const double T_xy = t1_ - t_fit_xy_;
   const double u_xy = std::clamp((time - t_fit_xy_) / T_xy, 0.0, 1.0);
   for (int k = 0; k < 2; ++k) {
@@ -122,7 +130,7 @@ SwingSample SwingTrajectory::base_sample(double time) const {
                                             s.acceleration[k]);
   }
   base_[3].eval(u_xy, T_xy, s.yaw, s.yaw_rate, s.yaw_acceleration);
-  if (time < t_fit_) {  // before lift-off: at rest at the start
+  if (time < t_fit_z_) {  // before the height change starts: at rest vertically
     s.velocity.z() = 0.0;
     s.acceleration.z() = 0.0;
   }

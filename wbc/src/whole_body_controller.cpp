@@ -167,12 +167,20 @@ void WholeBodyController::update_contacts(const WbcSensed& s, const WbcReference
     start.yaw = yaw_of(X.R);
     SwingSettings ss = settings_.swing;
     if (ref.swing_height >= 0.0) ss.height = ref.swing_height;
-    const double rise = ref.step.target.position.z() - start.position.z();
+    // The height the foot leaves from: its toe line after a toe-off (the sole origin is then
+    // lifted with the heel), else its sole.
+    const std::size_t fs = static_cast<std::size_t>(idx(side));
+    const double ground = mode_[fs] == ContactMode::toe_off
+                              ? dynamics::frame_placement(model_, d, toe_frame_[fs]).p.z()
+                              : start.position.z();
+    const double rise = ref.step.target.position.z() - ground;
     if (rise > settings_.step_up_rise) {
       // The bump rides on the straight line between the ends, so its apex at mid-swing is
       // rise / 2 + height above the start.
       ss.height = std::max(ss.height, 0.5 * rise + settings_.step_up_clearance);
       ss.lift_fraction = std::max(ss.lift_fraction, settings_.step_up_lift_fraction);
+    } else if (-rise > settings_.step_down_drop) {
+      ss.drop_fraction = std::max(ss.drop_fraction, settings_.step_down_drop_fraction);
     }
     const double t1 = std::max(ref.step.touchdown_time, s.time + 0.05);
     swing_.emplace(start, ref.step.target, s.time, t1, ss);

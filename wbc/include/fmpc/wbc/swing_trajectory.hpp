@@ -28,6 +28,9 @@ struct SwingSettings {
   /// at t0 + lift_fraction (t1 − t0)); 0 moves all axes together. A step up a stair uses it so
   /// that the toe rises above the riser before it moves toward it.
   double lift_fraction = 0.0;
+  /// Share of the swing before the straight-line height change starts (the bump is unchanged):
+  /// a step down moves out over the edge it leaves before it descends. 0: from lift-off.
+  double drop_fraction = 0.0;
 };
 
 /// Position, velocity and acceleration of the swing foot's sole origin and its yaw.
@@ -75,6 +78,8 @@ class SwingTrajectory {
   double t1_ = 1.0;              ///< expected touchdown
   double t_xy_ = 0.0;            ///< start of the horizontal motion (lift_fraction)
   double t_fit_xy_ = 0.0;        ///< start of the current fit of x, y and yaw
+  double t_z_ = 0.0;             ///< start of the straight-line height change (drop_fraction)
+  double t_fit_z_ = 0.0;         ///< start of the current fit of z
   std::array<Quintic, 4> base_;  // x, y, z, yaw
 };
 

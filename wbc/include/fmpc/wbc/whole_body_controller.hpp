@@ -46,6 +46,11 @@ struct WholeBodyControllerSettings {
   double step_up_rise = 0.05;
   double step_up_clearance = 0.08;
   double step_up_lift_fraction = 0.3;
+  /// A swing whose target is more than step_down_drop below its start is a step down: its
+  /// straight-line descent starts after step_down_drop_fraction of the swing, so that the heel
+  /// clears the edge it leaves.
+  double step_down_drop = 0.05;
+  double step_down_drop_fraction = 0.5;
 
   double momentum_weight = 10.0;          ///< CoM acceleration rows (x, y; z when bent)
   double angular_momentum_weight = 0.05;  ///< k̇ damping (0 leaves it free as 5.7 does)
