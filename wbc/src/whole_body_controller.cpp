@@ -1,5 +1,6 @@
 #include "fmpc/wbc/whole_body_controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -167,6 +168,21 @@ void WholeBodyController::update_contacts(const WbcSensed& s, const WbcReference
     start.yaw = yaw_of(X.R);
     SwingSettings ss = settings_.swing;
     if (ref.swing_height >= 0.0) ss.height = ref.swing_height;
+    // The height the foot leaves from: its toe line after a toe-off (the sole origin is then
+    // lifted with the heel), else its sole.
+    const std::size_t fs = static_cast<std::size_t>(idx(side));
+    const double ground = mode_[fs] == ContactMode::toe_off
+                              ? dynamics::frame_placement(model_, d, toe_frame_[fs]).p.z()
+                              : start.position.z();
+    const double rise = ref.step.target.position.z() - ground;
+    if (rise > settings_.step_up_rise) {
+      // The bump rides on the straight line between the ends, so its apex at mid-swing is
+      // rise / 2 + height above the start.
+      ss.height = std::max(ss.height, 0.5 * rise + settings_.step_up_clearance);
+      ss.lift_fraction = std::max(ss.lift_fraction, settings_.step_up_lift_fraction);
+    } else if (-rise > settings_.step_down_drop) {
+      ss.drop_fraction = std::max(ss.drop_fraction, settings_.step_down_drop_fraction);
+    }
     const double t1 = std::max(ref.step.touchdown_time, s.time + 0.05);
     swing_.emplace(start, ref.step.target, s.time, t1, ss);
     swing_index_ = ref.step.index;
@@ -269,10 +285,24 @@ const Eigen::VectorXd& WholeBodyController::tick(const WbcSensed& s, const WbcRe
     }
   }
   const double t_late = swing_ ? s.time - swing_->end_time() : 0.0;
+  double pelvis_yaw = ref.pelvis_yaw;
+  if (settings_.pelvis_yaw_from_feet) {
+    // The mean heading (of unit vectors, so that it is right across ±π) of the two feet, the
+    // swing foot's taken from its reference so that the pelvis turns with the swing.
+    Eigen::Vector2d heading = Eigen::Vector2d::Zero();
+    for (Side side : kSides) {
+      const double yaw =
+          swing_ && swing_side_ == side
+              ? swing_->sample(s.time).yaw
+              : yaw_of(dynamics::frame_placement(model_, d, qp_.foot(side).sole_frame).R);
+      heading += Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+    }
+    pelvis_yaw = std::atan2(heading.y(), heading.x());
+  }
   add_orientation_task(
-      pelvis_frame_, ref.pelvis_yaw, settings_.pelvis,
+      pelvis_frame_, pelvis_yaw, settings_.pelvis,
       settings_.pelvis_weight * late_pelvis_weight_factor(t_late, settings_.swing));
-  add_orientation_task(chest_frame_, ref.pelvis_yaw, settings_.chest, settings_.chest_weight);
+  add_orientation_task(chest_frame_, pelvis_yaw, settings_.chest, settings_.chest_weight);
   // Posture of the arms and neck toward the nominal configuration.
   for (int j = 0; j < model_.njoints(); ++j) {
     const std::string& name = model_.joint_names[static_cast<std::size_t>(j + 1)];

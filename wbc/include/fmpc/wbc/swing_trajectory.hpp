@@ -24,6 +24,13 @@ struct SwingSettings {
   double swing_weight_rate = 10.0;  ///< [1/s]
   double pelvis_weight_rate = 5.0;  ///< [1/s]
   double pelvis_weight_floor = 0.1;
+  /// Share of the swing spent lifting before the foot moves horizontally (x, y and yaw start
+  /// at t0 + lift_fraction (t1 − t0)); 0 moves all axes together. A step up a stair uses it so
+  /// that the toe rises above the riser before it moves toward it.
+  double lift_fraction = 0.0;
+  /// Share of the swing before the straight-line height change starts (the bump is unchanged):
+  /// a step down moves out over the edge it leaves before it descends. 0: from lift-off.
+  double drop_fraction = 0.0;
 };
 
 /// Position, velocity and acceleration of the swing foot's sole origin and its yaw.
@@ -41,7 +48,8 @@ class SwingTrajectory {
   SwingTrajectory(const dynamics::FootPose& start, const dynamics::FootPose& end, double t0,
                   double t1, const SwingSettings& settings = {});
   /// Moves the end pose (a re-planned touchdown) keeping the timing; the path from now on is
-  /// re-planned from the current reference state so that it stays continuous.
+  /// re-planned from the current reference state so that it stays continuous. From 1 ms before
+  /// the expected touchdown on, the target is kept (the final descent is not moved sideways).
   void retarget(const dynamics::FootPose& end, double time);
   /// Sample at t: clamped to the start before t0; after t1 the foot keeps descending at the
   /// touchdown velocity (5.4.2).
@@ -68,6 +76,10 @@ class SwingTrajectory {
   double t_start_ = 0.0;         ///< lift-off (the bump's start)
   double t_fit_ = 0.0;           ///< start of the current base fit (lift-off or the last retarget)
   double t1_ = 1.0;              ///< expected touchdown
+  double t_xy_ = 0.0;            ///< start of the horizontal motion (lift_fraction)
+  double t_fit_xy_ = 0.0;        ///< start of the current fit of x, y and yaw
+  double t_z_ = 0.0;             ///< start of the straight-line height change (drop_fraction)
+  double t_fit_z_ = 0.0;         ///< start of the current fit of z
   std::array<Quintic, 4> base_;  // x, y, z, yaw
 };
 

@@ -37,6 +37,20 @@ struct WholeBodyControllerSettings {
   /// Straight legs (5.8 + the privileged configuration, vertical momentum free) or bent legs
   /// (5.7 with a CoM height PD and no privileged term).
   bool straight_legs = false;
+  /// Pelvis and chest yaw from the feet (the mean heading of the stance foot and the swing
+  /// foot's reference, or of both feet in double support) instead of WbcReference::pelvis_yaw.
+  bool pelvis_yaw_from_feet = false;
+  /// A swing whose target is more than step_up_rise above its start is a step up (a stair):
+  /// the foot lifts for step_up_lift_fraction of the swing before it moves horizontally, and
+  /// the apex is step_up_clearance above the target (swing height = rise / 2 + clearance).
+  double step_up_rise = 0.05;
+  double step_up_clearance = 0.08;
+  double step_up_lift_fraction = 0.3;
+  /// A swing whose target is more than step_down_drop below its start is a step down: its
+  /// straight-line descent starts after step_down_drop_fraction of the swing, so that the heel
+  /// clears the edge it leaves.
+  double step_down_drop = 0.05;
+  double step_down_drop_fraction = 0.5;
 
   double momentum_weight = 10.0;          ///< CoM acceleration rows (x, y; z when bent)
   double angular_momentum_weight = 0.05;  ///< k̇ damping (0 leaves it free as 5.7 does)
@@ -105,6 +119,8 @@ class WholeBodyController {
   const WbcTickInfo& info() const { return info_; }
   /// Measured (steady_clock) wall time of the last tick's QP solve [s]; nothing depends on it.
   double last_qp_seconds() const { return qp_seconds_; }
+  /// The swing foot's reference trajectory of the current swing (nullptr in double support).
+  const SwingTrajectory* swing() const { return swing_ ? &*swing_ : nullptr; }
   WholeBodyQp& qp() { return qp_; }
   const WholeBodyControllerSettings& settings() const { return settings_; }
   /// Builds (q, v) in the model's conventions from world-frame base readings.
