@@ -325,6 +325,20 @@ Reduction reduce_problem(const Problem& p, bool hull) {
                 break;
               }
             }
+            if (!paired && x1[1] == 0.0 && x1[0] != 0.0) {
+              // A flat piece (v constant, no θ in the row) whose other side is a bound of v
+              // alone: that row was a singleton and became the bound above (the middle
+              // segment of a cosine symmetric about its nominal yaw, c ≤ cos φ everywhere).
+              // The bound holds for every θ, so the piece is v = β / a_v on the member.
+              const double level = x1[2] / x1[0];
+              const double other = x1[0] > 0.0 ? lb[v] : ub[v];
+              if (std::isfinite(other) &&
+                  std::abs(other - level) <= 1e-9 * (1.0 + std::abs(level))) {
+                used[a] = 1;
+                paired = true;
+                mb.pieces.push_back({v, {0.0, level}});
+              }
+            }
           }
           ok = paired;
         }

@@ -144,5 +144,100 @@ TEST(BnbHull, BigMThatCutsAnotherPieceIsLeftAlone) {
   }
 }
 
+// Two families on the same three intervals of θ, as the separate S and C binaries of a piecewise
+// sin/cos: z pieces v = f(θ), concave through (0, 0), (1, 1), (2, 1), (3, 0), written as a
+// cosine about its nominal yaw is (the upper rows hold for every θ, so they carry no binary, and
+// the flat middle one, v ≤ 1, is a bound of v alone); y pieces w = k(θ) through (0, 0), (1, 1),
+// (2, 0.5), (3, 2) with big-M rows. x = (θ, v, w, z0..z2, y0..y2); minimize
+// (θ − a)² + c v + d w.
+const double kFlat[4] = {0.0, 1.0, 1.0, 0.0};
+double flat_slope(int l) { return kFlat[l + 1] - kFlat[l]; }
+double flat_intercept(int l) { return kFlat[l] - flat_slope(l) * kPhi[l]; }
+
+Problem linked_families(double a, double c, double d) {
+  DenseProblem p;
+  const int n = 9;
+  p.P = Eigen::MatrixXd::Zero(n, n);
+  p.P(0, 0) = 2.0;
+  p.q = Eigen::VectorXd::Zero(n);
+  p.q[0] = -2.0 * a;
+  p.q[1] = c;
+  p.q[2] = d;
+  p.r = a * a;
+  std::vector<Eigen::VectorXd> rows;
+  std::vector<double> rhs;
+  auto row = [&](std::initializer_list<std::pair<int, double>> e, double b) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
+    for (auto [j, v] : e) r[j] = v;
+    rows.push_back(r);
+    rhs.push_back(b);
+  };
+  const double M = 5.0;
+  row({{3, 1.0}, {4, 1.0}, {5, 1.0}}, 1.0);  // Σ z = 1
+  row({{6, 1.0}, {7, 1.0}, {8, 1.0}}, 1.0);  // Σ y = 1
+  const int zero_rows = 2;
+  for (int l = 0; l < 3; ++l) {
+    for (int z : {3 + l, 6 + l}) {
+      row({{0, -1.0}, {z, M}}, M - kPhi[l]);
+      row({{0, 1.0}, {z, M}}, M + kPhi[l + 1]);
+    }
+    const int z = 3 + l, y = 6 + l;
+    if (flat_slope(l) == 0.0) {
+      row({{1, 1.0}}, flat_intercept(l));  // v ≤ 1 for every θ: a singleton row
+    } else {
+      row({{1, 1.0}, {0, -flat_slope(l)}}, flat_intercept(l));  // v ≤ chord, every θ
+    }
+    row({{1, -1.0}, {0, flat_slope(l)}, {z, M}}, M - flat_intercept(l));
+    row({{2, 1.0}, {0, -slope(l)}, {y, M}}, M + intercept(l));
+    row({{2, -1.0}, {0, slope(l)}, {y, M}}, M - intercept(l));
+  }
+  p.A.resize(static_cast<int>(rows.size()), n);
+  p.b.resize(static_cast<int>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    p.A.row(static_cast<int>(i)) = rows[i].transpose();
+    p.b[static_cast<int>(i)] = rhs[i];
+  }
+  p.cones = {{ConeType::zero, zero_rows},
+             {ConeType::nonnegative, static_cast<int>(rows.size()) - zero_rows}};
+  p.lb = Eigen::VectorXd::Constant(n, -kInf);
+  p.ub = Eigen::VectorXd::Constant(n, kInf);
+  p.lb[0] = -1.0;
+  p.ub[0] = 4.0;
+  for (int z = 3; z < 9; ++z) {
+    p.lb[z] = 0.0;
+    p.ub[z] = 1.0;
+    p.integer_vars.push_back(z);
+  }
+  return p.to_sparse();
+}
+
+TEST(BnbHull, FlatPieceBoundedByAVariableBoundIsRecognizedAndLinkedFamiliesMerge) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ua(-0.5, 3.5), uc(-3.0, 3.0);
+  for (int k = 0; k < 25; ++k) {
+    const double a = ua(rng), c = uc(rng), d = uc(rng);
+    const Problem p = linked_families(a, c, d);
+    // Closed form: on member l, (θ − a)² + (c g_l + d k_l) θ + const over its interval.
+    double ref = kInf;
+    for (int l = 0; l < 3; ++l) {
+      const double g = c * flat_slope(l) + d * slope(l);
+      const double t = std::clamp(a - 0.5 * g, kPhi[l], kPhi[l + 1]);
+      ref = std::min(ref, (t - a) * (t - a) + c * (flat_slope(l) * t + flat_intercept(l)) +
+                              d * (slope(l) * t + intercept(l)));
+    }
+    const BnbResult r = solve_bnb(p);
+    ASSERT_EQ(r.status, MipStatus::optimal) << "a " << a << " c " << c << " d " << d;
+    EXPECT_NEAR(r.objective, ref, 1e-6) << "a " << a << " c " << c << " d " << d;
+    EXPECT_EQ(r.presolve.families_merged, 1);
+    EXPECT_EQ(r.presolve.disjunctions_hulled, 1);
+    EXPECT_LE(p.constraint_violation(r.x).scaled, 1e-6);
+    BnbSettings plain;
+    plain.hull_disjunctions = false;
+    const BnbResult r0 = solve_bnb(p, plain);
+    ASSERT_EQ(r0.status, MipStatus::optimal);
+    EXPECT_NEAR(r0.objective, ref, 1e-6);
+  }
+}
+
 }  // namespace
 }  // namespace fmpc::miqp
