@@ -21,18 +21,24 @@ using detail::kDirectAcceptViolation;
 using detail::kInf;
 using detail::kLeafRetryTolerance;
 
-void BranchAndBound::Impl::node_heuristics(const Eigen::VectorXd& x, const Node& node, bool root) {
+void BranchAndBound::Impl::node_heuristics(const Eigen::VectorXd& x, const Node& node,
+                                           double node_obj, bool root) {
   if (!set.rounding_heuristic) return;
+  if (root && !red.hulls.empty()) {
+    // Rounding guided by the yaw: each hulled disjunction to the member whose interval holds
+    // θ, its pieced variables onto that member's piece (20 five-step footstep instances of
+    // seed 1: 1083 -> 891 nodes in total). Tried first: when the other rows hold at the
+    // rounded point it is accepted without a solve, and when the relaxation's optimum does not
+    // depend on the pieced variables (a footstep whose reach is slack) its objective is the
+    // node's bound, which closes the gap at the root.
+    Eigen::VectorXd xr = x;
+    if (red.round_disjunctions(xr)) try_incumbent(xr);
+    if (gap_closed(node_obj)) return;
+  }
   if (root || (!std::isfinite(inc_obj) && res.nodes % 16 == 0)) {
     // Rounding with propagation: at the root, and every 16 nodes while there is no incumbent.
     Eigen::VectorXd xr;
     if (round_with_propagation(x, node, xr)) try_incumbent(xr);
-  }
-  if (root && !red.hulls.empty()) {
-    // Rounding guided by the yaw: each hulled disjunction to the member whose interval holds
-    // θ (20 five-step footstep instances of seed 1: 1083 -> 891 nodes in total).
-    Eigen::VectorXd xr = x;
-    if (red.round_disjunctions(xr)) try_incumbent(xr);
   }
 }
 

@@ -146,10 +146,12 @@ struct BranchAndBound::Impl {
   void record_pseudocost(const Node& child, double parent_obj, double child_obj);
 
   // ------------------------------------------------ heuristics (bnb_heuristics.cpp)
-  /// The rounding heuristics on a solved relaxation x of `node` (`root`: the first node):
-  /// rounding with propagation at the root and every 16 nodes without an incumbent, and at
-  /// the root each hulled disjunction rounded to the member whose interval holds its variable.
-  void node_heuristics(const Eigen::VectorXd& x, const Node& node, bool root);
+  /// The rounding heuristics on a solved relaxation x of `node` (`root`: the first node): at
+  /// the root each hulled disjunction rounded to the member whose interval holds its variable,
+  /// then rounding with propagation at the root and every 16 nodes without an incumbent.
+  /// `node_obj` is the node's bound: once an incumbent closes the gap against it the
+  /// remaining heuristics are skipped.
+  void node_heuristics(const Eigen::VectorXd& x, const Node& node, double node_obj, bool root);
   /// Rounding heuristic: SOS1 groups (largest relaxation value first) set to their largest
   /// member that propagation accepts, then the other integers to their nearest value, each
   /// choice propagated. False when propagation rejects every choice of some group.

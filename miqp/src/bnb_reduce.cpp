@@ -43,9 +43,16 @@ bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {
         pick = l;
         break;
       }
+    const double th_pick = std::clamp(th, h.lo[static_cast<std::size_t>(pick)],
+                                      h.hi[static_cast<std::size_t>(pick)]);
     for (int l = 0; l < L; ++l) {
       x[h.z_r[l]] = l == pick ? 1.0 : 0.0;
-      x[h.first + l] = l == pick ? std::clamp(th, h.lo[l], h.hi[l]) : 0.0;
+      x[h.first + l] = l == pick ? th_pick : 0.0;
+    }
+    x[h.theta_r] = th_pick;
+    for (const auto& [v, gh] : h.pieces_r) {
+      const auto& piece = gh[static_cast<std::size_t>(pick)];
+      x[v] = piece.first * th_pick + piece.second;
     }
   }
   return !hulls.empty();
@@ -530,6 +537,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       rec.first = col;
       rec.theta_r = new_index[h.rec.theta];
       for (int z : h.rec.z) rec.z_r.push_back(new_index[z]);
+      for (const auto& [v, gh] : h.pieces) rec.pieces_r.push_back({new_index[v], gh});
       ta.emplace_back(row, new_index[h.rec.theta], 1.0);
       for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
       b_extra.push_back(0.0);

@@ -69,12 +69,16 @@ struct Reduction {
     int theta_r = 0;
     std::vector<int> z_r;
     std::vector<double> lo, hi;
+    /// Pieced variables (reduced index) and their piece v = g_l θ + h_l per member l.
+    std::vector<std::pair<int, std::vector<std::pair<double, double>>>> pieces_r;
   };
   std::vector<Hull> hulls;
 
   /// Rounding guided by θ: each disjunction's z set to the member whose interval holds θ (the
-  /// copies θ_l accordingly), pieced variables left as they are (an incumbent candidate whose
-  /// continuous part is re-optimized by the caller). Returns false without disjunctions.
+  /// copies θ_l accordingly) and each pieced variable to that member's piece at θ, so that
+  /// the hull rows hold exactly (an incumbent candidate: accepted as it is when the other
+  /// rows hold too, else its continuous part is re-optimized by the caller). Returns false
+  /// without disjunctions.
   bool round_disjunctions(Eigen::VectorXd& x) const;
 
   /// Original x from the reduced one (τ of removed epigraphs from their formula).

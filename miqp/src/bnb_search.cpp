@@ -109,7 +109,7 @@ const BnbResult& BranchAndBound::Impl::search() {
                 << " obj " << node_obj << " inc " << inc_obj << " fixed " << fixed << "/" << ni
                 << " iters " << ipm.result().info.iterations << "\n";
     }
-    if (rel.kind == Relaxation::Kind::solved) node_heuristics(x, node, first);
+    if (rel.kind == Relaxation::Kind::solved) node_heuristics(x, node, node_obj, first);
     first = false;
 
     // Integral? Then it is a candidate incumbent.
