@@ -43,8 +43,8 @@ bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {
         pick = l;
         break;
       }
-    const double th_pick = std::clamp(th, h.lo[static_cast<std::size_t>(pick)],
-                                      h.hi[static_cast<std::size_t>(pick)]);
+    const double th_pick =
+        std::clamp(th, h.lo[static_cast<std::size_t>(pick)], h.hi[static_cast<std::size_t>(pick)]);
     for (int l = 0; l < L; ++l) {
       x[h.z_r[l]] = l == pick ? 1.0 : 0.0;
       x[h.first + l] = l == pick ? th_pick : 0.0;
