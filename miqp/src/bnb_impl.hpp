@@ -72,6 +72,8 @@ struct BranchAndBound::Impl {
 
   Eigen::VectorXd inc_x;
   double inc_obj = detail::kInf;
+  Eigen::VectorXd candidate;   // add_candidate(), in the caller's variables
+  bool has_candidate = false;  // evaluated at the root when the gap is still open
   BnbResult res;
   detail::Clock::time_point t0;
   bool time_up = false;

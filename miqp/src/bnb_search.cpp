@@ -110,7 +110,17 @@ const BnbResult& BranchAndBound::Impl::search() {
                 << " iters " << ipm.result().info.iterations << "\n";
     }
     if (rel.kind == Relaxation::Kind::solved) node_heuristics(x, node, node_obj, first);
+    if (first && has_candidate && !gap_closed(node_obj)) {
+      // The caller's candidate (add_candidate), needed only when the root left the gap open.
+      has_candidate = false;
+      if (!res.presolve.infeasible) try_incumbent(disagg.extend(red.restrict(candidate)));
+    }
     first = false;
+    if (prunable(node_obj)) {
+      // An incumbent found at this node closed the gap against its bound.
+      pruned_min = std::min(pruned_min, node_obj);
+      continue;
+    }
 
     // Integral? Then it is a candidate incumbent.
     bool integral = rel.kind == Relaxation::Kind::solved;
@@ -165,6 +175,7 @@ const BnbResult& BranchAndBound::Impl::search() {
 
 const BnbResult& BranchAndBound::Impl::finish(MipStatus status, double lower,
                                               Clock::time_point t_start) {
+  has_candidate = false;  // a candidate belongs to one solve
   res.status = status;
   res.x = inc_x.size() > 0 ? red.postsolve(disagg.restore(inc_x)) : Eigen::VectorXd();
   res.objective = inc_obj;

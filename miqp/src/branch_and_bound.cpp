@@ -174,6 +174,17 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   return d.inc_obj < before;
 }
 
+void BranchAndBound::add_candidate(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  Impl& d = *impl_;
+  if (!d.ready)
+    throw std::invalid_argument("BranchAndBound::add_candidate: expected setup() first, got none");
+  if (x.size() != d.red.n_original)
+    refuse("x", "size " + std::to_string(d.red.n_original), static_cast<double>(x.size()));
+  if (!x.allFinite()) refuse("x", "finite entries", NAN);
+  d.candidate = x;
+  d.has_candidate = true;
+}
+
 const BnbResult& BranchAndBound::result() const { return impl_->res; }
 
 const BnbResult& BranchAndBound::solve() {

@@ -726,13 +726,16 @@ MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
                   const Eigen::VectorXd* previous) {
   miqp::BranchAndBound bnb;
   bnb.setup(mp.problem, settings);
-  // Without a previous solution of this layout, the nominal steps and yaws (binaries on the
-  // nominal yaw's segment, continuous part re-optimized) are the first incumbent: measured on
-  // 4-step windows it halves the nodes of a cold search (92 -> 37 median, docs/mpc.md).
+  // The previous solution of this layout, else the nominal steps and yaws (binaries on the
+  // nominal yaw's segment), is the candidate incumbent. It is evaluated (its continuous part
+  // re-optimized, one more interior-point solve) only when the root's bound and its rounding
+  // of the yaw segments leave the gap open: with the sin/cos families hulled the rounded
+  // relaxation is optimal whenever the reach rows are slack at it, and then the candidate
+  // costs nothing.
   if (previous != nullptr && previous->size() == mp.problem.num_vars()) {
-    bnb.set_incumbent(*previous);
+    bnb.add_candidate(*previous);
   } else {
-    bnb.set_incumbent(mp.nominal_point());
+    bnb.add_candidate(mp.nominal_point());
   }
   const miqp::BnbResult& res = bnb.solve();
   MpcSolution sol;

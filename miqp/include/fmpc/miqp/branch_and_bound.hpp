@@ -123,6 +123,11 @@ class BranchAndBound {
   /// Tries x (e.g. the previous MPC solution) as the first incumbent: its integer entries are
   /// rounded and fixed, the continuous part re-optimized. Returns whether it was feasible.
   bool set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x);
+  /// Keeps x (e.g. the previous MPC solution) as a candidate incumbent that solve() evaluates
+  /// as set_incumbent() would, but only when the root node's own bound and heuristics leave
+  /// the gap open: a candidate the root closes without costs no solve. One candidate is kept
+  /// (a second call replaces it); solve() consumes it.
+  void add_candidate(const Eigen::Ref<const Eigen::VectorXd>& x);
   const BnbResult& solve();
   const BnbResult& result() const;
 
