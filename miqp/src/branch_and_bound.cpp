@@ -154,6 +154,9 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
     relax.sos1_groups.clear();
     IpmSettings s = d->set.ipm;
     if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
+    // A B&B set up again (an MPC controller's, every tick): the previous relaxation workspace
+    // keeps its sparse symbolic analysis for a KKT matrix of the same pattern.
+    if (impl_) d->ipm = std::move(impl_->ipm);
     d->ipm.setup(relax, s);
   }
   d->ready = true;

@@ -785,6 +785,12 @@ void Ipm::setup(const Problem& problem, const IpmSettings& settings) {
   if (!std::isfinite(problem.r)) fail("Problem::r", "a finite value", problem.r);
   auto fresh = std::make_unique<Impl>();
   fresh->settings = settings;
+  if (impl_ && impl_->ready) {
+    // A workspace set up again (a B&B per MPC tick): the sparse symbolic analysis is kept
+    // when the new KKT pattern is the same (SparseLdl::setup).
+    fresh->kkt.adopt_symbolic(std::move(impl_->kkt));
+    impl_->ready = false;
+  }
   fresh->build(problem);
   fresh->ready = true;
   fresh->setup_time = seconds_since(t0);

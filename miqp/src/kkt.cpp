@@ -229,6 +229,11 @@ void DenseLdl::solve(double* x) const {
 // ---------------------------------------------------------------------------------------------
 
 bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector<int>& rowidx) {
+  // The same pattern as the last analysis: AMD, the elimination tree and the row patterns of
+  // L are functions of the pattern alone, so they are kept (a B&B set up again every MPC tick
+  // on a problem of the same structure).
+  if (analysed_ && dim == n_ && colptr == in_colptr_ && rowidx == in_rowidx_) return true;
+  analysed_ = false;
   n_ = dim;
   const int n = dim;
   const int nnz = colptr[n];
@@ -310,6 +315,9 @@ bool SparseLdl::setup(int dim, const std::vector<int>& colptr, const std::vector
   psign_.assign(n, 1.0);
   work_.assign(n, 0.0);
   work2_.assign(n, 0.0);
+  in_colptr_ = colptr;
+  in_rowidx_ = rowidx;
+  analysed_ = true;
   return true;
 }
 

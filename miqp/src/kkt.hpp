@@ -47,6 +47,8 @@ class DenseLdl {
 class SparseLdl {
  public:
   /// Analyses the pattern (upper triangle CSC, natural order). Returns false if AMD fails.
+  /// When the object analysed exactly this pattern before, the analysis (ordering,
+  /// elimination tree, storage) is kept as it is: the same ordering and factor follow.
   bool setup(int dim, const std::vector<int>& colptr, const std::vector<int>& rowidx);
   /// Same contract as DenseLdl::factor; returns -2 when `deadline` passes during the factorization
   /// (checked every few hundred columns; a default-constructed deadline means none).
@@ -61,6 +63,8 @@ class SparseLdl {
 
  private:
   int n_ = 0;
+  bool analysed_ = false;                   ///< setup() succeeded on in_colptr_, in_rowidx_
+  std::vector<int> in_colptr_, in_rowidx_;  ///< the pattern analysed last
   std::vector<int> perm_, pinv_;
   std::vector<int> cp_, ci_;  ///< permuted upper triangle pattern
   std::vector<int> map_;      ///< entry of K (natural CSC order) -> position in cp_/ci_
@@ -108,6 +112,9 @@ class KktSystem {
              double static_reg, double reg_eps, double reg_delta, int max_refine,
              double refine_reltol, bool pick_cheaper = false, int num_bound_rows = 0,
              int supernodal = 0);
+  /// Takes over `old`'s sparse symbolic analysis, so that a following setup() whose reduced
+  /// KKT pattern is the one `old` analysed skips the ordering and the symbolic factorization.
+  void adopt_symbolic(KktSystem&& old) { sparse_ldl_ = std::move(old.sparse_ldl_); }
   /// Writes -WᵀW of the current scaling into the (2,2) block.
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
