@@ -2,6 +2,7 @@
 #include "fmpc/mpc/mpc_problem.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -42,15 +43,57 @@ double min_jerk(double tau) {
   return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
 }
 
-using Weights = std::vector<std::pair<int, double>>;
+// Foot weights of the VRP reference at one time (at most two feet blended into two): a fixed
+// capacity, so that building a window's reference allocates nothing per sample.
+struct FootWeights {
+  std::array<std::pair<int, double>, 4> w{};
+  int n = 0;
+  void add(int id, double v) { w[static_cast<std::size_t>(n++)] = {id, v}; }
+  const std::pair<int, double>* begin() const { return w.data(); }
+  const std::pair<int, double>* end() const { return w.data() + n; }
+};
 
-Weights midpoint(int a, int b) { return {{a, 0.5}, {b, 0.5}}; }
+FootWeights midpoint(int a, int b) {
+  FootWeights f;
+  f.add(a, 0.5);
+  f.add(b, 0.5);
+  return f;
+}
 
-Weights blend(const Weights& from, const Weights& to, double beta) {
-  Weights w;
-  for (const auto& [id, v] : from) w.emplace_back(id, (1.0 - beta) * v);
-  for (const auto& [id, v] : to) w.emplace_back(id, beta * v);
-  return w;
+FootWeights single(int a) {
+  FootWeights f;
+  f.add(a, 1.0);
+  return f;
+}
+
+FootWeights blend(const FootWeights& from, const FootWeights& to, double beta) {
+  FootWeights f;
+  for (const auto& [id, v] : from) f.add(id, (1.0 - beta) * v);
+  for (const auto& [id, v] : to) f.add(id, beta * v);
+  return f;
+}
+
+// vrp_reference_weights without allocation (same weights, same order).
+FootWeights reference_weights(const dynamics::FootstepPlan& plan, double t) {
+  const std::size_t n = plan.steps.size();
+  const FootWeights start = midpoint(kLeftInitial, kRightInitial);
+  if (t <= 0.0) return start;
+  double tb = 0.0;
+  FootWeights previous = start;
+  for (std::size_t i = 0; i < n; ++i) {
+    const FootWeights stance = single(stance_id(plan, i));
+    const double ts = tb + plan.steps[i].transfer_time;  // swing start
+    const double te = ts + plan.steps[i].swing_time;     // touchdown
+    if (t < ts) return blend(previous, stance, min_jerk((t - tb) / (ts - tb)));
+    if (t < te) return stance;
+    previous = stance;
+    tb = te;
+  }
+  const FootWeights end = midpoint(foot_id_before(plan, dynamics::Side::left, n),
+                                   foot_id_before(plan, dynamics::Side::right, n));
+  const double tf = tb + plan.final_transfer_time;
+  if (t < tf) return blend(previous, end, min_jerk((t - tb) / (tf - tb)));
+  return end;
 }
 
 struct FootInfo {
@@ -89,7 +132,7 @@ void add_least_squares(Eigen::MatrixXd& P, Eigen::VectorXd& q, double& r, double
 Eigen::Vector2d nominal_vrp(const dynamics::FootstepPlan& plan,
                             const dynamics::RobotDescription& robot, double offset, double t) {
   Eigen::Vector2d y = Eigen::Vector2d::Zero();
-  for (const auto& [id, w] : vrp_reference_weights(plan, t)) {
+  for (const auto& [id, w] : reference_weights(plan, t)) {
     const FootInfo f = foot_info(plan, id);
     y += w * cop_point(f.ankle, f.yaw, f.side, robot, offset);
   }
@@ -163,25 +206,8 @@ void MpcOptions::validate() const {
 
 std::vector<std::pair<int, double>> vrp_reference_weights(const dynamics::FootstepPlan& plan,
                                                           double t) {
-  const std::size_t n = plan.steps.size();
-  const Weights start = midpoint(kLeftInitial, kRightInitial);
-  const Weights end = midpoint(foot_id_before(plan, dynamics::Side::left, n),
-                               foot_id_before(plan, dynamics::Side::right, n));
-  if (t <= 0.0) return start;
-  double tb = 0.0;
-  Weights previous = start;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Weights stance = {{stance_id(plan, i), 1.0}};
-    const double ts = tb + plan.steps[i].transfer_time;  // swing start
-    const double te = ts + plan.steps[i].swing_time;     // touchdown
-    if (t < ts) return blend(previous, stance, min_jerk((t - tb) / (ts - tb)));
-    if (t < te) return stance;
-    previous = stance;
-    tb = te;
-  }
-  const double tf = tb + plan.final_transfer_time;
-  if (t < tf) return blend(previous, end, min_jerk((t - tb) / (tf - tb)));
-  return end;
+  const FootWeights f = reference_weights(plan, t);
+  return {f.begin(), f.end()};
 }
 
 Eigen::Vector2d cop_point(const Eigen::Vector2d& ankle, double yaw, dynamics::Side side,
@@ -320,8 +346,31 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n) {
 
 }  // namespace
 
+namespace {
+
+bool same_pose(const dynamics::FootPose& a, const dynamics::FootPose& b) {
+  return a.position == b.position && a.yaw == b.yaw;
+}
+
+// Exact equality of everything in a plan that the VRP reference (2.16) and the timeline read.
+bool same_plan(const dynamics::FootstepPlan& a, const dynamics::FootstepPlan& b) {
+  if (!same_pose(a.initial_left, b.initial_left) || !same_pose(a.initial_right, b.initial_right) ||
+      a.final_transfer_time != b.final_transfer_time || a.steps.size() != b.steps.size())
+    return false;
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    const dynamics::Step& x = a.steps[i];
+    const dynamics::Step& y = b.steps[i];
+    if (x.side != y.side || x.position != y.position || x.yaw != y.yaw ||
+        x.swing_time != y.swing_time || x.transfer_time != y.transfer_time)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
-                         const MpcOptions& options) {
+                         const MpcOptions& options, MpcBuildCache* cache) {
   weights.validate();
   options.validate();
   input.robot.validate();
@@ -376,7 +425,15 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   const double t_window = input.time + N * options.dt;
   const Eigen::Vector2d rest =
       nominal_vrp(plan, input.robot, options.cop_inward_offset, duration + 1.0);
-  if (t_window >= duration - 1e-12) {
+  const bool cached = cache != nullptr && cache->valid && cache->t_window == t_window &&
+                      cache->dt == options.dt && cache->offset == options.cop_inward_offset &&
+                      cache->omega == input.omega && cache->omega0 == omega0 &&
+                      cache->sole_x == input.robot.sole_center_x() &&
+                      cache->sole_y == input.robot.sole_center_y() && same_plan(cache->plan, plan);
+  if (cached) {
+    mp.dcm_final = cache->dcm_final;
+    ++cache->hits;
+  } else if (t_window >= duration - 1e-12) {
     mp.dcm_final = rest;
   } else {
     const int tail = std::max(1, static_cast<int>(std::ceil((duration - t_window) / options.dt)));
@@ -393,6 +450,19 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       y_next = y;
     }
     mp.dcm_final = xi;
+  }
+  if (cache != nullptr && !cached) {
+    cache->valid = true;
+    cache->t_window = t_window;
+    cache->dt = options.dt;
+    cache->offset = options.cop_inward_offset;
+    cache->omega = input.omega;
+    cache->omega0 = omega0;
+    cache->sole_x = input.robot.sole_center_x();
+    cache->sole_y = input.robot.sole_center_y();
+    cache->plan = plan;
+    cache->dcm_final = mp.dcm_final;
+    ++cache->misses;
   }
 
   // Variable layout: u_x (N), u_y (N), then per step px, py, θ, [c, s, binaries].
@@ -439,7 +509,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   mp.vrp_const = Eigen::MatrixXd::Zero(N + 1, 2);
   for (int k = 0; k <= N; ++k) {
     const double t = input.time + k * options.dt;
-    for (const auto& [id, w] : vrp_reference_weights(plan, t)) {
+    for (const auto& [id, w] : reference_weights(plan, t)) {
       const FootInfo f = foot_info(plan, id);
       const Eigen::Vector2d cop =
           cop_point(f.ankle, f.yaw, f.side, input.robot, options.cop_inward_offset);
@@ -725,6 +795,11 @@ miqp::BnbSettings default_bnb_settings() {
 MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
                   const Eigen::VectorXd* previous) {
   miqp::BranchAndBound bnb;
+  return solve(mp, bnb, settings, previous);
+}
+
+MpcSolution solve(const MpcProblem& mp, miqp::BranchAndBound& bnb,
+                  const miqp::BnbSettings& settings, const Eigen::VectorXd* previous) {
   bnb.setup(mp.problem, settings);
   // The previous solution of this layout, else the nominal steps and yaws (binaries on the
   // nominal yaw's segment), is the candidate incumbent. It is evaluated (its continuous part

@@ -190,7 +190,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
 
   MpcSolution sol;
   try {
-    const MpcProblem mp = build_problem(in, settings_.weights, settings_.options);
+    const MpcProblem mp = build_problem(in, settings_.weights, settings_.options, &build_cache_);
     rec.variables = mp.problem.num_vars();
     // The last accepted solution (in effect or still in flight) as the first incumbent, when it
     // has the same window (same layout); feasible, since the constraints depend only on it.
@@ -199,7 +199,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
         last_m_ == m) {
       warm = &last_x_;
     }
-    sol = solve(mp, settings_.bnb, warm);
+    sol = solve(mp, bnb_, settings_.bnb, warm);
     rec.status = sol.status;
     rec.objective = sol.objective;
     rec.gap = sol.gap;

@@ -236,6 +236,10 @@ TEST(MpcProblem, WindowEndsAfterDoubleSupportOfStepMPlusOneAndShrinksAtPlanEnd) 
 MpcSolution solve_tight(const MpcProblem& mp) {
   miqp::BnbSettings settings = default_bnb_settings();
   settings.rel_gap = 1e-8;
+  // The relaxations too: a root whose rounded relaxation closes the gap returns that point, as
+  // accurate as the node solve, and the expanded forms are flat enough in the steps that 1e-8
+  // leaves ~1e-5 m in them.
+  settings.ipm.eps_abs = settings.ipm.eps_rel = 1e-10;
   return solve(mp, settings);
 }
 
@@ -678,6 +682,34 @@ TEST(MpcProblem, InvalidInputThrows) {
   s.input.time = s.input.plan.duration();
   EXPECT_THROW(build_problem(s.input, s.weights), std::invalid_argument);
   EXPECT_THROW(table_2_1(4), std::invalid_argument);
+}
+
+TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
+  // The cache holds ξ_f (the backward integration to the plan's end); a problem built with it
+  // equals the one built without, exactly, and the next tick of the same window reuses it.
+  Scenario s = pushed_scenario(Eigen::Vector2d(0.03, -0.05));
+  MpcBuildCache cache;
+  const MpcProblem plain = build_problem(s.input, s.weights, s.options);
+  const MpcProblem first = build_problem(s.input, s.weights, s.options, &cache);
+  EXPECT_EQ(cache.misses, 1);
+  EXPECT_EQ(cache.hits, 0);
+  EXPECT_EQ(first.dcm_final, plain.dcm_final);
+  // One solve period later, same window: a hit, and the same ξ_f as a fresh build.
+  s.input.time += s.options.dt;
+  const MpcProblem later = build_problem(s.input, s.weights, s.options, &cache);
+  const MpcProblem later_plain = build_problem(s.input, s.weights, s.options);
+  EXPECT_EQ(cache.hits, 1);
+  EXPECT_EQ(later.dcm_final, later_plain.dcm_final);
+  EXPECT_EQ(later.problem.b, later_plain.problem.b);
+  EXPECT_EQ(Eigen::MatrixXd(later.problem.A), Eigen::MatrixXd(later_plain.problem.A));
+  EXPECT_EQ(later.problem.r, later_plain.problem.r);
+  // A step beyond the window moved: ξ_f changes and the cache is not used.
+  s.input.plan.steps.back().position.y() += 0.05;
+  const MpcProblem moved = build_problem(s.input, s.weights, s.options, &cache);
+  const MpcProblem moved_plain = build_problem(s.input, s.weights, s.options);
+  EXPECT_EQ(cache.misses, 2);
+  EXPECT_EQ(moved.dcm_final, moved_plain.dcm_final);
+  EXPECT_GT((moved.dcm_final - later.dcm_final).norm(), 1e-6);
 }
 
 }  // namespace

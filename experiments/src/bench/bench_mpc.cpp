@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -44,7 +45,8 @@ const char* kUsage =
     "Prints median, p90 and max solve time, nodes and gap per (m, solver); --json OUT writes\n"
     "{\"results\": [{\"steps\", \"solver\", \"ticks\", \"median_s\", \"p90_s\", \"max_s\",\n"
     "\"max_gap\", \"median_nodes\", ...}]}; the bnb rows add tick_median_s, tick_p99_s and\n"
-    "tick_max_s (the whole adapter tick that solved: build, setup, solve, decode).\n"
+    "tick_max_s (the whole adapter tick that solved: build, setup, solve, decode) and\n"
+    "tick_cpu_median_s, tick_cpu_p99_s, tick_cpu_max_s (the same ticks in thread CPU time).\n"
     "The loop: the closed-loop runner with the reduced-order simulator and the MPC adapter\n"
     "(as fmpc sim data/sims/escher_mpc_push_forward_270n.yaml). Solve times are measured\n"
     "wall-clock times of the solver only; the loop itself never reads the clock.\n";
@@ -97,6 +99,35 @@ Stats stats(std::vector<double> v) {
   return s;
 }
 
+// Forwards to the MPC adapter and records the thread CPU time of every tick, next to the
+// runner's wall-clock tick times: on a machine shared with other jobs the wall-clock maxima are
+// mostly preemptions, which the CPU time of the ticking thread does not count.
+class CpuTimedController : public fd::WalkingController {
+ public:
+  explicit CpuTimedController(fd::WalkingController& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  void reset(const fd::ControllerContext& context) override {
+    cpu_seconds.clear();
+    inner_.reset(context);
+  }
+  fd::WalkingCommand tick(const fd::WalkingObservation& observation) override {
+    const double t0 = thread_cpu_seconds();
+    fd::WalkingCommand cmd = inner_.tick(observation);
+    cpu_seconds.push_back(thread_cpu_seconds() - t0);
+    return cmd;
+  }
+  std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
+  std::vector<double> cpu_seconds;
+
+ private:
+  static double thread_cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  fd::WalkingController& inner_;
+};
+
 struct Collected {
   miqp::Problem problem;
   double objective = 0.0;
@@ -105,8 +136,9 @@ struct Collected {
 
 struct RunOut {
   std::vector<Collected> problems;
-  std::vector<double> times, gaps, nodes, tick_times;
+  std::vector<double> times, gaps, nodes, tick_times, tick_cpu_times;
   long optimal = 0, failed = 0;
+  long cache_hits = 0, cache_misses = 0;  ///< ξ_f reused / recomputed (mpc::MpcBuildCache)
   double max_adjustment = 0.0;
   bool fell = false;
 };
@@ -154,12 +186,16 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
   RunOptions run_options;
   run_options.record_timeseries = false;
   run_options.measure_timings = true;
-  const ClosedLoopResult result = run_closed_loop(config, controller, run_options);
+  CpuTimedController timed(controller);
+  const ClosedLoopResult result = run_closed_loop(config, timed, run_options);
   const std::vector<double>& ticks = result.timings.tick_seconds;
   for (const mpc::SolveRecord& rec : controller.controller()->records()) {
     const auto k = static_cast<std::size_t>(std::llround(rec.request_time / config.control_dt));
     if (k < ticks.size()) out.tick_times.push_back(ticks[k]);
+    if (k < timed.cpu_seconds.size()) out.tick_cpu_times.push_back(timed.cpu_seconds[k]);
   }
+  out.cache_hits = controller.controller()->build_cache().hits;
+  out.cache_misses = controller.controller()->build_cache().misses;
   out.max_adjustment = result.summary.max_step_adjustment_m;
   out.fell = result.summary.fell;
   return out;
@@ -195,6 +231,7 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     const Stats t = stats(run.times);
     const Stats nd = stats(run.nodes);
     const Stats tick = stats(run.tick_times);
+    const Stats tick_cpu = stats(run.tick_cpu_times);
     double cold_median = 0.0;
     const double max_gap =
         run.gaps.empty() ? 0.0 : *std::max_element(run.gaps.begin(), run.gaps.end());
@@ -208,8 +245,12 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
     std::ostringstream notes;
     notes << run.optimal << " optimal, " << run.failed << " not; tick (build+solve) median "
           << std::setprecision(3) << tick.median * 1e3 << " ms, max " << tick.max * 1e3
-          << " ms, p99 " << tick.p99 * 1e3 << " ms; max step adjustment " << std::setprecision(3)
-          << run.max_adjustment * 100 << " cm; " << (run.fell ? "FELL" : "kept walking");
+          << " ms, p99 " << tick.p99 * 1e3 << " ms (thread CPU time: median "
+          << tick_cpu.median * 1e3 << " ms, max " << tick_cpu.max * 1e3
+          << " ms); window-end DCM reused in " << run.cache_hits << " of "
+          << run.cache_hits + run.cache_misses << " builds; max step adjustment "
+          << std::setprecision(3) << run.max_adjustment * 100 << " cm; "
+          << (run.fell ? "FELL" : "kept walking");
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
     results.push_back({{"steps", m},
                        {"solver", "bnb"},
@@ -225,6 +266,11 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                        {"tick_median_s", tick.median},
                        {"tick_p99_s", tick.p99},
                        {"tick_max_s", tick.max},
+                       {"tick_cpu_median_s", tick_cpu.median},
+                       {"tick_cpu_p99_s", tick_cpu.p99},
+                       {"tick_cpu_max_s", tick_cpu.max},
+                       {"build_cache_hits", run.cache_hits},
+                       {"build_cache_misses", run.cache_misses},
                        {"max_step_adjustment_m", run.max_adjustment},
                        {"fell", run.fell},
                        {"warm_start", true}});

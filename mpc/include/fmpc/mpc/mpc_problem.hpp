@@ -173,10 +173,27 @@ reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
 void check_nominal_reach(const dynamics::FootstepPlan& plan,
                          const dynamics::RobotDescription& robot, double tolerance = 0.1);
 
+/// What build_problem may carry from one tick to the next (owned by the caller, e.g. the
+/// receding-horizon controller): the window-end DCM ξ_f, a backward integration over the rest
+/// of the plan that depends only on the window end, the nominal plan, ω(t) and the CoP
+/// geometry. It is reused while all of those are unchanged (compared exactly), so the result
+/// is the same as without the cache, bit for bit; in a receding horizon it is recomputed once
+/// per window (a touchdown changes the plan's landed steps and the window end).
+struct MpcBuildCache {
+  bool valid = false;
+  double t_window = 0.0, dt = 0.0, offset = 0.0, omega0 = 0.0;
+  double sole_x = 0.0, sole_y = 0.0;
+  const dynamics::OmegaTrajectory* omega = nullptr;
+  dynamics::FootstepPlan plan;
+  Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
+  long hits = 0, misses = 0;  ///< for tests and benchmarks
+};
+
 /// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step
-/// remains to adjust (time past the last touchdown).
+/// remains to adjust (time past the last touchdown). `cache` (optional) is read and updated
+/// (MpcBuildCache).
 MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
-                         const MpcOptions& options = {});
+                         const MpcOptions& options = {}, MpcBuildCache* cache = nullptr);
 
 /// The solution mapped back to the walking quantities.
 struct MpcSolution {
@@ -210,5 +227,10 @@ miqp::BnbSettings default_bnb_settings();
 /// last tick's x) is tried as the first incumbent when given, else the nominal point.
 MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = default_bnb_settings(),
                   const Eigen::VectorXd* previous = nullptr);
+/// The same with a branch-and-bound workspace kept by the caller across ticks: its setup
+/// keeps the relaxation's sparse symbolic analysis when the new problem's KKT pattern is the
+/// same (miqp::BranchAndBound::setup). Same result as solve() above.
+MpcSolution solve(const MpcProblem& mpc, miqp::BranchAndBound& workspace,
+                  const miqp::BnbSettings& settings, const Eigen::VectorXd* previous);
 
 }  // namespace fmpc::mpc

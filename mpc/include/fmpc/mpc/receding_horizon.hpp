@@ -111,6 +111,8 @@ class RecedingHorizonController {
   const dynamics::FootstepPlan& plan() const { return plan_; }
   const dynamics::FootstepPlan& nominal_plan() const { return nominal_; }
   const std::vector<SolveRecord>& records() const { return records_; }
+  /// The problem builder's cache (its hit and miss counts, for benchmarks).
+  const MpcBuildCache& build_cache() const { return build_cache_; }
   /// The solution now in effect (empty before the first update).
   const std::optional<MpcSolution>& active_solution() const { return active_; }
   /// Swing foot at time t (minimum-jerk from lift-off, re-planned from its current state
@@ -142,6 +144,8 @@ class RecedingHorizonController {
   std::size_t last_m_ = 0;
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
+  MpcBuildCache build_cache_;  ///< ξ_f of the current window (build_problem)
+  miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
   double next_request_ = 0.0;
   double last_time_ = -1.0;
   bool started_ = false;
