@@ -43,9 +43,16 @@ bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {
         pick = l;
         break;
       }
+    const double th_pick =
+        std::clamp(th, h.lo[static_cast<std::size_t>(pick)], h.hi[static_cast<std::size_t>(pick)]);
     for (int l = 0; l < L; ++l) {
       x[h.z_r[l]] = l == pick ? 1.0 : 0.0;
-      x[h.first + l] = l == pick ? std::clamp(th, h.lo[l], h.hi[l]) : 0.0;
+      x[h.first + l] = l == pick ? th_pick : 0.0;
+    }
+    x[h.theta_r] = th_pick;
+    for (const auto& [v, gh] : h.pieces_r) {
+      const auto& piece = gh[static_cast<std::size_t>(pick)];
+      x[v] = piece.first * th_pick + piece.second;
     }
   }
   return !hulls.empty();
@@ -325,6 +332,20 @@ Reduction reduce_problem(const Problem& p, bool hull) {
                 break;
               }
             }
+            if (!paired && x1[1] == 0.0 && x1[0] != 0.0) {
+              // A flat piece (v constant, no θ in the row) whose other side is a bound of v
+              // alone: that row was a singleton and became the bound above (the middle
+              // segment of a cosine symmetric about its nominal yaw, c ≤ cos φ everywhere).
+              // The bound holds for every θ, so the piece is v = β / a_v on the member.
+              const double level = x1[2] / x1[0];
+              const double other = x1[0] > 0.0 ? lb[v] : ub[v];
+              if (std::isfinite(other) &&
+                  std::abs(other - level) <= 1e-9 * (1.0 + std::abs(level))) {
+                used[a] = 1;
+                paired = true;
+                mb.pieces.push_back({v, {0.0, level}});
+              }
+            }
           }
           ok = paired;
         }
@@ -516,6 +537,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       rec.first = col;
       rec.theta_r = new_index[h.rec.theta];
       for (int z : h.rec.z) rec.z_r.push_back(new_index[z]);
+      for (const auto& [v, gh] : h.pieces) rec.pieces_r.push_back({new_index[v], gh});
       ta.emplace_back(row, new_index[h.rec.theta], 1.0);
       for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
       b_extra.push_back(0.0);

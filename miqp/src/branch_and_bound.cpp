@@ -154,6 +154,9 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
     relax.sos1_groups.clear();
     IpmSettings s = d->set.ipm;
     if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
+    // A B&B set up again (an MPC controller's, every tick): the previous relaxation workspace
+    // keeps its sparse symbolic analysis for a KKT matrix of the same pattern.
+    if (impl_) d->ipm = std::move(impl_->ipm);
     d->ipm.setup(relax, s);
   }
   d->ready = true;
@@ -172,6 +175,17 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   const double before = d.inc_obj;
   d.try_incumbent(d.disagg.extend(d.red.restrict(x)));
   return d.inc_obj < before;
+}
+
+void BranchAndBound::add_candidate(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  Impl& d = *impl_;
+  if (!d.ready)
+    throw std::invalid_argument("BranchAndBound::add_candidate: expected setup() first, got none");
+  if (x.size() != d.red.n_original)
+    refuse("x", "size " + std::to_string(d.red.n_original), static_cast<double>(x.size()));
+  if (!x.allFinite()) refuse("x", "finite entries", NAN);
+  d.candidate = x;
+  d.has_candidate = true;
 }
 
 const BnbResult& BranchAndBound::result() const { return impl_->res; }
