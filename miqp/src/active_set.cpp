@@ -10,6 +10,12 @@
 // deletes a column of R and restores its triangular form by Givens rotations applied to the
 // rows of R and the matching columns of J (GI section 4.3).
 //
+// The working set a solve starts from (the equalities, then a warm set) is built in one pass
+// instead: the Householder QR of L⁻¹N_A, column by column with linearly dependent columns
+// skipped, and J = L⁻ᵀQ formed once from the compact WY form Q = I - V T Vᵀ. That is the same
+// factorization (Q is orthogonal with the QR's first q columns) at a third of the flops of one
+// Givens sweep per constraint, and the product with Vᵀ is a matrix-matrix product.
+//
 // All loops below work on storage allocated in setup(); nothing in solve() allocates.
 
 #include "fmpc/miqp/active_set.hpp"
@@ -32,9 +38,28 @@ std::string dims(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);
 }
 
+// True when every entry of the column-major block is finite: x·0 is ±0 for finite x and NaN
+// for NaN and ±Inf, so the sums stay zero exactly when all are finite. Two partial sums keep the
+// loop free of a serial dependence (it runs on every setup, over H and A_in).
+bool finite_block(const double* p, Eigen::Index rows, Eigen::Index cols, Eigen::Index ld) {
+  double a0 = 0.0, a1 = 0.0;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* c = p + j * ld;
+    Eigen::Index i = 0;
+    for (; i + 1 < rows; i += 2) {
+      a0 += c[i] * 0.0;
+      a1 += c[i + 1] * 0.0;
+    }
+    if (i < rows) a0 += c[i] * 0.0;
+  }
+  return a0 == 0.0 && a1 == 0.0;
+}
+
 template <typename Derived>
 void require_finite(std::string_view where, std::string_view field,
                     const Eigen::MatrixBase<Derived>& m) {
+  const Eigen::Ref<const Eigen::MatrixXd> r(m);
+  if (finite_block(r.data(), r.rows(), r.cols(), r.outerStride())) return;
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
       if (!std::isfinite(m(i, j))) {
@@ -49,6 +74,14 @@ void require_finite(std::string_view where, std::string_view field,
 void require_symmetric(std::string_view where, std::string_view field,
                        const Eigen::Ref<const Eigen::MatrixXd>& H) {
   const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
+  // Largest asymmetry first (a branch-free pass), the offending entry only when it is too large.
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < H.rows(); ++i) {
+      worst = std::max(worst, std::abs(H(i, j) - H(j, i)));
+    }
+  }
+  if (worst <= 1e-10 * scale) return;
   for (Eigen::Index j = 0; j < H.cols(); ++j) {
     for (Eigen::Index i = j + 1; i < H.rows(); ++i) {
       const double asym = std::abs(H(i, j) - H(j, i));
@@ -81,7 +114,10 @@ void require_positive_definite(std::string_view where, std::string_view field,
 
 // Givens rotation (c, s) with c·a + s·b = h, -s·a + c·b = 0.
 inline void givens(double a, double b, double& c, double& s, double& h) {
-  h = std::hypot(a, b);
+  // √(a² + b²) directly (std::hypot is several times slower); hypot only where the squares
+  // could overflow or underflow.
+  h = std::sqrt(a * a + b * b);
+  if (!(h > 1e-150 && h < 1e150)) h = std::hypot(a, b);
   if (h == 0.0) {
     c = 1.0;
     s = 0.0;
@@ -141,35 +177,99 @@ void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
     fail(where,
          "expected settings.max_iterations >= 0, got " + std::to_string(settings.max_iterations));
   }
+  require_finite(where, "A_in", A_in);
+  is_setup_ = false;  // until load() has checked and factored the rest
+  settings_ = settings;
+  m_in_ = static_cast<int>(b_in.size());
+  N_in_.resize(n, m_in_);
+  if (m_in_ > 0) N_in_ = -A_in.transpose();
+  norm_in_ = N_in_.colwise().norm().transpose();
+  // Rows with a single nonzero (variable bounds): d = Jᵀn is that coefficient times a row of J
+  // and the slack one entry of x, the same numbers the dense products give.
+  bound_var_.assign(static_cast<std::size_t>(m_in_), -1);
+  bound_coef_.setZero(m_in_);
+  all_bounds_ = true;
+  for (int i = 0; i < m_in_; ++i) {
+    int var = -1, nonzeros = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (N_in_(k, i) != 0.0) {
+        var = static_cast<int>(k);
+        ++nonzeros;
+      }
+    }
+    if (nonzeros == 1) {
+      bound_var_[static_cast<std::size_t>(i)] = var;
+      bound_coef_[i] = N_in_(var, i);
+    } else {
+      all_bounds_ = false;
+    }
+  }
+  n_ = static_cast<int>(n);
+  m_eq_ = static_cast<int>(b_eq.size());
+  load(H, g, A_eq, b_eq, b_in, where);
+}
+
+void ActiveSetQp::update_data(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                              const Eigen::Ref<const Eigen::VectorXd>& g,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_in) {
+  constexpr std::string_view where = "ActiveSetQp::update_data";
+  if (!is_setup_) fail(where, "expected setup() before update_data(), got no setup");
+  if (H.rows() != n_ || H.cols() != n_) {
+    fail(where, "expected H of size " + dims(n_, n_) + ", got " + dims(H.rows(), H.cols()));
+  }
+  if (g.size() != n_) {
+    fail(where, "expected g of size " + std::to_string(n_) + ", got " + std::to_string(g.size()));
+  }
+  const bool eq_empty = m_eq_ == 0 && A_eq.rows() == 0 && b_eq.size() == 0;
+  if (!eq_empty && (A_eq.rows() != m_eq_ || A_eq.cols() != n_ || b_eq.size() != m_eq_)) {
+    fail(where, "expected A_eq of size " + dims(m_eq_, n_) + " and b_eq of size " +
+                    std::to_string(m_eq_) + ", got " + dims(A_eq.rows(), A_eq.cols()) + " and " +
+                    std::to_string(b_eq.size()));
+  }
+  if (b_in.size() != m_in_) {
+    fail(where,
+         "expected b_in of size " + std::to_string(m_in_) + ", got " + std::to_string(b_in.size()));
+  }
+  is_setup_ = false;  // stays false if the data are refused
+  load(H, g, A_eq, b_eq, b_in, where);
+}
+
+// Everything of setup() but A_in: checks, copies, the factorization of H and the buffers.
+void ActiveSetQp::load(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                       const Eigen::Ref<const Eigen::VectorXd>& g,
+                       const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                       const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                       const Eigen::Ref<const Eigen::VectorXd>& b_in, std::string_view where) {
   require_finite(where, "H", H);
   require_finite(where, "g", g);
   require_finite(where, "A_eq", A_eq);
   require_finite(where, "b_eq", b_eq);
-  require_finite(where, "A_in", A_in);
   require_finite(where, "b_in", b_in);
   require_symmetric(where, "H", H);
-
-  settings_ = settings;
-  n_ = static_cast<int>(n);
-  m_eq_ = static_cast<int>(b_eq.size());
-  m_in_ = static_cast<int>(b_in.size());
+  const Eigen::Index n = n_;
   max_iterations_ =
-      settings.max_iterations > 0 ? settings.max_iterations : 10 * (n_ + m_eq_ + m_in_) + 20;
+      settings_.max_iterations > 0 ? settings_.max_iterations : 10 * (n_ + m_eq_ + m_in_) + 20;
 
+  w_.setZero(n);  // factor_H's workspace
   factor_H(H, "H");
 
   g_ = g;
   N_eq_.resize(n, m_eq_);
   if (m_eq_ > 0) N_eq_ = A_eq.transpose();
   b_eq_ = b_eq;
-  N_in_.resize(n, m_in_);
-  if (m_in_ > 0) N_in_ = -A_in.transpose();
   b_in_ = b_in;
   norm_eq_ = N_eq_.colwise().norm().transpose();
-  norm_in_ = N_in_.colwise().norm().transpose();
 
   J_.resize(n, n);
   R_.setZero(n, n);
+  V_.resize(n, n);
+  T_.resize(n, n);
+  W_.resize(n, n);
+  W2_.resize(n, n);
+  tau_.setZero(n);
+  c_.setZero(n);
   active_.assign(static_cast<std::size_t>(n), 0);
   in_active_.assign(static_cast<std::size_t>(m_in_), 0);
   eq_in_set_.assign(static_cast<std::size_t>(m_eq_), 0);
@@ -197,6 +297,7 @@ void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
 }
 
 void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::string_view field) {
+  constexpr std::string_view where = "ActiveSetQp::setup";
   H_ = H;
   // Trailing variables that couple to nothing and carry only a diagonal Hessian entry (e.g.
   // regularized contact-force magnitudes) have L = diag(√h) there: only the leading block
@@ -205,27 +306,67 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
   int lead = n_;
   while (lead > 0) {
     const int c = lead - 1;
-    bool decoupled = H_(c, c) > 0.0;
-    for (int i = 0; i < c && decoupled; ++i) decoupled = H_(i, c) == 0.0 && H_(c, i) == 0.0;
+    const bool decoupled = H_(c, c) > 0.0 && (H_.col(c).head(c).array() == 0.0).all() &&
+                           (H_.row(c).head(c).array() == 0.0).all();
     if (!decoupled) break;
     --lead;
   }
+  lead_ = lead;
   const double scale = H_.cwiseAbs().maxCoeff();
   J0_.setZero(n_, n_);
   for (int c = lead; c < n_; ++c) {
     if (!(H_(c, c) > 1e-14 * std::max(1.0, scale))) {
-      fail("ActiveSetQp::setup", "expected " + std::string(field) +
-                                     " positive definite, got smallest squared Cholesky pivot " +
-                                     std::to_string(H_(c, c)));
+      fail(where, "expected " + std::string(field) +
+                      " positive definite, got smallest squared Cholesky pivot " +
+                      std::to_string(H_(c, c)));
     }
     J0_(c, c) = 1.0 / std::sqrt(H_(c, c));
   }
-  if (lead > 0) {
-    llt_.compute(H_.topLeftCorner(lead, lead));
-    require_positive_definite("ActiveSetQp::setup", field, llt_, scale);
-    auto J0_lead = J0_.topLeftCorner(lead, lead);
-    J0_lead.setIdentity();
-    llt_.matrixU().solveInPlace(J0_lead);  // Lᵀ J0 = I  =>  J0 = L⁻ᵀ
+  if (lead == 0) return;
+  // Right-looking Cholesky of the lead block, H = LLᵀ, on the lower triangle (column-major:
+  // every update is an axpy down a contiguous column).
+  L_.resize(lead, lead);
+  L_.triangularView<Eigen::Lower>() = H_.topLeftCorner(lead, lead).triangularView<Eigen::Lower>();
+  double min_pivot = kInf;
+  for (int k = 0; k < lead; ++k) {
+    const double d = L_(k, k);
+    if (!(d > 0.0)) {
+      fail(where, "expected " + std::string(field) +
+                      " positive definite, got a failed Cholesky factorization");
+    }
+    const double l = std::sqrt(d);
+    min_pivot = std::min(min_pivot, l);
+    L_(k, k) = l;
+    const int below = lead - k - 1;
+    double* colk = &L_(k + 1, k);
+    const double inv = 1.0 / l;
+    for (int i = 0; i < below; ++i) colk[i] *= inv;
+    for (int j = k + 1; j < lead; ++j) {
+      const double ljk = L_(j, k);
+      double* colj = &L_(j, j);
+      const double* src = &L_(j, k);
+      const int len = lead - j;
+      for (int i = 0; i < len; ++i) colj[i] -= ljk * src[i];
+    }
+  }
+  if (!(min_pivot * min_pivot > 1e-14 * std::max(1.0, scale))) {
+    fail(where, "expected " + std::string(field) +
+                    " positive definite, got smallest squared Cholesky pivot " +
+                    std::to_string(min_pivot * min_pivot));
+  }
+  // J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down the columns of L), which
+  // is row j of J0.
+  for (int j = 0; j < lead; ++j) {
+    double* x = &w_[0];
+    for (int i = j; i < lead; ++i) x[i] = 0.0;
+    x[j] = 1.0;
+    for (int k = j; k < lead; ++k) {
+      const double xk = x[k] / L_(k, k);
+      x[k] = xk;
+      const double* lk = &L_(0, k);
+      for (int i = k + 1; i < lead; ++i) x[i] -= xk * lk[i];
+    }
+    for (int i = j; i < lead; ++i) J0_(j, i) = x[i];
   }
 }
 
@@ -274,7 +415,10 @@ void ActiveSetQp::update_H(const Eigen::Ref<const Eigen::MatrixXd>& H) {
 }
 
 double ActiveSetQp::normal_dot(int id, const Eigen::VectorXd& v) const {
-  return id < m_eq_ ? N_eq_.col(id).dot(v) : N_in_.col(id - m_eq_).dot(v);
+  if (id < m_eq_) return N_eq_.col(id).dot(v);
+  const int i = id - m_eq_;
+  const int var = bound_var_[static_cast<std::size_t>(i)];
+  return var >= 0 ? bound_coef_[i] * v[var] : N_in_.col(i).dot(v);
 }
 
 double ActiveSetQp::rhs(int id) const { return id < m_eq_ ? b_eq_[id] : -b_in_[id - m_eq_]; }
@@ -282,8 +426,14 @@ double ActiveSetQp::rhs(int id) const { return id < m_eq_ ? b_eq_[id] : -b_in_[i
 void ActiveSetQp::compute_d(int id) {
   if (id < m_eq_) {
     d_.noalias() = J_.transpose() * N_eq_.col(id);
+    return;
+  }
+  const int i = id - m_eq_;
+  const int var = bound_var_[static_cast<std::size_t>(i)];
+  if (var >= 0) {
+    d_.noalias() = bound_coef_[i] * J_.row(var).transpose();
   } else {
-    d_.noalias() = J_.transpose() * N_in_.col(id - m_eq_);
+    d_.noalias() = J_.transpose() * N_in_.col(i);
   }
 }
 
@@ -336,21 +486,129 @@ void ActiveSetQp::drop_from_factorization(int position) {
 }
 
 void ActiveSetQp::reset_working_set() {
-  J_ = J0_;
   q_ = 0;
   std::fill(in_active_.begin(), in_active_.end(), 0);
   std::fill(eq_in_set_.begin(), eq_in_set_.end(), 0);
 }
 
-// Equalities first, then the warm inequalities; linearly dependent ones are skipped. A skipped
-// equality a_e = N_A r (r = R⁻¹d₁, d₁ is untouched by the rotations of d₂) must have
-// b_e = rᵀb'_A; otherwise the equalities conflict and (e, r) is an infeasibility certificate.
-// Returns false in that case.
+// c = Qᵀ L⁻¹ n for the normal of constraint id, with Q = H_0 ... H_{q-1} the reflectors of the
+// working set built so far (J0 = L⁻ᵀ is upper triangular: the lead block's inverse Cholesky
+// factor and the diagonal of a decoupled tail).
+void ActiveSetQp::reflected_normal(int id) {
+  const int lead = lead_;
+  const int tail = n_ - lead;
+  auto U = J0_.topLeftCorner(lead, lead);
+  const auto D = J0_.diagonal().tail(tail);
+  const auto apply = [&](const auto& normal) {
+    c_.head(lead).noalias() = U.triangularView<Eigen::Upper>().transpose() * normal.head(lead);
+    c_.tail(tail) = D.cwiseProduct(normal.tail(tail));
+  };
+  if (id < m_eq_) {
+    apply(N_eq_.col(id));
+  } else {
+    const int i = id - m_eq_;
+    const int var = bound_var_[static_cast<std::size_t>(i)];
+    if (var >= 0) {
+      // Row var of J0, scaled: nonzero from column var on in the lead block, one entry in the tail.
+      c_.setZero();
+      if (var < lead) {
+        c_.segment(var, lead - var) = bound_coef_[i] * U.row(var).tail(lead - var).transpose();
+      } else {
+        c_[var] = bound_coef_[i] * J0_(var, var);
+      }
+    } else {
+      apply(N_in_.col(i));
+    }
+  }
+  for (int k = 0; k < q_; ++k) {
+    // Reflector k is zero above row k (it was made when the working set had k members).
+    const int len = n_ - k;
+    const double t = tau_[k] * V_.col(k).tail(len).dot(c_.tail(len));
+    c_.tail(len) -= t * V_.col(k).tail(len);
+  }
+}
+
+// Appends the constraint whose reflected normal is in c_ to the working set with a Householder
+// reflector H_q = I - τ v vᵀ (v_q = 1, zero above q) that maps c(q..n-1) onto its first entry.
+// Returns false, changing nothing, when the normal depends linearly on the working set (the
+// criterion of add_to_factorization: ‖c(q..n-1)‖ ≤ dependence_tol · ‖c‖).
+bool ActiveSetQp::append_reflected(int id, double cnorm) {
+  if (q_ >= n_) return false;
+  const int len = n_ - q_;
+  const double alpha = c_.tail(len).norm();
+  if (!(alpha > settings_.dependence_tol * cnorm)) return false;
+  const double x0 = c_[q_];
+  const double beta = x0 >= 0.0 ? -alpha : alpha;
+  auto v = V_.col(q_);
+  v.head(q_).setZero();
+  v[q_] = 1.0;
+  if (len > 1) {
+    const double rest = c_.tail(len - 1).squaredNorm();
+    if (rest > 0.0) {
+      tau_[q_] = (beta - x0) / beta;
+      v.tail(len - 1) = c_.tail(len - 1) / (x0 - beta);
+    } else {
+      tau_[q_] = 0.0;  // already along e_q: the identity
+      v.tail(len - 1).setZero();
+    }
+  } else {
+    tau_[q_] = 0.0;
+  }
+  const double diag = tau_[q_] == 0.0 ? x0 : beta;
+  R_.col(q_).head(q_) = c_.head(q_);
+  R_(q_, q_) = diag;
+  active_[static_cast<std::size_t>(q_)] = id;
+  ++q_;
+  return true;
+}
+
+// J = J0 H_0 ... H_{q-1} = J0 (I - V T Vᵀ) with T upper triangular (the compact WY form,
+// Schreiber & Van Loan 1989): T_kk = τ_k, T(0:k, k) = -τ_k T(0:k, 0:k) V(:, 0:k)ᵀ v_k.
+void ActiveSetQp::form_j() {
+  const int p = q_;
+  if (p == 0) {
+    J_ = J0_;
+    return;
+  }
+  for (int k = 0; k < p; ++k) {
+    T_(k, k) = tau_[k];
+    if (k == 0) continue;
+    const int len = n_ - k;
+    // w = V(:, 0:k)ᵀ v_k (v_k is zero above row k), into the column of T above the diagonal.
+    auto t = T_.col(k).head(k);
+    t.noalias() = V_.block(k, 0, len, k).transpose() * V_.col(k).tail(len);
+    w_.head(k).noalias() = T_.topLeftCorner(k, k).triangularView<Eigen::Upper>() * t;
+    t = -tau_[k] * w_.head(k);
+  }
+  // W = V T (axpys over the columns of V), then W2 = J0 W with J0's blocks: the lead block U is
+  // upper triangular (column i of U is nonzero in rows 0..i), the tail diagonal.
+  const int lead = lead_;
+  const int tail = n_ - lead;
+  for (int j = 0; j < p; ++j) {
+    auto wj = W_.col(j);
+    wj = T_(0, j) * V_.col(0);
+    for (int i = 1; i <= j; ++i) wj.tail(n_ - i) += T_(i, j) * V_.col(i).tail(n_ - i);
+    auto w2 = W2_.col(j);
+    w2.head(lead).setZero();
+    for (int i = 0; i < lead; ++i) w2.head(i + 1) += wj[i] * J0_.col(i).head(i + 1);
+    w2.tail(tail) = J0_.diagonal().tail(tail).cwiseProduct(wj.tail(tail));
+  }
+  // J = J0 − W2 Vᵀ.
+  J_.noalias() = -W2_.leftCols(p) * V_.leftCols(p).transpose();
+  J_.topLeftCorner(lead, lead).triangularView<Eigen::Upper>() += J0_.topLeftCorner(lead, lead);
+  J_.diagonal().tail(tail) += J0_.diagonal().tail(tail);
+}
+
+// Equalities first, then the warm inequalities, by Householder reflections (see the top of the
+// file); linearly dependent ones are skipped. A skipped equality a_e = N_A r (r = R⁻¹c₁) must
+// have b_e = rᵀb'_A; otherwise the equalities conflict and (e, r) is an infeasibility
+// certificate. Returns false in that case (with J and R consistent with the working set).
 bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
   reset_working_set();
   for (int i = 0; i < m_eq_; ++i) {
-    compute_d(i);
-    if (add_to_factorization(i)) {
+    reflected_normal(i);
+    const double cnorm = c_.norm();
+    if (append_reflected(i, cnorm)) {
       eq_in_set_[static_cast<std::size_t>(i)] = 1;
       continue;
     }
@@ -358,7 +616,7 @@ bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
     double residual = b_eq_[i];
     double scale = norm_eq_[i] + std::abs(b_eq_[i]);
     for (int k = q_ - 1; k >= 0; --k) {
-      double t = d_[k];
+      double t = c_[k];
       for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
       r_[k] = t / R_(k, k);
     }
@@ -370,18 +628,20 @@ bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
     if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
       cert_id_ = i;
       cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
+      form_j();
       return false;
     }
   }
   for (const int i : warm_inequalities) {
     if (q_ >= n_) break;
     if (in_active_[static_cast<std::size_t>(i)]) continue;
-    compute_d(m_eq_ + i);
-    if (add_to_factorization(m_eq_ + i)) {
+    reflected_normal(m_eq_ + i);
+    if (append_reflected(m_eq_ + i, c_.norm())) {
       in_active_[static_cast<std::size_t>(i)] = 1;
       ++iterations_;
     }
   }
+  form_j();
   return true;
 }
 
@@ -472,7 +732,13 @@ const ActiveSetResult& ActiveSetQp::dual_iterations() {
   const double dtol = settings_.dependence_tol;
   for (;;) {
     // Step 1: slacks s = N_inᵀ x - b' = b_in - A_in x; choose the largest scaled violation.
-    s_.noalias() = N_in_.transpose() * x_;
+    if (all_bounds_) {
+      for (int i = 0; i < m_in_; ++i) {
+        s_[i] = bound_coef_[i] * x_[bound_var_[static_cast<std::size_t>(i)]];
+      }
+    } else {
+      s_.noalias() = N_in_.transpose() * x_;
+    }
     int p = -1;
     double worst = 0.0;
     for (int i = 0; i < m_in_; ++i) {

@@ -14,6 +14,21 @@ namespace {
 
 bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& x) { return x.allFinite(); }
 
+// Every entry finite: x·0 is ±0 for finite x and NaN otherwise (two partial sums, no branch;
+// Eigen's allFinite compares x − x entry by entry and is several times slower on H).
+bool finite_entries(const Eigen::MatrixXd& m) {
+  const double* p = m.data();
+  const Eigen::Index size = m.size();
+  double a0 = 0.0, a1 = 0.0;
+  Eigen::Index i = 0;
+  for (; i + 1 < size; i += 2) {
+    a0 += p[i] * 0.0;
+    a1 += p[i + 1] * 0.0;
+  }
+  if (i < size) a0 += p[i] * 0.0;
+  return a0 == 0.0 && a1 == 0.0;
+}
+
 }  // namespace
 
 const char* to_string(WbcStatus s) {
@@ -131,7 +146,10 @@ WholeBodyQp::WholeBodyQp(const dynamics::Model& model, const WbcQpSettings& sett
             b_in_ + Eigen::VectorXd::Ones(m_in_), settings_.active_set);
 }
 
-void WholeBodyQp::reset() { has_warm_ = false; }
+void WholeBodyQp::reset() {
+  has_warm_ = false;
+  layout_valid_ = false;
+}
 
 void WholeBodyQp::update_state(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -467,47 +485,58 @@ void WholeBodyQp::fail_tick() {
 void WholeBodyQp::reduce() {
   const int E = settings_.friction.edges;
   int nra = 0;
+  bool same_layout = layout_valid_;
   for (int k = 0; k < nrho_; ++k) {
     const std::size_t ks = static_cast<std::size_t>(k);
-    if (sol_.point_active[static_cast<std::size_t>(k / E)]) {
-      rho_pos_[ks] = nra;
-      rho_cols_[static_cast<std::size_t>(nra)] = k;
-      ++nra;
-    } else {
-      rho_pos_[ks] = -1;
-    }
+    const int pos = sol_.point_active[static_cast<std::size_t>(k / E)] ? nra++ : -1;
+    same_layout = same_layout && rho_pos_[ks] == pos;
+    rho_pos_[ks] = pos;
+    if (pos >= 0) rho_cols_[static_cast<std::size_t>(pos)] = k;
   }
   nr_ = nv_ + nra;
   mr_in_ = 2 * nj_ + nra;
+  // The inequality normals depend only on which ρ are kept: rebuilt (and the active set set up
+  // from scratch) when that changes, kept otherwise.
+  layout_valid_ = same_layout;
   // H has no v̇-ρ coupling and a diagonal ρ block (build_hessian), so the reduced H is the v̇
   // block plus the kept ρ diagonal.
   auto H = Hr_.topLeftCorner(nr_, nr_);
-  H.setZero();
   H.topLeftCorner(nv_, nv_) = H_.topLeftCorner(nv_, nv_);
   gr_.head(nv_) = g_.head(nv_);
   auto Aeq = Aeqr_.leftCols(nr_);
   Aeq.leftCols(nv_) = A_eq_.leftCols(nv_);
-  auto Ain = Ainr_.topLeftCorner(mr_in_, nr_);
-  Ain.setZero();
-  for (int j = 0; j < nj_; ++j) {
-    Ain(j, 6 + j) = 1.0;
-    Ain(nj_ + j, 6 + j) = -1.0;
-  }
   binr_.head(2 * nj_) = b_in_.head(2 * nj_);
+  if (!same_layout) {
+    H.setZero();
+    H.topLeftCorner(nv_, nv_) = H_.topLeftCorner(nv_, nv_);
+    auto Ain = Ainr_.topLeftCorner(mr_in_, nr_);
+    Ain.setZero();
+    for (int j = 0; j < nj_; ++j) {
+      Ain(j, 6 + j) = 1.0;
+      Ain(nj_ + j, 6 + j) = -1.0;
+    }
+    for (int i = 0; i < nra; ++i) Ain(2 * nj_ + i, nv_ + i) = -1.0;
+  }
   for (int i = 0; i < nra; ++i) {
     const int k = rho_cols_[static_cast<std::size_t>(i)];
     H(nv_ + i, nv_ + i) = H_(nv_ + k, nv_ + k);
     gr_[nv_ + i] = g_[nv_ + k];
     Aeq.col(nv_ + i) = A_eq_.col(nv_ + k);
-    Ain(2 * nj_ + i, nv_ + i) = -1.0;
     binr_[2 * nj_ + i] = b_in_[2 * nj_ + k];
   }
 }
 
 bool WholeBodyQp::solve_reduced() {
   reduce();
-  qp_.setup(Hr_.topLeftCorner(nr_, nr_), gr_.head(nr_), Aeqr_.leftCols(nr_), b_eq_,
-            Ainr_.topLeftCorner(mr_in_, nr_), binr_.head(mr_in_), settings_.active_set);
+  if (layout_valid_) {
+    qp_.update_data(Hr_.topLeftCorner(nr_, nr_), gr_.head(nr_), Aeqr_.leftCols(nr_), b_eq_,
+                    binr_.head(mr_in_));
+  } else {
+    // Invalid until the setup has succeeded (a refused setup leaves the solver unusable).
+    qp_.setup(Hr_.topLeftCorner(nr_, nr_), gr_.head(nr_), Aeqr_.leftCols(nr_), b_eq_,
+              Ainr_.topLeftCorner(mr_in_, nr_), binr_.head(mr_in_), settings_.active_set);
+    layout_valid_ = true;
+  }
   // The previous working set in this tick's rows; bounds of ρ left out this tick are dropped.
   warm_r_.clear();
   if (has_warm_) {
@@ -551,7 +580,7 @@ const WbcSolution& WholeBodyQp::solve() {
     return sol_;
   }
   assemble();
-  if (!H_.allFinite() || !g_.allFinite() || !A_eq_.allFinite() || !b_eq_.allFinite() ||
+  if (!finite_entries(H_) || !g_.allFinite() || !A_eq_.allFinite() || !b_eq_.allFinite() ||
       !b_in_.allFinite()) {
     sol_.qp_status = miqp::Status::numerical_error;
     fail_tick();
@@ -561,8 +590,10 @@ const WbcSolution& WholeBodyQp::solve() {
   try {
     ok = solve_reduced();
   } catch (const std::invalid_argument&) {
-    // H not positive definite after round-off or a similar setup refusal: a failed tick.
+    // H not positive definite after round-off or a similar setup refusal: a failed tick. The
+    // active set then needs a fresh setup.
     sol_.qp_status = miqp::Status::numerical_error;
+    layout_valid_ = false;
   }
   if (!ok && settings_.ipm_fallback) {
     try {

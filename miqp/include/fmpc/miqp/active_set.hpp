@@ -72,6 +72,16 @@ class ActiveSetQp {
   void update_b_eq(const Eigen::Ref<const Eigen::VectorXd>& b_eq);
   /// Replaces H (same size, symmetric positive definite) and refactors; drops the hot state.
   void update_H(const Eigen::Ref<const Eigen::MatrixXd>& H);
+  /// Replaces everything but A_in (and the settings): the same checks and factorization as
+  /// setup() without copying, checking and classifying A_in again, for a QP whose inequality
+  /// normals stay while H, g and the equalities change (the whole-body QP from tick to tick).
+  /// Drops the hot state. Throws std::invalid_argument like setup(); the solver then needs a new
+  /// setup().
+  void update_data(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                   const Eigen::Ref<const Eigen::VectorXd>& g,
+                   const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                   const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                   const Eigen::Ref<const Eigen::VectorXd>& b_in);
 
   /// Cold start from the unconstrained minimum (equalities first). No heap allocation.
   const ActiveSetResult& solve();
@@ -97,8 +107,15 @@ class ActiveSetQp {
   int num_in() const { return m_in_; }
 
  private:
+  void load(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+            const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+            const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+            const Eigen::Ref<const Eigen::VectorXd>& b_in, std::string_view where);
   void factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::string_view field);
   void reset_working_set();
+  void reflected_normal(int id);
+  bool append_reflected(int id, double cnorm);
+  void form_j();
   bool add_to_factorization(int id);  // uses d_ = Jᵀn already computed
   void drop_from_factorization(int position);
   void compute_d(int id);
@@ -129,13 +146,24 @@ class ActiveSetQp {
   Eigen::VectorXd b_in_;     // = b_in (the GI right-hand side is -b_in)
   Eigen::VectorXd norm_in_;  // ‖a_i‖₂
   Eigen::VectorXd norm_eq_;
+  // Rows of A_in with a single nonzero (variable bounds): its column and coefficient in N_in
+  // (-1 and 0 for other rows). d = Jᵀn is then a scaled row of J, the slack one entry of x.
+  std::vector<int> bound_var_;
+  Eigen::VectorXd bound_coef_;
+  bool all_bounds_ = false;
 
   // Factorization.
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd J0_;  // L⁻ᵀ
+  Eigen::MatrixXd L_;   // Cholesky factor of the lead block (lower triangle)
+  Eigen::MatrixXd J0_;  // L⁻ᵀ: upper triangular lead block, diagonal tail
+  int lead_ = 0;        // variables before the decoupled diagonal tail
   Eigen::MatrixXd J_;   // L⁻ᵀQ
   Eigen::MatrixXd R_;   // n x n, upper-triangular leading q x q block
   int q_ = 0;           // working-set size
+  // Building a working set from scratch (build_working_set): Householder vectors V (column k
+  // zero above row k) and factors τ, the compact WY factor T, products W = J0 V and W T, and the
+  // reflected normal c.
+  Eigen::MatrixXd V_, T_, W_, W2_;
+  Eigen::VectorXd tau_, c_;
 
   // Working set: ids < m_eq are equalities, m_eq + i is inequality i.
   std::vector<int> active_;      // capacity n

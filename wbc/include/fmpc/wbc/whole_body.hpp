@@ -236,6 +236,9 @@ class WholeBodyQp {
   std::vector<int> rho_cols_;  // full ρ index of each reduced ρ variable
   std::vector<int> rho_pos_;   // reduced position of each full ρ (-1: left out)
   std::vector<int> warm_r_;    // warm set in the reduced rows
+  // The active set holds the inequality normals of the current layout (the kept ρ): the next
+  // tick with the same layout only replaces H, g, the equalities and the right-hand sides.
+  bool layout_valid_ = false;
   Eigen::VectorXd tau_full_;
 
   WbcSolution sol_;
