@@ -527,6 +527,7 @@ void WholeBodyQp::reduce() {
 }
 
 bool WholeBodyQp::solve_reduced() {
+  if (hooks_.before) hooks_.before();
   reduce();
   if (layout_valid_) {
     qp_.update_data(Hr_.topLeftCorner(nr_, nr_), gr_.head(nr_), Aeqr_.leftCols(nr_), b_eq_,
@@ -552,6 +553,7 @@ bool WholeBodyQp::solve_reduced() {
   sol_.hot_started = has_warm_;
   const miqp::ActiveSetResult& r =
       has_warm_ ? qp_.solve(std::span<const int>(warm_r_.data(), warm_r_.size())) : qp_.solve();
+  if (hooks_.after) hooks_.after();
   sol_.qp_status = r.status;
   sol_.iterations = r.iterations;
   if (r.status != miqp::Status::solved || !all_finite(r.x)) return false;

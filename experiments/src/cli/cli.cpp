@@ -21,7 +21,7 @@ const std::vector<Command>& commands() {
   static const std::vector<Command> cmds = {
       {"demo", "solve embedded example problems with every solver", cmd_demo},
       {"solve", "solve a QPS/MPS or CBF file", cmd_solve},
-      {"bench", "benchmarks (qp, miqp, mpc, icp, dynamics)", cmd_bench},
+      {"bench", "benchmarks (qp, miqp, mpc, icp, dynamics, wbc)", cmd_bench},
       {"plan-icp", "ICP/CMP/CoM reference of a footstep plan (CSV, PNG, SVG)", cmd_plan_icp},
       {"gen", "instance generators (footstep-miqcp)", cmd_gen},
       {"plan", "one footstep MPC solve of a plan: steps, yaws, DCM/VRP (JSON, PNG, SVG)", cmd_plan},

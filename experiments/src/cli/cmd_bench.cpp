@@ -213,6 +213,7 @@ const char* kBenchUsage =
     "  mpc     footstep MPC solve times over a closed-loop push-recovery walk\n"
     "  icp     ICP feedback QP and control-tick times per variant\n"
     "  dynamics  rigid-body algorithms against MuJoCo and DART\n"
+    "  wbc     whole-body controller QP, control tick and real-time factor of a walk\n"
     "Each kind has --help. The real-time QP benchmark is the Google Benchmark program\n"
     "build/bin/bench_realtime_qp.\n";
 
@@ -229,6 +230,7 @@ int cmd_bench(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (argv[0] == "mpc") return fmpc::experiments::cmd_bench_mpc(rest, out, err);
   if (argv[0] == "icp") return fmpc::experiments::cmd_bench_icp(rest, out, err);
   if (argv[0] == "dynamics") return fmpc::experiments::cmd_bench_dynamics(rest, out, err);
+  if (argv[0] == "wbc") return fmpc::experiments::cmd_bench_wbc(rest, out, err);
   throw UsageError("unknown benchmark '" + argv[0] + "'");
 }
 

@@ -29,5 +29,6 @@ int cmd_bench_mpc(const CommandArgs& args, std::ostream& out, std::ostream& err)
 int cmd_bench_icp(const CommandArgs& args, std::ostream& out, std::ostream& err);  // bench_icp.cpp
 int cmd_bench_dynamics(const CommandArgs& args, std::ostream& out,
                        std::ostream& err);  // bench_dynamics.cpp
+int cmd_bench_wbc(const CommandArgs& args, std::ostream& out, std::ostream& err);  // bench_wbc.cpp
 
 }  // namespace fmpc::experiments

@@ -18,6 +18,7 @@
 /// chapter 5.
 
 #include <array>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -90,6 +91,14 @@ struct WbcSolution {
   double base_residual = 0.0;  ///< ‖τ_base‖∞ of RNEA − Jᵀf (the floating-base rows' error)
 };
 
+/// Callbacks around the QP stage of WholeBodyQp::solve() (the reduced QP's assembly, the active
+/// set's setup or update and its warm-started solve; not the inverse dynamics), for a
+/// benchmark's timer. Empty by default.
+struct WbcQpHooks {
+  std::function<void()> before;
+  std::function<void()> after;
+};
+
 /// The QP of one control tick. Construction allocates; update_state, the add_* helpers and
 /// solve() reuse that storage (see docs/wbc.md for what still allocates).
 class WholeBodyQp {
@@ -152,6 +161,8 @@ class WholeBodyQp {
   void assemble();
   /// Drops the hot-start state (the next solve starts cold).
   void reset();
+  /// Installs (or, with empty functions, removes) the timing callbacks of the QP stage.
+  void set_qp_hooks(WbcQpHooks hooks) { hooks_ = std::move(hooks); }
 
   // ---- inspection
   const dynamics::Model& model() const { return model_; }
@@ -240,6 +251,7 @@ class WholeBodyQp {
   // tick with the same layout only replaces H, g, the equalities and the right-hand sides.
   bool layout_valid_ = false;
   Eigen::VectorXd tau_full_;
+  WbcQpHooks hooks_;
 
   WbcSolution sol_;
 };
