@@ -252,7 +252,6 @@ void ActiveSetQp::load(const Eigen::Ref<const Eigen::MatrixXd>& H,
   max_iterations_ =
       settings_.max_iterations > 0 ? settings_.max_iterations : 10 * (n_ + m_eq_ + m_in_) + 20;
 
-  w_.setZero(n);  // factor_H's workspace
   factor_H(H, "H");
 
   g_ = g;
@@ -263,7 +262,9 @@ void ActiveSetQp::load(const Eigen::Ref<const Eigen::MatrixXd>& H,
   norm_eq_ = N_eq_.colwise().norm().transpose();
 
   J_.resize(n, n);
-  R_.setZero(n, n);
+  // R's strictly lower part is zero and stays zero (adds write a column's head, drops zero the
+  // subdiagonal they rotate), so it is cleared only when allocated.
+  if (R_.rows() != n) R_.setZero(n, n);
   V_.resize(n, n);
   T_.resize(n, n);
   W_.resize(n, n);
@@ -311,9 +312,11 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
     if (!decoupled) break;
     --lead;
   }
-  lead_ = lead;
   const double scale = H_.cwiseAbs().maxCoeff();
-  J0_.setZero(n_, n_);
+  // Only the upper triangle of the lead block and the tail's diagonal are written below; the
+  // rest of J0 stays zero while n and the lead block keep their sizes.
+  if (J0_.rows() != n_ || lead != lead_) J0_.setZero(n_, n_);
+  lead_ = lead;
   for (int c = lead; c < n_; ++c) {
     if (!(H_(c, c) > 1e-14 * std::max(1.0, scale))) {
       fail(where, "expected " + std::string(field) +
@@ -323,9 +326,11 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
     J0_(c, c) = 1.0 / std::sqrt(H_(c, c));
   }
   if (lead == 0) return;
-  // Right-looking Cholesky of the lead block, H = LLᵀ, on the lower triangle (column-major:
-  // every update is an axpy down a contiguous column).
+  // Right-looking Cholesky of the lead block, H = LLᵀ, on the lower triangle: column k is
+  // scaled, then the trailing lower triangle takes the rank-1 update column by column (each a
+  // contiguous axpy).
   L_.resize(lead, lead);
+  X_.resize(lead, lead);
   L_.triangularView<Eigen::Lower>() = H_.topLeftCorner(lead, lead).triangularView<Eigen::Lower>();
   double min_pivot = kInf;
   for (int k = 0; k < lead; ++k) {
@@ -338,15 +343,11 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
     min_pivot = std::min(min_pivot, l);
     L_(k, k) = l;
     const int below = lead - k - 1;
-    double* colk = &L_(k + 1, k);
-    const double inv = 1.0 / l;
-    for (int i = 0; i < below; ++i) colk[i] *= inv;
+    if (below == 0) break;
+    L_.col(k).tail(below) /= l;
     for (int j = k + 1; j < lead; ++j) {
-      const double ljk = L_(j, k);
-      double* colj = &L_(j, j);
-      const double* src = &L_(j, k);
       const int len = lead - j;
-      for (int i = 0; i < len; ++i) colj[i] -= ljk * src[i];
+      L_.col(j).tail(len) -= L_(j, k) * L_.col(k).tail(len);
     }
   }
   if (!(min_pivot * min_pivot > 1e-14 * std::max(1.0, scale))) {
@@ -354,20 +355,22 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
                     " positive definite, got smallest squared Cholesky pivot " +
                     std::to_string(min_pivot * min_pivot));
   }
-  // J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down the columns of L), which
-  // is row j of J0.
+  // J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down the columns of L) is
+  // row j of J0; it is computed in the upper triangle's column j of a scratch and transposed.
   for (int j = 0; j < lead; ++j) {
-    double* x = &w_[0];
-    for (int i = j; i < lead; ++i) x[i] = 0.0;
-    x[j] = 1.0;
+    auto x = X_.col(j).tail(lead - j);
+    x.setZero();
+    x[0] = 1.0;
     for (int k = j; k < lead; ++k) {
-      const double xk = x[k] / L_(k, k);
-      x[k] = xk;
-      const double* lk = &L_(0, k);
-      for (int i = k + 1; i < lead; ++i) x[i] -= xk * lk[i];
+      const int o = k - j;
+      const double xk = x[o] / L_(k, k);
+      x[o] = xk;
+      const int len = lead - k - 1;
+      if (len > 0) x.tail(len) -= xk * L_.col(k).tail(len);
     }
-    for (int i = j; i < lead; ++i) J0_(j, i) = x[i];
   }
+  J0_.topLeftCorner(lead, lead).triangularView<Eigen::Upper>() =
+      X_.topLeftCorner(lead, lead).transpose();
 }
 
 void ActiveSetQp::update_g(const Eigen::Ref<const Eigen::VectorXd>& g) {
@@ -589,8 +592,10 @@ void ActiveSetQp::form_j() {
     wj = T_(0, j) * V_.col(0);
     for (int i = 1; i <= j; ++i) wj.tail(n_ - i) += T_(i, j) * V_.col(i).tail(n_ - i);
     auto w2 = W2_.col(j);
-    w2.head(lead).setZero();
-    for (int i = 0; i < lead; ++i) w2.head(i + 1) += wj[i] * J0_.col(i).head(i + 1);
+    if (lead > 0) {
+      w2.head(lead) = wj[lead - 1] * J0_.col(lead - 1).head(lead);
+      for (int i = 0; i + 1 < lead; ++i) w2.head(i + 1) += wj[i] * J0_.col(i).head(i + 1);
+    }
     w2.tail(tail) = J0_.diagonal().tail(tail).cwiseProduct(wj.tail(tail));
   }
   // J = J0 − W2 Vᵀ.

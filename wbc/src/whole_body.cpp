@@ -349,9 +349,19 @@ void WholeBodyQp::compute_null_space() {
   qr_.setThreshold(settings_.null_space_tol);
   qr_.compute(Jt_.topRows(jt_rows_).transpose());
   jt_rank_ = static_cast<int>(qr_.rank());
-  qr_.householderQ().evalTo(Q_, qr_work_);
-  N_.noalias() = -Q_.leftCols(jt_rank_) * Q_.leftCols(jt_rank_).transpose();
-  N_.diagonal().array() += 1.0;
+  // N = I − Q_r Q_rᵀ = Q_n Q_nᵀ with Q_n the last nv − rank columns of Q: only those are
+  // formed, by applying the reflectors to the matching columns of the identity (the null space
+  // is a few dimensions, the row space most of the 36).
+  const int null_dim = nv_ - jt_rank_;
+  if (null_dim == 0) {
+    N_.setZero();
+    return;
+  }
+  auto Qn = Q_.leftCols(null_dim);
+  Qn.setZero();
+  Qn.bottomRows(null_dim).setIdentity();
+  qr_.householderQ().applyThisOnTheLeft(Qn, qr_work_);
+  N_.noalias() = Qn * Qn.transpose();
 }
 
 void WholeBodyQp::build_hessian() {

@@ -154,8 +154,9 @@ class ActiveSetQp {
 
   // Factorization.
   Eigen::MatrixXd L_;   // Cholesky factor of the lead block (lower triangle)
+  Eigen::MatrixXd X_;   // L⁻¹ of the lead block (lower triangle), transposed into J0
   Eigen::MatrixXd J0_;  // L⁻ᵀ: upper triangular lead block, diagonal tail
-  int lead_ = 0;        // variables before the decoupled diagonal tail
+  int lead_ = -1;       // variables before the decoupled diagonal tail (-1: not factored)
   Eigen::MatrixXd J_;   // L⁻ᵀQ
   Eigen::MatrixXd R_;   // n x n, upper-triangular leading q x q block
   int q_ = 0;           // working-set size
