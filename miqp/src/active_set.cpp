@@ -29,8 +29,60 @@
 
 #include "fmpc/miqp/refuse.hpp"
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define FMPC_ACTIVE_SET_AVX2 1
+#endif
+
 namespace fmpc::miqp {
 namespace {
+
+#ifdef FMPC_ACTIVE_SET_AVX2
+bool cpu_has_avx2_fma() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+}
+
+/// J(:, c) = −Σ_k W(:, k) V(c, k) for c < n (J n × n, W and V n × p, column-major with the
+/// given leading dimensions): the rank-p product of form_j with four-wide FMAs, sixteen rows of
+/// a column per pass over k. Built for AVX2 + FMA, called only when the CPU has them.
+__attribute__((target("avx2,fma"))) void minus_w_vt_avx2(const double* W, Eigen::Index ldw,
+                                                         const double* V, Eigen::Index ldv, int n,
+                                                         int p, double* J, Eigen::Index ldj) {
+  const __m256d zero = _mm256_setzero_pd();
+  for (int c = 0; c < n; ++c) {
+    double* jc = J + c * ldj;
+    int r = 0;
+    for (; r + 16 <= n; r += 16) {
+      __m256d a0 = zero, a1 = zero, a2 = zero, a3 = zero;
+      for (int k = 0; k < p; ++k) {
+        const __m256d v = _mm256_set1_pd(V[c + k * ldv]);
+        const double* wk = W + k * ldw + r;
+        a0 = _mm256_fmadd_pd(_mm256_loadu_pd(wk), v, a0);
+        a1 = _mm256_fmadd_pd(_mm256_loadu_pd(wk + 4), v, a1);
+        a2 = _mm256_fmadd_pd(_mm256_loadu_pd(wk + 8), v, a2);
+        a3 = _mm256_fmadd_pd(_mm256_loadu_pd(wk + 12), v, a3);
+      }
+      _mm256_storeu_pd(jc + r, _mm256_sub_pd(zero, a0));
+      _mm256_storeu_pd(jc + r + 4, _mm256_sub_pd(zero, a1));
+      _mm256_storeu_pd(jc + r + 8, _mm256_sub_pd(zero, a2));
+      _mm256_storeu_pd(jc + r + 12, _mm256_sub_pd(zero, a3));
+    }
+    for (; r + 4 <= n; r += 4) {
+      __m256d a0 = zero;
+      for (int k = 0; k < p; ++k) {
+        a0 = _mm256_fmadd_pd(_mm256_loadu_pd(W + k * ldw + r), _mm256_set1_pd(V[c + k * ldv]), a0);
+      }
+      _mm256_storeu_pd(jc + r, _mm256_sub_pd(zero, a0));
+    }
+    for (; r < n; ++r) {
+      double a = 0.0;
+      for (int k = 0; k < p; ++k) a += W[r + k * ldw] * V[c + k * ldv];
+      jc[r] = -a;
+    }
+  }
+}
+#endif
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -599,7 +651,16 @@ void ActiveSetQp::form_j() {
     w2.tail(tail) = J0_.diagonal().tail(tail).cwiseProduct(wj.tail(tail));
   }
   // J = J0 − W2 Vᵀ.
+#ifdef FMPC_ACTIVE_SET_AVX2
+  if (cpu_has_avx2_fma()) {
+    minus_w_vt_avx2(W2_.data(), W2_.outerStride(), V_.data(), V_.outerStride(), n_, p, J_.data(),
+                    J_.outerStride());
+  } else {
+    J_.noalias() = -W2_.leftCols(p) * V_.leftCols(p).transpose();
+  }
+#else
   J_.noalias() = -W2_.leftCols(p) * V_.leftCols(p).transpose();
+#endif
   J_.topLeftCorner(lead, lead).triangularView<Eigen::Upper>() += J0_.topLeftCorner(lead, lead);
   J_.diagonal().tail(tail) += J0_.diagonal().tail(tail);
 }
