@@ -336,15 +336,15 @@ int cmd_bench_wbc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
         const double ours = objective_of(qp, x);
         const miqp::Problem problem = qp.problem();
         if (peer_ipm) {
-          const auto t0 = Clock::now();
+          const double c0 = thread_cpu_s();
           solver.setup(problem);
           const miqp::Result& r = solver.solve();
-          compare(ipm, r, ours, x, model.nv, seconds(t0, Clock::now()));
+          compare(ipm, r, ours, x, model.nv, thread_cpu_s() - c0);
         }
         if (peer_ipopt) {
-          const auto t0 = Clock::now();
+          const double c0 = thread_cpu_s();
           const miqp::Result r = miqp::solve_ipopt(problem);
-          compare(ipopt, r, ours, x, model.nv, seconds(t0, Clock::now()));
+          compare(ipopt, r, ours, x, model.nv, thread_cpu_s() - c0);
         }
       }
       if (plant.sim.step(tau, kControlDt) != fs::RigidSimStatus::running) {
@@ -433,7 +433,7 @@ int cmd_bench_wbc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                   {"qp_p99_s", 150e-6},
                   {"tick_median_s", 100e-6},
                   {"real_time_factor", 1.0}};
-  j["clock"] = "thread CPU time per call (wall-clock medians in *_wall_s)";
+  j["clock"] = "thread CPU time per call, ours and the peers' (wall-clock medians in *_wall_s)";
   j["ticks"] = ticks;
   j["repetitions"] = reps;
   j["fell"] = fell;
