@@ -85,6 +85,8 @@ __attribute__((target("avx2,fma"))) void minus_w_vt_avx2(const double* W, Eigen:
 #endif
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Variables from which build_working_set factors the starting working set in one pass.
+constexpr int kOnePassMinVars = 24;
 
 std::string dims(Eigen::Index r, Eigen::Index c) {
   return std::to_string(r) + "x" + std::to_string(c);
@@ -670,6 +672,9 @@ void ActiveSetQp::form_j() {
 // have b_e = rᵀb'_A; otherwise the equalities conflict and (e, r) is an infeasibility
 // certificate. Returns false in that case (with J and R consistent with the working set).
 bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
+  // Small QPs (the ICP feedback QP has a handful of variables) gain nothing from the one-pass
+  // factorization and keep the sequential Givens adds.
+  if (n_ < kOnePassMinVars) return build_working_set_sequential(warm_inequalities);
   reset_working_set();
   for (int i = 0; i < m_eq_; ++i) {
     reflected_normal(i);
@@ -708,6 +713,47 @@ bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
     }
   }
   form_j();
+  return true;
+}
+
+// The same working set by one Givens sweep per constraint (GI section 4.2), from J = J0.
+bool ActiveSetQp::build_working_set_sequential(std::span<const int> warm_inequalities) {
+  reset_working_set();
+  J_ = J0_;
+  for (int i = 0; i < m_eq_; ++i) {
+    compute_d(i);
+    if (add_to_factorization(i)) {
+      eq_in_set_[static_cast<std::size_t>(i)] = 1;
+      continue;
+    }
+    eq_in_set_[static_cast<std::size_t>(i)] = 0;
+    double residual = b_eq_[i];
+    double scale = norm_eq_[i] + std::abs(b_eq_[i]);
+    for (int k = q_ - 1; k >= 0; --k) {
+      double t = d_[k];
+      for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
+      r_[k] = t / R_(k, k);
+    }
+    for (int k = 0; k < q_; ++k) {
+      const double term = r_[k] * rhs(active_[static_cast<std::size_t>(k)]);
+      residual -= term;
+      scale += std::abs(term);
+    }
+    if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
+      cert_id_ = i;
+      cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
+      return false;
+    }
+  }
+  for (const int i : warm_inequalities) {
+    if (q_ >= n_) break;
+    if (in_active_[static_cast<std::size_t>(i)]) continue;
+    compute_d(m_eq_ + i);
+    if (add_to_factorization(m_eq_ + i)) {
+      in_active_[static_cast<std::size_t>(i)] = 1;
+      ++iterations_;
+    }
+  }
   return true;
 }
 

@@ -122,6 +122,7 @@ class ActiveSetQp {
   double normal_dot(int id, const Eigen::VectorXd& v) const;
   double rhs(int id) const;
   bool build_working_set(std::span<const int> warm_inequalities);
+  bool build_working_set_sequential(std::span<const int> warm_inequalities);
   void write_certificate();
   bool equality_start();
   bool hot_start_point();
