@@ -124,7 +124,36 @@ void read_wbc(YamlMap& root, RigidBodySimOptions& o) {
   wbc::WholeBodyControllerSettings& s = o.wbc;
   if (m.has("dt")) o.wbc_dt = m.positive("dt");
   if (m.has("straight_legs")) s.straight_legs = yes(m, "straight_legs");
-  if (m.has("toe_off")) s.toe_off_enabled = yes(m, "toe_off");
+  // `toe_off: true | false`, or a map with `enabled` and the thresholds of the 5.5.1 criteria.
+  if (m.has("toe_off")) {
+    if (m.node()["toe_off"].IsMap()) {
+      YamlMap t = m.map("toe_off");
+      wbc::ToeOffSettings& ts = s.toe_off;
+      if (t.has("enabled")) s.toe_off_enabled = yes(t, "enabled");
+      ts.icp_foothold_distance =
+          t.non_negative_or("icp_foothold_distance", ts.icp_foothold_distance);
+      ts.cop_toe_distance = t.non_negative_or("cop_toe_distance", ts.cop_toe_distance);
+      ts.cmp_polygon_distance = t.non_negative_or("cmp_polygon_distance", ts.cmp_polygon_distance);
+      ts.knee_max = t.non_negative_or("knee_max", ts.knee_max);
+      t.finish();
+    } else {
+      s.toe_off_enabled = yes(m, "toe_off");
+    }
+  }
+  if (m.has("pelvis_yaw_from_feet")) s.pelvis_yaw_from_feet = yes(m, "pelvis_yaw_from_feet");
+  // The swing over a rise or a drop (stairs, cinder blocks).
+  s.step_up_rise = m.non_negative_or("step_up_rise", s.step_up_rise);
+  s.step_up_clearance = m.non_negative_or("step_up_clearance", s.step_up_clearance);
+  s.step_down_drop = m.non_negative_or("step_down_drop", s.step_down_drop);
+  for (const char* key : {"step_up_lift_fraction", "step_down_drop_fraction"}) {
+    if (!m.has(key)) continue;
+    const double f = m.number(key);
+    if (!(f >= 0.0 && f < 1.0))
+      m.fail(m.node()[key], m.path(key),
+             "expected a share of the swing in [0, 1), got " + std::to_string(f));
+    (std::string(key) == "step_up_lift_fraction" ? s.step_up_lift_fraction
+                                                 : s.step_down_drop_fraction) = f;
+  }
   o.swing_target_freeze = m.non_negative_or("swing_target_freeze", o.swing_target_freeze);
   s.momentum_weight = m.non_negative_or("momentum_weight", s.momentum_weight);
   s.angular_momentum_weight =
