@@ -1,0 +1,99 @@
+// The full stack on uneven terrain (data/sims/atlas_wbc_stairs.yaml, Figure 5.12, and
+// atlas_wbc_cinder_blocks.yaml, Figures 2.15-2.16), through the code `fmpc sim` runs: no fall,
+// every achieved foothold within 3 cm of its planned one, no stance foot slipping 2 cm, and
+// each foot landing at its tread's or tier's height. One run per test (ctest runs each test
+// in its own process), so that the suite stays inside its budget.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "fmpc/experiments/closed_loop.hpp"
+
+namespace {
+
+namespace fe = fmpc::experiments;
+
+std::string sims(const std::string& name) {
+  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
+}
+
+// Column `name` of a run's time series, row by row.
+std::vector<double> column(const fe::ClosedLoopResult& r, const std::string& name) {
+  const auto& cols = r.timeseries.columns;
+  const auto it = std::find(cols.begin(), cols.end(), name);
+  EXPECT_NE(it, cols.end()) << name;
+  std::vector<double> out;
+  if (it == cols.end()) return out;
+  const std::size_t c = static_cast<std::size_t>(it - cols.begin());
+  for (std::size_t i = c; i < r.timeseries.values.size(); i += cols.size())
+    out.push_back(r.timeseries.values[i]);
+  return out;
+}
+
+// Runs `name` and checks the walk; returns the run for the terrain checks.
+fe::ClosedLoopResult expect_walks(const std::string& name) {
+  const fe::ClosedLoopConfig config = fe::load_closed_loop_config(sims(name));
+  fe::ClosedLoopResult r = fe::run_closed_loop(config);
+  const fe::ClosedLoopSummary& s = r.summary;
+  EXPECT_TRUE(s.wbc.has_value());
+  if (!s.wbc) return r;
+  std::cout << name << ": fell " << s.fell << " (" << s.fall_reason << "), max foothold error "
+            << s.wbc->max_foothold_error_m << " m, stance slip " << s.wbc->max_stance_slip_m
+            << " m, mean stance knee " << s.wbc->mean_stance_knee_angle_rad << " rad, toe-off "
+            << s.wbc->toe_off_fraction << ", QP failed " << s.wbc->qp_failed
+            << ", torque-clamped ticks " << s.wbc->torque_clamped_ticks << "\n";
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
+  EXPECT_EQ(s.steps.size(), config.plan.steps.size());
+  for (const fe::StepRecord& st : s.steps) {
+    EXPECT_TRUE(st.landed) << "step " << st.index;
+    if (!st.landed) continue;
+    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
+  }
+  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
+  EXPECT_EQ(s.wbc->qp_failed, 0);
+  return r;
+}
+
+// Each foot ends standing on the surface its last step was planned on: the sole's height in
+// the final row against the plan's height (a foot that missed a tread would be 0.2 m off).
+void expect_feet_on_last_steps(const std::string& name, const fe::ClosedLoopResult& r) {
+  const fe::ClosedLoopConfig config = fe::load_closed_loop_config(sims(name));
+  const auto& steps = config.plan.steps;
+  ASSERT_GE(steps.size(), 2u);
+  const std::vector<double> lz = column(r, "left_z");
+  const std::vector<double> rz = column(r, "right_z");
+  ASSERT_FALSE(lz.empty());
+  for (const auto& st : {steps[steps.size() - 2], steps.back()}) {
+    const double z = st.side == fmpc::dynamics::Side::left ? lz.back() : rz.back();
+    EXPECT_NEAR(z, st.position.z(), 0.01) << fmpc::dynamics::to_string(st.side);
+  }
+}
+
+TEST(RigidTerrain, ClimbsFiveStairs) {
+  const fe::ClosedLoopResult r = expect_walks("atlas_wbc_stairs.yaml");
+  expect_feet_on_last_steps("atlas_wbc_stairs.yaml", r);
+  // The CoM ends five rises up (0.98 m), within 3 cm.
+  const std::vector<double> com_z = column(r, "com_z");
+  ASSERT_FALSE(com_z.empty());
+  std::cout << "stairs: CoM rise " << com_z.back() - com_z.front() << " m\n";
+  EXPECT_NEAR(com_z.back() - com_z.front(), 5 * 0.19685, 0.03);
+}
+
+TEST(RigidTerrain, WalksOverTheCinderBlocks) {
+  const fe::ClosedLoopResult r = expect_walks("atlas_wbc_cinder_blocks.yaml");
+  expect_feet_on_last_steps("atlas_wbc_cinder_blocks.yaml", r);
+  // Up 0.3 m and back down: the CoM ends at its starting height, within 3 cm, having been at
+  // least 0.25 m higher on the top tier.
+  const std::vector<double> com_z = column(r, "com_z");
+  ASSERT_FALSE(com_z.empty());
+  const double top = *std::max_element(com_z.begin(), com_z.end());
+  std::cout << "cinder blocks: CoM highest " << top - com_z.front() << " m, end "
+            << com_z.back() - com_z.front() << " m\n";
+  EXPECT_NEAR(com_z.back(), com_z.front(), 0.03);
+  EXPECT_GT(top - com_z.front(), 0.25);
+}
+
+}  // namespace
