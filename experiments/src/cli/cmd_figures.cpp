@@ -87,6 +87,31 @@ void add_chapter2_overlays(std::vector<Figure>& f, const std::string& data,
                 "prediction"}});
 }
 
+// The chapter 5 figures drawn by scripts/plot_fullbody.py from rigid-body runs (the full stack:
+// walking controller -> whole-body controller -> rigid-body simulator).
+void add_chapter5_figures(std::vector<Figure>& f, const std::string& data,
+                          const std::string& scripts) {
+  const std::string script = scripts + "/plot_fullbody.py";
+  const auto sim = [&](const std::string& config, const std::string& sub) {
+    return std::vector<std::string>{"sim", data + "/sims/" + config + ".yaml", "--out",
+                                    "{OUT}/" + sub, "--no-plot"};
+  };
+  f.push_back({"fig5_11_knee_height",
+               "Figure 5.11: knee angles and CoM height, straight-leg walk against the bent-leg "
+               "one (rigid body)",
+               {sim("atlas_wbc_walk", "straight"), sim("atlas_wbc_walk_bent", "bent")},
+               {script, "knee_height", "{OUT}/straight", "{OUT}/bent", "{OUT}/knee_height"}});
+  f.push_back({"fig5_12_stairs",
+               "Figure 5.12: up five 0.19685 m stairs, side view and knees (rigid body)",
+               {sim("atlas_wbc_stairs", "run")},
+               {script, "stairs", "{OUT}/run", "{OUT}/stairs"}});
+  f.push_back({"fig5_push_recovery",
+               "Push recovery on the full body: 350 N lateral push in swing, stepped out "
+               "(rigid body)",
+               {sim("atlas_wbc_push_lateral", "run")},
+               {script, "push", "{OUT}/run", "{OUT}/push"}});
+}
+
 std::vector<Figure> figure_set(const std::string& data, const std::string& scripts) {
   const std::string atlas_weight = "1530.36";  // 156 kg x 9.81 m/s^2
   std::vector<Figure> f;
@@ -193,6 +218,7 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
                {{"sweep", data + "/sweeps/capturability_atlas.yaml", "--out", "{OUT}", "--resume",
                  "--progress", "lines"}},
                {scripts + "/plot_capturability.py", "{OUT}/results.csv", "{OUT}/capturability"}});
+  add_chapter5_figures(f, data, scripts);
   return f;
 }
 
