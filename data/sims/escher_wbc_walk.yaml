@@ -1,0 +1,44 @@
+# The ESCHER-like walk of the chapter 2 push experiments on the full body: six 0.3 m steps of
+# 1.5 s (1.125 s swing, 0.375 s transfer) on the rigid-body ESCHER-like humanoid
+# (data/robots/escher.urdf), the chapter 2 DCM MPC (Table 2.2, a solve every 0.05 s taking
+# effect 0.05 s later) driving the chapter 5 whole-body controller. The unpushed reference for
+# escher_wbc_push_*.yaml. Feet 0.18 m apart (the URDF's hip width; the reduced-order configs use
+# 0.25 m). docs/closed_loop.md.
+# Run: fmpc sim data/sims/escher_wbc_walk.yaml --out DIR
+scenario: escher_wbc_walk
+robot: data/robots/escher.urdf
+reduced_model: escher
+plan: {generator: straight_walking, steps: 6, step_length: 0.3, step_width: 0.18, swing_time: 1.125,
+       transfer_time: 0.375, final_transfer_time: 0.5}
+controller:
+  type: mpc
+  weights: table_2_2     # Q_xi 1e-4, Q_f 1e6, Q_v 100, Q_fp 5e-4, R_xi 1e-3, R_f 2.5, R_theta 2.5, m = 1
+  solve_period: 0.05     # a solve every 0.05 s ...
+  solve_latency: 0.05    # ... taking effect 0.05 s later, as in the reduced-order configs
+  dcm_prediction: true
+simulator:
+  type: rigid_body
+  integrator: semi_implicit
+  fixed_step: 5.0e-5
+  control_dt: 0.004
+  latency: 0.0
+  settle_time: 1.0
+wbc:
+  dt: 0.001
+  straight_legs: true
+  toe_off: true
+initial:
+  posture:
+    l_leg_hpy: -0.3
+    l_leg_kny: 0.6
+    l_leg_aky: -0.3
+    r_leg_hpy: -0.3
+    r_leg_kny: 0.6
+    r_leg_aky: -0.3
+    l_arm_shx: -1.2
+    r_arm_shx: 1.2
+torque_limits: urdf
+fall:
+  base_height_fraction: 0.8
+  tilt: 1.0
+  stance_slip: 0.02
