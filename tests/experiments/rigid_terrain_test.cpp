@@ -7,14 +7,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/yaml_util.hpp"
 
 namespace {
 
 namespace fe = fmpc::experiments;
+namespace fs = std::filesystem;
 
 std::string sims(const std::string& name) {
   return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
@@ -94,6 +99,57 @@ TEST(RigidTerrain, WalksOverTheCinderBlocks) {
             << com_z.back() - com_z.front() << " m\n";
   EXPECT_NEAR(com_z.back(), com_z.front(), 0.03);
   EXPECT_GT(top - com_z.front(), 0.25);
+}
+
+// The stairs config with `pattern` replaced, in a temporary folder (robot and plan by their
+// absolute paths); returns the file and the 1-based line where `line_of` is.
+std::pair<std::string, int> stairs_variant(const std::string& pattern, const std::string& replace,
+                                           const std::string& line_of) {
+  std::ifstream in(sims("atlas_wbc_stairs.yaml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto sub = [&](const std::string& a, const std::string& b) {
+    const std::size_t at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    if (at != std::string::npos) text.replace(at, a.size(), b);
+  };
+  const std::string src = FMPC_SOURCE_DIR;
+  sub("robot: data/robots/atlas.urdf", "robot: " + src + "/data/robots/atlas.urdf");
+  sub("plan: ../plans/", "plan: " + src + "/data/plans/");
+  sub(pattern, replace);
+  const std::size_t at = text.find(line_of);
+  EXPECT_NE(at, std::string::npos) << line_of;
+  const int line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  const fs::path file = fs::temp_directory_path() / "fmpc_rigid_terrain_bad.yaml";
+  std::ofstream(file) << text;
+  return {file.string(), line};
+}
+
+void expect_config_error(const std::pair<std::string, int>& f, const std::string& key) {
+  try {
+    (void)fe::load_closed_loop_config(f.first);
+    ADD_FAILURE() << "no error for " << key;
+  } catch (const fe::ConfigError& e) {
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_EQ(e.line(), f.second) << e.what();
+  }
+  fs::remove(f.first);
+}
+
+TEST(RigidTerrainConfig, AMisspelledToeOffThresholdNamesItsLine) {
+  expect_config_error(
+      stairs_variant("toe_off: {enabled: true, cop_toe_distance: 1.0}",
+                     "toe_off: {enabled: true, cop_toe_distanse: 1.0}", "cop_toe_distanse"),
+      "wbc.toe_off.cop_toe_distanse");
+}
+
+TEST(RigidTerrainConfig, AStepUpLiftFractionOutsideTheSwingIsRefused) {
+  expect_config_error(stairs_variant("  straight_legs: true\n",
+                                     "  straight_legs: true\n  step_up_lift_fraction: 1.5\n",
+                                     "step_up_lift_fraction"),
+                      "wbc.step_up_lift_fraction");
 }
 
 }  // namespace
