@@ -77,7 +77,7 @@ void expect_feet_on_last_steps(const std::string& name, const fe::ClosedLoopResu
   }
 }
 
-TEST(RigidTerrain, ClimbsFiveStairs) {
+TEST(RigidTerrainWalk, ClimbsFiveStairs) {
   const fe::ClosedLoopResult r = expect_walks("atlas_wbc_stairs.yaml");
   expect_feet_on_last_steps("atlas_wbc_stairs.yaml", r);
   // The CoM ends five rises up (0.98 m), within 3 cm.
@@ -87,7 +87,7 @@ TEST(RigidTerrain, ClimbsFiveStairs) {
   EXPECT_NEAR(com_z.back() - com_z.front(), 5 * 0.19685, 0.03);
 }
 
-TEST(RigidTerrain, WalksOverTheCinderBlocks) {
+TEST(RigidTerrainWalk, WalksOverTheCinderBlocks) {
   const fe::ClosedLoopResult r = expect_walks("atlas_wbc_cinder_blocks.yaml");
   expect_feet_on_last_steps("atlas_wbc_cinder_blocks.yaml", r);
   // Up 0.3 m and back down: the CoM ends at its starting height, within 3 cm, having been at
@@ -138,14 +138,14 @@ void expect_config_error(const std::pair<std::string, int>& f, const std::string
   fs::remove(f.first);
 }
 
-TEST(RigidTerrainConfig, AMisspelledToeOffThresholdNamesItsLine) {
+TEST(RigidTerrainWalkConfig, AMisspelledToeOffThresholdNamesItsLine) {
   expect_config_error(
       stairs_variant("toe_off: {enabled: true, cop_toe_distance: 1.0}",
                      "toe_off: {enabled: true, cop_toe_distanse: 1.0}", "cop_toe_distanse"),
       "wbc.toe_off.cop_toe_distanse");
 }
 
-TEST(RigidTerrainConfig, AStepUpLiftFractionOutsideTheSwingIsRefused) {
+TEST(RigidTerrainWalkConfig, AStepUpLiftFractionOutsideTheSwingIsRefused) {
   expect_config_error(stairs_variant("  straight_legs: true\n",
                                      "  straight_legs: true\n  step_up_lift_fraction: 1.5\n",
                                      "step_up_lift_fraction"),
