@@ -4,9 +4,9 @@
 # transfer_split / swing_split: share of T_iniDS / T_iniSS (4.14) in each phase.
 initial_left: {position: [0.0, 0.125, 0.0], yaw: 0.0}
 initial_right: {position: [0.0, -0.125, 0.0], yaw: 0.0}
-final_transfer_time: 1.190909090909092
-final_transfer_split: 0.04198473282442804
+final_transfer_time: 1.1909090909090918
+final_transfer_split: 0.041984732824428043
 steps:
-  - {side: left, position: [0.6, 0.125, 0.0], yaw: 0.0, swing_time: 2.509565773083666, transfer_time: 2.499995520149896, transfer_split: 0.5, swing_split: 0.4984091558012053}
-  - {side: right, position: [1.2, -0.125, 0.0], yaw: 0.0, swing_time: 2.5094866748077584, transfer_time: 1.2829614300636127, transfer_split: 0.104846024589187, swing_split: 0.49840877491810803}
-  - {side: left, position: [1.8, 0.125, 0.0], yaw: 0.0, swing_time: 4.124792881013099, transfer_time: 1.2829688856604409, transfer_split: 0.10485067807163787, swing_split: 0.33233616989313297}
+  - {side: left, position: [0.6, 0.125, 0.0], yaw: 0.0, swing_time: 2.509565772382781, transfer_time: 2.4999955201466237, transfer_split: 0.5000000000005457, swing_split: 0.4984091557212337}
+  - {side: right, position: [1.2, -0.125, 0.0], yaw: 0.0, swing_time: 2.5094866803829214, transfer_time: 1.2829614293117075, transfer_split: 0.10484602464987693, swing_split: 0.49840877424079444}
+  - {side: left, position: [1.8, 0.125, 0.0], yaw: 0.0, swing_time: 4.107986429201468, transfer_time: 1.2829688824184091, transfer_split: 0.10485067836233923, swing_split: 0.33317188891717464}

@@ -7,10 +7,10 @@ initial_right: {position: [0.0, -0.125, 0.0], yaw: 0.0}
 final_transfer_time: 2.5
 final_transfer_split: 0.5
 steps:
-  - {side: left, position: [0.3, 0.125, 0.15], yaw: 0.0, swing_time: 1.2491258426816514, transfer_time: 2.501388062476926, transfer_split: 0.5000000010474082, swing_split: 0.9190003265575586}
-  - {side: right, position: [0.6, -0.125, 0.3], yaw: 0.0, swing_time: 1.2448295984788935, transfer_time: 2.5474308932032423, transfer_split: 0.5077551289520267, swing_split: 0.9174269807462173}
-  - {side: left, position: [0.9, 0.125, 0.3], yaw: 0.0, swing_time: 2.5, transfer_time: 2.5473546302126584, transfer_split: 0.5077428714014168, swing_split: 0.5}
+  - {side: left, position: [0.3, 0.125, 0.15], yaw: 0.0, swing_time: 1.2491258511333538, transfer_time: 2.501388071767839, transfer_split: 0.4999999993742862, swing_split: 0.9190003271099284}
+  - {side: right, position: [0.6, -0.125, 0.3], yaw: 0.0, swing_time: 1.2448296273311386, transfer_time: 2.547430891625961, transfer_split: 0.5077551287503221, swing_split: 0.9174269835568872}
+  - {side: left, position: [0.9, 0.125, 0.3], yaw: 0.0, swing_time: 2.5, transfer_time: 2.547354443189789, transfer_split: 0.5077429009191002, swing_split: 0.5}
   - {side: right, position: [1.2, -0.125, 0.3], yaw: 0.0, swing_time: 2.5, transfer_time: 2.5, transfer_split: 0.5, swing_split: 0.5}
-  - {side: left, position: [1.5, 0.125, 0.15], yaw: 0.0, swing_time: 4.244867383277717, transfer_time: 2.5, transfer_split: 0.5, swing_split: 0.3306472611016668}
-  - {side: right, position: [1.8, -0.125, 0.0], yaw: 0.0, swing_time: 4.290284986681505, transfer_time: 0.09999999999999787, transfer_split: 0.5000000000000178, swing_split: 0.3373234142929234}
+  - {side: left, position: [1.5, 0.125, 0.15], yaw: 0.0, swing_time: 4.26548891339618, transfer_time: 2.5, transfer_split: 0.5, swing_split: 0.3293171486091213}
+  - {side: right, position: [1.8, -0.125, 0.0], yaw: 0.0, swing_time: 4.295806675785869, transfer_time: 0.09999999999999809, transfer_split: 0.5000000000000189, swing_split: 0.33676501380446566}
   - {side: left, position: [1.8, 0.125, 0.0], yaw: 0.0, swing_time: 2.5, transfer_time: 0.09999999999999787, transfer_split: 0.5000000000000178, swing_split: 0.5}
