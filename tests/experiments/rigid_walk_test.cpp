@@ -123,7 +123,7 @@ TEST(RigidWalk, ForwardPushInSwingIsRecoveredByMovingTheStep) {
 }
 
 // Straight legs (5.8 + the privileged configuration) against the same walk with bent legs
-// (5.7 + a CoM height PD): the mean stance knee angle at most half the bent run's (issue 18).
+// (5.7 + a CoM height PD): the mean stance knee angle must be at most half the bent run's.
 TEST(RigidWalk, StraightLegsHalveTheMeanStanceKneeOfBentLegs) {
   const fe::ClosedLoopSummary& straight = run_once("atlas_wbc_walk.yaml").summary;
   const fe::ClosedLoopSummary& bent = run_once("atlas_wbc_walk_bent.yaml").summary;
