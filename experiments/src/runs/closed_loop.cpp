@@ -252,12 +252,46 @@ std::unique_ptr<dynamics::WalkingController> make_controller(const ClosedLoopCon
   return wbc::make_icp_controller(*config.icp(), config.terrain);
 }
 
-namespace {
+const std::vector<std::string>& runner_columns() {
+  static const std::vector<std::string> cols = {
+      "com_vx", "com_vy", "push_x",  "push_y",  "left_contact", "right_contact",  "left_x",
+      "left_y", "left_z", "right_x", "right_y", "right_z",      "steps_completed"};
+  return cols;
+}
 
-// Runner extras: after the standard columns, before the controller's.
-const std::vector<std::string> kRunnerExtras = {
-    "com_vx", "com_vy", "push_x",  "push_y",  "left_contact", "right_contact",  "left_x",
-    "left_y", "left_z", "right_x", "right_y", "right_z",      "steps_completed"};
+void append_runner_row(std::vector<double>& v, const dynamics::WalkingObservation& obs,
+                       const dynamics::WalkingCommand& cmd, const Eigen::Vector2d& cop,
+                       const Eigen::Vector2d& cmp, const Eigen::Vector2d& push) {
+  v.insert(v.end(), {obs.time,
+                     obs.com.x(),
+                     obs.com.y(),
+                     obs.com.z(),
+                     obs.dcm.x(),
+                     obs.dcm.y(),
+                     cmd.dcm_ref.x(),
+                     cmd.dcm_ref.y(),
+                     cmd.vrp_ref.x(),
+                     cmd.vrp_ref.y(),
+                     cop.x(),
+                     cop.y(),
+                     cmp.x(),
+                     cmp.y(),
+                     obs.com_velocity.x(),
+                     obs.com_velocity.y(),
+                     push.x(),
+                     push.y(),
+                     obs.left_contact ? 1.0 : 0.0,
+                     obs.right_contact ? 1.0 : 0.0,
+                     obs.left_foot.position.x(),
+                     obs.left_foot.position.y(),
+                     obs.left_foot.position.z(),
+                     obs.right_foot.position.x(),
+                     obs.right_foot.position.y(),
+                     obs.right_foot.position.z(),
+                     static_cast<double>(obs.steps_completed)});
+}
+
+namespace {
 
 ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
                              dynamics::WalkingController& controller, const RunOptions& options) {
@@ -286,8 +320,8 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
   const std::vector<std::string> extras = controller.extra_columns();
   if (options.record_timeseries) {
     res.timeseries.columns = standard_columns();
-    res.timeseries.columns.insert(res.timeseries.columns.end(), kRunnerExtras.begin(),
-                                  kRunnerExtras.end());
+    res.timeseries.columns.insert(res.timeseries.columns.end(), runner_columns().begin(),
+                                  runner_columns().end());
     res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
   }
 
@@ -320,33 +354,8 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
         auto& v = res.timeseries.values;
         row = v.size();
         const Eigen::Vector2d f = simulator.push_force();
-        v.insert(v.end(), {obs.time,
-                           obs.com.x(),
-                           obs.com.y(),
-                           obs.com.z(),
-                           obs.dcm.x(),
-                           obs.dcm.y(),
-                           cmd.dcm_ref.x(),
-                           cmd.dcm_ref.y(),
-                           cmd.vrp_ref.x(),
-                           cmd.vrp_ref.y(),
-                           0.0,
-                           0.0,
-                           0.0,
-                           0.0,
-                           obs.com_velocity.x(),
-                           obs.com_velocity.y(),
-                           f.x(),
-                           f.y(),
-                           obs.left_contact ? 1.0 : 0.0,
-                           obs.right_contact ? 1.0 : 0.0,
-                           obs.left_foot.position.x(),
-                           obs.left_foot.position.y(),
-                           obs.left_foot.position.z(),
-                           obs.right_foot.position.x(),
-                           obs.right_foot.position.y(),
-                           obs.right_foot.position.z(),
-                           static_cast<double>(obs.steps_completed)});
+        // CoP and CMP are filled in after the simulator step that applies them.
+        append_runner_row(v, obs, cmd, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), f);
         for (std::size_t e = 0; e < extras.size(); ++e)
           v.push_back(cmd.extras.empty() ? std::nan("") : cmd.extras[e]);
       }

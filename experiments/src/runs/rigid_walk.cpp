@@ -43,22 +43,9 @@ double quantile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
 
-// The runner's columns after the standard ones (the reduced-order runner's first, then the
-// whole body's). Leg states and contact modes are the enums' indices (docs/closed_loop.md).
-const std::vector<std::string> kRigidExtras = {"com_vx",
-                                               "com_vy",
-                                               "push_x",
-                                               "push_y",
-                                               "left_contact",
-                                               "right_contact",
-                                               "left_x",
-                                               "left_y",
-                                               "left_z",
-                                               "right_x",
-                                               "right_y",
-                                               "right_z",
-                                               "steps_completed",
-                                               "cmp_cmd_x",
+// The whole body's columns after the runner's (runner_columns()). Leg states and contact modes
+// are the enums' indices (docs/closed_loop.md).
+const std::vector<std::string> kRigidExtras = {"cmp_cmd_x",
                                                "cmp_cmd_y",
                                                "base_x",
                                                "base_y",
@@ -223,11 +210,13 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   const std::vector<std::string> extras = controller.extra_columns();
   if (options.record_timeseries) {
     res.timeseries.columns = standard_columns();
+    res.timeseries.columns.insert(res.timeseries.columns.end(), runner_columns().begin(),
+                                  runner_columns().end());
     res.timeseries.columns.insert(res.timeseries.columns.end(), kRigidExtras.begin(),
                                   kRigidExtras.end());
     res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
   }
-  const std::size_t wbc_col = standard_columns().size() + 13;  // cmp_force_x
+  const std::size_t wbc_col = standard_columns().size() + runner_columns().size();
 
   const std::size_t n = config.plan.steps.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -293,34 +282,8 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
         row = v.size();
         recorded = true;
         const Eigen::Vector3d push = push_force(o.pushes, obs.time);
-        v.insert(v.end(), {obs.time,
-                           obs.com.x(),
-                           obs.com.y(),
-                           obs.com.z(),
-                           obs.dcm.x(),
-                           obs.dcm.y(),
-                           cmd.dcm_ref.x(),
-                           cmd.dcm_ref.y(),
-                           cmd.vrp_ref.x(),
-                           cmd.vrp_ref.y(),
-                           obs.cop.x(),
-                           obs.cop.y(),
-                           obs.cmp.x(),
-                           obs.cmp.y(),
-                           obs.com_velocity.x(),
-                           obs.com_velocity.y(),
-                           push.x(),
-                           push.y(),
-                           obs.left_contact ? 1.0 : 0.0,
-                           obs.right_contact ? 1.0 : 0.0,
-                           obs.left_foot.position.x(),
-                           obs.left_foot.position.y(),
-                           obs.left_foot.position.z(),
-                           obs.right_foot.position.x(),
-                           obs.right_foot.position.y(),
-                           obs.right_foot.position.z(),
-                           static_cast<double>(obs.steps_completed)});
-        v.resize(v.size() + kRigidExtras.size() - 13, nan);  // the whole body's, after its tick
+        append_runner_row(v, obs, cmd, obs.cop, obs.cmp, push.head<2>());
+        v.resize(v.size() + kRigidExtras.size(), nan);  // the whole body's, after its tick
         for (std::size_t e = 0; e < extras.size(); ++e)
           v.push_back(cmd.extras.empty() ? nan : cmd.extras[e]);
       }

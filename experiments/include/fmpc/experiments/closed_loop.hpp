@@ -147,6 +147,14 @@ struct TimeSeries {
 
 /// The standard first columns of timeseries.csv (ARCHITECTURE.md).
 const std::vector<std::string>& standard_columns();
+/// The columns every runner writes after the standard ones (CoM velocity, push, contacts, feet,
+/// steps completed), before its own and the controller's.
+const std::vector<std::string>& runner_columns();
+/// Appends one row of standard_columns() then runner_columns() for a tick: the observation, the
+/// command's references, the CoP and CMP and the push force (x, y) to record.
+void append_runner_row(std::vector<double>& row, const dynamics::WalkingObservation& obs,
+                       const dynamics::WalkingCommand& cmd, const Eigen::Vector2d& cop,
+                       const Eigen::Vector2d& cmp, const Eigen::Vector2d& push);
 
 /// Measured wall-clock time of each controller tick (timings.json; never compared for identity).
 struct Timings {
