@@ -45,8 +45,8 @@ double quantile(std::vector<double> v, double p) {
 
 // The whole body's columns after the runner's (runner_columns()). Leg states and contact modes
 // are the enums' indices (docs/closed_loop.md).
-const std::vector<std::string> kRigidExtras = {"cmp_cmd_x",
-                                               "cmp_cmd_y",
+const std::vector<std::string> kRigidExtras = {"cmp_force_x",
+                                               "cmp_force_y",
                                                "base_x",
                                                "base_y",
                                                "base_z",
