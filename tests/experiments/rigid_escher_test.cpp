@@ -1,16 +1,17 @@
 // The ESCHER-like chapter 2 walk and pushes on the full body (data/sims/escher_wbc_*.yaml: the
 // chapter 2 MPC driving the whole-body controller on the rigid-body ESCHER-like humanoid),
-// through the code `fmpc sim` runs. The walk and the 210 N lateral and 270 N forward pushes are
-// recovered (no fall, footholds within 3 cm of planned, slip < 2 cm) with the pushed step moved
-// toward the push; the 180 N + 220 N push is not (docs/closed_loop.md): its bracket, 0.9 of it
-// recovered and the full push falling, is checked so that a change in either shows up.
+// through the code `fmpc sim` runs. The walk and the three pushes of Figures 2.19-2.21 (210 N
+// lateral, 180 N lateral + 220 N forward, 270 N forward) are recovered (no fall, footholds
+// within 3 cm of planned, slip < 2 cm) with the pushed step moved toward the push; each test
+// prints the pushed step's adjustment for docs/closed_loop.md's table beside the
+// dissertation's 14.0, 16.2 and 24.6 cm.
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "fmpc/experiments/closed_loop.hpp"
 
@@ -48,53 +49,44 @@ void expect_walked(const fe::ClosedLoopSummary& s) {
   EXPECT_EQ(s.wbc->qp_failed, 0);
 }
 
-// The shipped config with its push force scaled, in a temporary folder.
-std::string scaled_two_push(double scale) {
-  std::ifstream in(sims("escher_wbc_push_lateral_180n_forward_220n.yaml"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string force = "force: [220, 180]";
-  const std::size_t at = text.find(force);
-  EXPECT_NE(at, std::string::npos);
-  if (at != std::string::npos)
-    text.replace(
-        at, force.size(),
-        "force: [" + std::to_string(220 * scale) + ", " + std::to_string(180 * scale) + "]");
-  const std::string robot = "robot: data/robots/escher.urdf";
-  const std::size_t r = text.find(robot);
-  if (r != std::string::npos)
-    text.replace(r, robot.size(),
-                 "robot: " + std::string(FMPC_SOURCE_DIR) + "/data/robots/escher.urdf");
-  const fs::path file = fs::temp_directory_path() / "fmpc_rigid_escher_two_push.yaml";
-  std::ofstream(file) << text;
-  return file.string();
+// The pushed step (step 2, the third) against its nominal foothold, printed.
+Eigen::Vector2d pushed_step_adjustment(const fe::ClosedLoopSummary& s) {
+  const Eigen::Vector2d d = s.steps[2].achieved.head<2>() - s.steps[2].nominal.head<2>();
+  std::cout << "pushed step moved " << 100.0 * d.norm() << " cm (" << 100.0 * d.x() << " forward, "
+            << 100.0 * d.y() << " out)\n";
+  return d;
 }
 
-TEST(RigidEscher, WalkReachesTheEnd) { expect_walked(run(sims("escher_wbc_walk.yaml"))); }
+// Unpushed, the MPC also keeps every step within 3 cm of its nominal foothold (its
+// reduced-order run moves them by about 1 cm), so what a push moves is the push's doing.
+TEST(RigidEscher, WalkReachesTheEndNearTheNominalSteps) {
+  const fe::ClosedLoopSummary s = run(sims("escher_wbc_walk.yaml"));
+  expect_walked(s);
+  EXPECT_LE(s.max_step_adjustment_m, 0.03);
+}
 
 TEST(RigidEscher, LateralPushOf210NIsRecoveredByMovingTheStepOut) {
   const fe::ClosedLoopSummary s = run(sims("escher_wbc_push_lateral_210n.yaml"));
   expect_walked(s);
   ASSERT_TRUE(s.steps[2].landed);
-  EXPECT_GT(s.steps[2].achieved.y() - s.steps[2].nominal.y(), 0.10);
+  EXPECT_GT(pushed_step_adjustment(s).y(), 0.10);
 }
 
 TEST(RigidEscher, ForwardPushOf270NIsRecoveredByMovingTheStepForward) {
   const fe::ClosedLoopSummary s = run(sims("escher_wbc_push_forward_270n.yaml"));
   expect_walked(s);
   ASSERT_TRUE(s.steps[2].landed);
-  EXPECT_GT(s.steps[2].achieved.x() - s.steps[2].nominal.x(), 0.10);
+  EXPECT_GT(pushed_step_adjustment(s).x(), 0.10);
 }
 
-TEST(RigidEscher, TwoDirectionPushIsRecoveredAtNinetyPercentAndFallsInFull) {
-  const std::string scaled = scaled_two_push(0.9);
-  const fe::ClosedLoopSummary part = run(scaled);
-  expect_walked(part);
-  const fe::ClosedLoopSummary full = run(sims("escher_wbc_push_lateral_180n_forward_220n.yaml"));
-  EXPECT_TRUE(full.fell);
-  EXPECT_EQ(full.fall_reason, "base_height");
-  fs::remove(scaled);
+// Figure 2.20: the step moves both forward and out, toward the push.
+TEST(RigidEscher, TwoDirectionPushOf180NAnd220NIsRecoveredByMovingTheStepForwardAndOut) {
+  const fe::ClosedLoopSummary s = run(sims("escher_wbc_push_lateral_180n_forward_220n.yaml"));
+  expect_walked(s);
+  ASSERT_TRUE(s.steps[2].landed);
+  const Eigen::Vector2d d = pushed_step_adjustment(s);
+  EXPECT_GT(d.x(), 0.05);
+  EXPECT_GT(d.y(), 0.05);
 }
 
 }  // namespace

@@ -88,6 +88,15 @@ TEST(RigidWalk, IcpBentLegWalkRerunsBitIdentically) {
   expect_bit_identical_rerun("atlas_wbc_walk_bent.yaml");
 }
 TEST(RigidWalk, MpcWalkReachesTheEnd) { expect_walks("atlas_mpc_wbc_walk.yaml"); }
+// Undisturbed, the MPC should not need to move the steps: its reduced-order run of the same
+// plan moves them by at most 1.3 cm. The full body gets within 3 cm (the foothold tolerance)
+// once the whole-body QP realizes the MPC's CMP (the config's momentum weight,
+// docs/closed_loop.md); at the default weight step 2 landed 19 cm ahead of nominal.
+TEST(RigidWalk, MpcWalkKeepsTheStepsWithinThreeCentimetresOfNominal) {
+  const fe::ClosedLoopSummary& s = run_once("atlas_mpc_wbc_walk.yaml").summary;
+  std::cout << "atlas_mpc_wbc_walk: max step adjustment " << s.max_step_adjustment_m << " m\n";
+  EXPECT_LE(s.max_step_adjustment_m, 0.03);
+}
 TEST(RigidWalk, MpcWalkRerunsBitIdentically) {
   expect_bit_identical_rerun("atlas_mpc_wbc_walk.yaml");
 }
