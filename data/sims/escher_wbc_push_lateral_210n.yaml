@@ -25,11 +25,13 @@ wbc:
   dt: 0.001
   straight_legs: true
   toe_off: true
-  # The linear momentum rate of 5.6-5.8 (the MPC's CMP) weighted 1000, above the stance feet's
-  # 100 and the swing foot's 20: at the default 10 the QP traded the CMP for the foot tasks at
-  # the end of every swing, the DCM drifted ahead and the MPC moved the steps to catch it
-  # (docs/closed_loop.md, "The MPC on the full body").
-  momentum_weight: 1000
+  # The linear momentum rate of 5.6-5.8 (the MPC's CMP) weighted 1e4, far above the stance
+  # feet's 100, the swing foot's 20 and the pelvis's 5: at the default 10 the QP traded the CMP
+  # for the foot tasks at the end of every swing, the DCM drifted ahead and the MPC moved the
+  # steps to catch it; at 1e3 it still kept the CMP near the foot where the MPC asks for it
+  # outside (the angular momentum of Figure 2.23 comes from turning the upper body, which the
+  # pelvis and chest tasks resist). docs/closed_loop.md, "The MPC on the full body".
+  momentum_weight: 10000
 initial:
   posture:
     l_leg_hpy: -0.3
