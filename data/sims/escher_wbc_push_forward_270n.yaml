@@ -1,6 +1,10 @@
 # Figure 2.21 on the full body: escher_wbc_walk.yaml pushed 270 N forward for 0.1 s midway
 # through the third step's swing. The dissertation's ESCHER moved the step 24.6 cm.
 # docs/closed_loop.md.
+# Angular momentum as in the dissertation's runs (Figures 2.19, 2.23): the MPC's CMP may leave
+# the support by the robot's cmp_margin (0.10 m, the default), which the whole-body
+# controller realizes by turning the upper body (momentum_weight below).
+# Here the pushed step moves 22.9 cm (+22.4, +4.7).
 # Run: fmpc sim data/sims/escher_wbc_push_forward_270n.yaml --out DIR
 scenario: escher_wbc_push_forward_270n
 robot: data/robots/escher.urdf

@@ -1,6 +1,10 @@
 # Figure 2.20 on the full body: escher_wbc_walk.yaml pushed 180 N lateral and 220 N forward at
 # once for 0.1 s midway through the third step's swing. The dissertation's ESCHER moved the step
 # 16.2 cm. docs/closed_loop.md.
+# Angular momentum as in the dissertation's runs (Figures 2.19, 2.23): the MPC's CMP may leave
+# the support by the robot's cmp_margin (0.10 m, the default), which the whole-body
+# controller realizes by turning the upper body (momentum_weight below).
+# Here the pushed step moves 26.7 cm (+20.5, +17.1).
 # Run: fmpc sim data/sims/escher_wbc_push_lateral_180n_forward_220n.yaml --out DIR
 scenario: escher_wbc_push_lateral_180n_forward_220n
 robot: data/robots/escher.urdf

@@ -2,6 +2,10 @@
 # midway through the third step's swing (a left swing; +y is outward), recovered by the MPC's
 # step adjustment through the whole-body controller. The dissertation's ESCHER moved the step
 # 14.0 cm. docs/closed_loop.md.
+# Angular momentum as in the dissertation's runs (Figures 2.19, 2.23): the MPC's CMP may leave
+# the support by the robot's cmp_margin (0.10 m, the default), which the whole-body
+# controller realizes by turning the upper body (momentum_weight below).
+# Here the pushed step moves 19.9 cm (+0.1, +19.9).
 # Run: fmpc sim data/sims/escher_wbc_push_lateral_210n.yaml --out DIR
 scenario: escher_wbc_push_lateral_210n
 robot: data/robots/escher.urdf
