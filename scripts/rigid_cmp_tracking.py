@@ -12,7 +12,8 @@ timeseries' com_vx, com_vy over +-WINDOW rows (one row per walking-controller ti
 acting within the window are left out (the push's force moves the CoM too). Printed per phase
 (single or double support, from the contact flags): RMS, 95th percentile and maximum of
 |r - r_cmd| with r_cmd the cmp_x, cmp_y columns, and the share of rows more than 2 cm off.
-The timeseries' cmp_force_x/y (the CMP of the sensed ground force) would do as well were its
+On a reduced-order run, where the simulator applies the CMP exactly, this reads a few mm (the
+finite difference's own error). The timeseries' cmp_force_x/y (the CMP of the sensed ground force) would do as well were its
 horizontal part not chattering with the regularized friction.
 """
 import argparse
@@ -35,6 +36,9 @@ def percentile(values, p):
 
 def analyse(run, window):
     path = os.path.join(run, "timeseries.csv")
+    if not os.path.isfile(path):
+        sys.exit("rigid_cmp_tracking.py: expected an fmpc sim output folder, got %s (no "
+                 "timeseries.csv)" % run)
     with open(path) as f:
         rows = list(csv.DictReader(f))
     if len(rows) < 2 * window + 2:
