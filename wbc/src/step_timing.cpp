@@ -347,19 +347,19 @@ Eigen::Vector2d touchdown_com(const fd::IcpPlanner& planner, std::size_t step) {
 
 // ----------------------------------------------------------------------- the problem
 
-TimingProblem::TimingProblem(fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
+TimingProblem::TimingProblem(TouchdownReference& reference, const fd::FootstepPlan& plan,
                              const LegGeometry& leg, std::size_t step,
                              const TimingSettings& settings)
-    : planner_(&planner), step_(step), settings_(settings) {
+    : reference_(&reference), step_(step), settings_(settings) {
   settings_.validate();
-  if (step >= planner.step_count() || planner.step_count() != plan.steps.size()) {
+  if (step >= reference.step_count() || reference.step_count() != plan.steps.size()) {
     throw std::invalid_argument(
-        "TimingProblem: expected step < " + std::to_string(planner.step_count()) +
-        " of a planner built on the plan, got step " + std::to_string(step) + " (plan with " +
+        "TimingProblem: expected step < " + std::to_string(reference.step_count()) +
+        " of a reference built on the plan, got step " + std::to_string(step) + " (plan with " +
         std::to_string(plan.steps.size()) + " steps)");
   }
   region_ = touchdown_region(leg, settings_.knee, plan, step);
-  T0_ = extended_timing(planner);
+  T0_ = reference.timing();
   // 4.14 entries of this step (transfer, swing) and of the next transfer (the final one after
   // the last step, stored at 4n, 4n + 1).
   const int base = 4 * static_cast<int>(step);
@@ -377,7 +377,7 @@ TimingProblem::TimingProblem(fd::IcpPlanner& planner, const fd::FootstepPlan& pl
   W_ = settings_.weights.timing * Eigen::MatrixXd::Identity(m, m);
   for (int j = 0; j < m; ++j) {
     const int idx = vars_[static_cast<std::size_t>(j)];
-    const bool swing = (idx % 4) >= 2 && idx < 4 * static_cast<int>(planner.step_count());
+    const bool swing = (idx % 4) >= 2 && idx < 4 * static_cast<int>(reference.step_count());
     const double lo = swing ? settings_.min_swing_segment : settings_.min_transfer_segment;
     lo_[j] = std::min(lo, T0_[idx]) - T0_[idx];
     hi_[j] = std::max(settings_.max_segment, T0_[idx]) - T0_[idx];
@@ -391,7 +391,7 @@ TimingProblem::TimingProblem(fd::IcpPlanner& planner, const fd::FootstepPlan& pl
     W_(j + 1, j) -= r;
   }
   work_ = T0_;
-  f0_ = touchdown_com(planner, step);
+  f0_ = reference.touchdown_com(step);
   ++evaluations_;
   required_ = region_.required_adjustment(f0_);
 }
@@ -420,9 +420,9 @@ Eigen::VectorXd TimingProblem::timing(const Eigen::VectorXd& dT) const {
 Eigen::Vector2d TimingProblem::com(const Eigen::VectorXd& dT) {
   work_ = T0_;
   for (int j = 0; j < size(); ++j) work_[vars_[static_cast<std::size_t>(j)]] += dT[j];
-  set_extended_timing(*planner_, work_);
+  reference_->set_timing(work_);
   ++evaluations_;
-  return touchdown_com(*planner_, step_);
+  return reference_->touchdown_com(step_);
 }
 
 Eigen::Matrix<double, 2, Eigen::Dynamic> TimingProblem::gradient(const Eigen::VectorXd& dT) {
@@ -529,7 +529,14 @@ void finish_timing_result(TimingProblem& p, const LegGeometry& leg, const Timing
 TimingResult optimize_step_timing(fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
                                   const LegGeometry& leg, std::size_t step,
                                   const TimingSettings& settings) {
-  TimingProblem p(planner, plan, leg, step, settings);
+  IcpPlannerReference reference(planner);
+  return optimize_step_timing(reference, plan, leg, step, settings);
+}
+
+TimingResult optimize_step_timing(TouchdownReference& reference, const fd::FootstepPlan& plan,
+                                  const LegGeometry& leg, std::size_t step,
+                                  const TimingSettings& settings) {
+  TimingProblem p(reference, plan, leg, step, settings);
   TimingResult out = start_timing_result(p, leg);
   const int m = p.size();
   Eigen::VectorXd dT = Eigen::VectorXd::Zero(m);

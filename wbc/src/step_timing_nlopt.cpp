@@ -73,7 +73,14 @@ double parallel_constraint(const std::vector<double>& v, std::vector<double>& gr
 TimingResult solve_step_timing_nlopt(fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
                                      const LegGeometry& leg, std::size_t step,
                                      const TimingSettings& settings) {
-  TimingProblem p(planner, plan, leg, step, settings);
+  IcpPlannerReference reference(planner);
+  return solve_step_timing_nlopt(reference, plan, leg, step, settings);
+}
+
+TimingResult solve_step_timing_nlopt(TouchdownReference& reference, const fd::FootstepPlan& plan,
+                                     const LegGeometry& leg, std::size_t step,
+                                     const TimingSettings& settings) {
+  TimingProblem p(reference, plan, leg, step, settings);
   TimingResult out = start_timing_result(p, leg);
   const int m = p.size();
   Eigen::VectorXd dT = Eigen::VectorXd::Zero(m);

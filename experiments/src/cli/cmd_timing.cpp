@@ -12,8 +12,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -22,6 +24,7 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/json_util.hpp"
+#include "fmpc/experiments/mpc_timing_reference.hpp"
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/process.hpp"
 #include "fmpc/wbc/step_timing.hpp"
@@ -41,6 +44,10 @@ Args timing_args() {
       .option("robot", true, "atlas (default) or a robot YAML file with a leg block")
       .option("step", true, "touchdown to adjust: a step index (default 0) or 'all'")
       .option("solver", true, "QP of the loop: active-set (default) or ipm")
+      .option("reference", true,
+              "CoM reference whose touchdown CoM is shaped: icp (default, the heel/toe ICP "
+              "planner of chapter 4) or mpc (the chapter 2 MPC's VRP reference, its "
+              "reverse-time DCM and CoM)")
       .option("fixed-gradient", false,
               "keep the gradient of the original timing (the dissertation's loop) instead of "
               "re-evaluating it at every iterate")
@@ -67,7 +74,9 @@ const char* kTimingUsage =
     "so that the touchdown CoM of the ICP plan needs at most the given knee bend (dissertation\n"
     "chapter 4: feasibility band 4.8-4.12, QP on the timing gradients 4.16-4.23 with the\n"
     "feedback loop 4.24), and solves the same nonlinear problem with NLopt (SLSQP) for\n"
-    "comparison. With --step all the touchdowns are adjusted in order, each from the previous\n"
+    "comparison. With --reference mpc the touchdown CoM is the chapter 2 MPC's reference CoM\n"
+    "(minimum-jerk CoP blends, reverse-time DCM) instead of the heel/toe ICP planner's.\n"
+    "With --step all the touchdowns are adjusted in order, each from the previous\n"
     "result with its own transfer frozen. Writes into DIR:\n"
     "  timing.csv        one row per plan, bound and touchdown: statuses, required and achieved\n"
     "                    CoM adjustment, knee bend before and after, the six durations (loop)\n"
@@ -148,15 +157,31 @@ struct WrittenPlan {
   std::string file;
 };
 
-std::vector<double> touchdown_bends(const fd::IcpPlanner& planner, const fd::FootstepPlan& plan,
-                                    const wbc::LegGeometry& leg, const wbc::KneeBounds& knee) {
+std::vector<double> touchdown_bends(const wbc::TouchdownReference& reference,
+                                    const fd::FootstepPlan& plan, const wbc::LegGeometry& leg,
+                                    const wbc::KneeBounds& knee) {
   std::vector<double> out;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const wbc::FeasibilityRegion r = wbc::touchdown_region(leg, knee, plan, i);
-    out.push_back(r.required_knee_bend(leg, wbc::touchdown_com(planner, i)));
+    out.push_back(r.required_knee_bend(leg, reference.touchdown_com(i)));
   }
   return out;
 }
+
+// The touchdown reference of one plan: the heel/toe ICP planner or the MPC's reference CoM.
+struct Reference {
+  std::optional<fd::IcpPlanner> planner;
+  std::unique_ptr<wbc::TouchdownReference> ref;
+  Reference(bool mpc, const fd::FootstepPlan& plan, const fd::RobotDescription& robot,
+            const fd::IcpPlannerSettings& settings) {
+    if (mpc) {
+      ref = std::make_unique<MpcTimingReference>(plan, robot);
+    } else {
+      planner.emplace(plan, settings);
+      ref = std::make_unique<wbc::IcpPlannerReference>(*planner);
+    }
+  }
+};
 
 std::string bend_list(const std::vector<double>& v) {
   std::ostringstream os;
@@ -303,6 +328,10 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   const std::string solver = args.get("solver", "active-set");
   if (solver != "active-set" && solver != "ipm")
     throw UsageError("--solver: expected active-set or ipm, got '" + solver + "'");
+  const std::string reference_kind = args.get("reference", "icp");
+  if (reference_kind != "icp" && reference_kind != "mpc")
+    throw UsageError("--reference: expected icp or mpc, got '" + reference_kind + "'");
+  const bool mpc_reference = reference_kind == "mpc";
   const fs::path dir = args.get("out", "");
 
   wbc::TimingSettings settings;
@@ -346,7 +375,8 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     for (double bound : bends) {
       wbc::TimingSettings s = settings;
       s.knee.max_bend = bound;
-      fd::IcpPlanner loop_planner(plan, planner_settings), nlopt_planner(plan, planner_settings);
+      Reference loop_ref(mpc_reference, plan, robot, planner_settings);
+      Reference nlopt_ref(mpc_reference, plan, robot, planner_settings);
       const std::size_t first = all_steps ? 0 : static_cast<std::size_t>(step_index);
       const std::size_t last = all_steps ? plan.steps.size() : first + 1;
       for (std::size_t i = first; i < last; ++i) {
@@ -356,9 +386,9 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         row.length = length;
         row.bound = bound;
         const auto t0 = std::chrono::steady_clock::now();
-        row.loop = wbc::optimize_step_timing(loop_planner, plan, leg, i, s);
+        row.loop = wbc::optimize_step_timing(*loop_ref.ref, plan, leg, i, s);
         const auto t1 = std::chrono::steady_clock::now();
-        row.nlopt = wbc::solve_step_timing_nlopt(nlopt_planner, plan, leg, i, s);
+        row.nlopt = wbc::solve_step_timing_nlopt(*nlopt_ref.ref, plan, leg, i, s);
         const auto t2 = std::chrono::steady_clock::now();
         row.loop_s = std::chrono::duration<double>(t1 - t0).count();
         row.nlopt_s = std::chrono::duration<double>(t2 - t1).count();
@@ -368,12 +398,12 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         WrittenPlan w;
         w.source = args.positional()[pi];
         w.bound = bound;
-        w.plan = wbc::plan_with_timing(plan, wbc::extended_timing(loop_planner));
-        w.nominal_bends =
-            touchdown_bends(fd::IcpPlanner(plan, planner_settings), plan, leg, s.knee);
-        w.adjusted_bends = touchdown_bends(loop_planner, plan, leg, s.knee);
-        w.file = "plans/" + fs::path(w.source).stem().string() + "_knee" + shortest_number(bound) +
-                 ".yaml";
+        w.plan = wbc::plan_with_timing(plan, loop_ref.ref->timing());
+        w.nominal_bends = touchdown_bends(
+            *Reference(mpc_reference, plan, robot, planner_settings).ref, plan, leg, s.knee);
+        w.adjusted_bends = touchdown_bends(*loop_ref.ref, plan, leg, s.knee);
+        w.file = "plans/" + fs::path(w.source).stem().string() + (mpc_reference ? "_mpc" : "") +
+                 "_knee" + shortest_number(bound) + ".yaml";
         written.push_back(std::move(w));
       }
     }
@@ -510,6 +540,7 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     meta["max_knee_bends"] = bends;
     meta["step"] = all_steps ? json("all") : json(step_index);
     meta["solver"] = solver;
+    meta["reference"] = reference_kind;
     meta["relinearize"] = settings.relinearize;
     meta["weights"] = {{"parallel", settings.weights.parallel},
                        {"perpendicular", settings.weights.perpendicular},
@@ -525,10 +556,14 @@ int cmd_timing(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     for (const WrittenPlan& w : written) {
       std::ostringstream header;
       header << "Adjusted by fmpc timing " << w.source << " --max-knee-bend "
-             << shortest_number(w.bound) << " --step " << step_spec << " (QP loop, "
+             << shortest_number(w.bound) << " --step " << step_spec
+             << (mpc_reference ? " --reference mpc" : "") << " (QP loop, "
              << (settings.relinearize ? "relinearized" : "fixed gradient") << ").\n"
              << "Knee bend at each touchdown [rad], nominal timing: " << bend_list(w.nominal_bends)
              << "\nadjusted timing: " << bend_list(w.adjusted_bends) << "\n"
+             << (mpc_reference ? "(touchdown CoM of the chapter 2 MPC's reference: minimum-jerk "
+                                 "CoP blends, reverse-time DCM.)\n"
+                               : "")
              << "transfer_split / swing_split: share of T_iniDS / T_iniSS (4.14) in each phase.";
       save_plan(w.plan, (dir / w.file).string(), header.str());
       json j;

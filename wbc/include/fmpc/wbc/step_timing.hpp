@@ -208,10 +208,49 @@ dynamics::FootstepPlan plan_with_timing(const dynamics::FootstepPlan& plan,
 /// CoM of the plan at the touchdown of `step` (the function f of 4.15, analytic 4.5 and 4.7).
 Eigen::Vector2d touchdown_com(const dynamics::IcpPlanner& planner, std::size_t step);
 
+/// The CoM reference whose touchdown CoM the timing shapes (f of 4.15) as a function of the
+/// extended timing vector (4.14 followed by the final transfer's two entries). The chapter's
+/// reference is the heel/toe ICP planner (`IcpPlannerReference`); 4.4 notes that the touchdown
+/// CoM "can be found using numerical integration for any ICP plan", so another planner's
+/// reference (e.g. the chapter 2 MPC's, in experiments) plugs in here.
+class TouchdownReference {
+ public:
+  virtual ~TouchdownReference() = default;
+  /// Number of plan steps.
+  virtual std::size_t step_count() const = 0;
+  /// The current extended timing vector (4n + 2 entries).
+  virtual Eigen::VectorXd timing() const = 0;
+  /// Replaces it (4n + 2 entries) and replans.
+  virtual void set_timing(const Eigen::VectorXd& timing) = 0;
+  /// The reference CoM at the touchdown of `step`, for the current timing.
+  virtual Eigen::Vector2d touchdown_com(std::size_t step) const = 0;
+};
+
+/// The heel/toe ICP planner as a TouchdownReference (it must outlive this object).
+class IcpPlannerReference final : public TouchdownReference {
+ public:
+  explicit IcpPlannerReference(dynamics::IcpPlanner& planner) : planner_(&planner) {}
+  std::size_t step_count() const override { return planner_->step_count(); }
+  Eigen::VectorXd timing() const override { return extended_timing(*planner_); }
+  void set_timing(const Eigen::VectorXd& timing) override {
+    set_extended_timing(*planner_, timing);
+  }
+  Eigen::Vector2d touchdown_com(std::size_t step) const override {
+    return wbc::touchdown_com(*planner_, step);
+  }
+
+ private:
+  dynamics::IcpPlanner* planner_;
+};
+
 /// The QP loop (4.16-4.24) for the touchdown of `step`, starting from the planner's current
 /// timing; the planner is left with the result's timing. Throws std::invalid_argument for a bad
 /// step index or settings.
 TimingResult optimize_step_timing(dynamics::IcpPlanner& planner, const dynamics::FootstepPlan& plan,
+                                  const LegGeometry& leg, std::size_t step,
+                                  const TimingSettings& settings);
+/// The same loop on any touchdown reference (left with the result's timing).
+TimingResult optimize_step_timing(TouchdownReference& reference, const dynamics::FootstepPlan& plan,
                                   const LegGeometry& leg, std::size_t step,
                                   const TimingSettings& settings);
 
@@ -223,6 +262,10 @@ TimingResult optimize_step_timing(dynamics::IcpPlanner& planner, const dynamics:
 /// whose KKT points are the fixed points of the relinearized loop. Leaves the planner with the
 /// result's timing. `iterations` counts objective evaluations.
 TimingResult solve_step_timing_nlopt(dynamics::IcpPlanner& planner,
+                                     const dynamics::FootstepPlan& plan, const LegGeometry& leg,
+                                     std::size_t step, const TimingSettings& settings);
+/// The same NLopt solve on any touchdown reference (left with the result's timing).
+TimingResult solve_step_timing_nlopt(TouchdownReference& reference,
                                      const dynamics::FootstepPlan& plan, const LegGeometry& leg,
                                      std::size_t step, const TimingSettings& settings);
 

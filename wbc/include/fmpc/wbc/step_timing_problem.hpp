@@ -14,11 +14,11 @@
 namespace fmpc::wbc {
 
 /// One touchdown's timing problem in the offsets ΔT of the selected durations from the initial
-/// timing. Evaluations replan `planner` (it must outlive the problem).
+/// timing. Evaluations replan `reference` (it must outlive the problem).
 class TimingProblem {
  public:
   /// Throws std::invalid_argument for a bad step index or settings.
-  TimingProblem(dynamics::IcpPlanner& planner, const dynamics::FootstepPlan& plan,
+  TimingProblem(TouchdownReference& reference, const dynamics::FootstepPlan& plan,
                 const LegGeometry& leg, std::size_t step, const TimingSettings& settings);
 
   std::size_t step() const { return step_; }
@@ -50,11 +50,11 @@ class TimingProblem {
   const Eigen::MatrixXd& regularization() const { return W_; }
   /// Number of f evaluations so far.
   int evaluations() const { return evaluations_; }
-  /// Leaves the planner at T0 + ΔT.
+  /// Leaves the reference at T0 + ΔT.
   void apply(const Eigen::VectorXd& dT);
 
  private:
-  dynamics::IcpPlanner* planner_;
+  TouchdownReference* reference_;
   std::size_t step_;
   TimingSettings settings_;
   FeasibilityRegion region_;
