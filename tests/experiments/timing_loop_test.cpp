@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -29,17 +30,37 @@ namespace fw = fmpc::wbc;
 fs::path data_dir() { return fs::path(FMPC_SOURCE_DIR) / "data"; }
 
 // The timing `fmpc timing PLAN --max-knee-bend BOUND --step all` chooses: every touchdown in
-// order, the current transfer frozen after the first.
-Eigen::VectorXd adjusted_timing(const fd::FootstepPlan& plan, double bound) {
+// order, the current transfer frozen after the first; with each touchdown's status.
+struct Adjusted {
+  Eigen::VectorXd timing;
+  std::vector<fw::TimingStatus> status;
+};
+
+Adjusted adjusted_timing(const fd::FootstepPlan& plan, double bound, int max_iterations = 60) {
   const fd::RobotDescription robot = fd::atlas_like();
   fd::IcpPlanner planner(plan, fd::IcpPlannerSettings::for_robot(robot));
   fw::TimingSettings s;
   s.knee.max_bend = bound;
+  s.max_iterations = max_iterations;
+  Adjusted out;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     s.adjust_current_transfer = i == 0;
-    fw::optimize_step_timing(planner, plan, fw::LegGeometry::from_robot(robot), i, s);
+    out.status.push_back(
+        fw::optimize_step_timing(planner, plan, fw::LegGeometry::from_robot(robot), i, s).status);
   }
-  return fw::extended_timing(planner);
+  out.timing = fw::extended_timing(planner);
+  return out;
+}
+
+// Knee bend the planner's CoM needs at the touchdown of `step` (4.8-4.12).
+double planner_bend(const fd::FootstepPlan& plan, const Eigen::VectorXd& timing, std::size_t step,
+                    double bound) {
+  const fd::RobotDescription robot = fd::atlas_like();
+  fd::IcpPlanner planner(plan, fd::IcpPlannerSettings::for_robot(robot));
+  fw::set_extended_timing(planner, timing);
+  const fw::LegGeometry leg = fw::LegGeometry::from_robot(robot);
+  return fw::touchdown_region(leg, fw::KneeBounds{bound, 0.0}, plan, step)
+      .required_knee_bend(leg, fw::touchdown_com(planner, step));
 }
 
 struct Case {
@@ -60,12 +81,45 @@ TEST(TimingLoop, ShippedAdjustedPlansHoldTheOptimizedTiming) {
         fe::load_plan((data_dir() / "timing" / (c.plan + ".yaml")).string());
     const fd::FootstepPlan shipped =
         fe::load_plan((data_dir() / "timing" / (c.adjusted + ".yaml")).string());
-    const Eigen::VectorXd T = adjusted_timing(nominal, c.bound);
+    const Adjusted A = adjusted_timing(nominal, c.bound);
+    const Eigen::VectorXd& T = A.timing;
     // The planner on the shipped file reproduces the four durations of every step.
     const fd::IcpPlanner p(shipped, fd::IcpPlannerSettings::for_robot(fd::atlas_like()));
     const Eigen::VectorXd shipped_T = fw::extended_timing(p);
     ASSERT_EQ(shipped_T.size(), T.size());
-    EXPECT_LT((shipped_T - T).cwiseAbs().maxCoeff(), 1e-12);
+    // A touchdown the loop brought onto the bound (from a start that every earlier touchdown
+    // also settled) is a KKT point it stops at when |e∥| < 1e-6 m and ΔT moved less than
+    // 1e-7 s: rounding can only move that stop by about one last update, so its durations (this
+    // step's swing and the next transfer, plus the first step's own transfer) are checked to
+    // 1e-6 s. Where the loop stops at its iteration limit short of the bound, its last iterate
+    // is wherever 60 QPs got (a rounding change moves it along the still-moving path), and so
+    // is every later touchdown that starts from it: there the knee bend the touchdown CoM needs
+    // is compared instead, to the bend's own drift over the loop's last ten QPs (measured
+    // below, at least 1e-4 rad).
+    const Adjusted early = adjusted_timing(nominal, c.bound, 50);
+    bool settled = true;
+    for (std::size_t i = 0; i < nominal.steps.size(); ++i) {
+      SCOPED_TRACE("touchdown " + std::to_string(i) + ", " + fw::to_string(A.status[i]));
+      const bool on_bound =
+          A.status[i] == fw::TimingStatus::converged || A.status[i] == fw::TimingStatus::unchanged;
+      settled = settled && on_bound;
+      if (settled) {
+        const int base = 4 * static_cast<int>(i);
+        for (int k = i == 0 ? base : base + 2; k < base + 6; ++k) {
+          EXPECT_NEAR(shipped_T[k], T[k], 1e-6) << "duration " << k;
+        }
+      } else {
+        const double bend = planner_bend(nominal, T, i, c.bound);
+        const double drift = std::abs(bend - planner_bend(nominal, early.timing, i, c.bound));
+        EXPECT_NEAR(planner_bend(shipped, shipped_T, i, c.bound), bend, std::max(drift, 1e-4))
+            << "drift over the last ten QPs " << drift;
+      }
+      // A converged touchdown stays on the bound in the shipped plan; the later touchdowns'
+      // adjustments (not iterated, docs/step_timing.md) move its CoM slightly (4e-5 rad here).
+      if (A.status[i] == fw::TimingStatus::converged) {
+        EXPECT_NEAR(planner_bend(shipped, shipped_T, i, c.bound), c.bound, 1e-4);
+      }
+    }
     // And the timing moved (it is not the nominal one), the footsteps did not.
     const Eigen::VectorXd T0 = fw::extended_timing(
         fd::IcpPlanner(nominal, fd::IcpPlannerSettings::for_robot(fd::atlas_like())));
