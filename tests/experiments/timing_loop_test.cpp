@@ -16,6 +16,7 @@
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
+#include "fmpc/experiments/mpc_timing_reference.hpp"
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/wbc/step_timing.hpp"
@@ -267,6 +268,70 @@ TEST_P(TimingLoopRun, NominalAndAdjustedWalkToTheEndAtTheirTimes) {
     EXPECT_LT(first_bends[1][0], c.bound + 0.05);
     EXPECT_LT(first_bends[1][0], first_bends[0][0] - 0.09);
   }
+}
+
+// The timing optimized on the MPC's own reference (`fmpc timing --reference mpc`): the shipped
+// plan holds it, and the chapter 2 MPC walking it lands with the knee bend the optimization
+// promised (the closed-loop CoM and feet of the simulator, region recomputed here).
+TEST(TimingLoop, MpcReferenceTimingBringsTheMpcsTouchdownsToTheBound) {
+  const double bound = 0.6;
+  const fd::RobotDescription robot = fd::atlas_like();
+  const fw::LegGeometry leg = fw::LegGeometry::from_robot(robot);
+  const fd::FootstepPlan nominal =
+      fe::load_plan((data_dir() / "timing" / "slow_0.6m.yaml").string());
+  const fd::FootstepPlan shipped =
+      fe::load_plan((data_dir() / "timing" / "slow_0.6m_mpc_knee0.6.yaml").string());
+  fe::MpcTimingReference ref(nominal, robot);
+  fw::TimingSettings s;
+  s.knee.max_bend = bound;
+  std::vector<fw::TimingStatus> status;
+  for (std::size_t i = 0; i < nominal.steps.size(); ++i) {
+    s.adjust_current_transfer = i == 0;
+    status.push_back(fw::optimize_step_timing(ref, nominal, leg, i, s).status);
+  }
+  const Eigen::VectorXd T = ref.timing();
+  fe::MpcTimingReference on_shipped(shipped, robot);
+  const Eigen::VectorXd shipped_T = on_shipped.timing();
+  ASSERT_EQ(T.size(), shipped_T.size());
+  auto bend = [&](const fe::MpcTimingReference& r, std::size_t i) {
+    return fw::touchdown_region(leg, fw::KneeBounds{bound, 0.0}, nominal, i)
+        .required_knee_bend(leg, r.touchdown_com(i));
+  };
+  // As for the ICP plans above: the settled touchdowns' durations to 1e-6 s (on the MPC's
+  // reference only each phase's sum matters, and the shipped splits are the optimizer's), the
+  // last one (its final transfer at the 2 x 0.05 s bound) by its knee bend.
+  ASSERT_EQ(status[0], fw::TimingStatus::converged);
+  ASSERT_EQ(status[1], fw::TimingStatus::converged);
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(shipped_T[k], T[k], 1e-6) << "duration " << k;
+  // The later touchdowns' changes move the earlier touchdown CoM more than on the ICP plan (the
+  // reverse-time DCM sees the shortened transfers ahead): 2e-4 rad here.
+  EXPECT_NEAR(bend(on_shipped, 0), bound, 1e-3);
+  EXPECT_NEAR(bend(on_shipped, 1), bound, 1e-3);
+  EXPECT_NEAR(bend(on_shipped, 2), bend(ref, 2), 1e-3);
+  EXPECT_GT(bend(on_shipped, 2), bound + 0.3);  // out of reach within the segment bounds
+  // Nominal vs the MPC-adjusted timing in the MPC's reduced-order loop.
+  std::vector<double> loop_bends[2];
+  const char* files[2] = {"atlas_mpc_timing_0.6m_nominal.yaml",
+                          "atlas_mpc_timing_0.6m_mpc_adjusted.yaml"};
+  for (int a = 0; a < 2; ++a) {
+    SCOPED_TRACE(files[a]);
+    const fe::ClosedLoopConfig cfg =
+        fe::load_closed_loop_config((data_dir() / "sims" / files[a]).string());
+    const fe::ClosedLoopResult r = fe::run_closed_loop(cfg);
+    EXPECT_FALSE(r.summary.fell) << r.summary.fall_reason;
+    EXPECT_EQ(r.summary.failed_solves, 0);
+    for (const fe::StepRecord& st : r.summary.steps) EXPECT_TRUE(st.landed) << st.index;
+    loop_bends[a] = loop_touchdown_bends(r, cfg.plan, bound);
+    ASSERT_EQ(loop_bends[a].size(), 3u);
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    // The MPC tracks the reference the timing was shaped on: its closed-loop CoM at the first
+    // two touchdowns needs the bound to 0.03 rad (it lands slightly inside: 0.58-0.59 rad), where
+    // the nominal timing needs more than 1.5 rad.
+    EXPECT_GT(loop_bends[0][i], 1.5) << "touchdown " << i;
+    EXPECT_NEAR(loop_bends[1][i], bound, 0.03) << "touchdown " << i;
+  }
+  EXPECT_LT(loop_bends[1][2], loop_bends[0][2] - 0.3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, TimingLoopRun,

@@ -1,0 +1,117 @@
+// Chapter 4's adjusted step timing on the full body (Figure 4.5's experiment): the ICP feedback
+// controller drives the whole-body controller with straight legs on the rigid-body Atlas-like
+// robot over three slow 0.4 m steps (2.5 s swing + 2.5 s transfer), once with the nominal timing
+// and once with the timing adjusted for at most 0.4 rad of knee bend at each touchdown
+// (data/sims/atlas_wbc_timing_0.4m_{nominal,adjusted}.yaml). Both must walk to the end (no fall,
+// footholds within 3 cm, no stance slip of 2 cm), and at every detected touchdown the trailing
+// knee of the simulated joint state must need far less bend with the adjusted timing: near the
+// geometric bound the timing was optimized for, where the nominal timing needs much more.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/experiments/closed_loop.hpp"
+
+namespace {
+
+namespace fe = fmpc::experiments;
+namespace fd = fmpc::dynamics;
+
+std::string sims(const std::string& name) {
+  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
+}
+
+const fe::ClosedLoopResult& run_once(const std::string& name) {
+  static std::map<std::string, fe::ClosedLoopResult> cache;
+  auto it = cache.find(name);
+  if (it == cache.end())
+    it = cache.emplace(name, fe::run_closed_loop(fe::load_closed_loop_config(sims(name)))).first;
+  return it->second;
+}
+
+void expect_walks(const fe::ClosedLoopResult& r) {
+  const fe::ClosedLoopSummary& s = r.summary;
+  ASSERT_TRUE(s.wbc.has_value());
+  EXPECT_EQ(s.simulator, "rigid_body");
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
+  ASSERT_EQ(s.steps.size(), 3u);
+  for (const fe::StepRecord& st : s.steps) {
+    EXPECT_TRUE(st.landed) << "step " << st.index;
+    if (!st.landed) continue;
+    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
+  }
+  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
+  EXPECT_GT(s.wbc->min_base_height_m, 0.8 * s.wbc->standing_base_height_m);
+  EXPECT_EQ(s.wbc->qp_failed, 0);
+}
+
+std::size_t column(const fe::TimeSeries& ts, const std::string& name) {
+  for (std::size_t j = 0; j < ts.columns.size(); ++j)
+    if (ts.columns[j] == name) return j;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+// The trailing knee angle (the stance leg of the swing that just ended) of the simulated joint
+// state at each detected touchdown: the row where steps_completed grows.
+std::vector<double> touchdown_trailing_knees(const fe::ClosedLoopResult& r,
+                                             const fd::FootstepPlan& plan) {
+  const fe::TimeSeries& ts = r.timeseries;
+  const std::size_t nc = ts.columns.size(), sc = column(ts, "steps_completed"),
+                    lk = column(ts, "left_knee"), rk = column(ts, "right_knee");
+  std::vector<double> out;
+  for (std::size_t k = 1; k < ts.rows(); ++k) {
+    const double* row = &ts.values[k * nc];
+    if (row[sc] == ts.values[(k - 1) * nc + sc]) continue;
+    const auto landed = static_cast<std::size_t>(row[sc]) - 1;
+    out.push_back(plan.steps.at(landed).side == fd::Side::left ? row[rk] : row[lk]);
+  }
+  return out;
+}
+
+constexpr double kBound = 0.4;  // the knee bend the adjusted plan was optimized for [rad]
+
+TEST(RigidTiming, NominalSlowWalkReachesTheEnd) {
+  expect_walks(run_once("atlas_wbc_timing_0.4m_nominal.yaml"));
+}
+
+TEST(RigidTiming, AdjustedSlowWalkReachesTheEnd) {
+  expect_walks(run_once("atlas_wbc_timing_0.4m_adjusted.yaml"));
+}
+
+TEST(RigidTiming, AdjustedTimingStraightensTheTrailingKneeAtTouchdown) {
+  const std::string names[2] = {"atlas_wbc_timing_0.4m_nominal.yaml",
+                                "atlas_wbc_timing_0.4m_adjusted.yaml"};
+  std::vector<double> knees[2];
+  double mean_stance[2] = {0.0, 0.0};
+  for (int a = 0; a < 2; ++a) {
+    const fe::ClosedLoopConfig cfg = fe::load_closed_loop_config(sims(names[a]));
+    const fe::ClosedLoopResult& r = run_once(names[a]);
+    ASSERT_TRUE(r.summary.wbc.has_value());
+    mean_stance[a] = r.summary.wbc->mean_stance_knee_angle_rad;
+    knees[a] = touchdown_trailing_knees(r, cfg.plan);
+    ASSERT_EQ(knees[a].size(), 3u) << names[a];
+  }
+  std::cout << "touchdown trailing knee [rad], nominal";
+  for (double k : knees[0]) std::cout << ' ' << k;
+  std::cout << ", adjusted";
+  for (double k : knees[1]) std::cout << ' ' << k;
+  std::cout << "; mean stance knee " << mean_stance[0] << " / " << mean_stance[1] << "\n";
+  for (std::size_t i = 0; i < 3; ++i) {
+    // The nominal 5 s steps need 0.69-0.70 rad by the geometry of 4.8 (the straight-leg
+    // controller bends the knee further): well above the bound.
+    EXPECT_GT(knees[0][i], kBound + 0.25) << "touchdown " << i;
+    // The adjusted timing keeps the trailing knee near the bound (the last touchdown's
+    // optimization reached 0.425 rad only, and the whole-body controller tracks the CoM, not
+    // the knee), and far below the nominal timing's.
+    EXPECT_LT(knees[1][i], kBound + 0.12) << "touchdown " << i;
+    EXPECT_LT(knees[1][i], knees[0][i] - 0.2) << "touchdown " << i;
+  }
+}
+
+}  // namespace
