@@ -2,7 +2,8 @@
 """Draws the closed-loop knee bend written by `fmpc timing --loop` (Figure 4.5 analog: walking
 with the nominal and with the adjusted step timing): for every double support of each run the
 knee bend the closed-loop CoM needs (the region of 4.8-4.10 from the feet where the simulator
-has them), nominal timing in red and adjusted in green, the touchdowns as dots, the bound as a
+has them), nominal timing in red, adjusted on the ICP reference in green and (MPC only) on the
+MPC's own reference in blue, the touchdowns as dots, the bound as a
 dashed line. One panel per plan and controller.
 
 usage: /usr/bin/python3 scripts/plot_timing_loop.py DIR [BOUND ...]
@@ -31,8 +32,11 @@ def rows(path):
 
 
 def split(scenario):
-    """'atlas_icp_timing_0.6m_adjusted' -> ('0.6m', 'adjusted')."""
+    """'atlas_icp_timing_0.6m_adjusted' -> ('0.6m', 'adjusted'); a timing optimized on the MPC's
+    reference, 'atlas_mpc_timing_0.6m_mpc_adjusted' -> ('0.6m', 'mpc_adjusted')."""
     body = scenario.split("_timing_", 1)[-1]
+    if body.endswith("_mpc_adjusted"):
+        return body[: -len("_mpc_adjusted")], "mpc_adjusted"
     plan, _, kind = body.rpartition("_")
     return plan, kind
 
@@ -55,11 +59,13 @@ def main():
     fig, axes = plt.subplots(len(plans), len(controllers), figsize=(6 * len(controllers),
                                                                     3.2 * len(plans)),
                              squeeze=False)
-    colors = {"nominal": "tab:red", "adjusted": "tab:green"}
+    colors = {"nominal": "tab:red", "adjusted": "tab:green", "mpc_adjusted": "tab:blue"}
+    labels = {"nominal": "nominal timing", "adjusted": "adjusted (ICP reference)",
+              "mpc_adjusted": "adjusted (MPC reference)"}
     for i, p in enumerate(plans):
         for j, c in enumerate(controllers):
             ax = axes[i][j]
-            for kind in ("nominal", "adjusted"):
+            for kind in ("nominal", "adjusted", "mpc_adjusted"):
                 pts = [r for r in loop if r["controller"] == c and split(r["scenario"]) == (p, kind)]
                 if not pts:
                     continue
@@ -73,7 +79,7 @@ def main():
                         seg_t, seg_b = [], []
                     seg_t.append(t[k])
                     seg_b.append(b[k])
-                ax.plot(seg_t, seg_b, color=colors[kind], lw=1.2, label=kind + " timing")
+                ax.plot(seg_t, seg_b, color=colors[kind], lw=1.2, label=labels[kind])
                 td = [r for r in tds if r["controller"] == c and split(r["scenario"]) == (p, kind)]
                 ax.plot([float(r["t"]) for r in td], [float(r["knee_bend"]) for r in td], "o",
                         color=colors[kind], mec="k", ms=5)

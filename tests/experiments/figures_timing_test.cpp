@@ -54,8 +54,9 @@ TEST(FiguresTiming, Figures43To45AreMadeWithTheirData) {
   // Two plans (3 and 7 touchdowns) at two bounds.
   EXPECT_EQ(lines(dir / "fig4_3_hip_region" / "touchdowns.csv"), 1 + 2 * (3 + 7));
   EXPECT_GT(lines(dir / "fig4_4_com_region" / "regions.csv"), 1000);
-  // Eight runs: flat (3 touchdowns) and stairs (7), two controllers, nominal and adjusted.
-  EXPECT_EQ(lines(dir / "fig4_5_timing_loop" / "loop_touchdowns.csv"), 1 + 4 * 3 + 4 * 7);
+  // Ten runs: flat (3 touchdowns) and stairs (7), two controllers, nominal and adjusted, and the
+  // MPC on the timing adjusted for its own reference.
+  EXPECT_EQ(lines(dir / "fig4_5_timing_loop" / "loop_touchdowns.csv"), 1 + 5 * 3 + 5 * 7);
   const std::string loop = read(dir / "fig4_5_timing_loop" / "loop.json");
   EXPECT_EQ(loop.find("\"fell\": true"), std::string::npos) << loop;
   fs::remove_all(dir);

@@ -201,6 +201,9 @@ std::vector<Figure> figure_set(const std::string& data, const std::string& scrip
         for (const char* kind : {"nominal", "adjusted"})
           configs += (configs.empty() ? "" : ",") + data + "/sims/atlas_" + c + "_timing_" + plan +
                      "_" + kind + ".yaml";
+    // The MPC on the timing optimized for its own reference (fmpc timing --reference mpc).
+    for (const char* plan : {"0.6m", "stairs"})
+      configs += "," + data + "/sims/atlas_mpc_timing_" + plan + "_mpc_adjusted.yaml";
     f.push_back({"fig4_5_timing_loop",
                  "Figure 4.5: walking with nominal vs adjusted timing (knee bend in the loop)",
                  {{"timing", data + "/timing/slow_0.6m.yaml", "--max-knee-bend", "0.6", "--loop",
