@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "fmpc/mpc/reference_com.hpp"
 #include "fmpc/wbc/step_timing.hpp"
 
 namespace fmpc::wbc {
@@ -235,6 +237,41 @@ TEST_F(TimingCli, WrittenPlansReproduceTheAdjustedTiming) {
   ASSERT_EQ(j["written_plans"].size(), 1u);
   EXPECT_GT(j["written_plans"][0]["nominal_knee_bends"][0].get<double>(), 1.05);
   EXPECT_NEAR(j["written_plans"][0]["adjusted_knee_bends"][0].get<double>(), 1.0, 2e-4);
+}
+
+// --reference mpc: the touchdowns are shaped on the MPC's reference CoM, so on the written plan
+// that reference (rebuilt here from the file) needs the bound, while the ICP planner's CoM on the
+// same durations lands elsewhere; NLopt agrees with the loop.
+TEST_F(TimingCli, MpcReferenceShapesTheMpcsTouchdownCom) {
+  const std::string plan = plan_file("slow_0.6m.yaml");
+  const CliRun r = run({"timing", plan, "--max-knee-bend", "0.6", "--step", "all", "--reference",
+                        "mpc", "--write-plans", "--out", dir_.string(), "--no-plot"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<Row> rows = read_csv(dir_ / "timing.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(rows[i].at("status"), "converged");
+    EXPECT_EQ(rows[i].at("nlopt_status"), "converged");
+    EXPECT_NEAR(std::stod(rows[i].at("knee_bend")), 0.6, 1e-6);
+    EXPECT_NEAR(std::stod(rows[i].at("nlopt_knee_bend")), 0.6, 1e-6);
+  }
+  const fs::path written = dir_ / "plans" / "slow_0.6m_mpc_knee0.6.yaml";
+  ASSERT_TRUE(fs::exists(written)) << r.out;
+  const dynamics::FootstepPlan p = experiments::load_plan(written.string());
+  const dynamics::RobotDescription robot = dynamics::atlas_like();
+  const LegGeometry leg = LegGeometry::from_robot(robot);
+  const mpc::ReferenceCom ref(p, robot);
+  const dynamics::IcpPlanner icp(p, dynamics::IcpPlannerSettings::for_robot(robot));
+  for (std::size_t i = 0; i < 2; ++i) {
+    const FeasibilityRegion region = touchdown_region(leg, KneeBounds{0.6, 0.0}, p, i);
+    EXPECT_NEAR(region.required_knee_bend(leg, ref.com(mpc::touchdown_time(p, i))), 0.6, 1e-3);
+    // The heel/toe plan on these durations moves the CoM much further (0.48 rad).
+    EXPECT_GT(std::abs(region.required_knee_bend(leg, touchdown_com(icp, i)) - 0.6), 0.1);
+  }
+  EXPECT_EQ(
+      run({"timing", plan, "--max-knee-bend", "0.6", "--reference", "zmp", "--out", dir_.string()})
+          .code,
+      2);
 }
 
 TEST_F(TimingCli, LoopWritesTheClosedLoopKneeBend) {
