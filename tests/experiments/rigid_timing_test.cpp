@@ -5,7 +5,9 @@
 // (data/sims/atlas_wbc_timing_0.4m_{nominal,adjusted}.yaml). Both must walk to the end (no fall,
 // footholds within 3 cm, no stance slip of 2 cm), and at every detected touchdown the trailing
 // knee of the simulated joint state must need far less bend with the adjusted timing: near the
-// geometric bound the timing was optimized for, where the nominal timing needs much more.
+// geometric bound the timing was optimized for, where the nominal timing needs much more. The
+// same with the chapter 2 MPC driving the whole-body controller on the timing optimized for the
+// MPC's own reference (atlas_mpc_wbc_timing_0.4m_{nominal,adjusted}.yaml).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,24 +86,37 @@ TEST(RigidTiming, AdjustedSlowWalkReachesTheEnd) {
   expect_walks(run_once("atlas_wbc_timing_0.4m_adjusted.yaml"));
 }
 
-TEST(RigidTiming, AdjustedTimingStraightensTheTrailingKneeAtTouchdown) {
-  const std::string names[2] = {"atlas_wbc_timing_0.4m_nominal.yaml",
-                                "atlas_wbc_timing_0.4m_adjusted.yaml"};
+// Trailing knees at the touchdowns of a nominal and an adjusted run (and the mean stance knee).
+struct KneePair {
   std::vector<double> knees[2];
   double mean_stance[2] = {0.0, 0.0};
+};
+
+KneePair knee_pair(const std::string& nominal, const std::string& adjusted) {
+  KneePair out;
+  const std::string names[2] = {nominal, adjusted};
   for (int a = 0; a < 2; ++a) {
     const fe::ClosedLoopConfig cfg = fe::load_closed_loop_config(sims(names[a]));
     const fe::ClosedLoopResult& r = run_once(names[a]);
-    ASSERT_TRUE(r.summary.wbc.has_value());
-    mean_stance[a] = r.summary.wbc->mean_stance_knee_angle_rad;
-    knees[a] = touchdown_trailing_knees(r, cfg.plan);
-    ASSERT_EQ(knees[a].size(), 3u) << names[a];
+    EXPECT_TRUE(r.summary.wbc.has_value());
+    if (r.summary.wbc) out.mean_stance[a] = r.summary.wbc->mean_stance_knee_angle_rad;
+    out.knees[a] = touchdown_trailing_knees(r, cfg.plan);
+    EXPECT_EQ(out.knees[a].size(), 3u) << names[a];
   }
   std::cout << "touchdown trailing knee [rad], nominal";
-  for (double k : knees[0]) std::cout << ' ' << k;
+  for (double k : out.knees[0]) std::cout << ' ' << k;
   std::cout << ", adjusted";
-  for (double k : knees[1]) std::cout << ' ' << k;
-  std::cout << "; mean stance knee " << mean_stance[0] << " / " << mean_stance[1] << "\n";
+  for (double k : out.knees[1]) std::cout << ' ' << k;
+  std::cout << "; mean stance knee " << out.mean_stance[0] << " / " << out.mean_stance[1] << "\n";
+  return out;
+}
+
+TEST(RigidTiming, AdjustedTimingStraightensTheTrailingKneeAtTouchdown) {
+  const KneePair p =
+      knee_pair("atlas_wbc_timing_0.4m_nominal.yaml", "atlas_wbc_timing_0.4m_adjusted.yaml");
+  ASSERT_EQ(p.knees[0].size(), 3u);
+  ASSERT_EQ(p.knees[1].size(), 3u);
+  const std::vector<double>* knees = p.knees;
   for (std::size_t i = 0; i < 3; ++i) {
     // The nominal 5 s steps need 0.69-0.70 rad by the geometry of 4.8 (the straight-leg
     // controller bends the knee further): well above the bound.
@@ -112,6 +127,34 @@ TEST(RigidTiming, AdjustedTimingStraightensTheTrailingKneeAtTouchdown) {
     EXPECT_LT(knees[1][i], kBound + 0.12) << "touchdown " << i;
     EXPECT_LT(knees[1][i], knees[0][i] - 0.2) << "touchdown " << i;
   }
+}
+
+// The chapter 2 MPC driving the whole-body controller, on the nominal timing and on the timing
+// optimized for its own reference CoM (fmpc timing --reference mpc: 0.400, 0.400, 0.615 rad on
+// the reference, against 0.894, 0.894, 0.910 nominal).
+TEST(RigidTiming, MpcNominalSlowWalkReachesTheEnd) {
+  expect_walks(run_once("atlas_mpc_wbc_timing_0.4m_nominal.yaml"));
+}
+
+TEST(RigidTiming, MpcAdjustedSlowWalkReachesTheEnd) {
+  expect_walks(run_once("atlas_mpc_wbc_timing_0.4m_adjusted.yaml"));
+}
+
+TEST(RigidTiming, MpcReferenceTimingStraightensTheMpcsTrailingKneeAtTouchdown) {
+  const KneePair p = knee_pair("atlas_mpc_wbc_timing_0.4m_nominal.yaml",
+                               "atlas_mpc_wbc_timing_0.4m_adjusted.yaml");
+  ASSERT_EQ(p.knees[0].size(), 3u);
+  ASSERT_EQ(p.knees[1].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    // Nominal: above the 0.89-0.91 rad of the reference's geometry, far above the bound.
+    EXPECT_GT(p.knees[0][i], 0.85) << "touchdown " << i;
+    // Adjusted: smaller at every touchdown; the first two (0.40 rad on the reference) within
+    // 0.25 rad of the bound, the last (0.615 on the reference) below 0.9.
+    EXPECT_LT(p.knees[1][i], p.knees[0][i] - 0.1) << "touchdown " << i;
+  }
+  EXPECT_LT(p.knees[1][0], kBound + 0.25);
+  EXPECT_LT(p.knees[1][1], kBound + 0.25);
+  EXPECT_LT(p.knees[1][2], 0.9);
 }
 
 }  // namespace
