@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,9 @@ TEST(TimingLoop, ShippedAdjustedPlansHoldTheOptimizedTiming) {
       } else {
         const double bend = planner_bend(nominal, T, i, c.bound);
         const double drift = std::abs(bend - planner_bend(nominal, early.timing, i, c.bound));
+        std::cout << c.adjusted << " touchdown " << i << ": bend " << bend << " rad, drift over "
+                  << "the last ten QPs " << drift << " rad, shipped "
+                  << planner_bend(shipped, shipped_T, i, c.bound) << " rad\n";
         EXPECT_NEAR(planner_bend(shipped, shipped_T, i, c.bound), bend, std::max(drift, 1e-4))
             << "drift over the last ten QPs " << drift;
       }
