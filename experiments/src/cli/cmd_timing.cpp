@@ -168,7 +168,8 @@ std::vector<double> touchdown_bends(const wbc::TouchdownReference& reference,
   return out;
 }
 
-// The touchdown reference of one plan: the heel/toe ICP planner or the MPC's reference CoM.
+// The touchdown reference of one plan: the heel/toe ICP planner or the MPC's reference CoM
+// (the ICP reference points at `planner`, so a Reference is never copied or moved).
 struct Reference {
   std::optional<fd::IcpPlanner> planner;
   std::unique_ptr<wbc::TouchdownReference> ref;
@@ -181,6 +182,8 @@ struct Reference {
       ref = std::make_unique<wbc::IcpPlannerReference>(*planner);
     }
   }
+  Reference(const Reference&) = delete;
+  Reference& operator=(const Reference&) = delete;
 };
 
 std::string bend_list(const std::vector<double>& v) {
