@@ -58,6 +58,19 @@ OmegaTrajectory::OmegaTrajectory(AlphaSquared alpha_squared, double t_begin, dou
   rhs_calls_ = sol.rhs_calls;
   omega_.assign(static_cast<std::size_t>(n) + 1, omega_final);
   for (int j = 0; j < n; ++j) omega_[static_cast<std::size_t>(n - 1 - j)] = sol.states(0, j);
+  // The Hermite end slopes of every sample interval, h (ω² − α²) at its two ends (2.11), are
+  // computed once here instead of at every evaluation: omega(t) then calls α² not at all and
+  // omega_dot(t) once. Each slope is computed from the same expressions an evaluation used
+  // before (the right end at t0 + h, not at t_begin + (i + 1) h), so the values are the same.
+  slope_begin_.resize(static_cast<std::size_t>(n));
+  slope_end_.resize(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    const double t0 = t_begin_ + static_cast<double>(i) * h_;
+    const double w0 = omega_[i];
+    const double w1 = omega_[i + 1];
+    slope_begin_[i] = (w0 * w0 - alpha_squared_(t0)) * h_;
+    slope_end_[i] = (w1 * w1 - alpha_squared_(t0 + h_)) * h_;
+  }
 }
 
 OmegaTrajectory OmegaTrajectory::from_height_plan(const ComHeightPlan& heights, double t_begin,
@@ -97,11 +110,10 @@ double OmegaTrajectory::omega(double t) const {
   const double u_all = (t - t_begin_) / h_;
   std::size_t i = std::min(n - 1, static_cast<std::size_t>(std::max(0.0, std::floor(u_all))));
   const double u = u_all - static_cast<double>(i);
-  const double t0 = t_begin_ + static_cast<double>(i) * h_;
   const double w0 = omega_[i];
   const double w1 = omega_[i + 1];
-  const double d0 = (w0 * w0 - alpha_squared_(t0)) * h_;
-  const double d1 = (w1 * w1 - alpha_squared_(t0 + h_)) * h_;
+  const double d0 = slope_begin_[i];
+  const double d1 = slope_end_[i];
   // Cubic Hermite between samples, slopes from the ODE itself.
   const double u2 = u * u;
   const double u3 = u2 * u;
@@ -110,9 +122,16 @@ double OmegaTrajectory::omega(double t) const {
 }
 
 double OmegaTrajectory::omega_dot(double t) const {
+  double w = 0.0, wd = 0.0;
+  evaluate(t, w, wd);
+  return wd;
+}
+
+void OmegaTrajectory::evaluate(double t, double& omega_out, double& omega_dot_out) const {
   t = std::clamp(t, t_begin_, t_end_);
   const double w = omega(t);
-  return w * w - alpha_squared_(t);
+  omega_out = w;
+  omega_dot_out = w * w - alpha_squared_(t);  // 2.11
 }
 
 double OmegaTrajectory::dcm_rate_gain(double t) const { return rate_gain(omega(t), omega_dot(t)); }
@@ -128,8 +147,7 @@ OmegaSamples sample_omega(const OmegaTrajectory& omega, double t0, double dt, in
   s.dcm_rate_gain.resize(n_intervals + 1);
   for (int k = 0; k <= n_intervals; ++k) {
     const double t = t0 + k * dt;
-    s.omega[k] = omega.omega(t);
-    s.omega_dot[k] = omega.omega_dot(t);
+    omega.evaluate(t, s.omega[k], s.omega_dot[k]);
     s.dcm_rate_gain[k] = rate_gain(s.omega[k], s.omega_dot[k]);
   }
   return s;

@@ -113,8 +113,8 @@ void RecedingHorizonController::reference_at(double t, Eigen::Vector2d& dcm,
   dcm = (1.0 - a) * s.dcm.col(k) + a * s.dcm.col(k + 1);
   dcm_velocity = (1.0 - a) * s.dcm_velocity.col(k) + a * s.dcm_velocity.col(k + 1);
   // The VRP of the DCM state at t (2.18 with the interpolated state): y = ξ − ξ'/D.
-  const double w = omega_ ? omega_->omega(t) : std::sqrt(dynamics::kGravity / robot_.com_height);
-  const double wd = omega_ ? omega_->omega_dot(t) : 0.0;
+  double w = std::sqrt(dynamics::kGravity / robot_.com_height), wd = 0.0;
+  if (omega_) omega_->evaluate(t, w, wd);
   const double gain = w - wd / w;
   vrp = dcm - dcm_velocity / gain;
 }
@@ -177,8 +177,8 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   in.robot = robot_;
   in.time = tb;
   in.dcm = dcm0;
-  const double wb = omega_ ? omega_->omega(tb) : omega_now;
-  const double wdb = omega_ ? omega_->omega_dot(tb) : 0.0;
+  double wb = omega_now, wdb = 0.0;
+  if (omega_) omega_->evaluate(tb, wb, wdb);
   // ξ'_0 = D (ξ_0 − y): the VRP continues from the solution in effect (2.8).
   in.dcm_velocity = (wb - wdb / wb) * (dcm0 - vrp_tb);
   in.omega = omega_;
@@ -238,8 +238,8 @@ ControllerCommand RecedingHorizonController::update(double t, const Eigen::Vecto
   if (!com.allFinite() || !com_velocity.allFinite()) {
     refuse("com", "a finite CoM state", std::numeric_limits<double>::quiet_NaN());
   }
-  const double w = omega_ ? omega_->omega(t) : std::sqrt(dynamics::kGravity / robot_.com_height);
-  const double wd = omega_ ? omega_->omega_dot(t) : 0.0;
+  double w = std::sqrt(dynamics::kGravity / robot_.com_height), wd = 0.0;
+  if (omega_) omega_->evaluate(t, w, wd);
   const Eigen::Vector2d dcm = com.head<2>() + com_velocity.head<2>() / w;  // (2.7)
   ControllerCommand cmd;
   cmd.omega = w;

@@ -42,6 +42,9 @@ class OmegaTrajectory {
   double omega(double t) const;
   /// omega'(t) = omega^2 - alpha^2 (2.11); t is clamped to [t_begin, t_end].
   double omega_dot(double t) const;
+  /// omega(t) and omega'(t) together (one alpha^2 evaluation; the same values as omega(t) and
+  /// omega_dot(t)).
+  void evaluate(double t, double& omega, double& omega_dot) const;
   /// alpha^2(t) of the model.
   double alpha_squared(double t) const { return alpha_squared_(t); }
   /// D(t) = omega - omega'/omega, the rate of the time-varying DCM dynamics (2.8).
@@ -57,6 +60,8 @@ class OmegaTrajectory {
   double t_end_ = 0.0;
   double h_ = 0.0;
   std::vector<double> omega_;  // samples at t_begin + i h (the last at t_end)
+  // Hermite end slopes h omega' of interval i at its left and right ends (2.11).
+  std::vector<double> slope_begin_, slope_end_;
   long rhs_calls_ = 0;
 };
 
