@@ -128,13 +128,68 @@ void add_least_squares(Eigen::MatrixXd& P, Eigen::VectorXd& q, double& r, double
   r += 0.5 * w * g.squaredNorm();
 }
 
-// Nominal VRP (CoP) point of the plan at t, from the foot weights.
-Eigen::Vector2d nominal_vrp(const dynamics::FootstepPlan& plan,
-                            const dynamics::RobotDescription& robot, double offset, double t) {
-  Eigen::Vector2d y = Eigen::Vector2d::Zero();
-  for (const auto& [id, w] : reference_weights(plan, t)) {
+// PlanVrpTable of a plan: the phase boundaries summed exactly as reference_weights() sums them
+// and every foot's ankle and CoP point, so that the table's weights and points are the same
+// numbers. Resizes the vectors in place (no allocation once they have the plan's size).
+void fill_vrp_table(const dynamics::FootstepPlan& plan, const dynamics::RobotDescription& robot,
+                    double offset, PlanVrpTable& table) {
+  const std::size_t n = plan.steps.size();
+  table.transfer_begin.resize(n);
+  table.swing_begin.resize(n);
+  table.touchdown.resize(n);
+  table.stance.resize(n);
+  double tb = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ts = tb + plan.steps[i].transfer_time;
+    const double te = ts + plan.steps[i].swing_time;
+    table.transfer_begin[i] = tb;
+    table.swing_begin[i] = ts;
+    table.touchdown[i] = te;
+    table.stance[i] = stance_id(plan, i);
+    tb = te;
+  }
+  table.final_begin = tb;
+  table.final_end = tb + plan.final_transfer_time;
+  table.final_left = foot_id_before(plan, dynamics::Side::left, n);
+  table.final_right = foot_id_before(plan, dynamics::Side::right, n);
+  table.ankle.resize(n + 2);
+  table.cop.resize(n + 2);
+  for (int id = kRightInitial; id < static_cast<int>(n); ++id) {
     const FootInfo f = foot_info(plan, id);
-    y += w * cop_point(f.ankle, f.yaw, f.side, robot, offset);
+    const std::size_t k = static_cast<std::size_t>(id + 2);
+    table.ankle[k] = f.ankle;
+    table.cop[k] = cop_point(f.ankle, f.yaw, f.side, robot, offset);
+  }
+}
+
+// reference_weights() read from the plan's table: the same comparisons on the same numbers.
+FootWeights reference_weights(const PlanVrpTable& table, double t) {
+  const std::size_t n = table.touchdown.size();
+  const FootWeights start = midpoint(kLeftInitial, kRightInitial);
+  if (t <= 0.0) return start;
+  for (std::size_t i = 0; i < n; ++i) {
+    const FootWeights stance = single(table.stance[i]);
+    const double tb = table.transfer_begin[i];
+    const double ts = table.swing_begin[i];
+    if (t < ts) {
+      const FootWeights previous = i == 0 ? start : single(table.stance[i - 1]);
+      return blend(previous, stance, min_jerk((t - tb) / (ts - tb)));
+    }
+    if (t < table.touchdown[i]) return stance;
+  }
+  const FootWeights previous = n == 0 ? start : single(table.stance[n - 1]);
+  const FootWeights end = midpoint(table.final_left, table.final_right);
+  const double tb = table.final_begin;
+  const double tf = table.final_end;
+  if (t < tf) return blend(previous, end, min_jerk((t - tb) / (tf - tb)));
+  return end;
+}
+
+// The plan's nominal VRP (CoP) point at t (2.16), from its table.
+Eigen::Vector2d nominal_vrp(const PlanVrpTable& table, double t) {
+  Eigen::Vector2d y = Eigen::Vector2d::Zero();
+  for (const auto& [id, w] : reference_weights(table, t)) {
+    y += w * table.cop[static_cast<std::size_t>(id + 2)];
   }
   return y;
 }
@@ -375,7 +430,34 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   options.validate();
   input.robot.validate();
   const dynamics::FootstepPlan& plan = input.plan;
-  const std::vector<dynamics::Phase> phases = dynamics::timeline(plan);  // validates the plan
+  // The plan part of the cache (its timeline and VRP table) when the plan and the CoP geometry
+  // are exactly the cached ones, else computed here (and stored in the cache).
+  const bool plan_cached =
+      cache != nullptr && cache->valid && cache->offset == options.cop_inward_offset &&
+      cache->sole_x == input.robot.sole_center_x() &&
+      cache->sole_y == input.robot.sole_center_y() && same_plan(cache->plan, plan);
+  std::vector<dynamics::Phase> local_phases;
+  PlanVrpTable local_table;
+  if (plan_cached) {
+    plan.validate();  // what timeline() validates; the rest equals a plan already validated
+    ++cache->plan_hits;
+  } else {
+    local_phases = dynamics::timeline(plan);  // validates the plan
+    fill_vrp_table(plan, input.robot, options.cop_inward_offset, local_table);
+    if (cache != nullptr) {
+      cache->valid = true;
+      cache->final_valid = false;
+      cache->offset = options.cop_inward_offset;
+      cache->sole_x = input.robot.sole_center_x();
+      cache->sole_y = input.robot.sole_center_y();
+      cache->plan = plan;
+      cache->phases.swap(local_phases);
+      std::swap(cache->vrp, local_table);
+      ++cache->plan_misses;
+    }
+  }
+  const std::vector<dynamics::Phase>& phases = cache != nullptr ? cache->phases : local_phases;
+  const PlanVrpTable& vrp_table = cache != nullptr ? cache->vrp : local_table;
   if (!input.dcm.allFinite() || !input.dcm_velocity.allFinite()) {
     refuse("dcm", "a finite initial DCM state", std::numeric_limits<double>::quiet_NaN());
   }
@@ -423,13 +505,10 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   // ξ_f: the nominal plan's DCM at the window end, reverse-integrated (same Heun operators) from
   // the final resting point; constant whatever the adjustment (2.4.7).
   const double t_window = input.time + N * options.dt;
-  const Eigen::Vector2d rest =
-      nominal_vrp(plan, input.robot, options.cop_inward_offset, duration + 1.0);
-  const bool cached = cache != nullptr && cache->valid && cache->t_window == t_window &&
-                      cache->dt == options.dt && cache->offset == options.cop_inward_offset &&
-                      cache->omega == input.omega && cache->omega0 == omega0 &&
-                      cache->sole_x == input.robot.sole_center_x() &&
-                      cache->sole_y == input.robot.sole_center_y() && same_plan(cache->plan, plan);
+  const Eigen::Vector2d rest = nominal_vrp(vrp_table, duration + 1.0);
+  const bool cached = cache != nullptr && cache->final_valid && cache->t_window == t_window &&
+                      cache->dt == options.dt && cache->omega == input.omega &&
+                      cache->omega0 == omega0;
   if (cached) {
     mp.dcm_final = cache->dcm_final;
     ++cache->hits;
@@ -442,8 +521,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     Eigen::Vector2d xi = rest;
     Eigen::Vector2d y_next = rest;
     for (int k = tail; k >= 1; --k) {
-      const Eigen::Vector2d y = nominal_vrp(plan, input.robot, options.cop_inward_offset,
-                                            t_window + (k - 1) * options.dt);
+      const Eigen::Vector2d y = nominal_vrp(vrp_table, t_window + (k - 1) * options.dt);
       const dynamics::HeunCoefficients h =
           dynamics::heun_reverse_step(om.dcm_rate_gain[k - 1], om.dcm_rate_gain[k], options.dt);
       xi = h.a * xi + h.b * y + h.c * y_next;
@@ -452,15 +530,11 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     mp.dcm_final = xi;
   }
   if (cache != nullptr && !cached) {
-    cache->valid = true;
+    cache->final_valid = true;
     cache->t_window = t_window;
     cache->dt = options.dt;
-    cache->offset = options.cop_inward_offset;
     cache->omega = input.omega;
     cache->omega0 = omega0;
-    cache->sole_x = input.robot.sole_center_x();
-    cache->sole_y = input.robot.sole_center_y();
-    cache->plan = plan;
     cache->dcm_final = mp.dcm_final;
     ++cache->misses;
   }
@@ -509,14 +583,13 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   mp.vrp_const = Eigen::MatrixXd::Zero(N + 1, 2);
   for (int k = 0; k <= N; ++k) {
     const double t = input.time + k * options.dt;
-    for (const auto& [id, w] : reference_weights(plan, t)) {
-      const FootInfo f = foot_info(plan, id);
-      const Eigen::Vector2d cop =
-          cop_point(f.ankle, f.yaw, f.side, input.robot, options.cop_inward_offset);
+    for (const auto& [id, w] : reference_weights(vrp_table, t)) {
+      const Eigen::Vector2d& cop = vrp_table.cop[static_cast<std::size_t>(id + 2)];
       if (id >= static_cast<int>(first) && id <= static_cast<int>(last)) {
         // The CoP offset is rotated by the nominal yaw (constant), the ankle is the variable.
+        const Eigen::Vector2d& ankle = vrp_table.ankle[static_cast<std::size_t>(id + 2)];
         mp.vrp_steps(k, id - static_cast<int>(first)) += w;
-        mp.vrp_const.row(k) += w * (cop - f.ankle).transpose();
+        mp.vrp_const.row(k) += w * (cop - ankle).transpose();
       } else {
         mp.vrp_const.row(k) += w * cop.transpose();
       }

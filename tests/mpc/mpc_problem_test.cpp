@@ -685,21 +685,30 @@ TEST(MpcProblem, InvalidInputThrows) {
 }
 
 TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
-  // The cache holds ξ_f (the backward integration to the plan's end); a problem built with it
-  // equals the one built without, exactly, and the next tick of the same window reuses it.
+  // The cache holds the plan's timeline and VRP table (2.16) and ξ_f (the backward integration
+  // to the plan's end); a problem built with it equals the one built without, exactly, and the
+  // next tick of the same window reuses both.
   Scenario s = pushed_scenario(Eigen::Vector2d(0.03, -0.05));
   MpcBuildCache cache;
   const MpcProblem plain = build_problem(s.input, s.weights, s.options);
   const MpcProblem first = build_problem(s.input, s.weights, s.options, &cache);
   EXPECT_EQ(cache.misses, 1);
   EXPECT_EQ(cache.hits, 0);
+  EXPECT_EQ(cache.plan_misses, 1);
+  EXPECT_EQ(cache.plan_hits, 0);
   EXPECT_EQ(first.dcm_final, plain.dcm_final);
+  EXPECT_EQ(first.vrp_const, plain.vrp_const);
+  EXPECT_EQ(first.vrp_steps, plain.vrp_steps);
   // One solve period later, same window: a hit, and the same ξ_f as a fresh build.
   s.input.time += s.options.dt;
   const MpcProblem later = build_problem(s.input, s.weights, s.options, &cache);
   const MpcProblem later_plain = build_problem(s.input, s.weights, s.options);
   EXPECT_EQ(cache.hits, 1);
+  EXPECT_EQ(cache.plan_hits, 1);
   EXPECT_EQ(later.dcm_final, later_plain.dcm_final);
+  EXPECT_EQ(later.vrp_const, later_plain.vrp_const);
+  EXPECT_EQ(later.vrp_steps, later_plain.vrp_steps);
+  EXPECT_EQ(Eigen::MatrixXd(later.problem.P), Eigen::MatrixXd(later_plain.problem.P));
   EXPECT_EQ(later.problem.b, later_plain.problem.b);
   EXPECT_EQ(Eigen::MatrixXd(later.problem.A), Eigen::MatrixXd(later_plain.problem.A));
   EXPECT_EQ(later.problem.r, later_plain.problem.r);
@@ -708,7 +717,9 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   const MpcProblem moved = build_problem(s.input, s.weights, s.options, &cache);
   const MpcProblem moved_plain = build_problem(s.input, s.weights, s.options);
   EXPECT_EQ(cache.misses, 2);
+  EXPECT_EQ(cache.plan_misses, 2);
   EXPECT_EQ(moved.dcm_final, moved_plain.dcm_final);
+  EXPECT_EQ(moved.vrp_const, moved_plain.vrp_const);
   EXPECT_GT((moved.dcm_final - later.dcm_final).norm(), 1e-6);
 }
 

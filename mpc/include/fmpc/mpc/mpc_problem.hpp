@@ -173,20 +173,39 @@ reachability::ReachLimits reach_limits(const dynamics::RobotDescription& robot,
 void check_nominal_reach(const dynamics::FootstepPlan& plan,
                          const dynamics::RobotDescription& robot, double tolerance = 0.1);
 
+/// The plan-level data the VRP reference (2.16) reads at every sample, computed once per plan
+/// (in a receding horizon: once per touchdown, when a landed step takes its adjusted position):
+/// the phase boundaries, each summed in the order vrp_reference_weights() sums them, the stance
+/// foot of every swing and every foot's ankle and CoP point (cop_point), by foot id + 2.
+struct PlanVrpTable {
+  std::vector<double> transfer_begin, swing_begin, touchdown;  ///< per plan step
+  std::vector<int> stance;                                     ///< stance foot id per step
+  double final_begin = 0.0, final_end = 0.0;                   ///< the final transfer
+  int final_left = -1, final_right = -2;                       ///< feet at the end of the plan
+  std::vector<Eigen::Vector2d> ankle, cop;                     ///< by foot id + 2
+};
+
 /// What build_problem may carry from one tick to the next (owned by the caller, e.g. the
-/// receding-horizon controller): the window-end DCM ξ_f, a backward integration over the rest
-/// of the plan that depends only on the window end, the nominal plan, ω(t) and the CoP
-/// geometry. It is reused while all of those are unchanged (compared exactly), so the result
-/// is the same as without the cache, bit for bit; in a receding horizon it is recomputed once
-/// per window (a touchdown changes the plan's landed steps and the window end).
+/// receding-horizon controller). Per plan (the nominal plan with its landed steps, the CoP
+/// geometry; compared exactly): the plan's timeline and its PlanVrpTable. Per window end (the
+/// same plan, window end, Δt and ω(t)): the window-end DCM ξ_f, a backward integration over the
+/// rest of the plan. Everything is reused only while its inputs are exactly unchanged, so the
+/// result is the same as without the cache, bit for bit; in a receding horizon the plan part is
+/// recomputed once per touchdown and ξ_f once per window end.
 struct MpcBuildCache {
+  // Per plan.
   bool valid = false;
-  double t_window = 0.0, dt = 0.0, offset = 0.0, omega0 = 0.0;
-  double sole_x = 0.0, sole_y = 0.0;
-  const dynamics::OmegaTrajectory* omega = nullptr;
+  double offset = 0.0, sole_x = 0.0, sole_y = 0.0;
   dynamics::FootstepPlan plan;
+  std::vector<dynamics::Phase> phases;
+  PlanVrpTable vrp;
+  // Per window end (valid only with the plan part).
+  bool final_valid = false;
+  double t_window = 0.0, dt = 0.0, omega0 = 0.0;
+  const dynamics::OmegaTrajectory* omega = nullptr;
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
-  long hits = 0, misses = 0;  ///< for tests and benchmarks
+  long hits = 0, misses = 0;            ///< ξ_f reused / recomputed (for tests and benchmarks)
+  long plan_hits = 0, plan_misses = 0;  ///< the plan part reused / recomputed
 };
 
 /// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step

@@ -1,0 +1,113 @@
+// Heap allocations of the receding-horizon MPC's control ticks (counter of
+// tests/support/allocation_counter.hpp), on the closed loop of `fmpc bench mpc` (6 steps of
+// 0.3 m, Table 2.2 with m = 1, 2, 4, a 270 N forward push of 0.1 s midway through the third
+// step) with a point-mass LIPM plant written here, at 250 Hz.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "fmpc/dynamics/com_height.hpp"
+#include "fmpc/mpc/receding_horizon.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace fmpc::mpc {
+namespace {
+
+struct TickCounts {
+  long ticks = 0, allocations = 0, max_in_one_tick = 0;
+  void add(long n) {
+    ++ticks;
+    allocations += n;
+    max_in_one_tick = std::max(max_in_one_tick, n);
+  }
+};
+
+struct LoopCounts {
+  TickCounts tracking;  ///< ticks that neither solve nor install a solution
+  TickCounts install;   ///< ticks that install a solution computed earlier, without solving
+  TickCounts solving;   ///< ticks that build and solve an MPC problem (after the first)
+  long failed = 0;
+};
+
+LoopCounts run_counted(int m) {
+  dynamics::GaitTiming timing;
+  timing.swing_time = 1.125;
+  timing.transfer_time = 0.375;
+  timing.final_transfer_time = 0.5;
+  const dynamics::FootstepPlan plan = dynamics::straight_walking(6, 0.3, 0.25, timing);
+  const dynamics::RobotDescription robot = dynamics::escher_like();
+  const dynamics::OmegaTrajectory omega = dynamics::plan_omega_trajectory(
+      dynamics::ComHeightPlan::from_plan(plan, robot.com_height), plan.duration());
+  RecedingHorizonSettings settings;
+  settings.weights = table_2_2();
+  settings.weights.steps = m;
+  RecedingHorizonController ctrl(plan, robot, settings, &omega);
+  double t_push = 0.0;
+  for (const dynamics::Phase& ph : dynamics::timeline(plan)) {
+    if (ph.kind == dynamics::PhaseKind::swing && ph.step_index == 2) {
+      t_push = 0.5 * (ph.t_begin + ph.t_end);
+    }
+  }
+  const double dt = 0.004;
+  const double w = std::sqrt(dynamics::kGravity / robot.com_height);
+  Eigen::Vector2d x = 0.5 * (plan.initial_left.position + plan.initial_right.position).head<2>();
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  LoopCounts out;
+  const int ticks = static_cast<int>(std::round((plan.duration() + 1.0) / dt));
+  for (int i = 0; i <= ticks; ++i) {
+    const double t = i * dt;
+    const Eigen::Vector3d com(x.x(), x.y(), robot.com_height);
+    const Eigen::Vector3d com_velocity(v.x(), v.y(), 0.0);
+    const std::size_t records = ctrl.records().size();
+    const long before = g_allocations.load();
+    const ControllerCommand cmd = ctrl.update(t, com, com_velocity);
+    const long n = g_allocations.load() - before;
+    const bool solved = ctrl.records().size() > records;
+    if (solved && !ctrl.records().back().accepted) ++out.failed;
+    if (i > 0) {
+      if (solved) {
+        out.solving.add(n);
+      } else if (cmd.new_solution) {
+        out.install.add(n);
+      } else {
+        out.tracking.add(n);
+      }
+    }
+    // LIPM x'' = ω²(x − p) + f/m over one period, exact for constant p and f.
+    const Eigen::Vector2d f =
+        t >= t_push && t < t_push + 0.1 ? Eigen::Vector2d(270.0, 0.0) : Eigen::Vector2d::Zero();
+    const Eigen::Vector2d eq = cmd.vrp - f / (robot.mass * w * w);
+    const double c = std::cosh(w * dt), s = std::sinh(w * dt);
+    const Eigen::Vector2d d = x - eq;
+    x = eq + c * d + s / w * v;
+    v = w * s * d + c * v;
+  }
+  std::printf(
+      "m = %d: tracking ticks %ld (%ld allocations), install ticks %ld (%ld), solving ticks "
+      "%ld (%ld allocations, at most %ld in one)\n",
+      m, out.tracking.ticks, out.tracking.allocations, out.install.ticks, out.install.allocations,
+      out.solving.ticks, out.solving.allocations, out.solving.max_in_one_tick);
+  return out;
+}
+
+// Every control tick between solves (the DCM tracking law 2.14 and the momentum rate 2.15 on
+// the solution in effect), including those that install a solution computed earlier, at a
+// touchdown or in a new phase, allocates nothing. The ticks that build and solve a problem
+// still allocate (the problem data, the branch-and-bound setup and search, the decoded
+// solution); the test prints their counts (docs/mpc.md).
+TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
+  for (int m : {1, 2, 4}) {
+    const LoopCounts c = run_counted(m);
+    EXPECT_EQ(c.failed, 0) << "m = " << m;
+    EXPECT_GT(c.solving.ticks, 100) << "m = " << m;
+    EXPECT_GT(c.install.ticks, 50) << "m = " << m;
+    EXPECT_GT(c.tracking.ticks, 1000) << "m = " << m;
+    EXPECT_EQ(c.tracking.allocations, 0) << "m = " << m;
+    EXPECT_EQ(c.install.allocations, 0) << "m = " << m;
+  }
+}
+
+}  // namespace
+}  // namespace fmpc::mpc
