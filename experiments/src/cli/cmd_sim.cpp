@@ -241,8 +241,9 @@ int cmd_sim(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
         << "), tick median " << 1e6 * w.tick_median_s << " us, " << w.qp_failed << " failed QPs, "
         << w.torque_clamped_ticks << " clamped ticks, mean stance knee " << std::setprecision(3)
         << w.mean_stance_knee_angle_rad << " rad, toe-off " << w.toe_off_fraction
-        << " of double support, " << s.solves << " controller solves (" << s.failed_solves
-        << " failed)\n";
+        << " of the transfers, DCM tracking RMS " << std::setprecision(4) << w.dcm_tracking_rms_m
+        << " m (max " << w.dcm_tracking_max_m << "), " << s.solves << " controller solves ("
+        << s.failed_solves << " failed)\n";
   } else {
     out << "fmpc sim: " << s.scenario << " with " << s.controller << " ("
         << (s.simulator == "reduced" ? "reduced-order model" : s.simulator) << "): "

@@ -468,6 +468,8 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
                 {"torque_clamped_ticks", w.torque_clamped_ticks},
                 {"mean_stance_knee_angle_rad", json_number(w.mean_stance_knee_angle_rad)},
                 {"toe_off_fraction", json_number(w.toe_off_fraction)},
+                {"dcm_tracking_rms_m", json_number(w.dcm_tracking_rms_m)},
+                {"dcm_tracking_max_m", json_number(w.dcm_tracking_max_m)},
                 {"max_stance_slip_m", json_number(w.max_stance_slip_m)},
                 {"max_foothold_error_m", json_number(w.max_foothold_error_m)},
                 {"standing_base_height_m", json_number(w.standing_base_height_m)},

@@ -241,6 +241,8 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   std::array<bool, 2> anchored{false, false};
   double knee_sum = 0.0;
   long knee_count = 0, double_support = 0, toe_off = 0;
+  double dcm_sq = 0.0;
+  long dcm_count = 0;
   std::string fall_reason;
   const auto run_start = Clock::now();
 
@@ -277,6 +279,13 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       const double dyaw =
           std::remainder(obs.right_foot.yaw - obs.left_foot.yaw, 2.0 * std::numbers::pi);
       pelvis_yaw = obs.left_foot.yaw + 0.5 * dyaw;
+      // The DCM tracking error of the run (what the timeseries' dcm and dcm_ref columns give).
+      const double dcm_err = (obs.dcm.head<2>() - cmd.dcm_ref).norm();
+      if (std::isfinite(dcm_err)) {
+        dcm_sq += dcm_err * dcm_err;
+        ++dcm_count;
+        w.dcm_tracking_max_m = std::max(w.dcm_tracking_max_m, dcm_err);
+      }
       if (options.record_timeseries) {
         auto& v = res.timeseries.values;
         row = v.size();
@@ -348,13 +357,16 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       gait.steps_completed = std::max(gait.steps_completed, i + 1);
       gait.phase_start_time = sensed.time;
     }
-    // Stance feet: slip against where they came down, knee angles; toe-off in double support.
+    // Stance feet: slip against where they came down, knee angles. Toe-off in the transfers:
+    // double support while a step is still to come, its foot the trailing one (the final
+    // transfer and the settling have no trailing foot and are not counted).
     const bool both_down =
         gait.contact[0] != wbc::ContactMode::none && gait.contact[1] != wbc::ContactMode::none;
-    if (both_down) ++double_support;
-    if (both_down && (gait.contact[0] == wbc::ContactMode::toe_off ||
-                      gait.contact[1] == wbc::ContactMode::toe_off))
-      ++toe_off;
+    if (both_down && gait.steps_completed < n) {
+      ++double_support;
+      const Side trailing = config.plan.steps[gait.steps_completed].side;
+      if (gait.contact[trailing == Side::left ? 0 : 1] == wbc::ContactMode::toe_off) ++toe_off;
+    }
     for (std::size_t f = 0; f < 2; ++f) {
       if (gait.contact[f] != wbc::ContactMode::flat) {
         anchored[f] = false;
@@ -443,6 +455,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   w.mean_stance_knee_angle_rad = knee_count > 0 ? knee_sum / static_cast<double>(knee_count) : 0.0;
   w.toe_off_fraction =
       double_support > 0 ? static_cast<double>(toe_off) / static_cast<double>(double_support) : 0.0;
+  w.dcm_tracking_rms_m = dcm_count > 0 ? std::sqrt(dcm_sq / static_cast<double>(dcm_count)) : 0.0;
   if (options.measure_timings) {
     w.qp_median_s = quantile(res.timings.qp_seconds, 0.5);
     w.qp_p99_s = quantile(res.timings.qp_seconds, 0.99);

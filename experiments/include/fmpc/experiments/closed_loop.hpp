@@ -109,7 +109,15 @@ struct WbcRunSummary {
   long qp_fallback = 0;  ///< ticks solved by the IPM fallback
   long torque_clamped_ticks = 0;
   double mean_stance_knee_angle_rad = 0.0;  ///< over the flat stance feet's ticks
-  double toe_off_fraction = 0.0;  ///< share of double-support ticks with a foot in toe-off
+  /// Share of the transfers' ticks (double support with a step still to come) with the
+  /// trailing foot, the one that steps next, in toe-off. The standing before the first step's
+  /// swing counts as a transfer, the final transfer and the settling after the last touchdown
+  /// do not (no foot trails them).
+  double toe_off_fraction = 0.0;
+  /// ‖ξ − ξ_r‖ (x-y) over the walking controller's ticks of the whole run: the sensed DCM
+  /// against the controller's DCM reference (the timeseries' dcm and dcm_ref columns).
+  double dcm_tracking_rms_m = 0.0;
+  double dcm_tracking_max_m = 0.0;
   double max_stance_slip_m = 0.0;
   double max_foothold_error_m = 0.0;  ///< max over landed steps of |achieved − planned| (x-y)
   double standing_base_height_m = 0.0;
