@@ -27,6 +27,10 @@ simulator:
 wbc:
   dt: 0.001              # the whole-body controller at 1 kHz
   straight_legs: true
+  # The momentum rows (5.6 with 5.8, or 5.7) weighted above the swing foot's: late in the
+  # swing the swing knee nears its limit and, at the default weight 10, the QP moved the
+  # floating base to keep the foot on its path and let the DCM run up to 9 cm ahead.
+  momentum_weight: 300.0
   toe_off: true
 initial:
   posture:

@@ -26,6 +26,9 @@ simulator:
 wbc:
   dt: 0.001              # the whole-body controller at 1 kHz
   straight_legs: false  # 5.7 with a CoM height PD, no privileged configuration
+  # The momentum rows (5.6 with 5.7) weighted as in atlas_wbc_walk.yaml, so that the two
+  # walks differ only in the leg mode (docs/wbc.md, "Straight legs against bent legs").
+  momentum_weight: 300.0
   toe_off: true
 initial:
   posture:
