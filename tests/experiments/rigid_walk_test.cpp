@@ -5,6 +5,8 @@
 // rerun is bit-identical. Bad walking configs exit 2 with FILE:LINE: KEY before simulating.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -130,7 +132,60 @@ TEST(RigidWalk, StraightLegsHalveTheMeanStanceKneeOfBentLegs) {
   ASSERT_TRUE(straight.wbc && bent.wbc);
   std::cout << "mean stance knee: straight " << straight.wbc->mean_stance_knee_angle_rad
             << " rad, bent " << bent.wbc->mean_stance_knee_angle_rad << " rad\n";
-  EXPECT_LT(straight.wbc->mean_stance_knee_angle_rad, 0.75 * bent.wbc->mean_stance_knee_angle_rad);
+  EXPECT_LE(straight.wbc->mean_stance_knee_angle_rad, 0.5 * bent.wbc->mean_stance_knee_angle_rad);
+}
+
+// Toe-off (5.5) emerges in at least half of the straight walk's transfers.
+TEST(RigidWalk, StraightLegsUseToeOffInHalfTheTransfers) {
+  const fe::ClosedLoopSummary& straight = run_once("atlas_wbc_walk.yaml").summary;
+  ASSERT_TRUE(straight.wbc);
+  std::cout << "toe-off share of the transfers: " << straight.wbc->toe_off_fraction << "\n";
+  EXPECT_GE(straight.wbc->toe_off_fraction, 0.5);
+  EXPECT_LE(straight.wbc->toe_off_fraction, 1.0);
+}
+
+// The DCM tracking error of summary.json is the timeseries' ‖(dcm − dcm_ref)_xy‖ (RMS and
+// max over its rows), recomputed here from the columns.
+void expect_dcm_tracking_matches_the_columns(const fe::ClosedLoopResult& r) {
+  ASSERT_TRUE(r.summary.wbc);
+  const std::vector<std::string>& c = r.timeseries.columns;
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(c.begin(), c.end(), name);
+    EXPECT_NE(it, c.end()) << name;
+    return static_cast<std::size_t>(it - c.begin());
+  };
+  const std::size_t dx = col("dcm_x"), dy = col("dcm_y"), rx = col("dcm_ref_x"),
+                    ry = col("dcm_ref_y");
+  const std::size_t w = c.size();
+  ASSERT_EQ(r.timeseries.values.size() % w, 0u);
+  const std::size_t rows = r.timeseries.values.size() / w;
+  ASSERT_GT(rows, 0u);
+  double sq = 0.0, max = 0.0;
+  for (std::size_t i = 0; i < rows; ++i) {
+    const double* v = &r.timeseries.values[i * w];
+    const double e = std::hypot(v[dx] - v[rx], v[dy] - v[ry]);
+    sq += e * e;
+    max = std::max(max, e);
+  }
+  EXPECT_NEAR(r.summary.wbc->dcm_tracking_rms_m, std::sqrt(sq / static_cast<double>(rows)), 1e-12);
+  EXPECT_NEAR(r.summary.wbc->dcm_tracking_max_m, max, 1e-12);
+}
+
+TEST(RigidWalk, DcmTrackingErrorIsTheTimeseriesError) {
+  expect_dcm_tracking_matches_the_columns(run_once("atlas_wbc_walk.yaml"));
+  expect_dcm_tracking_matches_the_columns(run_once("atlas_wbc_walk_bent.yaml"));
+}
+
+// With straight legs the ICP is tracked no worse than with bent legs by more than 20%.
+TEST(RigidWalk, StraightLegsTrackTheDcmWithinTwentyPercentOfBentLegs) {
+  const fe::ClosedLoopSummary& straight = run_once("atlas_wbc_walk.yaml").summary;
+  const fe::ClosedLoopSummary& bent = run_once("atlas_wbc_walk_bent.yaml").summary;
+  ASSERT_TRUE(straight.wbc && bent.wbc);
+  std::cout << "DCM tracking RMS / max: straight " << straight.wbc->dcm_tracking_rms_m << " / "
+            << straight.wbc->dcm_tracking_max_m << " m, bent " << bent.wbc->dcm_tracking_rms_m
+            << " / " << bent.wbc->dcm_tracking_max_m << " m\n";
+  EXPECT_GT(bent.wbc->dcm_tracking_rms_m, 0.0);
+  EXPECT_LE(straight.wbc->dcm_tracking_rms_m, 1.2 * bent.wbc->dcm_tracking_rms_m);
 }
 
 // The files fmpc sim writes: the wbc object and the whole-body columns.
@@ -142,9 +197,9 @@ TEST(RigidWalk, WritesTheWbcSummaryAndTheWholeBodyColumns) {
   std::ifstream in(dir / "summary.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["simulator"], "rigid_body");
-  for (const char* key :
-       {"qp_median_s", "qp_p99_s", "qp_failed", "tick_median_s", "torque_clamped_ticks",
-        "real_time_factor", "mean_stance_knee_angle_rad", "toe_off_fraction"})
+  for (const char* key : {"qp_median_s", "qp_p99_s", "qp_failed", "tick_median_s",
+                          "torque_clamped_ticks", "real_time_factor", "mean_stance_knee_angle_rad",
+                          "toe_off_fraction", "dcm_tracking_rms_m", "dcm_tracking_max_m"})
     EXPECT_TRUE(j["wbc"].contains(key)) << key;
   EXPECT_GT(j["wbc"]["qp_median_s"].get<double>(), 0.0);
   std::ifstream ts(dir / "timeseries.csv");
