@@ -667,6 +667,31 @@ void ActiveSetQp::form_j() {
   J_.diagonal().tail(tail) += J0_.diagonal().tail(tail);
 }
 
+// Equality i was skipped as linearly dependent on the working set: its normal is N_A r with
+// R r = coefficients (the first q_ entries of Qᵀn, c_ from the reflections or d_ = Jᵀn from
+// the Givens sweep). It is consistent when b_e = rᵀb'_A up to a tolerance relative to the terms;
+// otherwise (e, r) is an infeasibility certificate, kept in cert_id_ and cert_sign_.
+bool ActiveSetQp::dependent_equality_consistent(int i, const Eigen::VectorXd& coefficients) {
+  double residual = b_eq_[i];
+  double scale = norm_eq_[i] + std::abs(b_eq_[i]);
+  for (int k = q_ - 1; k >= 0; --k) {
+    double t = coefficients[k];
+    for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
+    r_[k] = t / R_(k, k);
+  }
+  for (int k = 0; k < q_; ++k) {
+    const double term = r_[k] * rhs(active_[static_cast<std::size_t>(k)]);
+    residual -= term;
+    scale += std::abs(term);
+  }
+  if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
+    cert_id_ = i;
+    cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
+    return false;
+  }
+  return true;
+}
+
 // Equalities first, then the warm inequalities, by Householder reflections (see the top of the
 // file); linearly dependent ones are skipped. A skipped equality a_e = N_A r (r = R⁻¹c₁) must
 // have b_e = rᵀb'_A; otherwise the equalities conflict and (e, r) is an infeasibility
@@ -684,21 +709,7 @@ bool ActiveSetQp::build_working_set(std::span<const int> warm_inequalities) {
       continue;
     }
     eq_in_set_[static_cast<std::size_t>(i)] = 0;
-    double residual = b_eq_[i];
-    double scale = norm_eq_[i] + std::abs(b_eq_[i]);
-    for (int k = q_ - 1; k >= 0; --k) {
-      double t = c_[k];
-      for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
-      r_[k] = t / R_(k, k);
-    }
-    for (int k = 0; k < q_; ++k) {
-      const double term = r_[k] * rhs(active_[static_cast<std::size_t>(k)]);
-      residual -= term;
-      scale += std::abs(term);
-    }
-    if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
-      cert_id_ = i;
-      cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
+    if (!dependent_equality_consistent(i, c_)) {
       form_j();
       return false;
     }
@@ -727,23 +738,7 @@ bool ActiveSetQp::build_working_set_sequential(std::span<const int> warm_inequal
       continue;
     }
     eq_in_set_[static_cast<std::size_t>(i)] = 0;
-    double residual = b_eq_[i];
-    double scale = norm_eq_[i] + std::abs(b_eq_[i]);
-    for (int k = q_ - 1; k >= 0; --k) {
-      double t = d_[k];
-      for (int j = k + 1; j < q_; ++j) t -= R_(k, j) * r_[j];
-      r_[k] = t / R_(k, k);
-    }
-    for (int k = 0; k < q_; ++k) {
-      const double term = r_[k] * rhs(active_[static_cast<std::size_t>(k)]);
-      residual -= term;
-      scale += std::abs(term);
-    }
-    if (std::abs(residual) > 10.0 * settings_.feasibility_tol * scale) {
-      cert_id_ = i;
-      cert_sign_ = residual > 0.0 ? 1.0 : -1.0;
-      return false;
-    }
+    if (!dependent_equality_consistent(i, d_)) return false;
   }
   for (const int i : warm_inequalities) {
     if (q_ >= n_) break;

@@ -121,6 +121,7 @@ class ActiveSetQp {
   void compute_d(int id);
   double normal_dot(int id, const Eigen::VectorXd& v) const;
   double rhs(int id) const;
+  bool dependent_equality_consistent(int i, const Eigen::VectorXd& coefficients);
   bool build_working_set(std::span<const int> warm_inequalities);
   bool build_working_set_sequential(std::span<const int> warm_inequalities);
   void write_certificate();
