@@ -15,6 +15,7 @@
 #include <sstream>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "fmpc/dynamics/rigid_body.hpp"
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
@@ -63,21 +64,6 @@ struct Engine {
   std::function<void()> call;
 };
 
-// The 1, 5 and 15 minute load averages from /proc/loadavg ("" where unavailable): the machine is
-// shared, so a timing is only meaningful next to the load it was taken under.
-std::string load_average() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  if (!(f >> a >> b >> c)) return "";
-  return a + " " + b + " " + c;
-}
-
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  const std::size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
 }  // namespace
 
 int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
@@ -103,21 +89,8 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
   const int calls = args.get_int("calls", 50);
   if (calls < 1) throw UsageError("--calls: expected >= 1, got " + args.get("calls", ""));
   const std::string dir = args.get("robots-dir", fp::default_robots_dir());
-  bool use_mujoco = true, use_dart = true;
-  if (args.has("peers")) {
-    use_mujoco = use_dart = false;
-    std::stringstream ss(args.get("peers", ""));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      if (item == "mujoco") {
-        use_mujoco = true;
-      } else if (item == "dart") {
-        use_dart = true;
-      } else if (item != "none") {
-        throw UsageError("--peers: expected mujoco, dart or none, got '" + item + "'");
-      }
-    }
-  }
+  const auto selected = bench::peer_selection(args, {"mujoco", "dart"});
+  bool use_mujoco = selected.at("mujoco"), use_dart = selected.at("dart");
   if (use_mujoco && !fp::have_mujoco()) {
     err << "bench dynamics: MuJoCo not found at configure time; skipping it\n";
     use_mujoco = false;
@@ -128,7 +101,7 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
   }
 
   json results = json::array();
-  const std::string load_before = load_average();
+  const std::string load_before = bench::load_average();
   if (!load_before.empty()) out << "load average (1, 5, 15 min) at start: " << load_before << "\n";
   const fp::Kernel kernels[] = {fp::Kernel::rnea, fp::Kernel::crba, fp::Kernel::aba,
                                 fp::Kernel::centroidal};
@@ -211,9 +184,9 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
         }
       }
       if (sink == 12345.678) out << "";  // keeps the fmpc results observable
-      const double ours = median(times[0]);
+      const double ours = bench::percentile(times[0], 0.5);
       for (std::size_t e = 0; e < engines.size(); ++e) {
-        const double med = median(times[e]);
+        const double med = bench::percentile(times[e], 0.5);
         std::string work = "fmpc::dynamics";
         if (e > 0) work = peers[e - 1]->describe(kernel);
         out << "  " << std::left << std::setw(12) << fp::to_string(kernel) << std::setw(10)
@@ -229,7 +202,7 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
       }
     }
   }
-  const std::string load_after = load_average();
+  const std::string load_after = bench::load_average();
   if (!load_after.empty()) out << "load average (1, 5, 15 min) at end: " << load_after << "\n";
   if (args.has("json")) {
     const std::string file = args.get("json", "");

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/experiments/args.hpp"
@@ -29,7 +30,9 @@ namespace {
 
 namespace fd = fmpc::dynamics;
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::percentile;
+using bench::seconds;
 
 const char* kBenchIcpUsage =
     "usage: fmpc bench icp [--json OUT] [--reps N] [--peer-every K] [--peers LIST]\n"
@@ -106,19 +109,6 @@ ClosedLoopConfig bench_config(const fd::GaitTiming& gait) {
   return c;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
-
 struct PeerStats {
   std::vector<double> times;
   int solved = 0;
@@ -146,21 +136,8 @@ int cmd_bench_icp(const CommandArgs& argv, std::ostream& out, std::ostream& err)
   if (reps < 1) throw UsageError("--reps: expected >= 1, got " + args.get("reps", ""));
   const int every = args.get_int("peer-every", 10);
   if (every < 1) throw UsageError("--peer-every: expected >= 1, got " + args.get("peer-every", ""));
-  bool use_ipm = true, use_ipopt = true;
-  if (args.has("peers")) {
-    use_ipm = use_ipopt = false;
-    std::stringstream ss(args.get("peers", ""));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      if (item == "ipm") {
-        use_ipm = true;
-      } else if (item == "ipopt") {
-        use_ipopt = true;
-      } else if (item != "none") {
-        throw UsageError("--peers: expected ipm, ipopt or none, got '" + item + "'");
-      }
-    }
-  }
+  const auto selected = bench::peer_selection(args, {"ipm", "ipopt"});
+  const bool use_ipm = selected.at("ipm"), use_ipopt = selected.at("ipopt");
 
   fd::GaitTiming gait;
   gait.swing_time = 0.7;

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -18,6 +17,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "bench_util.hpp"
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/commands.hpp"
@@ -82,20 +82,13 @@ struct Stats {
   double median = 0.0, p90 = 0.0, p99 = 0.0, max = 0.0;
 };
 
-Stats stats(std::vector<double> v) {
+Stats stats(const std::vector<double>& v) {
   Stats s;
   if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) {
-    const double idx = p * static_cast<double>(v.size() - 1);
-    const auto lo = static_cast<std::size_t>(std::floor(idx));
-    const std::size_t hi = std::min(lo + 1, v.size() - 1);
-    return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
-  };
-  s.median = q(0.5);
-  s.p90 = q(0.9);
-  s.p99 = q(0.99);
-  s.max = v.back();
+  s.median = bench::percentile(v, 0.5);
+  s.p90 = bench::percentile(v, 0.9);
+  s.p99 = bench::percentile(v, 0.99);
+  s.max = bench::max_of(v);
   return s;
 }
 
@@ -111,20 +104,15 @@ class CpuTimedController : public fd::WalkingController {
     inner_.reset(context);
   }
   fd::WalkingCommand tick(const fd::WalkingObservation& observation) override {
-    const double t0 = thread_cpu_seconds();
+    const double t0 = bench::thread_cpu_seconds();
     fd::WalkingCommand cmd = inner_.tick(observation);
-    cpu_seconds.push_back(thread_cpu_seconds() - t0);
+    cpu_seconds.push_back(bench::thread_cpu_seconds() - t0);
     return cmd;
   }
   std::vector<std::string> extra_columns() const override { return inner_.extra_columns(); }
   std::vector<double> cpu_seconds;
 
  private:
-  static double thread_cpu_seconds() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-  }
   fd::WalkingController& inner_;
 };
 
