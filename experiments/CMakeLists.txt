@@ -29,7 +29,10 @@ if(FMPC_BUILD_BENCHMARKS)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE fmpc_miqp benchmark::benchmark)
     if(name STREQUAL "bench_wbc")
-      target_link_libraries(${name} PRIVATE fmpc_wbc fmpc_sim)
+      # The walk `fmpc bench wbc` times (src/bench/wbc_walk.hpp, compiled into fmpc_experiments):
+      # both benchmarks replay the same recorder and controller stack.
+      target_link_libraries(${name} PRIVATE fmpc_experiments)
+      target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
       target_compile_definitions(${name} PRIVATE FMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     endif()
     fmpc_project_target(${name})
