@@ -16,50 +16,18 @@
 #include <vector>
 
 #include "fmpc/experiments/cli.hpp"
+#include "support/csv_table.hpp"
 
 namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
+using fmpc_test::CsvColumns;
+using fmpc_test::have_matplotlib;
+using fmpc_test::read_csv_columns;
+using fmpc_test::read_text;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool have_matplotlib() {
-  return std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
-}
-
-// A CSV as columns of cells (strings: empty cells stay empty).
-using Csv = std::map<std::string, std::vector<std::string>>;
-
-Csv read_csv(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line;
-  std::vector<std::string> head;
-  Csv csv;
-  while (std::getline(f, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    if (head.empty()) {
-      head = cells;
-      for (const std::string& h : head) csv[h];
-      continue;
-    }
-    for (std::size_t i = 0; i < head.size(); ++i)
-      csv[head[i]].push_back(i < cells.size() ? cells[i] : "");
-  }
-  return csv;
-}
-
-std::vector<double> numbers(const Csv& csv, const std::string& col) {
+std::vector<double> numbers(const CsvColumns& csv, const std::string& col) {
   const auto it = csv.find(col);
   if (it == csv.end()) {
     ADD_FAILURE() << "no column " << col;
@@ -70,7 +38,7 @@ std::vector<double> numbers(const Csv& csv, const std::string& col) {
   return v;
 }
 
-nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read(p)); }
+nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read_text(p)); }
 
 // Makes the figures `ids` into a fresh folder (removed by the destructor).
 struct MadeFigures {
@@ -86,7 +54,7 @@ struct MadeFigures {
     err = e.str();
   }
   ~MadeFigures() { fs::remove_all(dir); }
-  std::string log(const std::string& id) const { return read(dir / id / "log.txt"); }
+  std::string log(const std::string& id) const { return read_text(dir / id / "log.txt"); }
 };
 
 TEST(Figures, ListNamesTheFigureSetAndUnknownIdsAreRefused) {
@@ -110,8 +78,8 @@ TEST(Figures, SelectedFiguresAreMadeWithTheirDataAndIndexed) {
   const int code = run_cli({"figures", "--out", dir.string(), "--only",
                             "capturability,icp_plan_straight_4x0.2m", "--jobs", "2"},
                            out, err);
-  EXPECT_EQ(code, 0) << err.str() << read(dir / "capturability" / "log.txt");
-  const std::string index = read(dir / "index.md");
+  EXPECT_EQ(code, 0) << err.str() << read_text(dir / "capturability" / "log.txt");
+  const std::string index = read_text(dir / "index.md");
   EXPECT_NE(index.find("| capturability |"), std::string::npos) << index;
   EXPECT_NE(index.find("| icp_plan_straight_4x0.2m |"), std::string::npos) << index;
   EXPECT_EQ(index.find("not made"), std::string::npos) << index;
@@ -121,7 +89,7 @@ TEST(Figures, SelectedFiguresAreMadeWithTheirDataAndIndexed) {
                         "capturability/results.csv", "icp_plan_straight_4x0.2m/plan_icp.png",
                         "icp_plan_straight_4x0.2m/icp_reference.csv"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
-  const std::string csv = read(dir / "capturability" / "results.csv");
+  const std::string csv = read_text(dir / "capturability" / "results.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 97);  // header + 96 cases
   fs::remove_all(dir);
 }
@@ -155,7 +123,7 @@ TEST(Figures, OmegaFigureFollowsTheHeightPlanWhereTheConstantOmegaCannot) {
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_5_omega_height");
   const fs::path d = f.dir / "fig2_5_omega_height";
   EXPECT_TRUE(fs::exists(d / "omega_height.png"));
-  const Csv csv = read_csv(d / "omega_height.csv");
+  const CsvColumns csv = read_csv_columns(d / "omega_height.csv");
   const nlohmann::json plan = read_json(d / "time_varying" / "plan.json");
   EXPECT_EQ(plan["omega_mode"], "time_varying");
   EXPECT_EQ(read_json(d / "constant" / "plan.json")["omega_mode"], "constant");
@@ -195,7 +163,7 @@ TEST(Figures, StepAdjustmentFigureOverlaysARecoveryAndAFallWithPinnedSteps) {
   const MadeFigures f("fig2_9_step_adjustment");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_9_step_adjustment");
   const fs::path d = f.dir / "fig2_9_step_adjustment";
-  const Csv feet = read_csv(d / "step_adjustment_footholds.csv");
+  const CsvColumns feet = read_csv_columns(d / "step_adjustment_footholds.csv");
   const nlohmann::json with = read_json(d / "with_adjustment" / "summary.json");
   const nlohmann::json fixed = read_json(d / "fixed_steps" / "summary.json");
   EXPECT_FALSE(with["fell"].get<bool>());
@@ -220,7 +188,7 @@ TEST(Figures, StepAdjustmentFigureOverlaysARecoveryAndAFallWithPinnedSteps) {
   EXPECT_GT(adj_with, 0.1);
   EXPECT_LT(adj_fixed, 1e-3);
   EXPECT_LT(reached_fixed, nx.size()) << "the pinned run falls before the end";
-  const Csv dcm = read_csv(d / "step_adjustment_dcm.csv");
+  const CsvColumns dcm = read_csv_columns(d / "step_adjustment_dcm.csv");
   const std::vector<double> yw = numbers(dcm, "with_adjustment_dcm_y"),
                             yf = numbers(dcm, "fixed_steps_dcm_y");
   double max_with = 0, max_fixed = 0;
@@ -240,7 +208,7 @@ TEST(Figures, VrpCmpFigureShowsTheCmpFollowingTheVrpOutsideTheSupport) {
   const MadeFigures f("fig2_23_vrp_cmp");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_23_vrp_cmp");
   const fs::path d = f.dir / "fig2_23_vrp_cmp";
-  const Csv csv = read_csv(d / "vrp_cmp.csv");
+  const CsvColumns csv = read_csv_columns(d / "vrp_cmp.csv");
   const nlohmann::json summary = read_json(d / "run" / "summary.json");
   const std::vector<double> vo = numbers(csv, "vrp_outside_m"), co = numbers(csv, "cmp_outside_m"),
                             po = numbers(csv, "cop_outside_m"), vx = numbers(csv, "vrp_x"),
@@ -271,7 +239,7 @@ TEST(Figures, PredictionFigureShowsThePredictedDcmCloserThanTheStaleOne) {
   const MadeFigures f("fig2_24_dcm_prediction");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_24_dcm_prediction");
   const fs::path d = f.dir / "fig2_24_dcm_prediction";
-  const Csv csv = read_csv(d / "dcm_prediction.csv");
+  const CsvColumns csv = read_csv_columns(d / "dcm_prediction.csv");
   const std::vector<double> err = numbers(csv, "error_m"), tr = numbers(csv, "t_request"),
                             ta = numbers(csv, "t_apply");
   std::map<std::string, std::vector<double>> by_run;
@@ -299,7 +267,7 @@ TEST(Figures, FootholdFigureHasBothSetsAndTheUnpredictedStepsLandBehind) {
   const MadeFigures f("fig2_25_footholds");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_25_footholds");
   const fs::path d = f.dir / "fig2_25_footholds";
-  const Csv feet = read_csv(d / "footholds_footholds.csv");
+  const CsvColumns feet = read_csv_columns(d / "footholds_footholds.csv");
   const nlohmann::json with = read_json(d / "with_prediction" / "summary.json");
   const nlohmann::json without = read_json(d / "without_prediction" / "summary.json");
   const std::vector<double> wx = numbers(feet, "with_prediction_x"),

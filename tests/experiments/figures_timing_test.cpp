@@ -9,21 +9,17 @@
 #include <sstream>
 
 #include "fmpc/experiments/cli.hpp"
+#include "support/csv_table.hpp"
 
 namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using fmpc_test::have_matplotlib;
+using fmpc_test::read_text;
 
 long lines(const fs::path& p) {
-  const std::string s = read(p);
+  const std::string s = read_text(p);
   return std::count(s.begin(), s.end(), '\n');
 }
 
@@ -35,8 +31,7 @@ TEST(FiguresTiming, ListHasTheChapter4Figures) {
 }
 
 TEST(FiguresTiming, Figures43To45AreMadeWithTheirData) {
-  if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   const fs::path dir =
       fs::temp_directory_path() / ("fmpc_figures_timing_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -44,8 +39,8 @@ TEST(FiguresTiming, Figures43To45AreMadeWithTheirData) {
   const int code = run_cli({"figures", "--out", dir.string(), "--only",
                             "fig4_3_hip_region,fig4_4_com_region,fig4_5_timing_loop"},
                            out, err);
-  EXPECT_EQ(code, 0) << err.str() << read(dir / "fig4_5_timing_loop" / "log.txt");
-  const std::string index = read(dir / "index.md");
+  EXPECT_EQ(code, 0) << err.str() << read_text(dir / "fig4_5_timing_loop" / "log.txt");
+  const std::string index = read_text(dir / "index.md");
   EXPECT_EQ(index.find("not made"), std::string::npos) << index;
   for (const char* f : {"fig4_3_hip_region/sections.png", "fig4_3_hip_region/sections.svg",
                         "fig4_4_com_region/regions.png", "fig4_4_com_region/regions.svg",
@@ -56,7 +51,7 @@ TEST(FiguresTiming, Figures43To45AreMadeWithTheirData) {
   EXPECT_GT(lines(dir / "fig4_4_com_region" / "regions.csv"), 1000);
   // Eight runs: flat (3 touchdowns) and stairs (7), two controllers, nominal and adjusted.
   EXPECT_EQ(lines(dir / "fig4_5_timing_loop" / "loop_touchdowns.csv"), 1 + 4 * 3 + 4 * 7);
-  const std::string loop = read(dir / "fig4_5_timing_loop" / "loop.json");
+  const std::string loop = read_text(dir / "fig4_5_timing_loop" / "loop.json");
   EXPECT_EQ(loop.find("\"fell\": true"), std::string::npos) << loop;
   fs::remove_all(dir);
 }

@@ -17,40 +17,16 @@
 #include <vector>
 
 #include "fmpc/experiments/cli.hpp"
+#include "support/csv_table.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using fmpc_test::CsvColumns;
+using fmpc_test::have_matplotlib;
+using fmpc_test::read_csv_columns;
 
-bool have_matplotlib() {
-  return std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") == 0;
-}
-
-using Csv = std::map<std::string, std::vector<std::string>>;
-
-Csv read_csv(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line;
-  std::vector<std::string> head;
-  Csv csv;
-  while (std::getline(f, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    if (head.empty()) {
-      head = cells;
-      continue;
-    }
-    for (std::size_t i = 0; i < head.size(); ++i)
-      csv[head[i]].push_back(i < cells.size() ? cells[i] : "");
-  }
-  return csv;
-}
-
-double at(const Csv& csv, const std::string& col, std::size_t row) {
+double at(const CsvColumns& csv, const std::string& col, std::size_t row) {
   const auto it = csv.find(col);
   if (it == csv.end() || row >= it->second.size()) {
     ADD_FAILURE() << "no " << col << "[" << row << "]";
@@ -132,14 +108,14 @@ TEST(FullBodyFigures, KneeHeightCsvCarriesBothRunsAndTheirStanceKneeMeans) {
       plot({"knee_height", straight.dir.string(), bent.dir.string(), (d / "knee_height").string()}),
       0);
   EXPECT_TRUE(fs::exists(d / "knee_height.png"));
-  const Csv csv = read_csv(d / "knee_height.csv");
+  const CsvColumns csv = read_csv_columns(d / "knee_height.csv");
   ASSERT_EQ(csv.at("t").size(), 30u);
   EXPECT_NEAR(at(csv, "straight_left_knee", 29), 0.1 + 0.029, 1e-12);
   EXPECT_NEAR(at(csv, "bent_right_knee", 23), 0.5, 1e-12);
   EXPECT_TRUE(std::isnan(at(csv, "bent_com_z", 29)));
   EXPECT_NEAR(at(csv, "straight_com_z", 10), 0.9 + 0.01 * 0.04, 1e-12);
   EXPECT_EQ(at(csv, "straight_left_contact_mode", 10), 0.0);
-  const Csv s = read_csv(d / "knee_height_summary.csv");
+  const CsvColumns s = read_csv_columns(d / "knee_height_summary.csv");
   ASSERT_EQ(s.at("run").size(), 2u);
   EXPECT_EQ(s.at("run")[0], "straight");
   EXPECT_NEAR(at(s, "mean_stance_knee_from_rows", 0), straight.mean_stance_knee(0.1), 1e-12);
@@ -155,11 +131,11 @@ TEST(FullBodyFigures, StairsCsvHasTheSidePathAndTheFootholdErrors) {
   const FakeRun run(d / "run", 12, 0.05, 0.0);
   ASSERT_EQ(plot({"stairs", run.dir.string(), (d / "stairs").string()}), 0);
   EXPECT_TRUE(fs::exists(d / "stairs.png"));
-  const Csv csv = read_csv(d / "stairs.csv");
+  const CsvColumns csv = read_csv_columns(d / "stairs.csv");
   ASSERT_EQ(csv.at("t").size(), 12u);
   EXPECT_NEAR(at(csv, "left_x", 11), 0.2 * 0.044, 1e-12);
   EXPECT_NEAR(at(csv, "com_z", 0), 0.9, 1e-12);
-  const Csv fh = read_csv(d / "stairs_footholds.csv");
+  const CsvColumns fh = read_csv_columns(d / "stairs_footholds.csv");
   ASSERT_EQ(fh.at("index").size(), 1u);
   EXPECT_NEAR(at(fh, "error_m", 0), 0.01, 1e-12);  // achieved (0.4) against planned (0.41)
   fs::remove_all(d);
@@ -171,12 +147,12 @@ TEST(FullBodyFigures, PushCsvHasTheForceTheDcmErrorAndTheStepAdjustment) {
   const FakeRun run(d / "run", 12, 0.05, 0.12);
   ASSERT_EQ(plot({"push", run.dir.string(), (d / "push").string()}), 0);
   EXPECT_TRUE(fs::exists(d / "push.png"));
-  const Csv csv = read_csv(d / "push.csv");
+  const CsvColumns csv = read_csv_columns(d / "push.csv");
   ASSERT_EQ(csv.at("t").size(), 12u);
   EXPECT_EQ(at(csv, "push_x", 5), 200.0);
   EXPECT_EQ(at(csv, "push_x", 6), 0.0);
   EXPECT_NEAR(at(csv, "dcm_error_m", 3), std::hypot(0.02, 0.03), 1e-12);
-  const Csv fh = read_csv(d / "push_footholds.csv");
+  const CsvColumns fh = read_csv_columns(d / "push_footholds.csv");
   EXPECT_NEAR(at(fh, "adjustment_m", 0), 0.12, 1e-12);
   fs::remove_all(d);
 }
