@@ -18,6 +18,7 @@
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/wbc/step_timing.hpp"
+#include "support/step_timing_checks.hpp"
 
 namespace fmpc::wbc {
 namespace {
@@ -25,8 +26,8 @@ namespace {
 using dynamics::FootPose;
 using dynamics::IcpPlanner;
 using dynamics::IcpPlannerSettings;
-
-LegGeometry atlas_leg() { return LegGeometry::from_robot(dynamics::atlas_like()); }
+using fmpc_test::atlas_leg;
+using fmpc_test::integrated_touchdown_com;
 
 // The 3D problem of 4.8 searched directly: hips ±hw across y from the CoM at one common height H
 // on a grid, each hip-to-ankle distance computed in 3D, the knee bend from the knee's interior
@@ -189,32 +190,7 @@ TEST(StepTimingStairs, StairUpAndDownMoveTheRegion) {
 }
 
 dynamics::FootstepPlan slow_stairs(double rise) {
-  dynamics::GaitTiming g;
-  g.swing_time = 2.5;
-  g.transfer_time = 2.5;
-  g.final_transfer_time = 2.5;
-  return dynamics::stairs(3, 0.3, 0.25, rise, g);  // stairs down: a negative rise
-}
-
-// CoM at the touchdown of `step` by RK4 on x' = ω(ξ − x) from the planner's ICP.
-Eigen::Vector2d integrated_touchdown_com(const IcpPlanner& planner, std::size_t step) {
-  const double omega = planner.settings().omega;
-  const double t_end = planner.transfer_start(step + 1);
-  const int n = static_cast<int>(std::ceil(t_end / 1e-3));
-  const double dt = t_end / n;
-  Eigen::Vector2d x = planner.initial_dcm();
-  auto rate = [&](double t, const Eigen::Vector2d& p) -> Eigen::Vector2d {
-    return omega * (planner.sample(t).dcm - p);
-  };
-  for (int k = 0; k < n; ++k) {
-    const double t = k * dt;
-    const Eigen::Vector2d k1 = rate(t, x);
-    const Eigen::Vector2d k2 = rate(t + 0.5 * dt, x + 0.5 * dt * k1);
-    const Eigen::Vector2d k3 = rate(t + 0.5 * dt, x + 0.5 * dt * k2);
-    const Eigen::Vector2d k4 = rate(t + dt, x + dt * k3);
-    x += dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return x;
+  return dynamics::stairs(3, 0.3, 0.25, rise, fmpc_test::slow_gait());  // down: a negative rise
 }
 
 // (rise, knee bound): the slow 0.3 m x 0.15 m stairs need 1.10 rad (up) and 1.35 rad (down) at

@@ -16,26 +16,23 @@
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/wbc/step_timing.hpp"
+#include "support/step_timing_checks.hpp"
 
 namespace fmpc::wbc {
 namespace {
 
 using dynamics::IcpPlanner;
 using dynamics::IcpPlannerSettings;
+using fmpc_test::atlas_leg;
+using fmpc_test::integrated_touchdown_com;
 
 dynamics::FootstepPlan slow_plan(double step_length) {
-  dynamics::GaitTiming g;
-  g.swing_time = 2.5;
-  g.transfer_time = 2.5;
-  g.final_transfer_time = 2.5;
-  return dynamics::straight_walking(3, step_length, 0.25, g);
+  return dynamics::straight_walking(3, step_length, 0.25, fmpc_test::slow_gait());
 }
 
 IcpPlannerSettings planner_settings() {
   return IcpPlannerSettings::for_robot(dynamics::atlas_like());
 }
-
-LegGeometry atlas_leg() { return LegGeometry::from_robot(dynamics::atlas_like()); }
 
 // Largest knee bend of the two legs (each from the knee's interior angle by the law of cosines)
 // minimised over hip heights on a fine grid; hips ±hw across y; both ankles at height 0.
@@ -65,28 +62,6 @@ double brute_force_knee_bend(const LegGeometry& leg, const Eigen::Vector2d& com,
     if (ok) best = std::min(best, worst);
   }
   return best;
-}
-
-// CoM at the touchdown of `step` integrated by RK4 from the planner's ICP (x' = ω(ξ − x), the CoM
-// starting at rest on the initial ICP): independent of the planner's analytic 4.5 / 4.7.
-Eigen::Vector2d integrated_touchdown_com(const IcpPlanner& planner, std::size_t step) {
-  const double omega = planner.settings().omega;
-  const double t_end = planner.transfer_start(step + 1);
-  const int n = static_cast<int>(std::ceil(t_end / 1e-3));
-  const double dt = t_end / n;
-  Eigen::Vector2d x = planner.initial_dcm();
-  auto rate = [&](double t, const Eigen::Vector2d& p) -> Eigen::Vector2d {
-    return omega * (planner.sample(t).dcm - p);
-  };
-  for (int k = 0; k < n; ++k) {
-    const double t = k * dt;
-    const Eigen::Vector2d k1 = rate(t, x);
-    const Eigen::Vector2d k2 = rate(t + 0.5 * dt, x + 0.5 * dt * k1);
-    const Eigen::Vector2d k3 = rate(t + 0.5 * dt, x + 0.5 * dt * k2);
-    const Eigen::Vector2d k4 = rate(t + dt, x + dt * k3);
-    x += dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
-  }
-  return x;
 }
 
 TEST(StepTiming, LegLengthAndKneeBendAreInverse) {
