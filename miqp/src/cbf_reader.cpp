@@ -6,6 +6,8 @@
 #include <optional>
 #include <tuple>
 
+#include "reader_entries.hpp"
+
 // CBF (Conic Benchmark Format) as specified by H. A. Friberg, "CBLIB 2014: a benchmark library
 // for conic mixed-integer and continuous optimization", Math. Prog. Comp. 8 (2016), and the
 // format pages of cblib.zib.de (versions 1-3): keyword blocks, each keyword on its own line
@@ -30,12 +32,8 @@ struct ConeBlock {
   int dim = 0;
 };
 
-struct Coord {
-  int i = 0;
-  int j = 0;
-  double value = 0.0;
-  int line = 0;
-};
+// An OBJACOORD, ACOORD or BCOORD entry with its line.
+using Coord = detail::Entry;
 
 class CbfParser {
  public:
@@ -238,16 +236,7 @@ class CbfParser {
   }
 
   void check_duplicates(std::vector<Coord>& coords, const char* what) const {
-    std::sort(coords.begin(), coords.end(), [](const Coord& a, const Coord& b) {
-      return std::tie(a.i, a.j, a.line) < std::tie(b.i, b.j, b.line);
-    });
-    for (std::size_t k = 1; k < coords.size(); ++k) {
-      if (coords[k].i == coords[k - 1].i && coords[k].j == coords[k - 1].j) {
-        throw ParseError(source_, coords[k].line,
-                         std::string("duplicate ") + what + " entry (first given on line " +
-                             std::to_string(coords[k - 1].line) + ")");
-      }
-    }
+    detail::check_duplicate_entries(coords, what, source_);
   }
 
   /// Appends the rows of one cone block on g = G x + h (rows g_start..g_start+dim-1 of G) to the

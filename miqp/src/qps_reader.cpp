@@ -9,6 +9,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "reader_entries.hpp"
+
 namespace fmpc::miqp {
 namespace {
 
@@ -49,12 +51,7 @@ struct Row {
 };
 
 /// One COLUMNS or quadratic entry, with the line it came from for error messages.
-struct Entry {
-  int i = 0;
-  int j = 0;
-  double value = 0.0;
-  int line = 0;
-};
+using detail::Entry;
 
 /// The six fixed-MPS fields (1-based columns 2-3, 5-12, 15-22, 25-36, 40-47, 50-61). Number
 /// fields are read a little wider (23-39 and 48-end) so that numbers written slightly off their
@@ -587,16 +584,7 @@ class QpsParser {
   // ---------------------------------------------------------------- assembly
   /// Throws on a repeated (i, j) among `entries` (sorted in place by (i, j, line)).
   void check_duplicates(std::vector<Entry>& entries, const char* what) const {
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-      return std::tie(a.i, a.j, a.line) < std::tie(b.i, b.j, b.line);
-    });
-    for (std::size_t k = 1; k < entries.size(); ++k) {
-      if (entries[k].i == entries[k - 1].i && entries[k].j == entries[k - 1].j) {
-        throw ParseError(source_, entries[k].line,
-                         std::string("duplicate ") + what + " entry (first given on line " +
-                             std::to_string(entries[k - 1].line) + ")");
-      }
-    }
+    detail::check_duplicate_entries(entries, what, source_);
   }
 
   Problem build() {
