@@ -41,7 +41,8 @@ const char* kSimUsage =
     "                   /usr/bin/python3 and python3-matplotlib)\n"
     "With --max-push DEG[,DEG...]: bisection on the force (to 2 N) of a push of --push-duration\n"
     "(0.1 s) starting at the middle of the swing of step --push-step (2), per direction;\n"
-    "writes DIR/max_push.json (the config's own pushes are dropped).\n"
+    "writes DIR/max_push.json (the config's own pushes are dropped). On a rigid-body walking\n"
+    "config the force acts on the base and a run fails as a `fmpc sim` run does.\n"
     "With --export-cbf CBFDIR (controller: mpc only): every MIQCP of the run as CBF files.\n"
     "The reduced-order simulator is a point-mass model, not a full-body robot.\n"
     "Exit code 0 when the run was written (fallen or not), 2 for usage errors or an invalid\n"
@@ -122,15 +123,20 @@ int max_push(const Args& args, const std::string& file, const fs::path& dir, std
   nlohmann::json j;
   try {
     ClosedLoopConfig config = load_closed_loop_config(file);
-    if (config.rigid_body)
+    if (config.standalone_rigid_body())
       throw std::invalid_argument(
-          "--max-push: expected a reduced-order config, got simulator rigid_body (the push "
-          "bisection runs on the reduced-order simulator)");
+          "--max-push: expected a walking controller (icp or mpc) with a plan, got " +
+          config.controller_type());
     config.pushes.clear();
+    if (config.rigid_body) config.rigid_body->pushes.clear();
     const std::unique_ptr<dynamics::WalkingController> probe = make_controller(config);
     j["controller"] = probe->name();
     j["scenario"] = config.scenario;
-    j["model"] = "reduced-order point-mass (time-varying DCM), not a full-body model";
+    j["model"] =
+        config.rigid_body
+            ? "rigid-body (URDF " + config.rigid_body->robot_urdf +
+                  ") under the whole-body controller; the push acts on the base"
+            : std::string("reduced-order point-mass (time-varying DCM), not a full-body model");
     j["push"] = {{"step", search.step_index},
                  {"duration_s", search.duration},
                  {"starts", "middle of the swing of that step"},

@@ -531,11 +531,6 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
 }
 
 PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search) {
-  // The bisection sets reduced-order pushes (config.pushes), which the rigid body does not read.
-  if (config.rigid_body)
-    throw std::invalid_argument(
-        "simulator: expected reduced for the push bisection, got rigid_body (its pushes are "
-        "wrenches in the rigid-body block; the bisection is not built for it)");
   if (!(search.duration > 0.0)) refuse("duration", "a positive duration", search.duration);
   if (!(search.tolerance > 0.0)) refuse("tolerance", "a positive force", search.tolerance);
   if (!(search.max_force > 0.0)) refuse("max_force", "a positive force", search.max_force);
@@ -544,8 +539,19 @@ PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const Push
   ClosedLoopConfig c = config;
   const BisectionResult b =
       bisect_threshold(0.0, search.max_force, search.tolerance, [&](double force) {
-        c.pushes = {
-            sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration)};
+        const sim::Push push =
+            sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration);
+        if (c.rigid_body) {
+          // On the rigid body the same horizontal force acts on the base, as a `pushes:`
+          // element of a rigid-body config does (sim_inputs.hpp, PushConfig::wrench).
+          sim::WrenchPush w;
+          w.start = push.start;
+          w.duration = push.duration;
+          w.force = Eigen::Vector3d(push.force.x(), push.force.y(), 0.0);
+          c.rigid_body->pushes = {w};
+        } else {
+          c.pushes = {push};
+        }
         return !run_closed_loop_summary(c).fell;
       });
   r.runs = b.evaluations;

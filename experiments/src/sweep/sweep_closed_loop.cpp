@@ -72,6 +72,24 @@ std::optional<double> push_direction(const YAML::Node& cfg) {
   return std::nullopt;
 }
 
+// The run's single push as a horizontal force, from whichever simulator the run uses (on the
+// rigid body: a pure horizontal force on the base), or nullopt (none, several, or a rigid-body
+// push with a torque or a vertical force, which the LIPM bound does not model).
+std::optional<sim::Push> single_push(const ClosedLoopConfig& c) {
+  if (!c.rigid_body) {
+    if (c.pushes.size() != 1) return std::nullopt;
+    return c.pushes.front();
+  }
+  if (c.rigid_body->pushes.size() != 1) return std::nullopt;
+  const sim::WrenchPush& w = c.rigid_body->pushes.front();
+  if (w.force.z() != 0.0 || !w.torque.isZero(0.0)) return std::nullopt;
+  sim::Push p;
+  p.force = w.force.head<2>();
+  p.start = w.start;
+  p.duration = w.duration;
+  return p;
+}
+
 }  // namespace
 
 double capture_cmp_margin(const ClosedLoopConfig& c) {
@@ -107,8 +125,9 @@ std::optional<dynamics::PushBoundProblem> capture_bound_problem(
     const std::optional<Eigen::Vector2d>& dcm_at_push) {
   namespace fd = dynamics;
   const fd::RobotDescription& r = c.robot;
-  if (c.pushes.size() != 1 || c.plan.steps.empty()) return std::nullopt;
-  const sim::Push& push = c.pushes.front();
+  const std::optional<sim::Push> run_push = single_push(c);
+  if (!run_push || c.plan.steps.empty()) return std::nullopt;
+  const sim::Push& push = *run_push;
   std::optional<fd::Phase> swing;
   for (const fd::Phase& ph : fd::timeline(c.plan))
     if (ph.kind == fd::PhaseKind::swing && ph.t_begin <= push.start && push.start < ph.t_end)
@@ -275,8 +294,23 @@ SweepSummary run_case(const SweepCaseInput& in) {
   s.push_back({"max_step_adjustment_m", r.max_step_adjustment_m});
   s.push_back({"solves", static_cast<std::int64_t>(r.solves)});
   s.push_back({"failed_solves", static_cast<std::int64_t>(r.failed_solves)});
-  s.push_back({"max_cmp_outside_support_m", r.max_cmp_outside_support_m});
+  // Not measured on the rigid body (NaN there): an empty field.
+  s.push_back({"max_cmp_outside_support_m", std::isfinite(r.max_cmp_outside_support_m)
+                                                ? SweepValue(r.max_cmp_outside_support_m)
+                                                : SweepValue()});
   s.push_back({"simulated_time_s", r.simulated_time_s});
+  if (r.wbc) {
+    // The full body's simulated numbers behind its fall criteria (never the measured times,
+    // which would break the sweep's bit-identity).
+    const WbcRunSummary& w = *r.wbc;
+    s.push_back({"simulator", r.simulator});
+    s.push_back({"max_stance_slip_m", w.max_stance_slip_m});
+    s.push_back({"min_base_height_m", w.min_base_height_m});
+    s.push_back({"standing_base_height_m", w.standing_base_height_m});
+    s.push_back({"max_foothold_error_m", w.max_foothold_error_m});
+    s.push_back({"qp_failed", static_cast<std::int64_t>(w.qp_failed)});
+    s.push_back({"torque_clamped_ticks", static_cast<std::int64_t>(w.torque_clamped_ticks)});
+  }
   add_capture_bound(c, in.config, s);
   return s;
 }

@@ -222,6 +222,8 @@ struct PushSearchResult {
 
 /// Bisection on the magnitude of a push of `search.duration` starting at the middle of the swing
 /// of step `search.step_index` (the config's own pushes are replaced), to `search.tolerance`.
+/// On the rigid body the horizontal force acts on the base (as a rigid-body config's `pushes:`)
+/// and a run fails by the criteria of `fmpc sim` (fell, base height, tilt, stance slip).
 PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search);
 
 }  // namespace fmpc::experiments

@@ -70,13 +70,16 @@ void register_closed_loop_case(SweepCaseRegistry& registry);
 double capture_cmp_margin(const ClosedLoopConfig& config);
 
 /// The capturability LP's problem (docs/capturability_push_bound.md) of a config with exactly
-/// one push during a swing, for a force in direction `direction` [rad, world frame] with the
-/// push's start and duration: the controller's CMP bound, the reach box, the steps fixed at the
-/// plan when an ICP controller does not adjust them, the speed-up's earliest touchdown.
-/// nullopt when there is no single push during a swing or the remaining feet do not share a
-/// yaw. `pushed_step`, when given, receives the index of the pushed swing's step. The ICP at the
-/// push start is `dcm_at_push` (world frame, e.g. measured in an unpushed run of the same
-/// controller) when given, else the ICP planner's reference, which the ICP controllers track.
+/// one push during a swing (on the rigid body: one pure horizontal force on the base), for a
+/// force in direction `direction` [rad, world frame] with the push's start and duration, for the
+/// reduced model the controller plans with (on the rigid body `reduced_model:` with the URDF's
+/// mass and standing CoM height) and the reduced-order simulator's default limits: the controller's
+/// CMP bound, the reach box, the steps fixed at the plan when an ICP controller does not adjust
+/// them, the speed-up's earliest touchdown. nullopt when there is no single push during a swing or
+/// the remaining feet do not share a yaw. `pushed_step`, when given, receives the index of the
+/// pushed swing's step. The ICP at the push start is `dcm_at_push` (world frame, e.g. measured in
+/// an unpushed run of the same controller) when given, else the ICP planner's reference, which the
+/// ICP controllers track.
 std::optional<dynamics::PushBoundProblem> capture_bound_problem(
     const ClosedLoopConfig& config, double direction, std::size_t* pushed_step = nullptr,
     const std::optional<Eigen::Vector2d>& dcm_at_push = std::nullopt);
