@@ -237,9 +237,12 @@ bool path_starts_with(const std::string& key, const std::string& prefix) {
   return key.size() == prefix.size() || key[prefix.size()] == '.' || key[prefix.size()] == '[';
 }
 
-// Line of the deepest node of `root` along a dotted key ("a.b[2].c").
+// Line of the deepest node of `root` along a dotted key ("a.b[2].c"). `cur` is moved along
+// with reset(): a YAML::Node's operator= writes through to the node it refers to, which would
+// overwrite `root` (the spec's base scenario) with its own child.
 int line_along(const YAML::Node& root, const std::string& key) {
-  YAML::Node cur = root;
+  YAML::Node cur;
+  cur.reset(root);
   int line = yaml_line(root);
   std::string token;
   auto descend = [&](const std::string& name) {
@@ -247,7 +250,7 @@ int line_along(const YAML::Node& root, const std::string& key) {
     const YAML::Node& c = cur;
     YAML::Node next = c[name];
     if (!next.IsDefined()) return false;
-    cur = next;
+    cur.reset(next);
     if (yaml_line(cur) > 0) line = yaml_line(cur);
     return true;
   };
@@ -263,7 +266,7 @@ int line_along(const YAML::Node& root, const std::string& key) {
       const std::size_t idx = std::stoul(key.substr(j + 1, close - j - 1));
       if (!cur.IsSequence() || idx >= cur.size()) return line;
       const YAML::Node& c = cur;
-      cur = c[idx];
+      cur.reset(c[idx]);
       if (yaml_line(cur) > 0) line = yaml_line(cur);
       i = close + 1;
       if (i < key.size() && key[i] == '.') ++i;
