@@ -2,10 +2,13 @@
 """Polar plots of maximum recoverable pushes from a `fmpc sweep` results.csv (Figures 3.8-3.11
 analogs): one panel per combination of the --panels columns, one closed curve per value of the
 --series column, radius = --radius column (divided by --scale), angle = --angle column [deg].
+Several CSVs may be given (e.g. one sweep per simulator): each row then also has a `source`
+column, the name of its file's folder, for --panels or --series.
 Writes PREFIX.png and PREFIX.svg. Needs python3-matplotlib (run with /usr/bin/python3)."""
 import argparse
 import csv
 import math
+import os
 import sys
 from collections import OrderedDict
 
@@ -17,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("csv")
+    ap.add_argument("csv", nargs="+")
     ap.add_argument("prefix")
     ap.add_argument("--angle", default="push.direction_deg")
     ap.add_argument("--radius", default="max_push_n")
@@ -30,14 +33,21 @@ def main():
     ap.add_argument("--title", default="")
     a = ap.parse_args()
 
-    with open(a.csv, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit("no rows in " + a.csv)
+    rows = []
+    for path in a.csv:
+        with open(path, newline="") as f:
+            part = list(csv.DictReader(f))
+        if not part:
+            sys.exit("no rows in " + path)
+        source = os.path.basename(os.path.dirname(os.path.abspath(path)))
+        for r in part:
+            r["source"] = source
+        rows += part
+    names = ", ".join(a.csv)
     panel_keys = [k for k in a.panels.split(",") if k]
     for k in panel_keys + [a.angle, a.radius, a.series]:
         if k not in rows[0]:
-            sys.exit("column '%s' not in %s" % (k, a.csv))
+            sys.exit("column '%s' not in %s" % (k, names))
     panels = OrderedDict()
     for r in rows:
         panels.setdefault(tuple(r[k] for k in panel_keys), []).append(r)
