@@ -1,7 +1,8 @@
 # Full-body push sweep: the maximum recoverable push of three ICP feedback variants on the
 # reduced-order simulator (the twin of fullbody_push_variants.yaml),
 # five 0.3 m steps, a 0.1 s push from the middle of the swing of step 1, every 45 degrees;
-# bisection on the force to 10 N in [0, 2000] N, each as a fraction of the capturability bound.
+# bisection on the force to 10 N in [0, 4000] N (the reduced-order runs recover more than the
+# full body's 2000 N top), each as a fraction of the capturability bound.
 # The swing speed-up is left out: the whole-body controller does not follow a shortened swing
 # (docs/sweeps.md). 3 variants x 8 directions = 24 cases.
 name: fullbody_push_variants_reduced
@@ -18,7 +19,7 @@ bisection:
   name: max_push_n
   parameter: push.magnitude
   low: 0.0
-  high: 2000.0
+  high: 4000.0
   tolerance: 10.0
   success: {field: fell, equals: false}
   fraction_of: capture_bound_push_n
