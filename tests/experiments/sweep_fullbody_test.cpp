@@ -268,5 +268,30 @@ TEST(SweepFullBody, TheReducedOrderTwinSharesTheFullBodysBound) {
   }
 }
 
+// The shipped full-body spec and its twin are valid: every case builds (frames, reach, terrain)
+// and both have 24 cases.
+TEST(SweepFullBody, ShippedSpecsAreValid) {
+  for (const char* name : {"fullbody_push_variants.yaml", "fullbody_push_variants_reduced.yaml"}) {
+    const std::string path = kSweeps + "/" + name;
+    const SweepSpec spec = load_sweep_spec(path);
+    EXPECT_EQ(spec.case_count(), 24u) << path;
+    EXPECT_NO_THROW(validate_sweep(spec, SweepCaseRegistry::builtin())) << path;
+  }
+}
+
+// `fmpc sim --max-push` needs a walking controller with a plan: a rigid-body drop (no plan, no
+// steps to push in) is refused with exit code 2 before any simulation.
+TEST(SweepFullBody, MaxPushRefusesARigidBodyRunWithoutAWalkingController) {
+  const fs::path out = temp_dir("drop");
+  std::ostringstream o, e;
+  const int rc = run_cli({"sim", std::string(FMPC_SOURCE_DIR) + "/data/sims/drop_atlas.yaml",
+                          "--out", out.string(), "--max-push", "90"},
+                         o, e);
+  EXPECT_EQ(rc, 2) << o.str() << e.str();
+  EXPECT_NE(e.str().find("--max-push: expected a walking controller"), std::string::npos)
+      << e.str();
+  EXPECT_FALSE(fs::exists(out / "max_push.json"));
+}
+
 }  // namespace
 }  // namespace fmpc::experiments
