@@ -96,8 +96,13 @@ struct BranchAndBound::Impl {
   /// The relaxation value from which a node is pruned by the current incumbent (gap_closed).
   double cutoff_value() const {
     if (!std::isfinite(inc_obj)) return detail::kInf;
-    return inc_obj -
-           std::max(set.abs_gap, set.rel_gap * std::max(1.0, std::abs(inc_obj - r_original)));
+    return inc_obj - std::max(set.abs_gap, set.rel_gap * gap_scale());
+  }
+  /// The relative gap's denominator: max(gap_floor, |upper − r|), or |upper| when the gap
+  /// includes the constant.
+  double gap_scale() const {
+    return std::max(set.gap_floor,
+                    std::abs(inc_obj - (set.gap_includes_constant ? 0.0 : r_original)));
   }
   /// Propagation and SOS1 probing on full bounds; false when infeasible.
   bool propagate_bounds(std::vector<double>& l, std::vector<double>& u) const {
@@ -113,10 +118,12 @@ struct BranchAndBound::Impl {
   }
   double gap_of(double lower) const {
     if (!std::isfinite(inc_obj)) return detail::kInf;
-    return (inc_obj - lower) / std::max(1.0, std::abs(inc_obj - r_original));
+    const double scale = gap_scale();
+    if (!(scale > 0.0)) return inc_obj > lower ? detail::kInf : 0.0;
+    return (inc_obj - lower) / scale;
   }
   /// The gap is closed once the lower bound reaches cutoff_value(): upper - lower <= abs_gap
-  /// or (upper - lower) / max(1, |upper - r|) <= rel_gap.
+  /// or (upper - lower) / gap_scale() <= rel_gap.
   bool gap_closed(double lower) const { return std::isfinite(inc_obj) && lower >= cutoff_value(); }
   /// A node whose bound cannot beat the incumbent by more than the gap tolerances is pruned.
   bool prunable(double bound) const { return gap_closed(bound); }

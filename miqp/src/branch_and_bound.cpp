@@ -32,6 +32,8 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   problem.validate();
   if (!(settings.rel_gap >= 0.0)) refuse("BnbSettings::rel_gap", "a value >= 0", settings.rel_gap);
   if (!(settings.abs_gap >= 0.0)) refuse("BnbSettings::abs_gap", "a value >= 0", settings.abs_gap);
+  if (!(settings.gap_floor >= 0.0) || !std::isfinite(settings.gap_floor))
+    refuse("BnbSettings::gap_floor", "a finite value >= 0", settings.gap_floor);
   if (!(settings.integrality_tol > 0.0 && settings.integrality_tol < 0.5))
     refuse("BnbSettings::integrality_tol", "a value in (0, 0.5)", settings.integrality_tol);
   if (settings.node_limit < 1) refuse("BnbSettings::node_limit", "at least 1", settings.node_limit);

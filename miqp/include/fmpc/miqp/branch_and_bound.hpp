@@ -33,8 +33,19 @@ constexpr std::string_view to_string(Branching b) {
 }
 
 struct BnbSettings {
-  double rel_gap = 1e-6;  ///< (upper - lower) / max(1, |upper - r|) at which to stop
+  /// (upper - lower) / max(gap_floor, |upper - r|) at which to stop (r dropped from the
+  /// denominator unless gap_includes_constant).
+  double rel_gap = 1e-6;
   double abs_gap = 1e-9;  ///< upper - lower at which to stop
+  /// Floor of the relative gap's denominator. 1 (the toolkit's convention, ARCHITECTURE.md)
+  /// makes rel_gap absolute for objectives below 1; 0 makes it purely relative (abs_gap is
+  /// then the only absolute floor), for problems whose objective is accurate relative to
+  /// itself however small (the MPC's residual form, docs/mpc.md).
+  double gap_floor = 1.0;
+  /// Measure the relative gap against |upper| instead of |upper - r|: for an objective whose
+  /// constant r is a genuine part of the cost (the MPC's residual form: r = ½ρ², the part no
+  /// step can remove, often most of the optimum) rather than a large term that cancels.
+  bool gap_includes_constant = false;
   double integrality_tol = 1e-6;
   long node_limit = 1000000;
   double time_limit_s = 0.0;  ///< 0: none
