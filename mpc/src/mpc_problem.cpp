@@ -789,6 +789,13 @@ miqp::BnbSettings default_bnb_settings() {
   miqp::BnbSettings s;
   s.sos1_branching = false;
   s.branching = miqp::Branching::most_fractional;
+  // The residual form's objective and node bounds are accurate relative to the optimum itself
+  // (docs/mpc.md), and loop optima are about 1e-3: a gap relative to max(1, |f − r|) would
+  // stop 1e-6 away, a thousandth of the optimum. Purely relative to the whole objective (its
+  // constant ½ρ² is a genuine part of the cost, often most of it, and cancels nothing), with
+  // abs_gap (1e-9) as the floor.
+  s.gap_floor = 0.0;
+  s.gap_includes_constant = true;
   return s;
 }
 

@@ -475,8 +475,7 @@ std::vector<Scenario> sampled_problems(int steps, int count, unsigned seed) {
   return out;
 }
 
-// B&B settings whose gap closes far below the 1e-6 relative agreement checked (the B&B's
-// relative gap is measured against max(1, |objective - r|), so it is absolute for small costs).
+// B&B settings whose gap closes far below the 1e-6 relative agreement checked.
 miqp::BnbSettings exact_bnb() {
   miqp::BnbSettings settings = default_bnb_settings();
   settings.rel_gap = 1e-11;

@@ -218,9 +218,11 @@ struct MpcSolution {
 /// Reads the decision vector x back into steps, yaws and trajectories.
 MpcSolution decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd>& x);
 
-/// B&B settings for this MIQCP: most-fractional branching without SOS1 branching. Measured on
-/// a 4-step window (docs/mpc.md) SOS1 branching on the separate S and C groups needed ~2600
-/// nodes against ~50 for this choice; m = 1, 2 are unaffected.
+/// B&B settings for this MIQCP: most-fractional branching without SOS1 branching (measured on
+/// a 4-step window, docs/mpc.md: SOS1 branching on the separate S and C groups needed ~2600
+/// nodes against ~50 for this choice; m = 1, 2 are unaffected), and a purely relative gap
+/// (gap_floor 0, gap_includes_constant: rel_gap against |objective| however small, abs_gap
+/// 1e-9 the floor).
 miqp::BnbSettings default_bnb_settings();
 
 /// Solves with miqp::BranchAndBound; `previous` (a decision vector of the same layout, e.g. the
