@@ -139,6 +139,31 @@ Eigen::Vector2d nominal_vrp(const dynamics::FootstepPlan& plan,
   return y;
 }
 
+// The VRP reference at t split into what the window steps first..last move and the rest
+// (2.16): y = constant + Σ_i steps[i] p_i per axis, p_i the ankle of window step i (its CoP
+// offset, rotated by the nominal yaw, is part of the constant).
+struct SplitVrp {
+  Eigen::Vector2d constant = Eigen::Vector2d::Zero();
+  Eigen::VectorXd steps;
+};
+
+SplitVrp split_vrp(const dynamics::FootstepPlan& plan, const dynamics::RobotDescription& robot,
+                   double offset, double t, std::size_t first, std::size_t last) {
+  SplitVrp y;
+  y.steps = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(last - first + 1));
+  for (const auto& [id, w] : reference_weights(plan, t)) {
+    const FootInfo f = foot_info(plan, id);
+    const Eigen::Vector2d cop = cop_point(f.ankle, f.yaw, f.side, robot, offset);
+    if (id >= static_cast<int>(first) && id <= static_cast<int>(last)) {
+      y.steps[id - static_cast<int>(first)] += w;
+      y.constant += w * (cop - f.ankle);
+    } else {
+      y.constant += w * cop;
+    }
+  }
+  return y;
+}
+
 }  // namespace
 
 void MpcWeights::validate() const {
@@ -202,6 +227,9 @@ void MpcOptions::validate() const {
     refuse("yaw_half_range", "a positive half range", yaw_half_range);
   }
   if (yaw_segments < 1) refuse("yaw_segments", "at least 1", yaw_segments);
+  if (!std::isfinite(sliding_window_s) || sliding_window_s <= 0.0) {
+    refuse("sliding_window_s", "a positive window duration", sliding_window_s);
+  }
 }
 
 std::vector<std::pair<int, double>> vrp_reference_weights(const dynamics::FootstepPlan& plan,
@@ -299,6 +327,7 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n) {
   data.vrp_steps = &mp.vrp_steps;
   data.vrp_const = &mp.vrp_const;
   data.dcm_final = mp.dcm_final;
+  if (mp.dcm_final_steps.size() > 0) data.dcm_final_steps = &mp.dcm_final_steps;
   data.sqrt_q_f = std::sqrt(w.q_f);
   data.sqrt_q_v = std::sqrt(sum_scale * w.q_v);
   data.sqrt_q_xi = std::sqrt(sum_scale * w.q_xi);
@@ -396,10 +425,14 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   const std::size_t m =
       std::min<std::size_t>(static_cast<std::size_t>(weights.steps), n_steps - first);
   const std::size_t last = first + m - 1;
-  // Window end: end of the double support after step m+1 (= start of the swing of step
-  // last + 2); the end of the plan when that step does not exist.
+  // Window end (2.4.7): end of the double support after step m+1 (= start of the swing of
+  // step last + 2); the end of the plan when that step does not exist. A sliding window ends a
+  // fixed duration after t0 instead.
   double t_end = duration;
-  if (last + 2 < n_steps) {
+  const bool sliding = options.preview_window == PreviewWindow::sliding;
+  if (sliding) {
+    t_end = std::min(duration, input.time + options.sliding_window_s);
+  } else if (last + 2 < n_steps) {
     for (const dynamics::Phase& ph : phases) {
       if (ph.kind == dynamics::PhaseKind::swing && ph.step_index == last + 2) t_end = ph.t_begin;
     }
@@ -425,12 +458,35 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   const double t_window = input.time + N * options.dt;
   const Eigen::Vector2d rest =
       nominal_vrp(plan, input.robot, options.cop_inward_offset, duration + 1.0);
-  const bool cached = cache != nullptr && cache->valid && cache->t_window == t_window &&
+  const bool cached = !sliding && cache != nullptr && cache->valid && cache->t_window == t_window &&
                       cache->dt == options.dt && cache->offset == options.cop_inward_offset &&
                       cache->omega == input.omega && cache->omega0 == omega0 &&
                       cache->sole_x == input.robot.sole_center_x() &&
                       cache->sole_y == input.robot.sole_center_y() && same_plan(cache->plan, plan);
-  if (cached) {
+  if (sliding) {
+    // ξ_f through the VRP of the adjusted steps: the backward Heun steps below are linear in
+    // the VRP, so the constant part and each window step's part are integrated alongside.
+    const SplitVrp end =
+        split_vrp(plan, input.robot, options.cop_inward_offset, duration + 1.0, first, last);
+    Eigen::Vector2d xi = end.constant;
+    Eigen::VectorXd xi_steps = end.steps;
+    if (t_window < duration - 1e-12) {
+      const int tail = std::max(1, static_cast<int>(std::ceil((duration - t_window) / options.dt)));
+      const dynamics::OmegaSamples om = omega_samples(t_window, tail);
+      SplitVrp y_next = end;
+      for (int k = tail; k >= 1; --k) {
+        const SplitVrp y = split_vrp(plan, input.robot, options.cop_inward_offset,
+                                     t_window + (k - 1) * options.dt, first, last);
+        const dynamics::HeunCoefficients h =
+            dynamics::heun_reverse_step(om.dcm_rate_gain[k - 1], om.dcm_rate_gain[k], options.dt);
+        xi = h.a * xi + h.b * y.constant + h.c * y_next.constant;
+        xi_steps = h.a * xi_steps + h.b * y.steps + h.c * y_next.steps;
+        y_next = y;
+      }
+    }
+    mp.dcm_final = xi;
+    mp.dcm_final_steps = xi_steps;
+  } else if (cached) {
     mp.dcm_final = cache->dcm_final;
     ++cache->hits;
   } else if (t_window >= duration - 1e-12) {
@@ -451,7 +507,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     }
     mp.dcm_final = xi;
   }
-  if (cache != nullptr && !cached) {
+  if (cache != nullptr && !cached && !sliding) {
     cache->valid = true;
     cache->t_window = t_window;
     cache->dt = options.dt;
@@ -558,6 +614,10 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       // Q_f: terminal DCM position against the reverse-time reference at k = N (= ξ_f).
       {
         Eigen::MatrixXd F = place_u(pos_u.row(N - 1));
+        for (Eigen::Index i = 0; i < mp.dcm_final_steps.size(); ++i) {  // sliding window
+          const StepVars& v = mp.steps[static_cast<std::size_t>(i)];
+          F(0, (axis == 0 ? v.px : v.py) + shift) -= mp.dcm_final_steps[i];
+        }
         Eigen::VectorXd g(1);
         g[0] = mp.dcm_final[axis] - (sel_pos * mp.forward.phi0_state).row(N - 1).dot(s0);
         add_least_squares(P, q, r, weights.q_f, F, g);
@@ -774,6 +834,7 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
     sol.vrp_reference.row(axis) = yref.transpose();
     // Reverse-time reference (2.22): backward Heun steps (ERRATA 2.21) from ξ_N = ξ_f.
     sol.dcm_reference(axis, N) = mp.dcm_final[axis];
+    if (mp.dcm_final_steps.size() > 0) sol.dcm_reference(axis, N) += mp.dcm_final_steps.dot(p);
     for (int k = N; k >= 1; --k) {
       const dynamics::HeunCoefficients h =
           dynamics::heun_reverse_step(mp.omega.dcm_rate_gain[k - 1], mp.omega.dcm_rate_gain[k], dt);

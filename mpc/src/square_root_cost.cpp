@@ -91,6 +91,8 @@ bool square_root_sweep(const SweepData& d, SweepResult& out, Eigen::MatrixXd& st
   value(0, 0) = d.sqrt_q_f;
   value(0, 2 + m) = -d.sqrt_q_f * d.dcm_final.x();
   value(0, 3 + m) = -d.sqrt_q_f * d.dcm_final.y();
+  if (d.dcm_final_steps != nullptr)
+    value.row(0).segment(2, m) = -d.sqrt_q_f * d.dcm_final_steps->transpose();
   stage_rows(N, value.middleRows(1, 2));
   const double dt = d.dt;
   for (int k = N - 1; k >= 0; --k) {

@@ -25,6 +25,8 @@ struct SweepData {
   const Eigen::MatrixXd* vrp_steps;     ///< (N+1) x m (2.16)
   const Eigen::MatrixXd* vrp_const;     ///< (N+1) x 2
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
+  /// ξ_f's dependence on the steps (m entries, both axes; PreviewWindow::sliding), or null.
+  const Eigen::VectorXd* dcm_final_steps = nullptr;
   double sqrt_q_f = 0.0;   ///< √Q_f
   double sqrt_q_v = 0.0;   ///< √(Q_v, times Δt for the integral reading)
   double sqrt_q_xi = 0.0;  ///< √Q_ξ (same)

@@ -711,5 +711,91 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   EXPECT_GT((moved.dcm_final - later.dcm_final).norm(), 1e-6);
 }
 
+// The preview window of 2.4.7 (Figure 2.7): midway through step 0's swing with one adjustable
+// step (step 0), initial DCM offsets of 0-9 cm to the left move step 0 by 0 to several cm.
+// With the window ending after the double support of step m + 1 (the default) the terminal
+// DCM ξ_f is the nominal plan's reverse-time DCM at the window end, whatever the adjustment;
+// with a 1.5 s sliding window (ending in step 1's swing, on step 0) it is the reverse-time
+// DCM of the plan with step 0 where the solve put it. Both references are the test's own
+// explicit reverse Heun loop over its own CoP reference (nominal_dcm, vrp_direct).
+std::vector<std::pair<MpcProblem, MpcSolution>> window_solves(PreviewWindow window) {
+  std::vector<std::pair<MpcProblem, MpcSolution>> out;
+  for (double dy : {0.0, 0.03, 0.06, 0.09}) {
+    Scenario s = nominal_scenario(1);
+    s.input.dcm.y() += dy;
+    s.options.preview_window = window;
+    s.options.sliding_window_s = 1.5;
+    MpcProblem mp = build_problem(s.input, s.weights, s.options);
+    MpcSolution sol = solve_tight(mp);
+    EXPECT_EQ(sol.status, miqp::MipStatus::optimal);
+    out.emplace_back(std::move(mp), std::move(sol));
+  }
+  return out;
+}
+
+TEST(MpcPreviewWindow, FixedEndKeepsTheTerminalDcmOfThePlanWhateverTheAdjustment) {
+  const auto solves = window_solves(PreviewWindow::fixed_end);
+  const Scenario s = nominal_scenario(1);
+  for (const auto& [mp, sol] : solves) {
+    const double t_end = mp.t0 + mp.samples * mp.dt;
+    EXPECT_NEAR(t_end, 0.375 + 2 * 1.5, 1e-9);  // swing start of step 2
+    const Eigen::Vector2d plan_dcm =
+        nominal_dcm(s.input.plan, s.input.robot, s.options.cop_inward_offset, t_end, mp.dt);
+    EXPECT_LT((sol.dcm_reference.col(mp.samples) - plan_dcm).norm(), 1e-9);
+    EXPECT_EQ(mp.dcm_final_steps.size(), 0);
+  }
+  const double moved = (solves.back().second.steps[0] - solves.front().second.steps[0]).norm();
+  EXPECT_GT(moved, 0.01) << "the offsets adjust the step";
+}
+
+TEST(MpcPreviewWindow, SlidingWindowTerminalDcmMovesWithTheAdjustedStep) {
+  const auto solves = window_solves(PreviewWindow::sliding);
+  const Scenario s = nominal_scenario(1);
+  for (const auto& [mp, sol] : solves) {
+    const double t_end = mp.t0 + mp.samples * mp.dt;
+    EXPECT_NEAR(t_end, s.input.time + 1.5, 1e-9);
+    dynamics::FootstepPlan adjusted = s.input.plan;
+    adjusted.steps[0].position.head<2>() = sol.steps[0];
+    const Eigen::Vector2d adjusted_dcm =
+        nominal_dcm(adjusted, s.input.robot, s.options.cop_inward_offset, t_end, mp.dt);
+    EXPECT_LT((sol.dcm_reference.col(mp.samples) - adjusted_dcm).norm(), 1e-9);
+  }
+  const Eigen::Vector2d first =
+      solves.front().second.dcm_reference.col(solves.front().first.samples);
+  const Eigen::Vector2d last = solves.back().second.dcm_reference.col(solves.back().first.samples);
+  EXPECT_GT((last - first).norm(), 0.005) << "the final DCM moves with the step";
+}
+
+TEST(MpcPreviewWindow, SlidingWindowResidualFormEqualsTheExpandedForm) {
+  // Second method for the step-dependent ξ_f: the square-root sweep against the expanded
+  // Schur complement and the full layout, same steps and optimum.
+  Scenario s = nominal_scenario(2);
+  s.input.dcm.y() += 0.06;
+  s.options.preview_window = PreviewWindow::sliding;
+  s.options.sliding_window_s = 2.0;
+  const MpcSolution residual = solve_tight(build_problem(s.input, s.weights, s.options));
+  s.options.residual_cost = false;
+  const MpcSolution expanded = solve_tight(build_problem(s.input, s.weights, s.options));
+  s.options.eliminate_accelerations = false;
+  const MpcSolution full = solve_tight(build_problem(s.input, s.weights, s.options));
+  for (const MpcSolution* o : {&expanded, &full}) {
+    ASSERT_EQ(o->status, miqp::MipStatus::optimal);
+    EXPECT_NEAR(o->objective, residual.objective, 1e-6 * std::max(1.0, residual.objective));
+    for (std::size_t i = 0; i < residual.steps.size(); ++i)
+      EXPECT_LT((o->steps[i] - residual.steps[i]).norm(), 1e-5);
+    EXPECT_LT((o->dcm_reference.col(o->dcm_reference.cols() - 1) -
+               residual.dcm_reference.col(residual.dcm_reference.cols() - 1))
+                  .norm(),
+              1e-5);
+  }
+}
+
+TEST(MpcPreviewWindow, InvalidSlidingWindowIsRefused) {
+  Scenario s = nominal_scenario(1);
+  s.options.preview_window = PreviewWindow::sliding;
+  s.options.sliding_window_s = 0.0;
+  EXPECT_THROW(build_problem(s.input, s.weights, s.options), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace fmpc::mpc

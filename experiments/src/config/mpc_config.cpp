@@ -69,6 +69,18 @@ mpc::MpcControllerOptions parse_mpc_controller_options(const YAML::Node& node,
   o.terrain_regions = flag("terrain_regions", o.terrain_regions);
   o.region_margin = m.non_negative_or("region_margin", o.region_margin);
   if (m.has("export_cbf")) o.export_cbf_dir = m.string("export_cbf");
+  if (m.has("preview_window")) {
+    const std::string v = m.string("preview_window");
+    if (v == "fixed_end") {
+      s.options.preview_window = mpc::PreviewWindow::fixed_end;
+    } else if (v == "sliding") {
+      s.options.preview_window = mpc::PreviewWindow::sliding;
+    } else {
+      m.fail(m.node()["preview_window"], m.path("preview_window"),
+             "expected fixed_end or sliding, got " + v);
+    }
+  }
+  if (m.has("sliding_window")) s.options.sliding_window_s = m.positive("sliding_window");
   if (m.has("omega")) {
     const std::string v = m.string("omega");
     if (v == "constant") {

@@ -8,6 +8,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -52,6 +53,29 @@ struct StepRegion {
   double margin = 0.0;  ///< the ankle kept this far inside the edges [m] (e.g. half a sole)
 };
 
+/// Where the preview window ends (dissertation 2.4.7, Figure 2.7).
+enum class PreviewWindow {
+  /// At the end of the double support that follows step m + 1 (the dissertation's choice, the
+  /// default): the VRP after the window end lies on steps that are not adjusted, so the
+  /// terminal DCM ξ_f does not move with the adjustment.
+  fixed_end,
+  /// A fixed duration from t0 (MpcOptions::sliding_window_s, cut at the plan's end) that
+  /// slides with time. ξ_f is the DCM the rest of the plan leads to, reverse-integrated through
+  /// the VRP of the optimized steps, so it moves with every adjusted step whose VRP lies after
+  /// the window end (the sliding window of Figure 2.7, kept to show why 2.4.7 avoids it).
+  sliding,
+};
+
+constexpr std::string_view to_string(PreviewWindow w) {
+  switch (w) {
+    case PreviewWindow::fixed_end:
+      return "fixed_end";
+    case PreviewWindow::sliding:
+      return "sliding";
+  }
+  return "unknown";
+}
+
 /// Discretization and constraint options.
 struct MpcOptions {
   double dt = 0.05;                 ///< Δt of the DCM acceleration samples
@@ -78,6 +102,8 @@ struct MpcOptions {
   /// plans move slightly inward and the 270 N push gives the dissertation's adjustment, with
   /// the per-sample reading (false) steps move several times more (docs/mpc.md).
   bool integral_weights = true;
+  PreviewWindow preview_window = PreviewWindow::fixed_end;
+  double sliding_window_s = 1.5;  ///< window duration with PreviewWindow::sliding [s]
   /// Throws std::invalid_argument for a non-positive dt, negative offset, or bad segment data.
   void validate() const;
 };
@@ -132,7 +158,10 @@ struct MpcProblem {
   // Data of the cost (per axis column 0 = x, 1 = y).
   Eigen::Matrix2d initial_state;                        ///< columns x, y: [ξ_0, ξ'_0]
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();  ///< ξ_f (x, y) of the window end
-  dynamics::OmegaSamples omega;                         ///< k = 0..N
+  /// Sliding window only (m entries, the same for both axes; empty otherwise): ξ_f of an axis
+  /// is dcm_final + dcm_final_steps · (that axis' coordinates of the window steps).
+  Eigen::VectorXd dcm_final_steps;
+  dynamics::OmegaSamples omega;  ///< k = 0..N
   /// Dense operators, built only for the expanded forms (decode integrates step by step).
   dynamics::ForwardDcmOperators forward;
   dynamics::ReverseDcmOperators reverse;
