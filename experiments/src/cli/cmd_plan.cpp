@@ -5,9 +5,11 @@
 /// matplotlib script (written into DIR and run with /usr/bin/python3). Config format: docs/mpc.md.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -50,6 +52,9 @@ Args plan_args() {
   a.option("out", true, "output folder (created if missing); required")
       .option("export-cbf", true, "write the MIQCP as CBF into this folder")
       .option("no-plot", false, "write plan.json only")
+      .option("dcm-offset", true,
+              "X,Y: initial DCM offset from the nominal plan's DCM [m] (replaces the config's "
+              "dcm_offset)")
       .option("polish", false,
               "exact-rotation polish (true sin/cos, Ipopt) from the MIQCP solution")
       .option("python", true, "interpreter with matplotlib (default /usr/bin/python3)")
@@ -114,6 +119,84 @@ json steps_json(const fd::FootstepPlan& plan, const fd::RobotDescription& robot)
     foot(std::to_string(i), plan.steps[i].side, plan.steps[i].position, plan.steps[i].yaw);
   }
   return a;
+}
+
+// The two-circle reach constraint (2.38) of every window step as the MPC imposes it: the lens
+// of reach_limits / two_circle_reach (2.26-2.27, ERRATA) placed at the stance foot and rotated
+// by its yaw, exactly (cos, sin) for a fixed stance foot and with the piecewise-linear (c, s)
+// of 2.32 at the solved yaw for a stance that is itself a window step. "solution_c_s" is the
+// decision vector's own (c, s) (equal to the chords up to the solver's tolerance).
+json reach_json(const mpc::MpcProblem& mp, const mpc::MpcSolution& sol,
+                const fd::FootstepPlan& plan, const fd::RobotDescription& robot) {
+  json lenses = json::array();
+  for (std::size_t i = 0; i < mp.steps.size(); ++i) {
+    const std::size_t j = mp.steps[i].plan_index;
+    const fd::Side side = plan.steps[j].side;
+    const fd::Side stance_side = fd::opposite(side);
+    // The stance foot: the last earlier step of the other side, else the initial foot.
+    int stance = -1;
+    for (std::size_t k = j; k-- > 0;) {
+      if (plan.steps[k].side == stance_side) {
+        stance = static_cast<int>(k);
+        break;
+      }
+    }
+    Eigen::Vector2d at;
+    double yaw = 0.0, c = 0.0, s = 0.0;
+    std::string rotation = "exact", name;
+    json solution_cs = nullptr;
+    std::size_t window_stance = mp.steps.size();
+    for (std::size_t k = 0; k < mp.steps.size(); ++k)
+      if (static_cast<int>(mp.steps[k].plan_index) == stance) window_stance = k;
+    if (window_stance < mp.steps.size()) {
+      at = sol.steps[window_stance];
+      yaw = sol.yaws[window_stance];
+      const reachability::PiecewiseSinCos& pwl = mp.sin_cos[window_stance];
+      c = pwl.cos(yaw);
+      s = pwl.sin(yaw);
+      rotation = "piecewise";
+      const mpc::StepVars& v = mp.steps[window_stance];
+      solution_cs = {sol.x[v.c], sol.x[v.s]};
+      name = "steps[" + std::to_string(stance) + "]";
+    } else {
+      const fd::FootPose f = plan.foot_before(stance_side, j);
+      at = f.position.head<2>();
+      yaw = f.yaw;
+      c = std::cos(yaw);
+      s = std::sin(yaw);
+      name = stance >= 0
+                 ? "steps[" + std::to_string(stance) + "]"
+                 : std::string(stance_side == fd::Side::left ? "initial left" : "initial right");
+    }
+    const reachability::ReachLimits lim = mpc::reach_limits(robot, side);
+    const reachability::TwoCircleReach reach = reachability::two_circle_reach(lim);
+    Eigen::Matrix2d rot;
+    rot << c, -s, s, c;
+    json centres = json::array();
+    double outside = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& local : reach.centres) {
+      const Eigen::Vector2d w = at + rot * local;
+      centres.push_back({w.x(), w.y()});
+      outside = std::max(outside, (sol.steps[i] - w).norm() - reach.radius);
+    }
+    lenses.push_back({{"step", j},
+                      {"side", fd::to_string(side)},
+                      {"stance", name},
+                      {"stance_x", at.x()},
+                      {"stance_y", at.y()},
+                      {"stance_yaw", yaw},
+                      {"rotation", rotation},
+                      {"rot_c", c},
+                      {"rot_s", s},
+                      {"solution_c_s", solution_cs},
+                      {"radius", reach.radius},
+                      {"centres", centres},
+                      {"limits", {lim.x_min, lim.x_max, lim.y_min, lim.y_max}},
+                      {"step_x", sol.steps[i].x()},
+                      {"step_y", sol.steps[i].y()},
+                      {"step_outside_m", outside}});
+  }
+  return lenses;
 }
 
 // The figure script (written into DIR so that the figure can be redrawn from plan.json).
@@ -212,6 +295,22 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   std::optional<fd::OmegaTrajectory> omega;
   try {
     cfg = load_config(file);
+    if (args.has("dcm-offset")) {
+      const std::string v = args.get("dcm-offset", "");
+      const std::size_t comma = v.find(',');
+      std::size_t used_x = 0, used_y = 0;
+      try {
+        if (comma == std::string::npos) throw std::invalid_argument("no comma");
+        cfg.dcm_offset.x() = std::stod(v.substr(0, comma), &used_x);
+        cfg.dcm_offset.y() = std::stod(v.substr(comma + 1), &used_y);
+      } catch (const std::exception&) {
+        used_x = used_y = 0;
+      }
+      if (comma == std::string::npos || used_x != comma || used_y != v.size() - comma - 1 ||
+          !cfg.dcm_offset.allFinite())
+        throw UsageError("--dcm-offset: expected X,Y (two finite numbers in metres), got '" + v +
+                         "'");
+    }
     in.plan = cfg.plan;
     in.robot = cfg.robot;
     in.time = cfg.time;
@@ -269,7 +368,9 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
                  {"samples", mp.samples},
                  {"steps", window},
                  {"t_end", mp.t0 + mp.samples * mp.dt}};
+  j["window"]["preview_window"] = std::string(mpc::to_string(o.preview_window));
   j["initial_dcm"] = {in.dcm.x(), in.dcm.y()};
+  j["dcm_offset"] = {cfg.dcm_offset.x(), cfg.dcm_offset.y()};
   j["omega_mode"] = mpc::to_string(cfg.mpc.omega_mode);
   {
     // ω_k the MPC used at its samples, and the planned CoM height (and its support) there.
@@ -306,6 +407,7 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
                    {"segment", sol.yaw_segments[i]}});
   }
   j["adjustments"] = adj;
+  if (sol.x.size() > 0 && o.reachability) j["reach"] = reach_json(mp, sol, cfg.plan, cfg.robot);
   j["solver"] = {{"name", "bnb"},
                  {"status", std::string(miqp::to_string(sol.status))},
                  {"objective", json_number(sol.objective)},
