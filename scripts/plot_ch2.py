@@ -9,8 +9,9 @@ Each subcommand writes the CSV it draws next to the PNG and SVG (PREFIX.png, PRE
       Writes PREFIX.csv: t, omega, omega_dot, omega_constant, com_z, support_z, vrp_z,
       vrp_z_constant, dcm_x, vrp_x, dcm_x_constant, vrp_x_constant.
   overlay RUN_A RUN_B PREFIX --labels A,B [--title TEXT]
-      Figures 2.9 and 2.25: two `fmpc sim` runs in one figure (DCM traces and both sets of
-      footholds seen from above, the DCM over time). Writes PREFIX_dcm.csv (t, then dcm_x, dcm_y,
+      The push pair next to Figure 2.9, and Figure 2.25: two `fmpc sim` runs in one figure (DCM
+      traces and both sets of footholds seen from above, the DCM over time). Writes
+      PREFIX_dcm.csv (t, then dcm_x, dcm_y,
       dcm_ref_x, dcm_ref_y per run, empty once a run has ended) and PREFIX_footholds.csv (index,
       side, nominal_x, nominal_y, then achieved x, y per run, empty when not reached).
   vrp_cmp RUN PREFIX
@@ -24,6 +25,24 @@ Each subcommand writes the CSV it draws next to the PNG and SVG (PREFIX.png, PRE
       effect (the request time + the config's solve_latency, interpolated between the rows).
       Writes PREFIX.csv: run, t_request, t_apply, initial_x, initial_y, measured_x, measured_y,
       error_m.
+
+  plan_pair FREE_PLAN_DIR FIXED_PLAN_DIR PREFIX
+      Figure 2.9: one `fmpc plan` solve with the steps free against the same solve with the
+      steps held on the plan (a large R_f): the planned DCM of both, overlaid, and both sets of
+      footholds. Writes PREFIX_dcm.csv (t, then dcm, dcm_ref, vrp, vrp_ref x/y per plan) and
+      PREFIX_footholds.csv (index, side, nominal x/y/yaw, then x, y, yaw per plan).
+  reach PLAN_DIR PREFIX
+      Figure 2.6: the two-circle reach lens (2.26-2.29, ERRATA 2.27) of every window step of an
+      `fmpc plan` solve (plan.json "reach": the MPC's own centres, radius and stance rotation,
+      the piecewise-linear (c, s) of 2.32 for a stance that is itself a window step), its
+      limits, and the solved steps. Writes PREFIX_lenses.csv (one row per lens) and
+      PREFIX_boundary.csv (lens, arc, x, y: points on the lens boundary, on circle `arc`).
+  window PREFIX --fixed DIR,... --sliding DIR,...
+      Figure 2.7: the reverse-time DCM and the VRP reference of `fmpc plan` solves with several
+      initial DCM offsets (degrees of step adjustment), with the window ending after the double
+      support of step m + 1 (fixed end, 2.4.7) and with a sliding window of fixed duration.
+      Writes PREFIX.csv (window, run, offset, t, dcm_ref, vrp_ref, dcm x/y) and
+      PREFIX_final.csv (window, run, offset, t_end, final DCM, step adjustments).
 
 Needs matplotlib (Debian: python3-matplotlib, under /usr/bin/python3).
 """
@@ -413,6 +432,243 @@ def cmd_prediction(a):
     return 0
 
 
+# ------------------------------------------------------------------------------ plan_pair
+def plan_steps(plan, key):
+    """Plan steps (not the initial feet) of plan.json's nominal_steps or optimized_steps."""
+    return [st for st in plan[key] if st["index"] != "initial"]
+
+
+def cmd_plan_pair(a):
+    labels = ["free", "fixed"]
+    plans = [load_json(os.path.join(d, "plan.json")) for d in (a.free, a.fixed)]
+    times = plans[0]["dcm"]["t"]
+    if plans[1]["dcm"]["t"] != times:
+        sys.stderr.write("plot_ch2.py plan_pair: the two plans are not sampled at the same "
+                         "times\n")
+        return 2
+    keys = ["dcm", "dcm_reference", "vrp", "vrp_reference"]
+    short = {"dcm": "dcm", "dcm_reference": "dcm_ref", "vrp": "vrp", "vrp_reference": "vrp_ref"}
+    with open(a.prefix + "_dcm.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["t"] + ["%s_%s_%s" % (lab, short[k], c) for lab in labels for k in keys
+                            for c in "xy"])
+        for i, t in enumerate(times):
+            w.writerow([repr(t)] + [repr(p[k][c][i]) for p in plans for k in keys for c in "xy"])
+    nominal = plan_steps(plans[0], "nominal_steps")
+    solved = [plan_steps(p, "optimized_steps") for p in plans]
+    with open(a.prefix + "_footholds.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["index", "side", "nominal_x", "nominal_y", "nominal_yaw"]
+                   + ["%s_%s" % (lab, k) for lab in labels for k in ("x", "y", "yaw")])
+        for k, st in enumerate(nominal):
+            w.writerow([st["index"], st["side"], repr(st["x"]), repr(st["y"]), repr(st["yaw"])]
+                       + [repr(s[k][c]) for s in solved for c in ("x", "y", "yaw")])
+
+    fig = plt.figure(figsize=(13, 9))
+    grid = fig.add_gridspec(2, 2)
+    top = fig.add_subplot(grid[0, :])
+    sole = {"x_min": plans[0]["nominal_steps"][0]["sole"][0],
+            "x_max": plans[0]["nominal_steps"][0]["sole"][1],
+            "y_min": plans[0]["nominal_steps"][0]["sole"][2],
+            "y_max": plans[0]["nominal_steps"][0]["sole"][3]}
+
+    def draw_feet(steps, **kw):
+        for st in steps:
+            # plan.json soles are in the foot's own frame already (no mirroring by side).
+            c, sn = math.cos(st["yaw"]), math.sin(st["yaw"])
+            pts = [(sole["x_min"], sole["y_min"]), (sole["x_max"], sole["y_min"]),
+                   (sole["x_max"], sole["y_max"]), (sole["x_min"], sole["y_max"])]
+            top.add_patch(Polygon([(st["x"] + c * u - sn * v, st["y"] + sn * u + c * v)
+                                   for u, v in pts], closed=True, fill=False, **kw))
+
+    colors = {"free": "tab:blue", "fixed": "black"}
+    draw_feet([st for st in plans[0]["nominal_steps"] if st["index"] == "initial"], ec="0.5")
+    for lab, p, steps in zip(labels, plans, solved):
+        draw_feet(steps, ec=colors[lab], lw=1.5, ls="-" if lab == "free" else "--")
+        adj = max(math.hypot(s["x"] - n["x"], s["y"] - n["y"]) for s, n in zip(steps, nominal))
+        top.plot(p["dcm"]["x"], p["dcm"]["y"], color=colors[lab],
+                 label="steps %s: planned DCM, feet (largest step change %.1f cm)"
+                 % (lab, 100 * adj))
+        top.plot(p["vrp_reference"]["x"], p["vrp_reference"]["y"], color=colors[lab], ls=":",
+                 lw=0.8, label="steps %s: VRP reference (2.16)" % lab)
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+    for i, axis in enumerate(("x", "y")):
+        ax = fig.add_subplot(grid[1, i])
+        for lab, p in zip(labels, plans):
+            ax.plot(times, p["dcm"][axis], color=colors[lab], label="steps %s: DCM" % lab)
+            ax.plot(times, p["dcm_reference"][axis], color=colors[lab], ls="--", lw=0.8,
+                    label="steps %s: reverse-time DCM reference" % lab)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("DCM %s [m]" % axis)
+        ax.legend(fontsize=7)
+    fig.suptitle("Figure 2.9 analog: %s, planned DCM with the steps free (R_f = %g) and fixed "
+                 "(R_f = %g)" % (plans[0].get("title", ""), plans[0]["weights"]["r_f"],
+                                 plans[1]["weights"]["r_f"]), fontsize=10)
+    save(fig, a.prefix)
+    return 0
+
+
+# ---------------------------------------------------------------------------------- reach
+def lens_boundary(c0, c1, r, samples):
+    """Points on the boundary of the lens {|p - c0| <= r, |p - c1| <= r}: the arc of each
+    circle that lies inside the other, between the circles' two intersection points."""
+    d = math.hypot(c1[0] - c0[0], c1[1] - c0[1])
+    half = math.acos(min(1.0, d / (2.0 * r)))  # half the angle each arc spans
+    out = []
+    for arc, (c, o) in enumerate(((c0, c1), (c1, c0))):
+        towards = math.atan2(o[1] - c[1], o[0] - c[0])
+        for k in range(samples + 1):
+            ang = towards - half + 2.0 * half * k / samples
+            out.append((arc, c[0] + r * math.cos(ang), c[1] + r * math.sin(ang)))
+    return out
+
+
+def cmd_reach(a):
+    plan = load_json(os.path.join(a.plan, "plan.json"))
+    lenses = plan["reach"]
+    names = ["lens", "step", "side", "stance", "stance_x", "stance_y", "stance_yaw", "rotation",
+             "rot_c", "rot_s", "radius", "centre0_x", "centre0_y", "centre1_x", "centre1_y",
+             "x_min", "x_max", "y_min", "y_max", "step_x", "step_y", "step_outside_m"]
+    with open(a.prefix + "_lenses.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(names)
+        for i, L in enumerate(lenses):
+            w.writerow([i, L["step"], L["side"], L["stance"], repr(L["stance_x"]),
+                        repr(L["stance_y"]), repr(L["stance_yaw"]), L["rotation"],
+                        repr(L["rot_c"]), repr(L["rot_s"]), repr(L["radius"]),
+                        repr(L["centres"][0][0]), repr(L["centres"][0][1]),
+                        repr(L["centres"][1][0]), repr(L["centres"][1][1]),
+                        repr(L["limits"][0]), repr(L["limits"][1]), repr(L["limits"][2]),
+                        repr(L["limits"][3]), repr(L["step_x"]), repr(L["step_y"]),
+                        repr(L["step_outside_m"])])
+    boundary = []
+    with open(a.prefix + "_boundary.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["lens", "arc", "x", "y"])
+        for i, L in enumerate(lenses):
+            pts = lens_boundary(L["centres"][0], L["centres"][1], L["radius"], 90)
+            boundary.append(pts)
+            for arc, x, y in pts:
+                w.writerow([i, arc, repr(x), repr(y)])
+
+    fig, ax = plt.subplots(figsize=(10, 9))
+    colors = ["tab:blue", "tab:red", "tab:green", "tab:purple"]
+    sole = plan["nominal_steps"][0]["sole"]
+
+    def foot(x, y, yaw, **kw):
+        c, sn = math.cos(yaw), math.sin(yaw)
+        pts = [(sole[0], sole[2]), (sole[1], sole[2]), (sole[1], sole[3]), (sole[0], sole[3])]
+        ax.add_patch(Polygon([(x + c * u - sn * v, y + sn * u + c * v) for u, v in pts],
+                             closed=True, fill=False, **kw))
+
+    for st in plan["nominal_steps"]:
+        foot(st["x"], st["y"], st["yaw"], ec="0.6", ls="--", lw=0.8)
+    for i, (L, pts) in enumerate(zip(lenses, boundary)):
+        col = colors[i % len(colors)]
+        poly = [(x, y) for arc, x, y in pts if arc == 0] + [(x, y) for arc, x, y in pts
+                                                             if arc == 1]
+        ax.add_patch(Polygon(poly, closed=True, fc=col, alpha=0.18, ec=col, lw=1.2))
+        c, s = L["rot_c"], L["rot_s"]
+        x0, x1, y0, y1 = L["limits"]
+        rect = [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]
+        ax.plot([L["stance_x"] + c * u - s * v for u, v in rect],
+                [L["stance_y"] + s * u + c * v for u, v in rect], ls=":", color=col, lw=1.2)
+        for cc in L["centres"]:
+            ax.add_patch(plt.Circle(cc, L["radius"], fill=False, ec=col, lw=0.4, alpha=0.4))
+        ax.plot([L["stance_x"]], [L["stance_y"]], "+", color=col, ms=10)
+        ax.plot([L["step_x"]], [L["step_y"]], "o", color=col, ms=6,
+                label="step %s (%s) from %s (+), rotation %s (c, s) = (%.4f, %.4f): "
+                      "max_i |p - p_i| - r = %.1e m" % (L["step"], L["side"], L["stance"],
+                                                        L["rotation"], c, s,
+                                                        L["step_outside_m"]))
+    for st in plan["optimized_steps"]:
+        if st["index"] in [str(L["step"]) for L in lenses]:
+            foot(st["x"], st["y"], st["yaw"], ec="black", lw=1.5)
+    # Frame the lenses and the feet (the full circles reach far beyond them).
+    xs = [x for pts in boundary for _, x, _ in pts] + [st["x"] for st in plan["nominal_steps"]]
+    ys = [y for pts in boundary for _, _, y in pts] + [st["y"] for st in plan["nominal_steps"]]
+    pad = 0.15
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=1)
+    ax.set_title("Figure 2.6 analog: %s\nreach lenses (shaded) of the MPC's constraint 2.38, "
+                 "limits dotted, solved steps (dots, black soles), nominal soles dashed"
+                 % plan.get("title", ""), fontsize=9)
+    save(fig, a.prefix)
+    return 0
+
+
+# --------------------------------------------------------------------------------- window
+def cmd_window(a):
+    runs = [("fixed", d) for d in a.fixed.split(",")] + [("sliding", d) for d in
+                                                         a.sliding.split(",")]
+    plans = [(win, d, load_json(os.path.join(d, "plan.json"))) for win, d in runs]
+    with open(a.prefix + ".csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["window", "run", "offset_x", "offset_y", "t", "dcm_ref_x", "dcm_ref_y",
+                    "vrp_ref_x", "vrp_ref_y", "dcm_x", "dcm_y"])
+        for win, d, p in plans:
+            off = p["dcm_offset"]
+            for i, t in enumerate(p["dcm"]["t"]):
+                w.writerow([win, os.path.basename(d), repr(off[0]), repr(off[1]), repr(t)]
+                           + [repr(p[k][c][i]) for k in ("dcm_reference", "vrp_reference", "dcm")
+                              for c in "xy"])
+    with open(a.prefix + "_final.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        m = max(len(p["adjustments"]) for _, _, p in plans)
+        w.writerow(["window", "run", "offset_x", "offset_y", "t0", "t_end", "final_dcm_x",
+                    "final_dcm_y"] + ["step%d_%s" % (i, k) for i in range(m)
+                                      for k in ("index", "dx", "dy")])
+        for win, d, p in plans:
+            off = p["dcm_offset"]
+            row = [win, os.path.basename(d), repr(off[0]), repr(off[1]), repr(p["window"]["t0"]),
+                   repr(p["window"]["t_end"]), repr(p["dcm_reference"]["x"][-1]),
+                   repr(p["dcm_reference"]["y"][-1])]
+            for adj in p["adjustments"]:
+                row += [adj["index"], repr(adj["dx"]), repr(adj["dy"])]
+            w.writerow(row)
+
+    fig, ax = plt.subplots(2, 2, figsize=(13, 9), sharex="col")
+    for row, win in enumerate(("fixed", "sliding")):
+        sel = [(d, p) for w_, d, p in plans if w_ == win]
+        sel.sort(key=lambda q: abs(q[1]["dcm_offset"][1]) + abs(q[1]["dcm_offset"][0]))
+        n = len(sel)
+        for j, (d, p) in enumerate(sel):
+            shade = 0.25 + 0.75 * (j / max(1, n - 1))  # darker: larger offset, more adjustment
+            adj = max([math.hypot(q["dx"], q["dy"]) for q in p["adjustments"]] + [0.0])
+            for col, axis in enumerate(("x", "y")):
+                a_ = ax[row][col]
+                t = p["dcm"]["t"]
+                a_.plot(t, p["dcm_reference"][axis], color=plt.cm.Blues(shade), lw=1.3,
+                        label="DCM ref., offset %.2f m, step change %.1f cm"
+                        % (p["dcm_offset"][1], 100 * adj))
+                a_.plot(t, p["vrp_reference"][axis], color=plt.cm.Oranges(shade), lw=0.9,
+                        ls="--", label="VRP ref." if j == n - 1 else None)
+                a_.plot([t[-1]], [p["dcm_reference"][axis][-1]], "o", color=plt.cm.Reds(shade),
+                        ms=6, label="final DCM" if j == n - 1 else None)
+        for col, axis in enumerate(("x", "y")):
+            a_ = ax[row][col]
+            a_.set_ylabel("%s [m]" % axis)
+            a_.legend(fontsize=6)
+            a_.set_title("%s window: %s" % (win, "ends after the double support of step m + 1 "
+                                             "(2.4.7)" if win == "fixed" else
+                                             "fixed duration from t0"), fontsize=9)
+    for col in range(2):
+        ax[1][col].set_xlabel("t [s]")
+    fig.suptitle("Figure 2.7 analog: %s, reverse-time DCM and VRP reference for several initial "
+                 "DCM offsets (darker: more step adjustment)"
+                 % plans[0][2].get("title", "").split(";")[0],
+                 fontsize=10)
+    save(fig, a.prefix)
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -434,9 +690,21 @@ def main():
     s.add_argument("run_with")
     s.add_argument("run_without")
     s.add_argument("prefix")
+    s = sub.add_parser("plan_pair")
+    s.add_argument("free")
+    s.add_argument("fixed")
+    s.add_argument("prefix")
+    s = sub.add_parser("reach")
+    s.add_argument("plan")
+    s.add_argument("prefix")
+    s = sub.add_parser("window")
+    s.add_argument("prefix")
+    s.add_argument("--fixed", required=True)
+    s.add_argument("--sliding", required=True)
     a = p.parse_args()
     return {"omega": cmd_omega, "overlay": cmd_overlay, "vrp_cmp": cmd_vrp_cmp,
-            "prediction": cmd_prediction}[a.cmd](a)
+            "prediction": cmd_prediction, "plan_pair": cmd_plan_pair, "reach": cmd_reach,
+            "window": cmd_window}[a.cmd](a)
 
 
 if __name__ == "__main__":

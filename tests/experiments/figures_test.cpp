@@ -1,11 +1,13 @@
 // fmpc figures: the selected figures are made from fresh runs, each folder keeps its data, and
 // the index lists each figure with its status and the command that made it. The chapter 2
 // figures are checked on the CSV they are drawn from: against the runs' own summary.json, the
-// ω dynamics 2.11 by finite differences, and the behaviour each figure is there to show.
+// ω dynamics 2.11 by finite differences, the closed-form reach circles (2.26-2.27), the
+// reverse-time DCM of the plans recomputed here, and the behaviour each figure is there to show.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "fmpc/dynamics/footstep_plan.hpp"
+#include "fmpc/dynamics/robot.hpp"
 #include "fmpc/experiments/cli.hpp"
 
 namespace fmpc::experiments {
@@ -94,7 +98,8 @@ TEST(Figures, ListNamesTheFigureSetAndUnknownIdsAreRefused) {
   ASSERT_EQ(run_cli({"figures", "--list"}, out, err), 0) << err.str();
   for (const char* id :
        {"fig2_9_mpc_plan_1", "fig2_13_mpc_walk", "fig2_19_mpc_push_lateral", "fig2_20_mpc_push_two",
-        "fig2_21_mpc_push_forward", "fig2_5_omega_height", "fig2_9_step_adjustment",
+        "fig2_21_mpc_push_forward", "fig2_5_omega_height", "fig2_6_reach_set",
+        "fig2_7_preview_window", "fig2_9_step_adjustment", "fig2_9b_push_step_adjustment",
         "fig2_23_vrp_cmp", "fig2_24_dcm_prediction", "fig2_25_footholds", "fig3_8_push_variants",
         "fig3_11_step_adjustment", "fig4_7_timing", "capturability"})
     EXPECT_NE(out.str().find(id), std::string::npos) << id;
@@ -187,14 +192,277 @@ TEST(Figures, OmegaFigureFollowsTheHeightPlanWhereTheConstantOmegaCannot) {
   EXPECT_GT(vrp_gap_c, 0.1);
 }
 
-// Figure 2.9: the same 210 N lateral push with the CMP on the CoP, with step adjustment (the
-// step moves outward and the robot recovers) and with the steps pinned (it falls); the CSV's
-// footholds are the runs' own summary.json steps.
-TEST(Figures, StepAdjustmentFigureOverlaysARecoveryAndAFallWithPinnedSteps) {
+// Independent references for the planned chapter 2 figures: the CoP/VRP reference of 2.16 from
+// a plan's timeline (each swing on the stance foot's CoP point, 0.02 m inside the sole centre;
+// each transfer a quintic blend) and its reverse-time DCM (Heun steps of ERRATA 2.21 backward
+// from the plan's end at rest, constant ω of the ESCHER-like CoM height), written here as
+// explicit loops.
+Eigen::Vector2d cop_of(const dynamics::FootPose& f, dynamics::Side side, double offset = 0.02) {
+  const dynamics::RobotDescription robot = dynamics::escher_like();
+  const double c = std::cos(f.yaw), s = std::sin(f.yaw);
+  const double lx = robot.sole_center_x();
+  const double ly = robot.sole_center_y() + (side == dynamics::Side::left ? -offset : offset);
+  return f.position.head<2>() + Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
+}
+
+Eigen::Vector2d vrp_of(const dynamics::FootstepPlan& plan, double t) {
+  const std::size_t n = plan.steps.size();
+  const Eigen::Vector2d start = 0.5 * (cop_of(plan.initial_left, dynamics::Side::left) +
+                                       cop_of(plan.initial_right, dynamics::Side::right));
+  const Eigen::Vector2d end =
+      0.5 * (cop_of(plan.foot_before(dynamics::Side::left, n), dynamics::Side::left) +
+             cop_of(plan.foot_before(dynamics::Side::right, n), dynamics::Side::right));
+  Eigen::Vector2d previous = start;
+  for (const dynamics::Phase& ph : dynamics::timeline(plan)) {
+    const Eigen::Vector2d target =
+        ph.kind == dynamics::PhaseKind::final_transfer ? end : cop_of(ph.stance, ph.stance_side);
+    if (t < ph.t_end) {
+      if (ph.kind == dynamics::PhaseKind::swing) return target;
+      const double tau = std::clamp((t - ph.t_begin) / (ph.t_end - ph.t_begin), 0.0, 1.0);
+      const double beta = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+      return (1.0 - beta) * previous + beta * target;
+    }
+    previous = target;
+  }
+  return end;
+}
+
+// The reverse-time DCM at the times t_0 < ... < t_N (a grid of step dt): backward from the
+// plan's end to t_N on the grid t_N + j dt, then down the given times.
+std::vector<Eigen::Vector2d> reverse_dcm(const dynamics::FootstepPlan& plan,
+                                         const std::vector<double>& times, double dt) {
+  const double omega = std::sqrt(9.81 / dynamics::escher_like().com_height);
+  const double T = plan.duration();
+  const Eigen::Vector2d rest = vrp_of(plan, T + 1.0);
+  // One backward Heun step from ξ at t1 (VRP y1) to t0 (VRP y0).
+  const auto heun = [&](const Eigen::Vector2d& xi, const Eigen::Vector2d& y1,
+                        const Eigen::Vector2d& y0, double h) {
+    const Eigen::Vector2d pred = xi - h * omega * (xi - y1);
+    return Eigen::Vector2d(xi - 0.5 * h * (omega * (xi - y1) + omega * (pred - y0)));
+  };
+  const double tN = times.back();
+  Eigen::Vector2d xi = rest;
+  if (tN < T - 1e-12) {
+    const int n = std::max(1, static_cast<int>(std::ceil((T - tN) / dt)));
+    Eigen::Vector2d y_next = rest;
+    for (int k = n; k >= 1; --k) {
+      const Eigen::Vector2d y = vrp_of(plan, tN + (k - 1) * dt);
+      xi = heun(xi, y_next, y, dt);
+      y_next = y;
+    }
+  }
+  std::vector<Eigen::Vector2d> out(times.size());
+  out.back() = xi;
+  for (std::size_t k = times.size() - 1; k-- > 0;) {
+    xi = heun(xi, vrp_of(plan, times[k + 1]), vrp_of(plan, times[k]), dt);
+    out[k] = xi;
+  }
+  return out;
+}
+
+// Table 2.1 plan 1 (data/mpc/plan_1.yaml): 4 x 0.2 m, 0.25 m wide, 1.5 s steps.
+dynamics::FootstepPlan plan_1() {
+  dynamics::GaitTiming t;
+  t.swing_time = 1.125;
+  t.transfer_time = 0.375;
+  t.final_transfer_time = 0.375;
+  return dynamics::straight_walking(4, 0.2, 0.25, t);
+}
+
+// Figure 2.9: plan 1 solved with the steps free (R_f = 10) and held (R_f = 1e6). The CSV's
+// VRP references and reverse-time DCM references are reproduced from the CSV's footholds by
+// the independent loops above; the held steps stay on the plan, the free ones move inward
+// (the dissertation's "some degree of lateral step adjustment") and the planned lateral sway
+// of the DCM (its peak-to-peak y after the first second) shrinks.
+TEST(Figures, StepAdjustmentFigureOverlaysThePlanWithTheStepsFreeAndFixed) {
   if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   const MadeFigures f("fig2_9_step_adjustment");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_9_step_adjustment");
   const fs::path d = f.dir / "fig2_9_step_adjustment";
+  EXPECT_TRUE(fs::exists(d / "step_adjustment.png"));
+  const Csv feet = read_csv(d / "step_adjustment_footholds.csv");
+  const Csv dcm = read_csv(d / "step_adjustment_dcm.csv");
+  const dynamics::FootstepPlan nominal = plan_1();
+  const std::vector<double> nx = numbers(feet, "nominal_x"), ny = numbers(feet, "nominal_y");
+  ASSERT_EQ(nx.size(), nominal.steps.size());
+  const std::vector<double> t = numbers(dcm, "t");
+  ASSERT_GT(t.size(), 50u);
+  std::map<std::string, double> sway;
+  for (const std::string run : {"free", "fixed"}) {
+    const std::vector<double> x = numbers(feet, run + "_x"), y = numbers(feet, run + "_y");
+    dynamics::FootstepPlan solved = nominal;
+    for (std::size_t k = 0; k < nx.size(); ++k) {
+      EXPECT_NEAR(nx[k], nominal.steps[k].position.x(), 1e-12);
+      EXPECT_NEAR(ny[k], nominal.steps[k].position.y(), 1e-12);
+      solved.steps[k].position.head<2>() = Eigen::Vector2d(x[k], y[k]);
+      const double moved = std::hypot(x[k] - nx[k], y[k] - ny[k]);
+      if (run == "fixed" || k >= 2) EXPECT_LT(moved, 1e-4) << run << " step " << k;
+    }
+    if (run == "free") {
+      for (std::size_t k = 0; k < 2; ++k) {  // the window's steps move toward the centre line
+        const double inward = std::abs(ny[k]) - std::abs(y[k]);
+        EXPECT_GT(inward, 0.01) << "step " << k;
+        EXPECT_LT(inward, 0.07) << "step " << k;
+      }
+    }
+    const std::vector<double> vx = numbers(dcm, run + "_vrp_ref_x"),
+                              vy = numbers(dcm, run + "_vrp_ref_y"),
+                              rx = numbers(dcm, run + "_dcm_ref_x"),
+                              ry = numbers(dcm, run + "_dcm_ref_y"),
+                              py = numbers(dcm, run + "_dcm_y");
+    const std::vector<Eigen::Vector2d> ref = reverse_dcm(solved, t, 0.05);
+    double vrp_err = 0, ref_err = 0, y_lo = 1, y_hi = -1;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      vrp_err = std::max(vrp_err, (vrp_of(solved, t[k]) - Eigen::Vector2d(vx[k], vy[k])).norm());
+      ref_err = std::max(ref_err, (ref[k] - Eigen::Vector2d(rx[k], ry[k])).norm());
+      if (t[k] < 1.0) continue;  // the sway of the window steps' swings
+      y_lo = std::min(y_lo, py[k]);
+      y_hi = std::max(y_hi, py[k]);
+    }
+    EXPECT_LT(vrp_err, 1e-9) << run;
+    EXPECT_LT(ref_err, 1e-9) << run;
+    sway[run] = y_hi - y_lo;
+  }
+  EXPECT_LT(sway["free"], sway["fixed"] - 0.005) << "less lateral sway with the steps free";
+}
+
+// Figure 2.6: every boundary point of every lens lies on the MPC's reach constraint (2.38)
+// with equality, checked against the closed-form circles of 2.26-2.27 (ERRATA) built here
+// from the ESCHER-like reach limits, placed at the stance foot and rotated exactly (a fixed
+// stance foot) or by the chords of the piecewise-linear sin/cos of 2.32 (L = 5 over the
+// nominal yaw ± 0.6 rad) at the solved yaw (a stance that is a window step). The solved steps
+// lie in their lenses and reach the boundary.
+TEST(Figures, ReachSetFigureBoundaryLiesOnTheTwoCircleConstraint) {
+  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const MadeFigures f("fig2_6_reach_set");
+  ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_6_reach_set");
+  const fs::path d = f.dir / "fig2_6_reach_set";
+  EXPECT_TRUE(fs::exists(d / "reach_set.png"));
+  const nlohmann::json plan = read_json(d / "plan" / "plan.json");
+  const Csv lenses = read_csv(d / "reach_set_lenses.csv");
+  const Csv boundary = read_csv(d / "reach_set_boundary.csv");
+  // Poses by plan.json index ("initial" per side, else the step number).
+  const auto pose = [&](const std::string& key, const std::string& index, const std::string& side) {
+    for (const auto& st : plan[key])
+      if (st["index"] == index && (index != "initial" || st["side"] == side))
+        return std::array<double, 3>{st["x"].get<double>(), st["y"].get<double>(),
+                                     st["yaw"].get<double>()};
+    ADD_FAILURE() << "no " << key << " " << index << " " << side;
+    return std::array<double, 3>{0, 0, 0};
+  };
+  const std::vector<std::string> stance = lenses.at("stance"), side = lenses.at("side"),
+                                 step = lenses.at("step");
+  ASSERT_GE(stance.size(), 2u);
+  const std::vector<double> lens_of = numbers(boundary, "lens"), bx = numbers(boundary, "x"),
+                            by = numbers(boundary, "y");
+  ASSERT_GT(bx.size(), 100u);
+  bool rotated = false;
+  double closest = 1.0;
+  for (std::size_t i = 0; i < stance.size(); ++i) {
+    // 2.26-2.27 (ERRATA): x̃, ỹ the middles, a = ỹ − y_min, b = x_max − x̃, r = (a² + b²)/(2a),
+    // centres [x̃, y_min + r] and [x̃, y_max − r]; ESCHER-like limits x ∈ [−0.25, 0.65],
+    // lateral [0.15, 0.45] toward the swing side (negated for a right step).
+    const double sign = side[i] == "left" ? 1.0 : -1.0;
+    const double x_min = -0.25, x_max = 0.65;
+    const double y_min = sign > 0 ? 0.15 : -0.45, y_max = sign > 0 ? 0.45 : -0.15;
+    const double xt = 0.5 * (x_min + x_max), yt = 0.5 * (y_min + y_max);
+    const double a = yt - y_min, b = x_max - xt, r = (a * a + b * b) / (2 * a);
+    const Eigen::Vector2d local[2] = {{xt, y_min + r}, {xt, y_max - r}};
+    std::array<double, 3> st{};
+    double c = 0, s = 0;
+    if (stance[i].rfind("initial", 0) == 0) {
+      st = pose("nominal_steps", "initial", stance[i] == "initial left" ? "left" : "right");
+      c = std::cos(st[2]);
+      s = std::sin(st[2]);
+    } else {
+      const std::string k = stance[i].substr(6, stance[i].size() - 7);  // "steps[K]"
+      st = pose("optimized_steps", k, "");
+      const double nominal_yaw = pose("nominal_steps", k, "")[2];
+      // Chords of sin and cos on 5 equal segments of nominal ± 0.6 rad (2.32).
+      const double lo = nominal_yaw - 0.6, w = 1.2 / 5;
+      const int l = std::clamp(static_cast<int>(std::floor((st[2] - lo) / w)), 0, 4);
+      const double p0 = lo + l * w, p1 = p0 + w, u = (st[2] - p0) / w;
+      c = (1 - u) * std::cos(p0) + u * std::cos(p1);
+      s = (1 - u) * std::sin(p0) + u * std::sin(p1);
+      rotated = rotated || std::abs(st[2]) > 0.1;
+      EXPECT_EQ(lenses.at("rotation")[i], "piecewise");
+    }
+    Eigen::Matrix2d rot;
+    rot << c, -s, s, c;
+    const Eigen::Vector2d at(st[0], st[1]);
+    const Eigen::Vector2d c0 = at + rot * local[0], c1 = at + rot * local[1];
+    EXPECT_NEAR(numbers(lenses, "radius")[i], r, 1e-12);
+    EXPECT_NEAR(numbers(lenses, "centre0_x")[i], c0.x(), 1e-9);
+    EXPECT_NEAR(numbers(lenses, "centre1_y")[i], c1.y(), 1e-9);
+    std::size_t points = 0;
+    double worst = 0;
+    for (std::size_t k = 0; k < bx.size(); ++k) {
+      if (lens_of[k] != static_cast<double>(i)) continue;
+      ++points;
+      const Eigen::Vector2d p(bx[k], by[k]);
+      worst = std::max(worst, std::abs(std::max((p - c0).norm(), (p - c1).norm()) - r));
+    }
+    EXPECT_GT(points, 100u) << i;
+    EXPECT_LT(worst, 1e-9) << "lens " << i;
+    const std::array<double, 3> solved = pose("optimized_steps", step[i], "");
+    const Eigen::Vector2d q(solved[0], solved[1]);
+    const double outside = std::max((q - c0).norm(), (q - c1).norm()) - r;
+    EXPECT_LT(outside, 1e-6) << "step " << step[i] << " inside its lens";
+    closest = std::min(closest, std::abs(outside));
+  }
+  EXPECT_TRUE(rotated) << "one lens has a rotated (window-step) stance";
+  EXPECT_LT(closest, 1e-5) << "a solved step reaches its lens boundary (constraint active)";
+}
+
+// Figure 2.7: the same solve for initial DCM offsets of 0-9 cm. With the window ending after
+// the double support of step m + 1 the final DCM is the nominal plan's reverse-time DCM there
+// for every offset; with the sliding window it is that of the plan with the adjusted step, and
+// moves with it. Both references are the independent loops above.
+TEST(Figures, PreviewWindowFigureFinalDcmMovesOnlyWithTheSlidingWindow) {
+  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const MadeFigures f("fig2_7_preview_window");
+  ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_7_preview_window");
+  const fs::path d = f.dir / "fig2_7_preview_window";
+  EXPECT_TRUE(fs::exists(d / "preview_window.png"));
+  const Csv fin = read_csv(d / "preview_window_final.csv");
+  const std::vector<std::string> window = fin.at("window");
+  ASSERT_EQ(window.size(), 8u);
+  const std::vector<double> oy = numbers(fin, "offset_y"), t0 = numbers(fin, "t0"),
+                            te = numbers(fin, "t_end"), fx = numbers(fin, "final_dcm_x"),
+                            fy = numbers(fin, "final_dcm_y"), dx = numbers(fin, "step0_dx"),
+                            dy = numbers(fin, "step0_dy");
+  dynamics::GaitTiming timing;
+  timing.swing_time = 1.125;
+  timing.transfer_time = 0.375;
+  timing.final_transfer_time = 0.375;
+  const dynamics::FootstepPlan nominal = dynamics::straight_walking(6, 0.3, 0.25, timing);
+  std::map<std::string, std::pair<double, double>> spread;  // min, max of final DCM y
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    EXPECT_EQ(fin.at("step0_index")[i], "0");
+    dynamics::FootstepPlan p = nominal;
+    if (window[i] == "sliding") p.steps[0].position.head<2>() += Eigen::Vector2d(dx[i], dy[i]);
+    const int n = static_cast<int>(std::lround((te[i] - t0[i]) / 0.05));
+    std::vector<double> grid;
+    for (int k = 0; k <= n; ++k) grid.push_back(t0[i] + k * 0.05);
+    const Eigen::Vector2d ref = reverse_dcm(p, grid, 0.05).back();
+    EXPECT_LT((ref - Eigen::Vector2d(fx[i], fy[i])).norm(), 1e-9) << window[i] << " " << oy[i];
+    EXPECT_NEAR(te[i], window[i] == "fixed" ? 0.375 + 2 * 1.5 : 0.875 + 1.5, 1e-9);
+    auto& sp = spread.try_emplace(window[i], 1e9, -1e9).first->second;
+    sp = {std::min(sp.first, fy[i]), std::max(sp.second, fy[i])};
+    if (oy[i] > 0.08) EXPECT_GT(std::hypot(dx[i], dy[i]), 0.02) << "the largest offset adjusts";
+  }
+  EXPECT_LT(spread["fixed"].second - spread["fixed"].first, 1e-9);
+  EXPECT_GT(spread["sliding"].second - spread["sliding"].first, 0.005);
+}
+
+// The closed-loop companion of Figure 2.9: the same 210 N lateral push with the CMP on the CoP,
+// with step adjustment (the step moves outward and the robot recovers) and with the steps pinned
+// (it falls); the CSV's footholds are the runs' own summary.json steps.
+TEST(Figures, PushStepAdjustmentFigureOverlaysARecoveryAndAFallWithPinnedSteps) {
+  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  const MadeFigures f("fig2_9b_push_step_adjustment");
+  ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_9b_push_step_adjustment");
+  const fs::path d = f.dir / "fig2_9b_push_step_adjustment";
   const Csv feet = read_csv(d / "step_adjustment_footholds.csv");
   const nlohmann::json with = read_json(d / "with_adjustment" / "summary.json");
   const nlohmann::json fixed = read_json(d / "fixed_steps" / "summary.json");

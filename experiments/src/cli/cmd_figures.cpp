@@ -59,8 +59,46 @@ void add_chapter2_overlays(std::vector<Figure>& f, const std::string& data,
         {"plan", data + "/mpc/cinder_blocks_constant_omega.yaml", "--out", "{OUT}/constant",
          "--no-plot"}},
        {ch2, "omega", "{OUT}/time_varying", "{OUT}/constant", "{OUT}/omega_height"}});
-  f.push_back({"fig2_9_step_adjustment",
-               "Figure 2.9: 210 N lateral push with and without step adjustment (CMP on the CoP)",
+  const auto plan = [&](const std::string& config, const std::string& sub) {
+    return std::vector<std::string>{"plan", data + "/mpc/" + config + ".yaml", "--out",
+                                    "{OUT}/" + sub, "--no-plot"};
+  };
+  f.push_back({"fig2_6_reach_set",
+               "Figure 2.6: the two-circle reach lenses of a plan's window steps (fixed and "
+               "rotated stance), limits dotted, the solved steps on their boundary",
+               {plan("reach_boundary", "plan")},
+               {ch2, "reach", "{OUT}/plan", "{OUT}/reach_set"}});
+  {
+    // Figure 2.7: the same solve for several initial DCM offsets (more offset, more step
+    // adjustment), with the 2.4.7 window and with a sliding one.
+    Figure fig{"fig2_7_preview_window",
+               "Figure 2.7: DCM and VRP for increasing step adjustment, window ending after "
+               "step m + 1 (final DCM fixed) vs sliding window (final DCM moves)",
+               {},
+               {ch2, "window", "{OUT}/preview_window"}};
+    std::string dirs[2];
+    for (int w = 0; w < 2; ++w) {
+      const std::string window = w == 0 ? "fixed" : "sliding";
+      for (const char* dy : {"0", "0.03", "0.06", "0.09"}) {
+        const std::string sub = window + "_" + dy;
+        std::vector<std::string> cmd = plan("preview_window_" + window, sub);
+        cmd.insert(cmd.end(), {"--dcm-offset", std::string("0,") + dy});
+        fig.commands.push_back(cmd);
+        dirs[w] += (dirs[w].empty() ? "" : ",") + std::string("{OUT}/") + sub;
+      }
+    }
+    fig.plot.insert(fig.plot.end(), {"--fixed", dirs[0], "--sliding", dirs[1]});
+    f.push_back(fig);
+  }
+  f.push_back(
+      {"fig2_9_step_adjustment",
+       "Figure 2.9: planned DCM of Table 2.1 plan 1 with the steps free and fixed "
+       "(R_f = 1e6), footholds of both",
+       {plan("plan_1", "steps_free"), plan("plan_1_fixed_steps", "steps_fixed")},
+       {ch2, "plan_pair", "{OUT}/steps_free", "{OUT}/steps_fixed", "{OUT}/step_adjustment"}});
+  f.push_back({"fig2_9b_push_step_adjustment",
+               "Closed-loop companion of Figure 2.9: 210 N lateral push with and without step "
+               "adjustment (CMP on the CoP)",
                {sim("escher_mpc_push_lateral_210n_no_cmp", "with_adjustment"),
                 sim("escher_mpc_push_lateral_210n_no_cmp_fixed_steps", "fixed_steps")},
                {ch2, "overlay", "{OUT}/with_adjustment", "{OUT}/fixed_steps",
