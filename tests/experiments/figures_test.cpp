@@ -296,7 +296,9 @@ TEST(Figures, StepAdjustmentFigureOverlaysThePlanWithTheStepsFreeAndFixed) {
       EXPECT_NEAR(ny[k], nominal.steps[k].position.y(), 1e-12);
       solved.steps[k].position.head<2>() = Eigen::Vector2d(x[k], y[k]);
       const double moved = std::hypot(x[k] - nx[k], y[k] - ny[k]);
-      if (run == "fixed" || k >= 2) EXPECT_LT(moved, 1e-4) << run << " step " << k;
+      if (run == "fixed" || k >= 2) {
+        EXPECT_LT(moved, 1e-4) << run << " step " << k;
+      }
     }
     if (run == "free") {
       for (std::size_t k = 0; k < 2; ++k) {  // the window's steps move toward the centre line
@@ -449,7 +451,9 @@ TEST(Figures, PreviewWindowFigureFinalDcmMovesOnlyWithTheSlidingWindow) {
     EXPECT_NEAR(te[i], window[i] == "fixed" ? 0.375 + 2 * 1.5 : 0.875 + 1.5, 1e-9);
     auto& sp = spread.try_emplace(window[i], 1e9, -1e9).first->second;
     sp = {std::min(sp.first, fy[i]), std::max(sp.second, fy[i])};
-    if (oy[i] > 0.08) EXPECT_GT(std::hypot(dx[i], dy[i]), 0.02) << "the largest offset adjusts";
+    if (oy[i] > 0.08) {
+      EXPECT_GT(std::hypot(dx[i], dy[i]), 0.02) << "the largest offset adjusts";
+    }
   }
   EXPECT_LT(spread["fixed"].second - spread["fixed"].first, 1e-9);
   EXPECT_GT(spread["sliding"].second - spread["sliding"].first, 0.005);
