@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "fmpc/experiments/yaml_util.hpp"
 
 namespace fmpc::experiments {
@@ -40,6 +42,27 @@ TEST(MpcController, BadOptionsNameFileLineAndKey) {
   EXPECT_THROW(parse_mpc_controller_options(w["controller"], "w.yaml"), ConfigError);
   const YAML::Node b = load_yaml_string("controller:\n  solve_period: -1\n", "b.yaml");
   EXPECT_THROW(parse_mpc_controller_options(b["controller"], "b.yaml"), ConfigError);
+}
+
+TEST(MpcController, PreviewWindowKeysSelectTheSlidingWindowAndRefuseOtherValues) {
+  EXPECT_EQ(parse_mpc_controller_options(YAML::Node(), "x.yaml").settings.options.preview_window,
+            mpc::PreviewWindow::fixed_end);
+  const YAML::Node n =
+      load_yaml_string("controller:\n  preview_window: sliding\n  sliding_window: 2.5\n", "s.yaml");
+  const mpc::MpcControllerOptions o = parse_mpc_controller_options(n["controller"], "s.yaml");
+  EXPECT_EQ(o.settings.options.preview_window, mpc::PreviewWindow::sliding);
+  EXPECT_EQ(o.settings.options.sliding_window_s, 2.5);
+  const YAML::Node bad = load_yaml_string("controller:\n  preview_window: fixed\n", "p.yaml");
+  try {
+    parse_mpc_controller_options(bad["controller"], "p.yaml");
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_EQ(e.key(), "controller.preview_window");
+    EXPECT_NE(std::string(e.what()).find("fixed_end or sliding"), std::string::npos) << e.what();
+  }
+  const YAML::Node zero = load_yaml_string("controller:\n  sliding_window: 0\n", "z.yaml");
+  EXPECT_THROW(parse_mpc_controller_options(zero["controller"], "z.yaml"), ConfigError);
 }
 
 }  // namespace
