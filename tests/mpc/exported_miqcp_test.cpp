@@ -2,8 +2,8 @@
 // on the stairs and cinder-block walks, checked independently of the loop. The CBF files read
 // back and solved by our branch-and-bound as `fmpc solve` does give the file's optimum to 1e-8,
 // which lies in the interval [bound, objective] the loop's own solve proved (the loop stops at
-// an absolute gap of 1e-6 for these costs below 1, so its start-up objectives sit up to 6e-6
-// relative above the optimum; later ones equal it). For windows of m = 2 and 3 (separate and
+// a gap of 1e-6 relative to the objective itself, mpc::default_bnb_settings, and its objectives
+// are within that of the optimum). For windows of m = 2 and 3 (separate and
 // shared sin/cos binaries, 2.32-2.34) the optimum equals the best over the assignments of the
 // binaries, each fixed convex problem solved by our interior point and by Ipopt
 // (miqp::enumerate_binaries), to 1e-6 relative, and the two enumerations agree per assignment.
@@ -331,11 +331,11 @@ TEST_P(ExportedMiqcp, FileGivesTheLoopsObjectiveAndEnumerationByIpmAndIpoptAgree
     EXPECT_NEAR(best_union, tight.objective, 1e-6 * tight.objective) << e->file;
     // `fmpc solve` gives the file's optimum.
     EXPECT_NEAR(dflt.objective, tight.objective, 1e-8 * tight.objective) << e->file;
-    // The loop's solve (its own gap: 1e-6 relative to max(1, |objective|), so absolute for
-    // these costs below 1) proved an interval that holds the file's optimum.
+    // The loop's solve (its own gap: 1e-6 relative to |objective|) proved an interval that
+    // holds the file's optimum, and its objective is within that gap of the optimum.
     EXPECT_LE(e->loop_bound, tight.objective * (1.0 + 1e-8)) << e->file;
     EXPECT_GE(e->loop_objective, tight.objective * (1.0 - 1e-8)) << e->file;
-    EXPECT_LE(e->loop_objective - tight.objective, 1e-6) << e->file;
+    EXPECT_LE(e->loop_objective - tight.objective, 1e-6 * tight.objective) << e->file;
   }
   fs::remove_all(dir);
 }
