@@ -164,6 +164,34 @@ TEST_P(RandomMiqp, BigMRowsAreTightenedWithoutLosingTheOptimum) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, RandomMiqp, ::testing::Values(1, 2, 3, 4, 5));
 
+// A purely relative gap (gap_floor 0, gap_includes_constant): on objectives scaled by 1e-3
+// plus a constant of 0.05 (where the default gap, relative to max(1, |f - r|), is absolute)
+// the search stops within 1e-6 of the objective itself, the optimum is the enumeration's to
+// that relative accuracy, and the reported gap is measured against |f|.
+TEST(BranchAndBound, PurelyRelativeGapHoldsOnSmallObjectives) {
+  for (std::uint64_t seed : {3u, 4u, 5u}) {
+    Problem p = random_mip(5, 6, 5, false, seed);
+    p.P *= 1e-3;
+    p.q *= 1e-3;
+    p.r = 0.05;  // a constant that is part of the cost: objectives about 0.05, below 1
+    const Enumerated ref = enumerate(p, 6);
+    ASSERT_GT(ref.feasible_assignments, 0);
+    BnbSettings s;
+    s.gap_floor = 0.0;
+    s.gap_includes_constant = true;
+    const BnbResult r = solve_bnb(p, s);
+    ASSERT_EQ(r.status, MipStatus::optimal) << seed;
+    EXPECT_NEAR(r.objective, ref.objective, 2e-6 * std::abs(ref.objective)) << seed;
+    EXPECT_LE(r.objective - r.best_bound,
+              std::max(s.abs_gap, s.rel_gap * std::abs(r.objective)) + 1e-15)
+        << seed;
+    EXPECT_NEAR(r.gap, (r.objective - r.best_bound) / std::abs(r.objective), 1e-12) << seed;
+  }
+  BnbSettings bad;
+  bad.gap_floor = -1.0;
+  EXPECT_THROW(solve_bnb(random_mip(3, 3, 3, false, 1), bad), std::invalid_argument);
+}
+
 TEST(BranchAndBound, FourteenBinariesMatchEnumeration) {
   expect_matches_enumeration(random_mip(4, 14, 6, false, 77), 14);
 }
