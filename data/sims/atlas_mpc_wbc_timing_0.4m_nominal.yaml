@@ -22,6 +22,7 @@ simulator:
   latency: 0.0
   settle_time: 1.0
 wbc:
+  momentum_weight: 10000   # the MPC-driven configs realize the MPC's CMP (docs/closed_loop.md, "The MPC on the full body")
   dt: 0.001
   straight_legs: true
   toe_off: true
