@@ -17,7 +17,7 @@ void check_finite(const std::string& field, const Eigen::Vector3d& v) {
 }
 
 void check_pose(const std::string& field, const FootPose& pose) {
-  check_finite(field + ".position", pose.position);
+  if (!pose.position.allFinite()) check_finite(field + ".position", pose.position);
   if (!std::isfinite(pose.yaw)) refuse(field + ".yaw", "a finite yaw", pose.yaw);
 }
 
@@ -72,21 +72,24 @@ void FootstepPlan::validate() const {
   check_pose("initial_left", initial_left);
   check_pose("initial_right", initial_right);
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const std::string f = "steps[" + std::to_string(i) + "]";
-    check_finite(f + ".position", steps[i].position);
-    if (!std::isfinite(steps[i].yaw)) refuse(f + ".yaw", "a finite yaw", steps[i].yaw);
+    // The field name is built only when a check fails: the MPC validates its plan every
+    // solve, and a passing validation allocates nothing.
+    auto field = [i](const char* key) { return "steps[" + std::to_string(i) + "]." + key; };
+    const Eigen::Vector3d& p = steps[i].position;
+    if (!p.allFinite()) check_finite(field("position"), p);
+    if (!std::isfinite(steps[i].yaw)) refuse(field("yaw"), "a finite yaw", steps[i].yaw);
     if (!std::isfinite(steps[i].swing_time) || steps[i].swing_time <= 0.0) {
-      refuse(f + ".swing_time", "a positive duration", steps[i].swing_time);
+      refuse(field("swing_time"), "a positive duration", steps[i].swing_time);
     }
     if (!std::isfinite(steps[i].transfer_time) || steps[i].transfer_time < 0.0) {
-      refuse(f + ".transfer_time", "a non-negative duration", steps[i].transfer_time);
+      refuse(field("transfer_time"), "a non-negative duration", steps[i].transfer_time);
     }
     const double ts = steps[i].transfer_split, ss = steps[i].swing_split;
     if (!std::isnan(ts) && !(ts >= 0.0 && ts <= 1.0)) {
-      refuse(f + ".transfer_split", "a fraction in [0, 1] (or unset)", ts);
+      refuse(field("transfer_split"), "a fraction in [0, 1] (or unset)", ts);
     }
     if (!std::isnan(ss) && !(ss > 0.0 && ss < 1.0)) {
-      refuse(f + ".swing_split", "a fraction in (0, 1) (or unset)", ss);
+      refuse(field("swing_split"), "a fraction in (0, 1) (or unset)", ss);
     }
   }
   if (!std::isnan(final_transfer_split) &&

@@ -7,18 +7,20 @@
 namespace fmpc::dynamics {
 namespace {
 
-void require(bool ok, const std::string& field, const std::string& expected, double got) {
+// Plain C strings, so that a passing check (the MPC validates its robot every solve) builds
+// no std::string and allocates nothing; the message is composed only on failure.
+void require(bool ok, const char* field, const char* expected, double got) {
   if (ok) return;
   std::ostringstream os;
   os << "robot." << field << ": expected " << expected << ", got " << got;
   throw std::invalid_argument(os.str());
 }
 
-void positive(const std::string& field, double v) {
+void positive(const char* field, double v) {
   require(std::isfinite(v) && v > 0.0, field, "a positive value", v);
 }
 
-void non_negative(const std::string& field, double v) {
+void non_negative(const char* field, double v) {
   require(std::isfinite(v) && v >= 0.0, field, "a non-negative value", v);
 }
 

@@ -169,7 +169,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   }
   rec.dcm_initial = dcm0;
 
-  MpcInput in;
+  MpcInput& in = input_;
   // Steps that have landed keep their adjusted positions; the window and later steps are the
   // nominal ones (R_f pulls toward the nominal plan, Q_f,p toward the previous solution).
   in.plan = nominal_;
@@ -185,6 +185,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   in.step_regions = settings_.step_regions;
   const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(settings_.weights.steps),
                                               nominal_.steps.size() - first);
+  in.previous_steps.clear();
   for (std::size_t i = 0; i < m; ++i)
     in.previous_steps.push_back(plan_.steps[first + i].position.head<2>());
 
@@ -220,8 +221,9 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   } catch (const std::exception& e) {
     rec.failure = std::string("build/solve error: ") + e.what();
   }
-  records_.push_back(rec);
-  if (!rec.accepted) return;  // keep the previous solution (and the tracking law)
+  const bool accepted = rec.accepted;
+  records_.push_back(std::move(rec));
+  if (!accepted) return;  // keep the previous solution (and the tracking law)
   last_x_ = sol.x;
   last_first_ = first;
   last_m_ = m;

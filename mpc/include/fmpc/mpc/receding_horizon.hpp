@@ -146,6 +146,9 @@ class RecedingHorizonController {
   SolveObserver observer_;
   MpcBuildCache build_cache_;  ///< ξ_f of the current window (build_problem)
   miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
+  /// The solve's input, kept across ticks so that refilling it reuses the plan's and the
+  /// window's storage instead of allocating them anew at every solve.
+  MpcInput input_;
   double next_request_ = 0.0;
   double last_time_ = -1.0;
   bool started_ = false;
