@@ -84,17 +84,16 @@ void Problem::validate() const {
   if (!row_names.empty() && static_cast<Eigen::Index>(row_names.size()) != m)
     refuse("row_names", "size 0 or " + std::to_string(m), std::to_string(row_names.size()));
 
-  // Symmetry: P - Pᵀ must vanish relative to the magnitude of P.
+  // Symmetry: P - Pᵀ must vanish relative to the magnitude of P. Each stored entry P_ij is
+  // compared with P_ji looked up in column i (zero when absent), which covers every entry of
+  // P - Pᵀ without forming it: validation runs at every MPC solve and allocates nothing.
   if (n > 0) {
-    const SparseMatrix Pt = P.transpose();
-    const SparseMatrix D = P - Pt;
     double max_abs = 0.0, max_diff = 0.0;
     for (int k = 0; k < P.outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(P, k); it; ++it)
+      for (SparseMatrix::InnerIterator it(P, k); it; ++it) {
         max_abs = std::max(max_abs, std::abs(it.value()));
-    for (int k = 0; k < D.outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(D, k); it; ++it) {
-        if (std::abs(it.value()) > max_diff) max_diff = std::abs(it.value());
+        const double d = std::abs(it.value() - P.coeff(it.col(), it.row()));
+        if (d > max_diff) max_diff = d;
       }
     if (max_diff > 1e-12 * std::max(1.0, max_abs))
       refuse("P", "a symmetric matrix (both triangles stored)",
@@ -102,19 +101,17 @@ void Problem::validate() const {
 
     // Clearly indefinite: a negative diagonal entry, or a 2x2 principal minor
     // P_ii P_jj - P_ij² that is negative beyond round-off.
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
-    for (int k = 0; k < P.outerSize(); ++k)
-      for (SparseMatrix::InnerIterator it(P, k); it; ++it)
-        if (it.row() == it.col()) diag[k] += it.value();
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (diag[i] < -1e-12 * std::max(1.0, max_abs))
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double d = P.coeff(i, i);
+      if (d < -1e-12 * std::max(1.0, max_abs))
         refuse("P", "a positive semidefinite matrix",
-               "diagonal entry " + std::to_string(diag[i]) + " at " + std::to_string(i));
+               "diagonal entry " + std::to_string(d) + " at " + std::to_string(i));
+    }
     for (int k = 0; k < P.outerSize(); ++k)
       for (SparseMatrix::InnerIterator it(P, k); it; ++it) {
         const Eigen::Index i = it.row(), j = it.col();
         if (i >= j) continue;
-        const double minor = diag[i] * diag[j] - it.value() * it.value();
+        const double minor = P.coeff(i, i) * P.coeff(j, j) - it.value() * it.value();
         if (minor < -1e-9 * std::max(1.0, max_abs * max_abs))
           refuse("P", "a positive semidefinite matrix",
                  "negative 2x2 principal minor " + std::to_string(minor) + " at (" +
