@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "fmpc/dynamics/com_height.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
@@ -85,10 +87,75 @@ LoopCounts run_counted(int m) {
   }
   std::printf(
       "m = %d: tracking ticks %ld (%ld allocations), install ticks %ld (%ld), solving ticks "
-      "%ld (%ld allocations, at most %ld in one)\n",
+      "%ld (%ld allocations, %.1f per tick on average, at most %ld in one)\n",
       m, out.tracking.ticks, out.tracking.allocations, out.install.ticks, out.install.allocations,
-      out.solving.ticks, out.solving.allocations, out.solving.max_in_one_tick);
+      out.solving.ticks, out.solving.allocations,
+      out.solving.ticks > 0 ? static_cast<double>(out.solving.allocations) / out.solving.ticks
+                            : 0.0,
+      out.solving.max_in_one_tick);
   return out;
+}
+
+// The checks every solve repeats on valid input (the plan and the robot in build_problem, the
+// MIQCP in the branch and bound and in the interior point) allocate nothing: their messages
+// are composed only on failure, and the symmetry and definiteness checks of P read its
+// entries in place. An invalid input is still refused with the field named.
+TEST(RecedingHorizonAlloc, PassingValidationsDoNotAllocate) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
+  dynamics::GaitTiming timing;
+  timing.swing_time = 1.125;
+  timing.transfer_time = 0.375;
+  timing.final_transfer_time = 0.5;
+  const dynamics::FootstepPlan plan = dynamics::straight_walking(6, 0.3, 0.25, timing);
+  const dynamics::RobotDescription robot = dynamics::escher_like();
+  MpcInput in;
+  in.plan = plan;
+  in.robot = robot;
+  in.time = 0.1;
+  in.dcm = 0.5 * (plan.initial_left.position + plan.initial_right.position).head<2>();
+  MpcWeights weights = table_2_2();
+  weights.steps = 2;
+  const MpcProblem mp = build_problem(in, weights);
+  ASSERT_GT(mp.problem.P.nonZeros(), 0);
+  const long before = g_allocations.load();
+  plan.validate();
+  robot.validate();
+  mp.problem.validate();
+  EXPECT_EQ(g_allocations.load() - before, 0);
+
+  dynamics::FootstepPlan bad_plan = plan;
+  bad_plan.steps[3].swing_time = -1.0;
+  try {
+    bad_plan.validate();
+    ADD_FAILURE() << "a negative swing time was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("steps[3].swing_time"), std::string::npos) << e.what();
+  }
+  dynamics::RobotDescription bad_robot = robot;
+  bad_robot.cmp_margin_plan_inversion = -0.1;
+  try {
+    bad_robot.validate();
+    ADD_FAILURE() << "a negative CMP margin was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.cmp_margin_plan_inversion"), std::string::npos)
+        << e.what();
+  }
+  // P = [1 0.5; 0 1] stores one off-diagonal triangle only.
+  miqp::Problem asymmetric;
+  asymmetric.P.resize(2, 2);
+  asymmetric.P.insert(0, 0) = 1.0;
+  asymmetric.P.insert(0, 1) = 0.5;
+  asymmetric.P.insert(1, 1) = 1.0;
+  asymmetric.P.makeCompressed();
+  asymmetric.q = Eigen::VectorXd::Zero(2);
+  asymmetric.A.resize(0, 2);
+  asymmetric.b.resize(0);
+  try {
+    asymmetric.validate();
+    ADD_FAILURE() << "an asymmetric P was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("symmetric"), std::string::npos) << e.what();
+  }
 }
 
 // Every control tick between solves (the DCM tracking law 2.14 and the momentum rate 2.15 on
