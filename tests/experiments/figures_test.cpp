@@ -30,9 +30,6 @@ using fmpc_test::CsvColumns;
 using fmpc_test::have_matplotlib;
 using fmpc_test::read_csv_columns;
 using fmpc_test::read_text;
-using Csv = CsvColumns;
-
-Csv read_csv(const fs::path& p) { return read_csv_columns(p); }
 
 std::vector<double> numbers(const CsvColumns& csv, const std::string& col) {
   const auto it = csv.find(col);
@@ -251,8 +248,8 @@ TEST(Figures, StepAdjustmentFigureOverlaysThePlanWithTheStepsFreeAndFixed) {
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_9_step_adjustment");
   const fs::path d = f.dir / "fig2_9_step_adjustment";
   EXPECT_TRUE(fs::exists(d / "step_adjustment.png"));
-  const Csv feet = read_csv(d / "step_adjustment_footholds.csv");
-  const Csv dcm = read_csv(d / "step_adjustment_dcm.csv");
+  const CsvColumns feet = read_csv_columns(d / "step_adjustment_footholds.csv");
+  const CsvColumns dcm = read_csv_columns(d / "step_adjustment_dcm.csv");
   const dynamics::FootstepPlan nominal = plan_1();
   const std::vector<double> nx = numbers(feet, "nominal_x"), ny = numbers(feet, "nominal_y");
   ASSERT_EQ(nx.size(), nominal.steps.size());
@@ -312,8 +309,8 @@ TEST(Figures, ReachSetFigureBoundaryLiesOnTheTwoCircleConstraint) {
   const fs::path d = f.dir / "fig2_6_reach_set";
   EXPECT_TRUE(fs::exists(d / "reach_set.png"));
   const nlohmann::json plan = read_json(d / "plan" / "plan.json");
-  const Csv lenses = read_csv(d / "reach_set_lenses.csv");
-  const Csv boundary = read_csv(d / "reach_set_boundary.csv");
+  const CsvColumns lenses = read_csv_columns(d / "reach_set_lenses.csv");
+  const CsvColumns boundary = read_csv_columns(d / "reach_set_boundary.csv");
   // Poses by plan.json index ("initial" per side, else the step number).
   const auto pose = [&](const std::string& key, const std::string& index, const std::string& side) {
     for (const auto& st : plan[key])
@@ -397,7 +394,7 @@ TEST(Figures, PreviewWindowFigureFinalDcmMovesOnlyWithTheSlidingWindow) {
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_7_preview_window");
   const fs::path d = f.dir / "fig2_7_preview_window";
   EXPECT_TRUE(fs::exists(d / "preview_window.png"));
-  const Csv fin = read_csv(d / "preview_window_final.csv");
+  const CsvColumns fin = read_csv_columns(d / "preview_window_final.csv");
   const std::vector<std::string> window = fin.at("window");
   ASSERT_EQ(window.size(), 8u);
   const std::vector<double> oy = numbers(fin, "offset_y"), t0 = numbers(fin, "t0"),
@@ -438,7 +435,7 @@ TEST(Figures, PushStepAdjustmentFigureOverlaysARecoveryAndAFallWithPinnedSteps) 
   const MadeFigures f("fig2_9b_push_step_adjustment");
   ASSERT_EQ(f.code, 0) << f.err << f.log("fig2_9b_push_step_adjustment");
   const fs::path d = f.dir / "fig2_9b_push_step_adjustment";
-  const Csv feet = read_csv(d / "step_adjustment_footholds.csv");
+  const CsvColumns feet = read_csv_columns(d / "step_adjustment_footholds.csv");
   const nlohmann::json with = read_json(d / "with_adjustment" / "summary.json");
   const nlohmann::json fixed = read_json(d / "fixed_steps" / "summary.json");
   EXPECT_FALSE(with["fell"].get<bool>());
