@@ -6,6 +6,9 @@ list(FILTER FMPC_EXPERIMENTS_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
 add_library(fmpc_experiments ${FMPC_EXPERIMENTS_SOURCES})
 target_include_directories(fmpc_experiments PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Headers internal to the library (src/runs/wbc_sensing.hpp, ...) are included by their path
+# under src/.
+target_include_directories(fmpc_experiments PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fmpc_experiments PUBLIC fmpc_miqp fmpc_dynamics fmpc_reachability
                                               fmpc_sim fmpc_mpc fmpc_wbc
                                               nlohmann_json::nlohmann_json yaml-cpp)

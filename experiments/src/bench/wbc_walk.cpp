@@ -10,6 +10,7 @@
 
 #include "bench_util.hpp"
 #include "fmpc/sim/contact_terrain.hpp"
+#include "runs/wbc_sensing.hpp"
 
 namespace fmpc::experiments::wbc_walk {
 
@@ -125,15 +126,7 @@ fs::RigidSimSettings Plant::settings(const fd::Model& m, double sim_step) {
 }
 
 void Plant::sense(const fd::Model& m, fw::WbcSensed& s) {
-  const fs::SensorReading r = sim.sense();
-  fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
-                                           r.base_linear_velocity, r.base_angular_velocity,
-                                           r.joint_position, r.joint_velocity, s.q, s.v);
-  s.time = r.t;
-  for (std::size_t f = 0; f < 2; ++f) {
-    s.foot_normal_force[f] = r.group_wrench[f].force.z();
-    s.foot_cop[f] = r.group_cop[f];
-  }
+  wbc_sensed_from_reading(m, sim.sense(), s);
 }
 
 Recording record(const Walk& walk, const std::function<void(int, Stack&)>& observe) {

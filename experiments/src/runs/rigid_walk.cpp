@@ -19,6 +19,7 @@
 #include "fmpc/experiments/rigid_sim_run.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
 #include "fmpc/wbc/whole_body_controller.hpp"
+#include "runs/wbc_sensing.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -71,18 +72,6 @@ const std::vector<std::string> kRigidExtras = {"cmp_force_x",
                                                "right_contact_mode",
                                                "qp_status",
                                                "clamped_joints"};
-
-// Sensor reading -> the whole-body controller's input (q, v in the model's conventions).
-void sensed_state(const fd::Model& m, const sim::SensorReading& r, wbc::WbcSensed& s) {
-  wbc::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
-                                            r.base_linear_velocity, r.base_angular_velocity,
-                                            r.joint_position, r.joint_velocity, s.q, s.v);
-  s.time = r.t;
-  for (std::size_t f = 0; f < 2; ++f) {
-    s.foot_normal_force[f] = r.group_wrench[f].force.z();
-    s.foot_cop[f] = r.group_cop[f];
-  }
-}
 
 // What the walking controller knows of the gait: the steps landed and the swing in progress,
 // from the whole-body controller's contact modes (its touchdown detector reads the foot force).
@@ -179,7 +168,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   GaitState gait;
 
   sim::SensorReading reading = simulator.sense();
-  sensed_state(model, reading, sensed);
+  wbc_sensed_from_reading(model, reading, sensed);
   dynamics::ControllerContext ctx;
   ctx.robot = config.robot;
   ctx.plan = config.plan;
@@ -250,7 +239,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     const auto tick_start = Clock::now();
     if (k > 0) {
       reading = simulator.sense();
-      sensed_state(model, reading, sensed);
+      wbc_sensed_from_reading(model, reading, sensed);
     }
     std::size_t row = 0;
     bool recorded = false;
