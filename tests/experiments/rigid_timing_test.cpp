@@ -12,29 +12,20 @@
 
 #include <cmath>
 #include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
 #include "fmpc/dynamics/footstep_plan.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
+#include "support/closed_loop_runs.hpp"
 
 namespace {
 
 namespace fe = fmpc::experiments;
 namespace fd = fmpc::dynamics;
 
-std::string sims(const std::string& name) {
-  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
-}
-
-const fe::ClosedLoopResult& run_once(const std::string& name) {
-  static std::map<std::string, fe::ClosedLoopResult> cache;
-  auto it = cache.find(name);
-  if (it == cache.end())
-    it = cache.emplace(name, fe::run_closed_loop(fe::load_closed_loop_config(sims(name)))).first;
-  return it->second;
-}
+using fmpc_test::run_once;
+using fmpc_test::sims;
 
 void expect_walks(const fe::ClosedLoopResult& r) {
   const fe::ClosedLoopSummary& s = r.summary;

@@ -19,24 +19,15 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/closed_loop_runs.hpp"
 
 namespace {
 
 namespace fe = fmpc::experiments;
 namespace fs = std::filesystem;
 
-std::string sims(const std::string& name) {
-  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
-}
-
-// One run per config, kept for the tests that look at it; the rerun check makes a second.
-const fe::ClosedLoopResult& run_once(const std::string& name) {
-  static std::map<std::string, fe::ClosedLoopResult> cache;
-  auto it = cache.find(name);
-  if (it == cache.end())
-    it = cache.emplace(name, fe::run_closed_loop(fe::load_closed_loop_config(sims(name)))).first;
-  return it->second;
-}
+using fmpc_test::run_once;
+using fmpc_test::sims;
 
 // summary.json without its measured (wall-clock) fields.
 nlohmann::json simulated_summary(const fe::ClosedLoopSummary& s) {
