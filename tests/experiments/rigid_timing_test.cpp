@@ -50,21 +50,67 @@ std::size_t column(const fe::TimeSeries& ts, const std::string& name) {
   return 0;
 }
 
-// The trailing knee angle (the stance leg of the swing that just ended) of the simulated joint
-// state at each detected touchdown: the row where steps_completed grows.
-std::vector<double> touchdown_trailing_knees(const fe::ClosedLoopResult& r,
-                                             const fd::FootstepPlan& plan) {
-  const fe::TimeSeries& ts = r.timeseries;
-  const std::size_t nc = ts.columns.size(), sc = column(ts, "steps_completed"),
-                    lk = column(ts, "left_knee"), rk = column(ts, "right_knee");
+// The trailing knee angle (the stance leg of the swing that just ended) at each detected
+// touchdown, from the summary's steps.
+std::vector<double> touchdown_trailing_knees(const fe::ClosedLoopResult& r) {
   std::vector<double> out;
-  for (std::size_t k = 1; k < ts.rows(); ++k) {
-    const double* row = &ts.values[k * nc];
-    if (row[sc] == ts.values[(k - 1) * nc + sc]) continue;
-    const auto landed = static_cast<std::size_t>(row[sc]) - 1;
-    out.push_back(plan.steps.at(landed).side == fd::Side::left ? row[rk] : row[lk]);
-  }
+  for (const fe::StepRecord& st : r.summary.steps)
+    if (st.touchdown) out.push_back(st.touchdown->stance_knee_rad);
   return out;
+}
+
+// The summary's touchdowns against the timeseries, which has a row per walking-controller tick
+// written before that tick's whole-body update: the steps_completed column counts step i as
+// landed from the first row after its detection, so the detection lies in the control period
+// before that row; and where the detection tick has a row (every tick when the walking
+// controller runs at the whole-body controller's rate), that row's knee column of the other
+// leg is the summary's stance knee, to the bit (`row_per_tick`: every detection has one).
+void expect_touchdowns_match_timeseries(const fe::ClosedLoopResult& r, const fd::FootstepPlan& plan,
+                                        double control_dt, bool row_per_tick) {
+  const fe::TimeSeries& ts = r.timeseries;
+  const std::size_t nc = ts.columns.size(), tc = column(ts, "t"),
+                    sc = column(ts, "steps_completed"), lk = column(ts, "left_knee"),
+                    rk = column(ts, "right_knee");
+  std::size_t exact = 0;
+  for (const fe::StepRecord& st : r.summary.steps) {
+    ASSERT_EQ(st.touchdown.has_value(), st.landed) << "step " << st.index;
+    if (!st.touchdown) continue;
+    const double t = st.touchdown->time_s;
+    std::size_t k = 0;  // the first row that counts the step as landed
+    while (k < ts.rows() && ts.values[k * nc + sc] < static_cast<double>(st.index + 1)) ++k;
+    ASSERT_LT(k, ts.rows()) << "step " << st.index << " never counted in steps_completed";
+    ASSERT_GT(k, 0u);
+    const double t_row = ts.values[k * nc + tc];
+    EXPECT_LT(t, t_row) << "step " << st.index;
+    EXPECT_GE(t, t_row - control_dt - 1e-9) << "step " << st.index;
+    const std::size_t knee = plan.steps.at(st.index).side == fd::Side::left ? rk : lk;
+    for (std::size_t q = 0; q < k; ++q) {
+      if (ts.values[q * nc + tc] != t) continue;
+      EXPECT_EQ(ts.values[q * nc + knee], st.touchdown->stance_knee_rad) << "step " << st.index;
+      ++exact;
+    }
+  }
+  if (row_per_tick) {
+    std::size_t landed = 0;
+    for (const fe::StepRecord& st : r.summary.steps) landed += st.landed ? 1 : 0;
+    EXPECT_EQ(exact, landed) << "a row at every detection";
+  }
+}
+
+// summary.json's touchdown fields on a walk whose walking controller runs at the whole-body
+// controller's 1 kHz (atlas_wbc_walk, four steps), so that the timeseries has a row at every
+// detection: each touchdown's time and stance knee are that row's.
+TEST(RigidTiming, SummaryTouchdownsAreTheTimeseriesTouchdowns) {
+  const std::string file = sims("atlas_wbc_walk.yaml");
+  YAML::Node c = YAML::LoadFile(file);
+  c["plan"]["steps"] = 4;
+  c["simulator"]["control_dt"] = 0.001;
+  const fe::ClosedLoopConfig cfg =
+      fe::parse_closed_loop_config(c, file, std::string(FMPC_SOURCE_DIR) + "/data/sims");
+  const fe::ClosedLoopResult r = fe::run_closed_loop(cfg);
+  ASSERT_EQ(r.summary.steps.size(), 4u);
+  for (const fe::StepRecord& st : r.summary.steps) EXPECT_TRUE(st.landed) << "step " << st.index;
+  expect_touchdowns_match_timeseries(r, cfg.plan, cfg.control_dt, true);
 }
 
 constexpr double kBound = 0.4;  // the knee bend the adjusted plan was optimized for [rad]
@@ -91,7 +137,8 @@ KneePair knee_pair(const std::string& nominal, const std::string& adjusted) {
     const fe::ClosedLoopResult& r = run_once(names[a]);
     EXPECT_TRUE(r.summary.wbc.has_value());
     if (r.summary.wbc) out.mean_stance[a] = r.summary.wbc->mean_stance_knee_angle_rad;
-    out.knees[a] = touchdown_trailing_knees(r, cfg.plan);
+    out.knees[a] = touchdown_trailing_knees(r);
+    expect_touchdowns_match_timeseries(r, cfg.plan, cfg.control_dt, false);
     EXPECT_EQ(out.knees[a].size(), 3u) << names[a];
   }
   std::cout << "touchdown trailing knee [rad], nominal";

@@ -446,6 +446,15 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
                      {"nominal", vec_json(r.nominal)},
                      {"planned", vec_json(r.planned)},
                      {"achieved", vec_json(r.achieved)}});
+    // The rigid body's detected touchdowns (null for a step that did not land); the reduced
+    // runs' summaries keep their keys.
+    if (s.wbc) {
+      const nlohmann::json none(nullptr);
+      nlohmann::json& st = steps.back();
+      st["touchdown_time_s"] = r.touchdown ? json_number(r.touchdown->time_s) : none;
+      st["stance_knee_at_touchdown_rad"] =
+          r.touchdown ? json_number(r.touchdown->stance_knee_rad) : none;
+    }
   }
   j["steps"] = steps;
   j["max_step_adjustment_m"] = json_number(s.max_step_adjustment_m);

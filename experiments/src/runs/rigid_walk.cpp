@@ -212,6 +212,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   std::vector<Eigen::Vector3d> planned(n, Eigen::Vector3d::Constant(nan));
   std::vector<Eigen::Vector3d> achieved(n, Eigen::Vector3d::Constant(nan));
   std::vector<bool> landed(n, false);
+  std::vector<StepRecord::Touchdown> touchdowns(n);
 
   // Until the first command arrives the robot holds its CMP under the CoM.
   dynamics::WalkingCommand current;
@@ -337,6 +338,8 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
         const fd::Transform X = fd::frame_placement(model, wd, soles[f]);
         landed[i] = true;
         achieved[i] = Eigen::Vector3d(X.p.x(), X.p.y(), yaw_of(X.R));
+        touchdowns[i].time_s = sensed.time;
+        touchdowns[i].stance_knee_rad = sensed.q[7 + knees[1 - f]];
         planned[i] = Eigen::Vector3d(ref.step.target.position.x(), ref.step.target.position.y(),
                                      ref.step.target.yaw);
         w.max_foothold_error_m =
@@ -436,6 +439,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     r.planned = planned[i];
     r.achieved = achieved[i];
     r.landed = landed[i];
+    if (r.landed) r.touchdown = touchdowns[i];
     if (r.landed)
       s.max_step_adjustment_m =
           std::max(s.max_step_adjustment_m, (r.achieved.head<2>() - r.nominal.head<2>()).norm());

@@ -95,6 +95,13 @@ struct StepRecord {
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();
   Eigen::Vector3d achieved = Eigen::Vector3d::Zero();
   bool landed = false;  ///< false: not reached before the end or the fall (planned/achieved NaN)
+  /// A step's touchdown on the rigid body as the whole-body controller detected it.
+  struct Touchdown {
+    double time_s = 0.0;           ///< the 1 kHz tick of the detection [s]
+    double stance_knee_rad = 0.0;  ///< the other leg's sensed knee angle at that tick [rad]
+  };
+  /// Rigid-body runs only, and only for steps that landed.
+  std::optional<Touchdown> touchdown;
 };
 
 /// The `wbc` object of a rigid-body walk's summary.json. The fields marked measured come from
