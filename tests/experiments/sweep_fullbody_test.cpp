@@ -24,6 +24,7 @@
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/sweep_cases.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/csv_table.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -41,11 +42,28 @@ fs::path temp_dir(const std::string& name) {
   return p;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+using fmpc_test::read_text;
+
+// A closed_loop sweep spec over the shipped base scenario written to dir/name: the kind and
+// the base file, then `body` (its parameters and, where it has one, its bisection).
+fs::path write_spec(const fs::path& dir, const std::string& name, const std::string& body) {
+  const fs::path spec = dir / name;
+  std::ofstream(spec) << "kind: closed_loop\nbase_file: " << kBase << "\n" << body;
+  return spec;
+}
+
+// A shipped base scenario's YAML with its `push` set to `force` N toward `deg` and made the
+// only element of `pushes` (a sweep base has one `push`, a `fmpc sim` config a list).
+YAML::Node with_single_push(const std::string& file, double force, double deg) {
+  YAML::Node c = YAML::Clone(YAML::LoadFile(file));
+  YAML::Node push = c["push"];
+  push["magnitude"] = force;
+  push["direction_deg"] = deg;
+  YAML::Node pushes(YAML::NodeType::Sequence);
+  pushes.push_back(push);
+  c.remove("push");
+  c["pushes"] = pushes;
+  return c;
 }
 
 // results.csv as rows of column -> text.
@@ -90,16 +108,9 @@ int cli(const std::vector<std::string>& args, std::string* out_text = nullptr) {
 // A `fmpc sim` config of the shipped base with the step adjustment variant and one push of
 // `force` N toward `deg` (the base's `push` as a `pushes` element), the URDF path made absolute.
 fs::path sim_config(const fs::path& dir, double force, double deg) {
-  YAML::Node c = YAML::Clone(YAML::LoadFile(kBase));
+  YAML::Node c = with_single_push(kBase, force, deg);
   c["robot"] = std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.urdf";
   c["controller"]["step_adjustment"] = "plan_inversion";
-  YAML::Node push = c["push"];
-  push["magnitude"] = force;
-  push["direction_deg"] = deg;
-  YAML::Node pushes(YAML::NodeType::Sequence);
-  pushes.push_back(push);
-  c.remove("push");
-  c["pushes"] = pushes;
   const fs::path f = dir / ("push_" + std::to_string(static_cast<int>(deg)) + "_" +
                             std::to_string(static_cast<int>(std::lround(force))) + ".yaml");
   std::ofstream(f) << YAML::Dump(c);
@@ -119,24 +130,21 @@ bool sim_fell(const fs::path& config, const fs::path& out) {
 // the smallest failing one falls.
 TEST(SweepFullBody, TinyRigidBodySweepBracketIsConfirmedByFmpcSim) {
   const fs::path dir = temp_dir("bracket");
-  const fs::path spec = dir / "tiny.yaml";
-  std::ofstream(spec) << "kind: closed_loop\n"
-                         "base_file: "
-                      << kBase
-                      << "\n"
-                         "parameters:\n"
-                         "  variant:\n"
-                         "    variants:\n"
-                         "      step_adjustment: {controller: {step_adjustment: plan_inversion}}\n"
-                         "  push.direction_deg: [0, 90]\n"
-                         "bisection:\n"
-                         "  name: max_push_n\n"
-                         "  parameter: push.magnitude\n"
-                         "  low: 0.0\n"
-                         "  high: 1600.0\n"
-                         "  tolerance: 200.0\n"
-                         "  success: {field: fell, equals: false}\n"
-                         "  fraction_of: capture_bound_push_n\n";
+  const fs::path spec =
+      write_spec(dir, "tiny.yaml",
+                 "parameters:\n"
+                 "  variant:\n"
+                 "    variants:\n"
+                 "      step_adjustment: {controller: {step_adjustment: plan_inversion}}\n"
+                 "  push.direction_deg: [0, 90]\n"
+                 "bisection:\n"
+                 "  name: max_push_n\n"
+                 "  parameter: push.magnitude\n"
+                 "  low: 0.0\n"
+                 "  high: 1600.0\n"
+                 "  tolerance: 200.0\n"
+                 "  success: {field: fell, equals: false}\n"
+                 "  fraction_of: capture_bound_push_n\n");
   const fs::path out = dir / "out";
   ASSERT_EQ(cli({"sweep", spec.string(), "--out", out.string(), "--jobs", "2"}), 0);
   const auto rows = read_csv(out / "results.csv");
@@ -165,13 +173,8 @@ TEST(SweepFullBody, TinyRigidBodySweepBracketIsConfirmedByFmpcSim) {
 // by computing the second case alone, and its table is the uninterrupted run's, byte for byte.
 TEST(SweepFullBody, ARigidBodyCaseResumesWithoutRecomputing) {
   const fs::path dir = temp_dir("resume");
-  const fs::path spec = dir / "two.yaml";
-  std::ofstream(spec) << "kind: closed_loop\n"
-                         "base_file: "
-                      << kBase
-                      << "\n"
-                         "parameters:\n"
-                         "  push.magnitude: [100.0, 150.0]\n";
+  const fs::path spec =
+      write_spec(dir, "two.yaml", "parameters:\n  push.magnitude: [100.0, 150.0]\n");
   const fs::path full = dir / "full";
   ASSERT_EQ(cli({"sweep", spec.string(), "--out", full.string(), "--jobs", "1"}), 0);
   const std::string journal = read_text(full / "journal.jsonl");
@@ -202,13 +205,8 @@ TEST(SweepFullBody, ARigidBodyCaseResumesWithoutRecomputing) {
 // The refusal leaves the spec intact: the case run after it still sees the base scenario.
 TEST(SweepFullBody, ACaseThatCannotBeBuiltFailsWithItsConfigError) {
   const fs::path dir = temp_dir("bad");
-  const fs::path spec = dir / "reach.yaml";
-  std::ofstream(spec) << "kind: closed_loop\n"
-                         "base_file: "
-                      << kBase
-                      << "\n"
-                         "parameters:\n"
-                         "  plan.step_length: [0.3, 0.9]\n";
+  const fs::path spec =
+      write_spec(dir, "reach.yaml", "parameters:\n  plan.step_length: [0.3, 0.9]\n");
   const SweepSpec s = load_sweep_spec(spec.string());
   try {
     validate_sweep(s, SweepCaseRegistry::builtin());
@@ -232,15 +230,7 @@ TEST(SweepFullBody, ACaseThatCannotBeBuiltFailsWithItsConfigError) {
 
 // A shipped base scenario as a `fmpc sim` config with its `push` set to `force` N toward `deg`.
 ClosedLoopConfig base_with_push(const std::string& file, double force, double deg) {
-  YAML::Node c = YAML::Clone(YAML::LoadFile(file));
-  YAML::Node push = c["push"];
-  push["magnitude"] = force;
-  push["direction_deg"] = deg;
-  YAML::Node pushes(YAML::NodeType::Sequence);
-  pushes.push_back(push);
-  c.remove("push");
-  c["pushes"] = pushes;
-  return parse_closed_loop_config(c, file, kSweeps);
+  return parse_closed_loop_config(with_single_push(file, force, deg), file, kSweeps);
 }
 
 // The reduced-order twin plans with the full body's reduced model (the URDF's mass and standing
