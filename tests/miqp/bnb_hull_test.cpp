@@ -23,50 +23,66 @@ const double kF[4] = {0.0, 1.0, 0.5, 2.0};
 double slope(int l) { return (kF[l + 1] - kF[l]) / (kPhi[l + 1] - kPhi[l]); }
 double intercept(int l) { return kF[l] - slope(l) * kPhi[l]; }
 
-// x = (θ, v, z0, z1, z2); minimize (θ − a)² + c v with the members selected by big-M rows
-// (M per row: `m_theta` for the interval rows, `m_v` for the piece rows).
-Problem disjunction(double a, double c, double m_theta, double m_v) {
+// What both test problems share: the objective (θ − a)² with θ = x_0 (linear terms added by
+// the caller), rows collected one at a time with their right-hand sides, θ ∈ [−1, 4], and the
+// binaries x_first .. x_{n−1}.
+struct DisjunctiveProblem {
   DenseProblem d;
-  const int n = 5;
-  d.P = Eigen::MatrixXd::Zero(n, n);
-  d.P(0, 0) = 2.0;
-  d.q = Eigen::VectorXd::Zero(n);
-  d.q[0] = -2.0 * a;
-  d.q[1] = c;
-  d.r = a * a;
+  int n = 0;
   std::vector<Eigen::VectorXd> rows;
   std::vector<double> rhs;
-  auto row = [&](std::initializer_list<std::pair<int, double>> e, double b) {
+
+  DisjunctiveProblem(int vars, double a) : n(vars) {
+    d.P = Eigen::MatrixXd::Zero(n, n);
+    d.P(0, 0) = 2.0;
+    d.q = Eigen::VectorXd::Zero(n);
+    d.q[0] = -2.0 * a;
+    d.r = a * a;
+  }
+  // The row Σ coefficient·x_j with right-hand side b (A x + s = b, so a ≤ row when s ≥ 0).
+  void row(std::initializer_list<std::pair<int, double>> e, double b) {
     Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
     for (auto [j, v] : e) r[j] = v;
     rows.push_back(r);
     rhs.push_back(b);
-  };
-  row({{2, 1.0}, {3, 1.0}, {4, 1.0}}, 1.0);  // Σ z = 1 (zero cone)
+  }
+  // The rows stacked, the first `zero_rows` of them equalities, the rest inequalities.
+  Problem finish(int zero_rows, int first_binary) {
+    d.A.resize(static_cast<int>(rows.size()), n);
+    d.b.resize(static_cast<int>(rows.size()));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      d.A.row(static_cast<int>(i)) = rows[i].transpose();
+      d.b[static_cast<int>(i)] = rhs[i];
+    }
+    d.cones = {{ConeType::zero, zero_rows},
+               {ConeType::nonnegative, static_cast<int>(rows.size()) - zero_rows}};
+    d.lb = Eigen::VectorXd::Constant(n, -kInf);
+    d.ub = Eigen::VectorXd::Constant(n, kInf);
+    d.lb[0] = -1.0;
+    d.ub[0] = 4.0;
+    for (int z = first_binary; z < n; ++z) {
+      d.lb[z] = 0.0;
+      d.ub[z] = 1.0;
+      d.integer_vars.push_back(z);
+    }
+    return d.to_sparse();
+  }
+};
+
+// x = (θ, v, z0, z1, z2); minimize (θ − a)² + c v with the members selected by big-M rows
+// (M per row: `m_theta` for the interval rows, `m_v` for the piece rows).
+Problem disjunction(double a, double c, double m_theta, double m_v) {
+  DisjunctiveProblem p(5, a);
+  p.d.q[1] = c;
+  p.row({{2, 1.0}, {3, 1.0}, {4, 1.0}}, 1.0);  // Σ z = 1 (zero cone)
   for (int l = 0; l < 3; ++l) {
     const int z = 2 + l;
-    row({{0, -1.0}, {z, m_theta}}, m_theta - kPhi[l]);     // φ_l − θ ≤ M(1 − z)
-    row({{0, 1.0}, {z, m_theta}}, m_theta + kPhi[l + 1]);  // θ − φ_{l+1} ≤ M(1 − z)
-    row({{1, 1.0}, {0, -slope(l)}, {z, m_v}}, m_v + intercept(l));  // v ≤ gθ + h + M(1 − z)
-    row({{1, -1.0}, {0, slope(l)}, {z, m_v}}, m_v - intercept(l));  // v ≥ gθ + h − M(1 − z)
+    p.row({{0, -1.0}, {z, m_theta}}, m_theta - kPhi[l]);     // φ_l − θ ≤ M(1 − z)
+    p.row({{0, 1.0}, {z, m_theta}}, m_theta + kPhi[l + 1]);  // θ − φ_{l+1} ≤ M(1 − z)
+    p.row({{1, 1.0}, {0, -slope(l)}, {z, m_v}}, m_v + intercept(l));  // v ≤ gθ + h + M(1 − z)
+    p.row({{1, -1.0}, {0, slope(l)}, {z, m_v}}, m_v - intercept(l));  // v ≥ gθ + h − M(1 − z)
   }
-  d.A.resize(static_cast<int>(rows.size()), n);
-  d.b.resize(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    d.A.row(static_cast<int>(i)) = rows[i].transpose();
-    d.b[static_cast<int>(i)] = rhs[i];
-  }
-  d.cones = {{ConeType::zero, 1}, {ConeType::nonnegative, static_cast<int>(rows.size()) - 1}};
-  d.lb = Eigen::VectorXd::Constant(n, -kInf);
-  d.ub = Eigen::VectorXd::Constant(n, kInf);
-  d.lb[0] = -1.0;
-  d.ub[0] = 4.0;
-  for (int z = 2; z < 5; ++z) {
-    d.lb[z] = 0.0;
-    d.ub[z] = 1.0;
-    d.integer_vars.push_back(z);
-  }
-  return d.to_sparse();
+  return p.finish(1, 2);
 }
 
 // The union of the pieces: min over members of the closed-form minimum on the piece.
@@ -155,60 +171,28 @@ double flat_slope(int l) { return kFlat[l + 1] - kFlat[l]; }
 double flat_intercept(int l) { return kFlat[l] - flat_slope(l) * kPhi[l]; }
 
 Problem linked_families(double a, double c, double d) {
-  DenseProblem p;
-  const int n = 9;
-  p.P = Eigen::MatrixXd::Zero(n, n);
-  p.P(0, 0) = 2.0;
-  p.q = Eigen::VectorXd::Zero(n);
-  p.q[0] = -2.0 * a;
-  p.q[1] = c;
-  p.q[2] = d;
-  p.r = a * a;
-  std::vector<Eigen::VectorXd> rows;
-  std::vector<double> rhs;
-  auto row = [&](std::initializer_list<std::pair<int, double>> e, double b) {
-    Eigen::VectorXd r = Eigen::VectorXd::Zero(n);
-    for (auto [j, v] : e) r[j] = v;
-    rows.push_back(r);
-    rhs.push_back(b);
-  };
+  DisjunctiveProblem p(9, a);
+  p.d.q[1] = c;
+  p.d.q[2] = d;
   const double M = 5.0;
-  row({{3, 1.0}, {4, 1.0}, {5, 1.0}}, 1.0);  // Σ z = 1
-  row({{6, 1.0}, {7, 1.0}, {8, 1.0}}, 1.0);  // Σ y = 1
-  const int zero_rows = 2;
+  p.row({{3, 1.0}, {4, 1.0}, {5, 1.0}}, 1.0);  // Σ z = 1
+  p.row({{6, 1.0}, {7, 1.0}, {8, 1.0}}, 1.0);  // Σ y = 1
   for (int l = 0; l < 3; ++l) {
     for (int z : {3 + l, 6 + l}) {
-      row({{0, -1.0}, {z, M}}, M - kPhi[l]);
-      row({{0, 1.0}, {z, M}}, M + kPhi[l + 1]);
+      p.row({{0, -1.0}, {z, M}}, M - kPhi[l]);
+      p.row({{0, 1.0}, {z, M}}, M + kPhi[l + 1]);
     }
     const int z = 3 + l, y = 6 + l;
     if (flat_slope(l) == 0.0) {
-      row({{1, 1.0}}, flat_intercept(l));  // v ≤ 1 for every θ: a singleton row
+      p.row({{1, 1.0}}, flat_intercept(l));  // v ≤ 1 for every θ: a singleton row
     } else {
-      row({{1, 1.0}, {0, -flat_slope(l)}}, flat_intercept(l));  // v ≤ chord, every θ
+      p.row({{1, 1.0}, {0, -flat_slope(l)}}, flat_intercept(l));  // v ≤ chord, every θ
     }
-    row({{1, -1.0}, {0, flat_slope(l)}, {z, M}}, M - flat_intercept(l));
-    row({{2, 1.0}, {0, -slope(l)}, {y, M}}, M + intercept(l));
-    row({{2, -1.0}, {0, slope(l)}, {y, M}}, M - intercept(l));
+    p.row({{1, -1.0}, {0, flat_slope(l)}, {z, M}}, M - flat_intercept(l));
+    p.row({{2, 1.0}, {0, -slope(l)}, {y, M}}, M + intercept(l));
+    p.row({{2, -1.0}, {0, slope(l)}, {y, M}}, M - intercept(l));
   }
-  p.A.resize(static_cast<int>(rows.size()), n);
-  p.b.resize(static_cast<int>(rows.size()));
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    p.A.row(static_cast<int>(i)) = rows[i].transpose();
-    p.b[static_cast<int>(i)] = rhs[i];
-  }
-  p.cones = {{ConeType::zero, zero_rows},
-             {ConeType::nonnegative, static_cast<int>(rows.size()) - zero_rows}};
-  p.lb = Eigen::VectorXd::Constant(n, -kInf);
-  p.ub = Eigen::VectorXd::Constant(n, kInf);
-  p.lb[0] = -1.0;
-  p.ub[0] = 4.0;
-  for (int z = 3; z < 9; ++z) {
-    p.lb[z] = 0.0;
-    p.ub[z] = 1.0;
-    p.integer_vars.push_back(z);
-  }
-  return p.to_sparse();
+  return p.finish(2, 3);
 }
 
 TEST(BnbHull, FlatPieceBoundedByAVariableBoundIsRecognizedAndLinkedFamiliesMerge) {
