@@ -68,13 +68,7 @@ struct Engine {
 
 int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   Args args = bench_args();
-  if (wants_help(argv)) {
-    out << kUsage << "options:\n" << args.describe();
-    return 0;
-  }
-  args.parse(argv);
-  if (!args.positional().empty())
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  if (!bench::parse_bench_options(args, argv, kUsage, out)) return 0;
   const std::string robot_arg = args.get("robot", "all");
   std::vector<std::string> robots;
   if (robot_arg == "all") {
@@ -84,10 +78,8 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
   } else {
     throw UsageError("--robot: expected atlas, escher or all, got '" + robot_arg + "'");
   }
-  const int samples = args.get_int("samples", 300);
-  if (samples < 1) throw UsageError("--samples: expected >= 1, got " + args.get("samples", ""));
-  const int calls = args.get_int("calls", 50);
-  if (calls < 1) throw UsageError("--calls: expected >= 1, got " + args.get("calls", ""));
+  const int samples = bench::int_option(args, "samples", 300, 1);
+  const int calls = bench::int_option(args, "calls", 50, 1);
   const std::string dir = args.get("robots-dir", fp::default_robots_dir());
   const auto selected = bench::peer_selection(args, {"mujoco", "dart"});
   bool use_mujoco = selected.at("mujoco"), use_dart = selected.at("dart");

@@ -125,17 +125,9 @@ struct PeerQp {
 
 int cmd_bench_icp(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   Args args = bench_icp_args();
-  if (wants_help(argv)) {
-    out << kBenchIcpUsage << "options:\n" << args.describe();
-    return 0;
-  }
-  args.parse(argv);
-  if (!args.positional().empty())
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
-  const int reps = args.get_int("reps", 20);
-  if (reps < 1) throw UsageError("--reps: expected >= 1, got " + args.get("reps", ""));
-  const int every = args.get_int("peer-every", 10);
-  if (every < 1) throw UsageError("--peer-every: expected >= 1, got " + args.get("peer-every", ""));
+  if (!bench::parse_bench_options(args, argv, kBenchIcpUsage, out)) return 0;
+  const int reps = bench::int_option(args, "reps", 20, 1);
+  const int every = bench::int_option(args, "peer-every", 10, 1);
   const auto selected = bench::peer_selection(args, {"ipm", "ipopt"});
   const bool use_ipm = selected.at("ipm"), use_ipopt = selected.at("ipopt");
 

@@ -1,8 +1,9 @@
 #pragma once
 /// @file bench_util.hpp
 /// Small helpers shared by the `fmpc bench` tables and the Google Benchmark programs: the
-/// clocks they read, order statistics of the per-call times, the machine's load average and the
-/// `--peers` list option. Internal to experiments/ (not installed).
+/// clocks they read, order statistics of the per-call times, the machine's load average, the
+/// options every bench command reads the same way and the `--peers` list option. Internal to
+/// experiments/ (not installed).
 #include <time.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -64,6 +66,30 @@ inline std::string load_average() {
   std::string a, b, c;
   if (!(f >> a >> b >> c)) return "";
   return a + " " + b + " " + c;
+}
+
+/// Parses the options of a `fmpc bench` command, which takes no positional argument; false when
+/// help was asked for, after printing `usage` and the options to `out` (nothing is parsed then).
+inline bool parse_bench_options(Args& args, const std::vector<std::string>& argv, const char* usage,
+                                std::ostream& out) {
+  if (wants_help(argv)) {
+    out << usage << "options:\n" << args.describe();
+    return false;
+  }
+  args.parse(argv);
+  if (!args.positional().empty())
+    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  return true;
+}
+
+/// The integer option `--name` (`fallback` when it is not given); a given value below `min` is
+/// refused with a UsageError.
+inline int int_option(const Args& args, const std::string& name, int fallback, int min) {
+  const int v = args.get_int(name, fallback);
+  if (args.has(name) && v < min)
+    throw UsageError("--" + name + ": expected >= " + std::to_string(min) + ", got " +
+                     args.get(name, ""));
+  return v;
 }
 
 /// The comma list of option `--peers`: which of `names` it selects (all of them when the option

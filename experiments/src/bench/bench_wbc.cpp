@@ -96,24 +96,14 @@ void compare(PeerStats& st, const miqp::Result& r, double ours, const Eigen::Vec
 
 int cmd_bench_wbc(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   Args args = bench_args();
-  if (wants_help(argv)) {
-    out << kUsage << "options:\n" << args.describe();
-    return 0;
-  }
-  args.parse(argv);
-  if (!args.positional().empty())
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
-  const int max_ticks = args.get_int("ticks", 0);
-  if (args.has("ticks") && max_ticks < 1)
-    throw UsageError("--ticks: expected >= 1, got " + args.get("ticks", ""));
-  const int reps = args.get_int("reps", 3);
-  if (reps < 1) throw UsageError("--reps: expected >= 1, got " + args.get("reps", ""));
+  if (!bench::parse_bench_options(args, argv, kUsage, out)) return 0;
+  const int max_ticks = bench::int_option(args, "ticks", 0, 1);  // 0: the whole walk
+  const int reps = bench::int_option(args, "reps", 3, 1);
   const int ipm_every = args.get_int("ipm-every", 1);
   if (ipm_every < 0) throw UsageError("--ipm-every: expected >= 0 (0: none)");
   const int ipopt_every = args.get_int("ipopt-every", 20);
   if (ipopt_every < 0) throw UsageError("--ipopt-every: expected >= 0 (0: none)");
-  const int steps = args.get_int("steps", 4);
-  if (steps < 1) throw UsageError("--steps: expected >= 1, got " + args.get("steps", ""));
+  const int steps = bench::int_option(args, "steps", 4, 1);
   const double step_length = args.get_double("step-length", 0.15);
   if (!(std::abs(step_length) <= 0.5))
     throw UsageError("--step-length: expected |m| <= 0.5, got " + args.get("step-length", ""));
