@@ -196,15 +196,9 @@ int cmd_bench_dynamics(const CommandArgs& argv, std::ostream& out, std::ostream&
   }
   const std::string load_after = bench::load_average();
   if (!load_after.empty()) out << "load average (1, 5, 15 min) at end: " << load_after << "\n";
-  if (args.has("json")) {
-    const std::string file = args.get("json", "");
-    std::ofstream f(file);
-    if (!f) {
-      err << "bench dynamics: cannot write " << file << "\n";
-      return 2;
-    }
-    f << json{{"results", results}}.dump(2) << "\n";
-  }
+  if (args.has("json") && !bench::write_json_file(args.get("json", ""), json{{"results", results}},
+                                                  2, "bench dynamics", err))
+    return 2;
   return 0;
 }
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -90,6 +91,19 @@ inline int int_option(const Args& args, const std::string& name, int fallback, i
     throw UsageError("--" + name + ": expected >= " + std::to_string(min) + ", got " +
                      args.get(name, ""));
   return v;
+}
+
+/// Writes a bench table's JSON to `file` (`indent` as in nlohmann::json::dump); false, with
+/// "WHO: cannot write FILE" on `err`, when the file cannot be opened.
+inline bool write_json_file(const std::string& file, const nlohmann::json& doc, int indent,
+                            const std::string& who, std::ostream& err) {
+  std::ofstream f(file);
+  if (!f) {
+    err << who << ": cannot write " << file << "\n";
+    return false;
+  }
+  f << doc.dump(indent) << "\n";
+  return true;
 }
 
 /// The comma list of option `--peers`: which of `names` it selects (all of them when the option

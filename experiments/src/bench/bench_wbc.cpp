@@ -275,14 +275,9 @@ int cmd_bench_wbc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       << " (CPU) over " << std::setprecision(3) << simulated << " s simulated" << std::defaultfloat
       << "; replay identical: " << (replay_identical ? "yes" : "no")
       << ", rerun identical: " << (loop_identical ? "yes" : "no") << "\n";
-  if (args.has("json")) {
-    std::ofstream f(args.get("json", ""));
-    if (!f) {
-      err << "fmpc bench wbc: cannot write " << args.get("json", "") << "\n";
-      return 2;
-    }
-    f << j.dump(2) << "\n";
-  }
+  if (args.has("json") &&
+      !bench::write_json_file(args.get("json", ""), j, 2, "fmpc bench wbc", err))
+    return 2;
   return 0;
 }
 

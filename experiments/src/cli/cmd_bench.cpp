@@ -7,6 +7,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "bench/bench_util.hpp"
 #include "fmpc/experiments/args.hpp"
 #include "fmpc/experiments/commands.hpp"
 #include "fmpc/experiments/convex_solvers.hpp"
@@ -57,13 +58,7 @@ std::vector<ConvexSolver> parse_solver_list(const std::string& list, const std::
 /// parses and requires --suite with no positional arguments.
 bool parse_suite_args(Args& args, const std::vector<std::string>& argv, const char* usage,
                       std::ostream& out) {
-  if (wants_help(argv)) {
-    out << usage << "options:\n" << args.describe();
-    return false;
-  }
-  args.parse(argv);
-  if (!args.positional().empty())
-    throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+  if (!bench::parse_bench_options(args, argv, usage, out)) return false;
   if (!args.has("suite")) throw UsageError("--suite DIR is required");
   return true;
 }
@@ -111,15 +106,9 @@ int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::o
         << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
         << s.median_time_s << " s\n";
 
-  if (args.has("json")) {
-    const json j = qp_report_json(report, o);
-    std::ofstream f(args.get("json", ""));
-    if (!f) {
-      err << "fmpc bench qp: cannot write " << args.get("json", "") << "\n";
-      return 2;
-    }
-    f << j.dump(2) << "\n";
-  }
+  if (args.has("json") && !bench::write_json_file(args.get("json", ""), qp_report_json(report, o),
+                                                  2, "fmpc bench qp", err))
+    return 2;
   return 0;
 }
 
@@ -194,14 +183,9 @@ int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std:
         << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
         << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
         << s.median_time_s << " s\n";
-  if (args.has("json")) {
-    std::ofstream f(args.get("json", ""));
-    if (!f) {
-      err << "fmpc bench miqp: cannot write " << args.get("json", "") << "\n";
-      return 2;
-    }
-    f << mip_report_json(report, o).dump(2) << "\n";
-  }
+  if (args.has("json") && !bench::write_json_file(args.get("json", ""), mip_report_json(report, o),
+                                                  2, "fmpc bench miqp", err))
+    return 2;
   return 0;
 }
 
