@@ -40,12 +40,9 @@ struct StandResult {
   int clamped_ticks = 0;
 };
 
-// Runs `duration` seconds of standing with an optional push; the ICP feedback law
-// r_cmp = ξ_d + (1 + k)(ξ − ξ_d) drives the WBC's momentum task.
-StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* push,
-                  bool straight_legs) {
-  const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
-  fs::HumanoidSystem system(m, fs::default_foot_contacts());
+// The simulator of every run here: semi-implicit, the URDF's torque limits, a fall below 0.5 m
+// or past 1 rad of tilt.
+fs::RigidSimSettings sim_settings(const fd::Model& m) {
   fs::RigidSimSettings ss;
   ss.integrator = fs::RigidIntegrator::semi_implicit;
   // At 2e-4 s the regularized friction chatters under the WBC's stance forces (the feet creep
@@ -54,6 +51,16 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
   ss.torque_limit = m.effort_limit;
   ss.fall_height = 0.5;
   ss.fall_tilt = 1.0;
+  return ss;
+}
+
+// Runs `duration` seconds of standing with an optional push; the ICP feedback law
+// r_cmp = ξ_d + (1 + k)(ξ − ξ_d) drives the WBC's momentum task.
+StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* push,
+                  bool straight_legs) {
+  const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
+  fs::HumanoidSystem system(m, fs::default_foot_contacts());
+  const fs::RigidSimSettings ss = sim_settings(m);
   fs::RigidSim sim(system, fs::ContactTerrain::flat(0.0), ss);
   sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
   if (push) sim.add_push(*push);
@@ -106,6 +113,15 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
     out.min_base_height = std::min(out.min_base_height, sim.q()[2] / base_height0);
   }
   return out;
+}
+
+// A gait's swing, transfer and final transfer durations [s].
+fd::GaitTiming gait_timing(double swing, double transfer, double final_transfer) {
+  fd::GaitTiming timing;
+  timing.swing_time = swing;
+  timing.transfer_time = transfer;
+  timing.final_transfer_time = final_transfer;
+  return timing;
 }
 
 struct WalkResult {
@@ -176,14 +192,7 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   const fd::FootstepPlan& plan = setup.plan;
   const Eigen::VectorXd q0 = fw::testing::standing_q(m, 0.6);
   fs::HumanoidSystem system(m, fs::default_foot_contacts());
-  fs::RigidSimSettings ss;
-  ss.integrator = fs::RigidIntegrator::semi_implicit;
-  // At 2e-4 s the regularized friction chatters under the WBC's stance forces (the feet creep
-  // 1.5-3 cm and yaw 0.1 rad over four steps); 5e-5 s keeps the stance drift below 2 mm.
-  ss.fixed_step = 5.0e-5;
-  ss.torque_limit = m.effort_limit;
-  ss.fall_height = 0.5;
-  ss.fall_tilt = 1.0;
+  const fs::RigidSimSettings ss = sim_settings(m);
   fs::RigidSim sim(system, setup.terrain, ss);
   sim.reset(q0, Eigen::VectorXd::Zero(m.nv));
   for (const fs::WrenchPush& p : setup.pushes) sim.add_push(p);
@@ -470,86 +479,53 @@ TEST_F(WbcSimTest, RecoversALateralPushWhileStanding) {
   EXPECT_LT(r.final_icp_error, 0.02);
 }
 
-TEST_F(WbcSimTest, WeightShiftAndStepsInPlace) {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.7;
-  timing.transfer_time = 0.4;
-  timing.final_transfer_time = 0.6;
-  const fd::FootstepPlan plan = fd::stepping_in_place(4, 0.178, timing);
-  const WalkResult r = walk(*model_, plan, false);
-  std::cout << "in place: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
-            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
-            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
-            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
-            << "\n";
-  EXPECT_FALSE(r.fell);
-  EXPECT_EQ(r.steps_landed, plan.steps.size());
+// No fall, every one of `steps` landed within 3 cm of its plan, the base above 0.8 m and no
+// flat stance foot slipping `max_slip`.
+void expect_landed_every_step(const WalkResult& r, std::size_t steps, double max_slip) {
+  EXPECT_FALSE(r.fell) << "fell at " << r.fall_time;
+  EXPECT_EQ(r.steps_landed, steps);
   EXPECT_LT(r.max_foothold_error, 0.03);
   EXPECT_GT(r.min_base_height, 0.8);
-  EXPECT_LT(r.max_stance_slip, 0.005);
+  EXPECT_LT(r.max_stance_slip, max_slip);
+}
+
+TEST_F(WbcSimTest, WeightShiftAndStepsInPlace) {
+  const fd::FootstepPlan plan = fd::stepping_in_place(4, 0.178, gait_timing(0.7, 0.4, 0.6));
+  const WalkResult r = walk(*model_, plan, false);
+  std::cout << "in place: " << r << "\n";
+  expect_landed_every_step(r, plan.steps.size(), 0.005);
 }
 
 TEST_F(WbcSimTest, WalksAFewStepsForward) {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.7;
-  timing.transfer_time = 0.4;
-  timing.final_transfer_time = 0.6;
-  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, timing);
+  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, gait_timing(0.7, 0.4, 0.6));
   const WalkResult r = walk(*model_, plan, false);
-  std::cout << "forward: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
-            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
-            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
-            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
-            << "\n";
-  EXPECT_FALSE(r.fell);
-  EXPECT_EQ(r.steps_landed, plan.steps.size());
-  EXPECT_LT(r.max_foothold_error, 0.03);
-  EXPECT_GT(r.min_base_height, 0.8);
-  EXPECT_LT(r.max_stance_slip, 0.005);
+  std::cout << "forward: " << r << "\n";
+  expect_landed_every_step(r, plan.steps.size(), 0.005);
 }
 
 // Straight legs (5.8 and the privileged configuration of 5.9-5.10 with the Figure 5.5 leg
 // states): the same steps, the CoM height left to the null-space term.
 TEST_F(WbcSimTest, WalksWithStraightLegs) {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.7;
-  timing.transfer_time = 0.4;
-  timing.final_transfer_time = 0.6;
-  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, timing);
+  const fd::FootstepPlan plan = fd::straight_walking(4, 0.15, 0.178, gait_timing(0.7, 0.4, 0.6));
   const WalkResult r = walk(*model_, plan, true);
   const WalkResult bent = walk(*model_, plan, false);
-  std::cout << "straight: fell " << r.fell << " at " << r.fall_time << ", landed " << r.steps_landed
-            << ", foothold error " << r.max_foothold_error << ", min base " << r.min_base_height
-            << ", failed " << r.failed_ticks << ", toe-off ticks " << r.toe_off_ticks
-            << ", final ICP error " << r.final_icp_error << ", stance slip " << r.max_stance_slip
-            << ", mean stance knee " << r.mean_stance_knee << " (bent run " << bent.mean_stance_knee
+  std::cout << "straight: " << r << " (bent run: mean stance knee " << bent.mean_stance_knee
             << ")\n";
-  EXPECT_FALSE(r.fell);
-  EXPECT_EQ(r.steps_landed, plan.steps.size());
-  EXPECT_LT(r.max_foothold_error, 0.03);
-  EXPECT_GT(r.min_base_height, 0.8);
-  EXPECT_LT(r.max_stance_slip, 0.005);
+  expect_landed_every_step(r, plan.steps.size(), 0.005);
   EXPECT_LT(r.mean_stance_knee, 0.6 * bent.mean_stance_knee);
 }
 
 // Issue 18's walk: ten 0.4 m steps at a 0.8 s step time (0.6 s swing, 0.2 s transfer; the
 // dissertation's Atlas walked steps of about this length at 0.6-0.8 s per step).
 fd::FootstepPlan long_fast_steps() {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.6;
-  timing.transfer_time = 0.2;
-  timing.final_transfer_time = 0.6;
+  const fd::GaitTiming timing = gait_timing(0.6, 0.2, 0.6);
   return fd::straight_walking(10, 0.4, 0.178, timing);
 }
 
 // The walking criteria shared by the scenarios: no fall (base above 80% of its standing
 // height), every step landed within 3 cm of its plan, no flat stance foot slipping 2 cm.
 void expect_walked(const WalkResult& r, std::size_t steps) {
-  EXPECT_FALSE(r.fell) << "fell at " << r.fall_time;
-  EXPECT_EQ(r.steps_landed, steps);
-  EXPECT_LT(r.max_foothold_error, 0.03);
-  EXPECT_GT(r.min_base_height, 0.8);
-  EXPECT_LT(r.max_stance_slip, 0.02);
+  expect_landed_every_step(r, steps, 0.02);
   EXPECT_EQ(r.failed_ticks, 0);
 }
 
@@ -601,10 +577,7 @@ class MovedTargetController final : public fd::WalkingController {
 // Six 0.2 m steps at 0.6 s swing and 0.2 s transfer, for the re-targeting scenarios (the third
 // step, left, swings over [1.8, 2.4] s).
 fd::FootstepPlan six_steps() {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.6;
-  timing.transfer_time = 0.2;
-  timing.final_transfer_time = 0.6;
+  const fd::GaitTiming timing = gait_timing(0.6, 0.2, 0.6);
   return fd::straight_walking(6, 0.2, 0.178, timing);
 }
 
@@ -651,10 +624,7 @@ TEST_F(WbcSimTest, RecoversAMidSwingLateralPushByStepping) {
 // Turning 90 degrees in place over six steps (each foot turns 30 degrees per step; 0.6 s swing,
 // 0.3 s transfer), straight legs, the pelvis yaw following the feet.
 TEST_F(WbcSimTest, TurnsNinetyDegreesInPlaceOverSixSteps) {
-  fd::GaitTiming timing;
-  timing.swing_time = 0.6;
-  timing.transfer_time = 0.3;
-  timing.final_transfer_time = 0.6;
+  const fd::GaitTiming timing = gait_timing(0.6, 0.3, 0.6);
   WalkSetup setup;
   // The feet turn in pairs about the stance midpoint, the left (inner to a left turn) first:
   // both at 30, then 60, then 90 degrees, so the robot ends squared up at 90 degrees.
