@@ -78,6 +78,19 @@ struct BranchAndBound::Impl {
   detail::Clock::time_point t0;
   bool time_up = false;
 
+  // Setup scratch (branch_and_bound.cpp), kept with its capacity across setups.
+  std::vector<char> is_int;              // per variable of prob: integer
+  std::vector<double> root_l, root_u;    // root propagation bounds
+  std::vector<int> sort_key, sort_vars;  // sorted members of a hull and of a group
+  Problem relax;                         // the relaxation handed to ipm
+
+  // ------------------------------------------------ setup (branch_and_bound.cpp)
+  /// The state of a fresh Impl for a setup with `settings` (buffers keep their capacity).
+  void reset(const BnbSettings& settings);
+  /// BranchAndBound::setup after the validation: reductions, presolve, SOS1 groups, root
+  /// propagation, the relaxation workspace.
+  void setup(const Problem& problem, const BnbSettings& settings);
+
   // ------------------------------------------------ presolve (bnb_presolve.cpp)
   void presolve();
   void detect_sos1();

@@ -45,125 +45,158 @@ void BranchAndBound::setup(const Problem& problem, const BnbSettings& settings) 
   if (settings.sos1_reliability < 0)
     refuse("BnbSettings::sos1_reliability", "a value >= 0", settings.sos1_reliability);
 
-  auto d = std::make_unique<Impl>();
-  d->t0 = Clock::now();
-  d->set = settings;
+  // One Impl lives as long as the object (a moved-from object gets a new one): every setup
+  // resets it to the state a fresh one would have and keeps the capacity of its buffers, so
+  // that an MPC controller setting up the same pattern every tick reuses them.
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->setup(problem, settings);
+}
+
+void BranchAndBound::Impl::reset(const BnbSettings& settings) {
+  ready = false;
+  t0 = Clock::now();
+  set = settings;
+  // The search state a fresh Impl starts from (search() resets its own counters).
+  inc_x.resize(0);
+  inc_obj = detail::kInf;
+  has_candidate = false;
+  time_up = false;
+  std::vector<std::string> log = std::move(res.presolve.log);
+  log.clear();
+  res = BnbResult{};
+  res.presolve.log = std::move(log);
+  sos1.clear();
+}
+
+void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& settings) {
+  reset(settings);
   // The sparse KKT path is several times faster than the dense one even on the smallest
   // relaxations measured (19 variables, 76 rows: 0.68 ms against 2.6 ms per solve), so
   // "automatic" means sparse for the node relaxations.
-  if (d->set.ipm.kkt == KktBackend::automatic) d->set.ipm.kkt = KktBackend::sparse;
-  d->r_original = problem.r;
-  d->red = detail::reduce_problem(problem, d->set.hull_disjunctions);
-  d->prob = d->red.reduced;
-  d->res.presolve.epigraphs_removed = d->red.epigraphs_removed;
-  d->res.presolve.singleton_rows_removed = d->red.singleton_rows_removed;
-  d->res.presolve.families_merged = d->red.families_merged;
-  d->res.presolve.disjunctions_hulled = d->red.disjunctions_hulled;
-  d->res.presolve.log = d->red.log;
-  if (d->red.infeasible) d->res.presolve.infeasible = true;
+  if (set.ipm.kkt == KktBackend::automatic) set.ipm.kkt = KktBackend::sparse;
+  r_original = problem.r;
+  red = detail::reduce_problem(problem, set.hull_disjunctions);
+  prob = red.reduced;
+  res.presolve.epigraphs_removed = red.epigraphs_removed;
+  res.presolve.singleton_rows_removed = red.singleton_rows_removed;
+  res.presolve.families_merged = red.families_merged;
+  res.presolve.disjunctions_hulled = red.disjunctions_hulled;
+  res.presolve.log = red.log;
+  if (red.infeasible) res.presolve.infeasible = true;
   {
-    std::vector<char> is_int(d->prob.num_vars(), 0);
-    for (int j : d->prob.integer_vars) is_int[j] = 1;
-    if (settings.presolve && settings.disaggregate && !d->res.presolve.infeasible) {
-      d->disagg = detail::disaggregate_shared_epigraphs(d->prob, is_int);
+    is_int.assign(prob.num_vars(), 0);
+    for (int j : prob.integer_vars) is_int[j] = 1;
+    if (settings.presolve && settings.disaggregate && !res.presolve.infeasible) {
+      disagg = detail::disaggregate_shared_epigraphs(prob, is_int);
     } else {
-      d->disagg.n_before = d->prob.num_vars();
+      disagg = detail::Disaggregation{};
+      disagg.n_before = prob.num_vars();
     }
-    d->res.presolve.epigraphs_disaggregated = d->disagg.shared;
-    d->res.presolve.perspectives = d->disagg.perspectives;
-    for (const std::string& s : d->disagg.log) d->res.presolve.log.push_back(s);
+    res.presolve.epigraphs_disaggregated = disagg.shared;
+    res.presolve.perspectives = disagg.perspectives;
+    for (const std::string& s : disagg.log) res.presolve.log.push_back(s);
   }
-  d->n = d->prob.num_vars();
-  const int n = d->n;
-  d->lb = d->prob.lb;
-  d->ub = d->prob.ub;
-  d->int_pos.assign(n, -1);
-  std::vector<int> ints = d->prob.integer_vars;
+  n = prob.num_vars();
+  lb = prob.lb;
+  ub = prob.ub;
+  int_pos.assign(n, -1);
+  ints = prob.integer_vars;
   std::sort(ints.begin(), ints.end());
   ints.erase(std::unique(ints.begin(), ints.end()), ints.end());
-  d->ints = ints;
-  for (std::size_t k = 0; k < ints.size(); ++k) d->int_pos[ints[k]] = static_cast<int>(k);
+  for (std::size_t k = 0; k < ints.size(); ++k) int_pos[ints[k]] = static_cast<int>(k);
   for (int j : ints) {  // integers live on integer bounds
-    d->lb[j] = std::ceil(d->lb[j] - 1e-9);
-    d->ub[j] = std::floor(d->ub[j] + 1e-9);
+    lb[j] = std::ceil(lb[j] - 1e-9);
+    ub[j] = std::floor(ub[j] + 1e-9);
   }
-  if (settings.presolve && !d->res.presolve.infeasible) d->presolve();
+  if (settings.presolve && !res.presolve.infeasible) presolve();
   for (int j : ints) {
-    if (!std::isfinite(d->lb[j])) d->lb[j] = -kIntegerBoundCap;
-    if (!std::isfinite(d->ub[j])) d->ub[j] = kIntegerBoundCap;
+    if (!std::isfinite(lb[j])) lb[j] = -kIntegerBoundCap;
+    if (!std::isfinite(ub[j])) ub[j] = kIntegerBoundCap;
   }
-  d->detect_sos1();
-  for (const auto& g : d->sos1) {
-    std::vector<int> vars;
-    for (int k : g) vars.push_back(ints[k]);
-    d->sos1_vars.push_back(vars);
+  detect_sos1();
+  // The groups as variable indices; the slots (and their capacity) are reused.
+  sos1_vars.resize(sos1.size());
+  for (std::size_t g = 0; g < sos1.size(); ++g) {
+    sos1_vars[g].clear();
+    for (int k : sos1[g]) sos1_vars[g].push_back(ints[k]);
   }
   // Groups that are hulled disjunctions take the order of their intervals and are bisected.
-  d->sos1_bisect.assign(d->sos1.size(), 0);
-  for (const detail::Reduction::Hull& h : d->red.hulls) {
-    std::vector<int> key = h.z_r;
-    std::sort(key.begin(), key.end());
-    for (std::size_t g = 0; g < d->sos1.size(); ++g) {
-      std::vector<int> vars = d->sos1_vars[g];
-      std::sort(vars.begin(), vars.end());
-      if (vars != key) continue;
-      d->sos1_vars[g] = h.z_r;
-      for (std::size_t i = 0; i < h.z_r.size(); ++i) d->sos1[g][i] = d->int_pos[h.z_r[i]];
-      d->sos1_bisect[g] = 1;
+  sos1_bisect.assign(sos1.size(), 0);
+  for (const detail::Reduction::Hull& h : red.hulls) {
+    sort_key.assign(h.z_r.begin(), h.z_r.end());
+    std::sort(sort_key.begin(), sort_key.end());
+    for (std::size_t g = 0; g < sos1.size(); ++g) {
+      sort_vars.assign(sos1_vars[g].begin(), sos1_vars[g].end());
+      std::sort(sort_vars.begin(), sort_vars.end());
+      if (sort_vars != sort_key) continue;
+      sos1_vars[g].assign(h.z_r.begin(), h.z_r.end());
+      for (std::size_t i = 0; i < h.z_r.size(); ++i) sos1[g][i] = int_pos[h.z_r[i]];
+      sos1_bisect[g] = 1;
     }
   }
   // Members of hulled groups are branched only through their group (bisection in interval
   // order); every other integer may compete with the groups (BnbSettings::sos1_compete).
-  d->in_group.assign(ints.size(), 0);
-  for (std::size_t g = 0; g < d->sos1.size(); ++g)
-    if (d->sos1_bisect[g])
-      for (int k : d->sos1[g]) d->in_group[k] = 1;
-  d->any_outside_groups = std::find(d->in_group.begin(), d->in_group.end(), 0) != d->in_group.end();
-  if (settings.presolve && !d->res.presolve.infeasible) {
+  in_group.assign(ints.size(), 0);
+  for (std::size_t g = 0; g < sos1.size(); ++g)
+    if (sos1_bisect[g])
+      for (int k : sos1[g]) in_group[k] = 1;
+  any_outside_groups = std::find(in_group.begin(), in_group.end(), 0) != in_group.end();
+  if (settings.presolve && !res.presolve.infeasible) {
     // Root propagation with SOS1 probing: may give continuous variables finite bounds (the
     // yaw of a piecewise sin/cos, say), which then become rows of the relaxation.
-    std::vector<char> is_int(n, 0);
+    is_int.assign(n, 0);
     for (int j : ints) is_int[j] = 1;
-    d->prop.setup(d->prob, is_int);
-    std::vector<double> l(d->lb.data(), d->lb.data() + n), u(d->ub.data(), d->ub.data() + n);
-    if (!d->propagate_bounds(l, u)) {
-      d->res.presolve.infeasible = true;
-      d->res.presolve.log.push_back("root propagation with SOS1 probing: infeasible");
+    prop.setup(prob, is_int);
+    std::vector<double>& l = root_l;
+    std::vector<double>& u = root_u;
+    l.assign(lb.data(), lb.data() + n);
+    u.assign(ub.data(), ub.data() + n);
+    if (!propagate_bounds(l, u)) {
+      res.presolve.infeasible = true;
+      res.presolve.log.push_back("root propagation with SOS1 probing: infeasible");
     } else {
       for (int j = 0; j < n; ++j) {
         // A continuous variable unbounded on a side stays so in the relaxation: the bound
         // propagation derives there serves the propagation (fixings) only. Measured: handing
         // such bounds to the relaxation turned robust_30_0 from 158 into 571 nodes.
         if (!is_int[j]) {
-          if (!std::isfinite(d->lb[j])) l[j] = d->lb[j];
-          if (!std::isfinite(d->ub[j])) u[j] = d->ub[j];
+          if (!std::isfinite(lb[j])) l[j] = lb[j];
+          if (!std::isfinite(ub[j])) u[j] = ub[j];
         }
-        if (l[j] != d->lb[j] || u[j] != d->ub[j]) ++d->res.presolve.bounds_tightened;
-        d->lb[j] = l[j];
-        d->ub[j] = u[j];
+        if (l[j] != lb[j] || u[j] != ub[j]) ++res.presolve.bounds_tightened;
+        lb[j] = l[j];
+        ub[j] = u[j];
       }
     }
   }
-  d->ipm_l.resize(n);
-  d->ipm_u.resize(n);
-  d->pc.reset(ints.size());
-  d->gpc.reset(d->sos1.size());
-  if (!d->res.presolve.infeasible) {
-    Problem relax = d->prob;
-    relax.lb = d->lb;
-    relax.ub = d->ub;
+  ipm_l.resize(n);
+  ipm_u.resize(n);
+  pc.reset(ints.size());
+  gpc.reset(sos1.size());
+  if (!res.presolve.infeasible) {
+    // The relaxation: the reduced problem with the root bounds and no integers (names are
+    // not needed by the interior point). Copied field by field into the kept problem, so
+    // its storage is reused when the sizes fit.
+    relax.P = prob.P;
+    relax.q = prob.q;
+    relax.r = prob.r;
+    relax.A = prob.A;
+    relax.b = prob.b;
+    relax.cones = prob.cones;
+    relax.lb = lb;
+    relax.ub = ub;
     relax.integer_vars.clear();
     relax.sos1_groups.clear();
-    IpmSettings s = d->set.ipm;
+    relax.var_names.clear();
+    relax.row_names.clear();
+    IpmSettings s = set.ipm;
     if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
-    // A B&B set up again (an MPC controller's, every tick): the previous relaxation workspace
-    // keeps its sparse symbolic analysis for a KKT matrix of the same pattern.
-    if (impl_) d->ipm = std::move(impl_->ipm);
-    d->ipm.setup(relax, s);
+    // A B&B set up again (an MPC controller's, every tick) keeps its relaxation workspace:
+    // the sparse KKT keeps its symbolic analysis for a KKT matrix of the same pattern.
+    ipm.setup(relax, s);
   }
-  d->ready = true;
-  d->res.solve_time_s = seconds_since(d->t0);
-  impl_ = std::move(d);
+  ready = true;
+  res.solve_time_s = seconds_since(t0);
 }
 
 bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
