@@ -79,6 +79,7 @@ struct BranchAndBound::Impl {
   bool time_up = false;
 
   // Setup scratch (branch_and_bound.cpp), kept with its capacity across setups.
+  detail::ReduceWorkspace reduce_ws;     // reduce_problem's temporaries
   std::vector<char> is_int;              // per variable of prob: integer
   std::vector<double> root_l, root_u;    // root propagation bounds
   std::vector<int> sort_key, sort_vars;  // sorted members of a hull and of a group

@@ -58,38 +58,141 @@ bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {
   return !hulls.empty();
 }
 
-Reduction reduce_problem(const Problem& p, bool hull) {
+void to_row_major(const SparseMatrix& A, RowMajorMatrix& R) {
+  const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
+  R.resize(m, n);
+  const int nnz = static_cast<int>(A.nonZeros());
+  R.resizeNonZeros(nnz);
+  int* start = R.outerIndexPtr();  // zeroed by resize
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) ++start[it.row() + 1];
+  for (int i = 0; i < m; ++i) start[i + 1] += start[i];
+  // Fill by increasing column, so each row is sorted; the start of row i serves as its cursor
+  // (ending at the start of row i + 1) and is shifted back at the end.
+  int* inner = R.innerIndexPtr();
+  double* value = R.valuePtr();
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
+      const int k = start[it.row()]++;
+      inner[k] = j;
+      value[k] = it.value();
+    }
+  for (int i = m; i > 0; --i) start[i] = start[i - 1];
+  start[0] = 0;
+}
+
+void triplets_to_csc(const std::vector<Triplet>& t, int rows, int cols, SparseMatrix& out,
+                     SparseScratch& ws) {
+  const int nt = static_cast<int>(t.size());
+  // Two stable counting sorts (by row, then by column) put each column's entries in
+  // increasing row order with duplicates in the order given, as setFromTriplets sums them.
+  ws.start.assign(static_cast<std::size_t>(std::max(rows, cols)) + 1, 0);
+  for (const Triplet& e : t) ++ws.start[static_cast<std::size_t>(e.row()) + 1];
+  for (int i = 0; i < rows; ++i) ws.start[i + 1] += ws.start[i];
+  ws.pos.resize(static_cast<std::size_t>(nt));
+  for (int k = 0; k < nt; ++k) ws.pos[ws.start[t[k].row()]++] = k;
+  ws.start.assign(static_cast<std::size_t>(std::max(rows, cols)) + 1, 0);
+  for (const Triplet& e : t) ++ws.start[static_cast<std::size_t>(e.col()) + 1];
+  for (int j = 0; j < cols; ++j) ws.start[j + 1] += ws.start[j];
+  ws.order.resize(static_cast<std::size_t>(nt));
+  for (int k : ws.pos) ws.order[ws.start[t[k].col()]++] = k;
+  // ws.start[j] is now the end of column j.
+  out.resize(rows, cols);
+  out.resizeNonZeros(nt);
+  int* outer = out.outerIndexPtr();
+  int* inner = out.innerIndexPtr();
+  double* value = out.valuePtr();
+  int nnz = 0, k = 0;
+  for (int j = 0; j < cols; ++j) {
+    outer[j] = nnz;
+    const int end = ws.start[j];
+    const int first = nnz;
+    for (; k < end; ++k) {
+      const Triplet& e = t[ws.order[k]];
+      if (nnz > first && inner[nnz - 1] == e.row()) {
+        value[nnz - 1] = value[nnz - 1] + e.value();
+      } else {
+        inner[nnz] = e.row();
+        value[nnz] = e.value();
+        ++nnz;
+      }
+    }
+  }
+  outer[cols] = nnz;
+  out.resizeNonZeros(nnz);
+}
+
+Reduction reduce_problem(const Problem& problem, bool hull) {
   Reduction red;
+  ReduceWorkspace ws;
+  reduce_problem(problem, hull, true, red, ws);
+  return red;
+}
+
+void reduce_problem(const Problem& p, bool hull, bool want_log, Reduction& red,
+                    ReduceWorkspace& ws) {
+  using Member = ReduceWorkspace::Member;
+  using Family = ReduceWorkspace::Family;
+  using HullPlan = ReduceWorkspace::HullPlan;
   const int n = p.num_vars();
   const int m = p.num_rows();
   red.n_original = n;
-  Eigen::VectorXd lb = p.lb.size() == n ? p.lb : Eigen::VectorXd::Constant(n, -kInf);
-  Eigen::VectorXd ub = p.ub.size() == n ? p.ub : Eigen::VectorXd::Constant(n, kInf);
-  std::vector<char> is_int(n, 0), in_sos(n, 0);
+  red.kept.clear();
+  red.infeasible = false;
+  red.epigraphs_removed = 0;
+  red.singleton_rows_removed = 0;
+  red.families_merged = 0;
+  red.disjunctions_hulled = 0;
+  red.aliases.clear();
+  red.log.clear();
+  std::size_t n_epigraphs = 0, n_hulls = 0;  // slots of red.epigraphs and red.hulls in use
+
+  Eigen::VectorXd& lb = ws.lb;
+  Eigen::VectorXd& ub = ws.ub;
+  if (p.lb.size() == n)
+    lb = p.lb;
+  else
+    lb.setConstant(n, -kInf);
+  if (p.ub.size() == n)
+    ub = p.ub;
+  else
+    ub.setConstant(n, kInf);
+  std::vector<char>& is_int = ws.is_int;
+  std::vector<char>& in_sos = ws.in_sos;
+  is_int.assign(n, 0);
+  in_sos.assign(n, 0);
   for (int j : p.integer_vars) is_int[j] = 1;
   for (const auto& g : p.sos1_groups)
     for (int j : g) in_sos[j] = 1;
 
-  const Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = p.A;
-  std::vector<int> col_count(n, 0);
+  const RowMajorMatrix& R = ws.R;
+  to_row_major(p.A, ws.R);
+  std::vector<int>& col_count = ws.col_count;
+  col_count.assign(n, 0);
   for (int j = 0; j < n; ++j) col_count[j] = static_cast<int>(p.A.col(j).nonZeros());
-  std::vector<char> p_empty(n, 1);
+  std::vector<char>& p_empty = ws.p_empty;
+  p_empty.assign(n, 1);
   for (int j = 0; j < p.P.outerSize(); ++j)
     for (SparseMatrix::InnerIterator it(p.P, j); it; ++it)
       if (it.value() != 0.0) p_empty[j] = p_empty[it.row()] = 0;
   auto row_nnz = [&](int i) { return static_cast<int>(R.row(i).nonZeros()); };
 
-  std::vector<char> drop_row(m, 0), drop_var(n, 0);
-  SparseMatrix P = p.P;
-  Eigen::VectorXd q = p.q;
+  std::vector<char>& drop_row = ws.drop_row;
+  std::vector<char>& drop_var = ws.drop_var;
+  drop_row.assign(m, 0);
+  drop_var.assign(n, 0);
+  const SparseMatrix* P = &p.P;  // ws.P once epigraph terms are added
+  Eigen::VectorXd& q = ws.q;
+  q = p.q;
   double r = p.r;
-  auto log = [&red](const std::string& s) {
-    if (red.log.size() < 200) red.log.push_back(s);
+  auto log = [&red, want_log](const std::string& s) {
+    if (want_log && red.log.size() < 200) red.log.push_back(s);
   };
 
   // ---- epigraph cones
   int row0 = 0;
-  std::vector<Triplet> p_add;
+  std::vector<Triplet>& p_add = ws.p_add;
+  p_add.clear();
   for (const Cone& c : p.cones) {
     const int start = row0;
     row0 += c.dim;
@@ -97,7 +200,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     // τ: a column with its two nonzeros at the block's first row and one other row of it, both
     // rows holding nothing else.
     if (row_nnz(start) != 1) continue;
-    decltype(R)::InnerIterator it0(R, start);
+    RowMajorMatrix::InnerIterator it0(R, start);
     const int tau = static_cast<int>(it0.col());
     const double a0 = it0.value();
     if (col_count[tau] != 2 || is_int[tau] || in_sos[tau] || !p_empty[tau] || !(q[tau] > 0.0) ||
@@ -106,7 +209,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     int other = -1;
     for (int i = start + 1; i < start + c.dim; ++i) {
       if (row_nnz(i) != 1) continue;
-      decltype(R)::InnerIterator it(R, i);
+      RowMajorMatrix::InnerIterator it(R, i);
       if (it.col() == tau) {
         other = i;
         if (it.value() != a0) other = -2;
@@ -118,19 +221,23 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     const double b0 = p.b[start], bk = p.b[other];
     const double d = b0 - bk;
     if (!(d > 0.0)) continue;
-    Reduction::Epigraph e;
+    if (n_epigraphs == red.epigraphs.size()) red.epigraphs.emplace_back();
+    Reduction::Epigraph& e = red.epigraphs[n_epigraphs++];
     e.tau = tau;
     e.alpha = alpha;
     e.d = d;
     e.b0 = b0;
     e.bk = bk;
-    std::vector<Triplet> tw;
-    std::vector<double> bw;
+    std::vector<Triplet>& tw = ws.tw;
+    std::vector<double>& bw = ws.bw;
+    tw.clear();
+    bw.clear();
     for (int i = start + 1; i < start + c.dim; ++i) {
       if (i == other) continue;
       const int wr = static_cast<int>(bw.size());
       bw.push_back(p.b[i]);
-      for (decltype(R)::InnerIterator it(R, i); it; ++it) tw.emplace_back(wr, it.col(), it.value());
+      for (RowMajorMatrix::InnerIterator it(R, i); it; ++it)
+        tw.emplace_back(wr, it.col(), it.value());
     }
     e.A_w.resize(static_cast<int>(bw.size()), n);
     e.A_w.setFromTriplets(tw.begin(), tw.end());
@@ -147,17 +254,20 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     q[tau] = 0.0;
     for (int i = start; i < start + c.dim; ++i) drop_row[i] = 1;
     drop_var[tau] = 1;
-    red.epigraphs.push_back(std::move(e));
     ++red.epigraphs_removed;
-    std::ostringstream os;
-    os << "rows " << start << ".." << start + c.dim - 1 << ": epigraph cone of x" << tau
-       << " replaced by a quadratic objective";
-    log(os.str());
+    if (want_log) {
+      std::ostringstream os;
+      os << "rows " << start << ".." << start + c.dim - 1 << ": epigraph cone of x" << tau
+         << " replaced by a quadratic objective";
+      log(os.str());
+    }
   }
+  red.epigraphs.resize(n_epigraphs);
   if (!p_add.empty()) {
     SparseMatrix add(n, n);
     add.setFromTriplets(p_add.begin(), p_add.end());
-    P = P + add;
+    ws.P = p.P + add;
+    P = &ws.P;
   }
 
   // ---- singleton and empty nonnegative rows
@@ -174,14 +284,15 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       if (nz == 0) {
         if (c.type == ConeType::nonnegative ? bi < -tol : std::abs(bi) > tol) {
           red.infeasible = true;
-          log("row " + std::to_string(i) + ": empty row with an infeasible right-hand side");
+          if (want_log)
+            log("row " + std::to_string(i) + ": empty row with an infeasible right-hand side");
         }
         drop_row[i] = 1;
         ++red.singleton_rows_removed;
         continue;
       }
       if (nz != 1 || c.type != ConeType::nonnegative) continue;
-      decltype(R)::InnerIterator it(R, i);
+      RowMajorMatrix::InnerIterator it(R, i);
       const int j = static_cast<int>(it.col());
       const double a = it.value();
       if (std::abs(a) < 1e-12 || drop_var[j]) continue;
@@ -198,30 +309,23 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       ++red.singleton_rows_removed;
     }
   }
-  if (red.singleton_rows_removed > 0)
+  if (want_log && red.singleton_rows_removed > 0)
     log(std::to_string(red.singleton_rows_removed) + " singleton or empty rows became bounds");
 
   // ---- linked SOS1 families
-  std::vector<int> alias(n, -1);  // removed binary -> the binary whose column takes its entries
-  struct HullPlan {
-    Reduction::Hull rec;  // θ, the members and their intervals (reduced indices filled later)
-    std::vector<std::pair<int, std::vector<std::pair<double, double>>>> pieces;  // v -> (g, h)_l
-  };
-  std::vector<HullPlan> hull_plans;
+  std::vector<int>& alias =
+      ws.alias;  // removed binary -> the binary whose column takes its entries
+  alias.assign(n, -1);
+  std::vector<HullPlan>& hull_plans = ws.hull_plans;
+  std::size_t nh = 0;  // plans in use
   {
-    struct Member {
-      int var = -1;
-      double lo = -kInf, hi = kInf;
-      std::vector<std::pair<int, std::pair<double, double>>> pieces;  // v -> (g, h)
-    };
-    struct Family {
-      int sum_row = -1, theta = -1;
-      std::vector<Member> members;  // sorted by interval
-    };
     auto binary = [&](int j) { return is_int[j] && lb[j] == 0.0 && ub[j] == 1.0; };
     // Rows per variable (the linear rows that are still in the problem).
-    std::vector<std::vector<int>> rows_of(n);
-    std::vector<int> kind(m, 2);  // 0 zero, 1 nonnegative, 2 second order
+    std::vector<std::vector<int>>& rows_of = ws.rows_of;
+    if (rows_of.size() < static_cast<std::size_t>(n)) rows_of.resize(n);
+    for (int j = 0; j < n; ++j) rows_of[j].clear();
+    std::vector<int>& kind = ws.kind;  // 0 zero, 1 nonnegative, 2 second order
+    kind.assign(m, 2);
     row0 = 0;
     for (const Cone& c : p.cones) {
       for (int i = row0; i < row0 + c.dim; ++i)
@@ -230,27 +334,38 @@ Reduction reduce_problem(const Problem& p, bool hull) {
     }
     for (int i = 0; i < m; ++i) {
       if (drop_row[i]) continue;
-      for (decltype(R)::InnerIterator it(R, i); it; ++it)
+      for (RowMajorMatrix::InnerIterator it(R, i); it; ++it)
         if (it.value() != 0.0) rows_of[it.col()].push_back(i);
     }
-    std::vector<Family> fams;
+    std::vector<Family>& fams = ws.fams;
+    std::size_t nf = 0;  // families recognized (slot nf is the candidate being read)
     for (int i = 0; i < m; ++i) {
       if (drop_row[i] || kind[i] != 0 || row_nnz(i) < 2) continue;
-      Family f;
+      if (nf == fams.size()) fams.emplace_back();
+      Family& f = fams[nf];
       f.sum_row = i;
+      f.theta = -1;
+      f.nm = 0;
       bool ok = true;
       double coef = 0.0;
-      for (decltype(R)::InnerIterator it(R, i); it; ++it) {
+      for (RowMajorMatrix::InnerIterator it(R, i); it; ++it) {
         if (coef == 0.0) coef = it.value();
         if (it.value() != coef || !binary(static_cast<int>(it.col())) || in_sos[it.col()] ||
             !p_empty[it.col()] || q[it.col()] != 0.0)
           ok = false;
-        f.members.push_back({static_cast<int>(it.col()), -kInf, kInf, {}});
+        if (f.nm == f.members.size()) f.members.emplace_back();
+        Member& mb = f.members[f.nm++];
+        mb.var = static_cast<int>(it.col());
+        mb.lo = -kInf;
+        mb.hi = kInf;
+        mb.pieces.clear();
       }
       if (!ok || p.b[i] != coef) continue;
       // Each member: rows on (z, θ) give its interval, row pairs on (z, θ, v) its piece of v.
-      for (Member& mb : f.members) {
-        std::vector<std::pair<int, std::array<double, 3>>> half;  // v -> (a_v, a_θ, β at z = 1)
+      for (std::size_t k = 0; k < f.nm; ++k) {
+        Member& mb = f.members[k];
+        auto& half = ws.half;  // v -> (a_v, a_θ, β at z = 1)
+        half.clear();
         for (int r : rows_of[mb.var]) {
           if (r == i) continue;
           if (kind[r] != 1) {
@@ -259,7 +374,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
           }
           double az = 0.0, at = 0.0, av = 0.0;
           int v = -1;
-          for (decltype(R)::InnerIterator it(R, r); it; ++it) {
+          for (RowMajorMatrix::InnerIterator it(R, r); it; ++it) {
             const int j = static_cast<int>(it.col());
             if (j == mb.var) {
               az = it.value();
@@ -293,7 +408,8 @@ Reduction reduce_problem(const Problem& p, bool hull) {
           break;
         }
         // Pairs (a_v, a_θ, β) and (−a_v, −a_θ, −β): v = gθ + h with g = −a_θ/a_v, h = β/a_v.
-        std::vector<char> used(half.size(), 0);
+        std::vector<char>& used = ws.used;
+        used.assign(half.size(), 0);
         for (std::size_t a = 0; a < half.size() && ok; ++a) {
           if (used[a]) continue;
           bool paired = false;
@@ -319,7 +435,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
             for (int r2 : rows_of[v]) {
               if (kind[r2] != 1 || row_nnz(r2) != 2) continue;
               double bv = 0.0, bt = 0.0;
-              for (decltype(R)::InnerIterator it(R, r2); it; ++it) {
+              for (RowMajorMatrix::InnerIterator it(R, r2); it; ++it) {
                 if (it.col() == v) bv = it.value();
                 if (it.col() == f.theta) bt = it.value();
               }
@@ -353,10 +469,11 @@ Reduction reduce_problem(const Problem& p, bool hull) {
         std::sort(mb.pieces.begin(), mb.pieces.end());
       }
       if (!ok || f.theta < 0) continue;
-      std::sort(f.members.begin(), f.members.end(),
+      const auto members_end = f.members.begin() + static_cast<std::ptrdiff_t>(f.nm);
+      std::sort(f.members.begin(), members_end,
                 [](const Member& a, const Member& b) { return a.lo < b.lo; });
       // Contiguous intervals, the same pieced variables, each piece continuous at breakpoints.
-      for (std::size_t l = 0; l + 1 < f.members.size() && ok; ++l) {
+      for (std::size_t l = 0; l + 1 < f.nm && ok; ++l) {
         const Member& a = f.members[l];
         const Member& b = f.members[l + 1];
         const double phi = a.hi;
@@ -373,18 +490,20 @@ Reduction reduce_problem(const Problem& p, bool hull) {
           if (std::abs(va - vb) > 1e-9 * (1.0 + std::abs(va))) ok = false;
         }
       }
-      if (ok) fams.push_back(std::move(f));
+      if (ok) ++nf;
     }
-    std::vector<char> taken(fams.size(), 0), secondary(fams.size(), 0);
-    std::vector<int> partner(fams.size(), -1);
-    for (std::size_t a = 0; a < fams.size(); ++a) {
+    std::vector<char>& taken = ws.taken;
+    std::vector<char>& secondary = ws.secondary;
+    std::vector<int>& partner = ws.partner;
+    taken.assign(nf, 0);
+    secondary.assign(nf, 0);
+    partner.assign(nf, -1);
+    for (std::size_t a = 0; a < nf; ++a) {
       if (taken[a]) continue;
-      for (std::size_t b = a + 1; b < fams.size(); ++b) {
-        if (taken[b] || fams[b].theta != fams[a].theta ||
-            fams[b].members.size() != fams[a].members.size())
-          continue;
+      for (std::size_t b = a + 1; b < nf; ++b) {
+        if (taken[b] || fams[b].theta != fams[a].theta || fams[b].nm != fams[a].nm) continue;
         bool same = true;
-        for (std::size_t l = 0; l < fams[a].members.size() && same; ++l) {
+        for (std::size_t l = 0; l < fams[a].nm && same; ++l) {
           const Member& x = fams[a].members[l];
           const Member& y = fams[b].members[l];
           if (std::abs(x.lo - y.lo) > 1e-9 * (1.0 + std::abs(x.lo)) ||
@@ -395,7 +514,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
               if (px.first == py.first) same = false;  // each family pieces its own variables
         }
         if (!same) continue;
-        for (std::size_t l = 0; l < fams[a].members.size(); ++l) {
+        for (std::size_t l = 0; l < fams[a].nm; ++l) {
           const int keep = fams[a].members[l].var, gone = fams[b].members[l].var;
           alias[gone] = keep;
           drop_var[gone] = 1;
@@ -406,48 +525,63 @@ Reduction reduce_problem(const Problem& p, bool hull) {
         partner[a] = static_cast<int>(b);
         secondary[b] = 1;
         ++red.families_merged;
-        std::ostringstream os;
-        os << "rows " << fams[a].sum_row << " and " << fams[b].sum_row
-           << ": SOS1 families on the same intervals of x" << fams[a].theta << " merged";
-        log(os.str());
+        if (want_log) {
+          std::ostringstream os;
+          os << "rows " << fams[a].sum_row << " and " << fams[b].sum_row
+             << ": SOS1 families on the same intervals of x" << fams[a].theta << " merged";
+          log(os.str());
+        }
         break;
       }
     }
 
     // Big-M disjunctions to their hull (see bnb_reduce.hpp).
-    for (std::size_t a = 0; a < fams.size() && hull; ++a) {
+    for (std::size_t a = 0; a < nf && hull; ++a) {
       if (secondary[a]) continue;
-      std::vector<const Family*> parts{&fams[a]};
-      if (partner[a] >= 0) parts.push_back(&fams[static_cast<std::size_t>(partner[a])]);
-      const std::size_t L = fams[a].members.size();
-      HullPlan h;
+      std::array<const Family*, 2> parts{&fams[a], nullptr};
+      const std::size_t nparts = partner[a] >= 0 ? 2 : 1;
+      if (partner[a] >= 0) parts[1] = &fams[static_cast<std::size_t>(partner[a])];
+      const std::size_t L = fams[a].nm;
+      if (nh == hull_plans.size()) hull_plans.emplace_back();
+      HullPlan& h = hull_plans[nh];
       h.rec.theta = fams[a].theta;
+      h.rec.z.clear();
+      h.rec.lo.clear();
+      h.rec.hi.clear();
       for (std::size_t l = 0; l < L; ++l) {
         h.rec.z.push_back(fams[a].members[l].var);
         h.rec.lo.push_back(fams[a].members[l].lo);
         h.rec.hi.push_back(fams[a].members[l].hi);
       }
-      std::vector<int> pieced;
-      for (const Family* f : parts)
+      std::vector<int>& pieced = ws.pieced;
+      pieced.clear();
+      h.npieces = 0;
+      for (std::size_t fp = 0; fp < nparts; ++fp) {
+        const Family* f = parts[fp];
         for (const auto& pc : f->members[0].pieces) {
           pieced.push_back(pc.first);
-          std::vector<std::pair<double, double>> gh;
+          if (h.npieces == h.pieces.size()) h.pieces.emplace_back();
+          auto& [var, gh] = h.pieces[h.npieces++];
+          var = pc.first;
+          gh.clear();
           for (std::size_t l = 0; l < L; ++l) {
             const auto& ps = f->members[l].pieces;
             auto it = std::find_if(ps.begin(), ps.end(),
                                    [&](const auto& x) { return x.first == pc.first; });
             gh.push_back(it == ps.end() ? std::pair<double, double>{0.0, 0.0} : it->second);
           }
-          h.pieces.push_back({pc.first, gh});
         }
+      }
       // Every member row must be slack at z = 0 on every other member's piece (both ends of
       // it: the row is linear along the piece); otherwise the rows cut the union and the hull
       // of the union would be a relaxation of them, not a reformulation.
       bool valid = !drop_var[h.rec.theta];
       for (int v : pieced)
         if (drop_var[v]) valid = false;
-      std::vector<int> member_rows;
-      for (const Family* f : parts)
+      std::vector<int>& member_rows = ws.member_rows;
+      member_rows.clear();
+      for (std::size_t fp = 0; fp < nparts; ++fp) {
+        const Family* f = parts[fp];
         for (std::size_t k = 0; k < L && valid; ++k) {
           const int zk = f->members[k].var;
           for (int rr : rows_of[zk]) {
@@ -457,7 +591,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
               if (l == k) continue;
               for (const double th : {h.rec.lo[l], h.rec.hi[l]}) {
                 double lhs = 0.0;
-                for (decltype(R)::InnerIterator it(R, rr); it; ++it) {
+                for (RowMajorMatrix::InnerIterator it(R, rr); it; ++it) {
                   const int j = static_cast<int>(it.col());
                   if (j == zk) continue;  // z_k = 0
                   if (j == h.rec.theta) {
@@ -481,68 +615,93 @@ Reduction reduce_problem(const Problem& p, bool hull) {
             }
           }
         }
-      std::ostringstream os;
+      }
       if (!valid) {
-        os << "row " << fams[a].sum_row << ": big-M rows of the disjunction on x" << h.rec.theta
-           << " cut into another member's piece; left as they are";
-        log(os.str());
+        if (want_log) {
+          std::ostringstream os;
+          os << "row " << fams[a].sum_row << ": big-M rows of the disjunction on x" << h.rec.theta
+             << " cut into another member's piece; left as they are";
+          log(os.str());
+        }
         continue;
       }
       for (int rr : member_rows) drop_row[rr] = 1;
-      os << "row " << fams[a].sum_row << ": disjunction on x" << h.rec.theta << " (" << L
-         << " pieces of " << pieced.size() << " variables) replaced by its hull, "
-         << member_rows.size() << " big-M rows removed";
-      log(os.str());
-      hull_plans.push_back(std::move(h));
+      if (want_log) {
+        std::ostringstream os;
+        os << "row " << fams[a].sum_row << ": disjunction on x" << h.rec.theta << " (" << L
+           << " pieces of " << pieced.size() << " variables) replaced by its hull, "
+           << member_rows.size() << " big-M rows removed";
+        log(os.str());
+      }
+      ++nh;
     }
   }
 
   // ---- assemble the reduced problem
-  std::vector<int> new_index(n, -1);
+  std::vector<int>& new_index = ws.new_index;
+  new_index.assign(n, -1);
   for (int j = 0; j < n; ++j)
     if (!drop_var[j]) {
       new_index[j] = static_cast<int>(red.kept.size());
       red.kept.push_back(j);
     }
   const int nr = static_cast<int>(red.kept.size());
-  std::vector<int> row_index(m, -1);
+  std::vector<int>& row_index = ws.row_index;
+  row_index.assign(m, -1);
   int mr = 0;
   for (int i = 0; i < m; ++i)
     if (!drop_row[i]) row_index[i] = mr++;
   Problem& out = red.reduced;
-  std::vector<Triplet> ta, tp;
+  std::vector<Triplet>& ta = ws.ta;
+  std::vector<Triplet>& tp = ws.tp;
+  ta.clear();
+  tp.clear();
   for (int j = 0; j < n; ++j) {
     const int col = alias[j] >= 0 ? new_index[alias[j]] : new_index[j];
     if (col < 0) continue;
     for (SparseMatrix::InnerIterator it(p.A, j); it; ++it)
       if (row_index[it.row()] >= 0) ta.emplace_back(row_index[it.row()], col, it.value());
     if (drop_var[j]) continue;
-    for (SparseMatrix::InnerIterator it(P, j); it; ++it)
+    for (SparseMatrix::InnerIterator it(*P, j); it; ++it)
       if (new_index[it.row()] >= 0) tp.emplace_back(new_index[it.row()], new_index[j], it.value());
   }
   // Hull rows: θ − Σ θ_l = 0 and v − Σ (g_l θ_l + h_l z_l) = 0 (zero cone), then
   // φ_l z_l − θ_l ≤ 0 and θ_l − φ_{l+1} z_l ≤ 0 (nonnegative cone).
   int n_extra = 0, zero_rows = 0, nonneg_rows = 0;
-  for (const HullPlan& h : hull_plans) {
+  for (std::size_t k = 0; k < nh; ++k) {
+    const HullPlan& h = hull_plans[k];
     n_extra += static_cast<int>(h.rec.z.size());
-    zero_rows += 1 + static_cast<int>(h.pieces.size());
+    zero_rows += 1 + static_cast<int>(h.npieces);
     nonneg_rows += 2 * static_cast<int>(h.rec.z.size());
   }
-  std::vector<double> b_extra;
+  std::vector<double>& b_extra = ws.b_extra;
+  b_extra.clear();
   {
     int row = mr, col = nr;
-    for (const HullPlan& h : hull_plans) {
+    for (std::size_t k = 0; k < nh; ++k) {
+      const HullPlan& h = hull_plans[k];
       const int L = static_cast<int>(h.rec.z.size());
-      Reduction::Hull rec = h.rec;
+      if (n_hulls == red.hulls.size()) red.hulls.emplace_back();
+      Reduction::Hull& rec = red.hulls[n_hulls++];
+      rec.theta = h.rec.theta;
+      rec.z.assign(h.rec.z.begin(), h.rec.z.end());
+      rec.lo.assign(h.rec.lo.begin(), h.rec.lo.end());
+      rec.hi.assign(h.rec.hi.begin(), h.rec.hi.end());
       rec.first = col;
       rec.theta_r = new_index[h.rec.theta];
+      rec.z_r.clear();
       for (int z : h.rec.z) rec.z_r.push_back(new_index[z]);
-      for (const auto& [v, gh] : h.pieces) rec.pieces_r.push_back({new_index[v], gh});
+      rec.pieces_r.resize(h.npieces);
+      for (std::size_t pc = 0; pc < h.npieces; ++pc) {
+        rec.pieces_r[pc].first = new_index[h.pieces[pc].first];
+        rec.pieces_r[pc].second.assign(h.pieces[pc].second.begin(), h.pieces[pc].second.end());
+      }
       ta.emplace_back(row, new_index[h.rec.theta], 1.0);
       for (int l = 0; l < L; ++l) ta.emplace_back(row, col + l, -1.0);
       b_extra.push_back(0.0);
       ++row;
-      for (const auto& [v, gh] : h.pieces) {
+      for (std::size_t pc = 0; pc < h.npieces; ++pc) {
+        const auto& [v, gh] = h.pieces[pc];
         ta.emplace_back(row, new_index[v], 1.0);
         for (int l = 0; l < L; ++l) {
           if (gh[l].first != 0.0) ta.emplace_back(row, col + l, -gh[l].first);
@@ -552,10 +711,10 @@ Reduction reduce_problem(const Problem& p, bool hull) {
         ++row;
       }
       col += L;
-      red.hulls.push_back(std::move(rec));
     }
     col = nr;
-    for (const HullPlan& h : hull_plans) {
+    for (std::size_t k = 0; k < nh; ++k) {
+      const HullPlan& h = hull_plans[k];
       const int L = static_cast<int>(h.rec.z.size());
       for (int l = 0; l < L; ++l) {
         ta.emplace_back(row, new_index[h.rec.z[l]], h.rec.lo[l]);
@@ -570,18 +729,15 @@ Reduction reduce_problem(const Problem& p, bool hull) {
       col += L;
     }
   }
-  red.disjunctions_hulled = static_cast<int>(hull_plans.size());
+  red.hulls.resize(n_hulls);
+  red.disjunctions_hulled = static_cast<int>(nh);
   const int nr_all = nr + n_extra;
   const int mr_all = mr + zero_rows + nonneg_rows;
-  out.A.resize(mr_all, nr_all);
-  out.A.setFromTriplets(ta.begin(), ta.end());
-  out.A.makeCompressed();
-  out.P.resize(nr_all, nr_all);
-  out.P.setFromTriplets(tp.begin(), tp.end());
-  out.P.makeCompressed();
-  out.q = Eigen::VectorXd::Zero(nr_all);
-  out.lb = Eigen::VectorXd::Constant(nr_all, -kInf);
-  out.ub = Eigen::VectorXd::Constant(nr_all, kInf);
+  triplets_to_csc(ta, mr_all, nr_all, out.A, ws.sparse);
+  triplets_to_csc(tp, nr_all, nr_all, out.P, ws.sparse);
+  out.q.setZero(nr_all);
+  out.lb.setConstant(nr_all, -kInf);
+  out.ub.setConstant(nr_all, kInf);
   for (int k = 0; k < nr; ++k) {
     out.q[k] = q[red.kept[k]];
     out.lb[k] = lb[red.kept[k]];
@@ -592,6 +748,7 @@ Reduction reduce_problem(const Problem& p, bool hull) {
   for (int i = 0; i < m; ++i)
     if (row_index[i] >= 0) out.b[row_index[i]] = p.b[i];
   for (std::size_t i = 0; i < b_extra.size(); ++i) out.b[mr + static_cast<int>(i)] = b_extra[i];
+  out.cones.clear();
   row0 = 0;
   for (const Cone& c : p.cones) {
     int dim = 0;
@@ -612,27 +769,30 @@ Reduction reduce_problem(const Problem& p, bool hull) {
   };
   append_cone(ConeType::zero, zero_rows);
   append_cone(ConeType::nonnegative, nonneg_rows);
+  out.integer_vars.clear();
   for (int j : p.integer_vars)
     if (new_index[j] >= 0) out.integer_vars.push_back(new_index[j]);
-  for (const auto& g : p.sos1_groups) {
-    std::vector<int> ng;
-    for (int j : g)
+  out.sos1_groups.resize(p.sos1_groups.size());
+  for (std::size_t g = 0; g < p.sos1_groups.size(); ++g) {
+    std::vector<int>& ng = out.sos1_groups[g];
+    ng.clear();
+    for (int j : p.sos1_groups[g])
       if (new_index[j] >= 0) ng.push_back(new_index[j]);
-    out.sos1_groups.push_back(ng);
   }
+  out.var_names.clear();
   if (p.var_names.size() == static_cast<std::size_t>(n)) {
     for (int j : red.kept) out.var_names.push_back(p.var_names[j]);
     for (const Reduction::Hull& h : red.hulls)
       for (std::size_t l = 0; l < h.z.size(); ++l)
         out.var_names.push_back(p.var_names[h.theta] + "_hull" + std::to_string(l));
   }
+  out.row_names.clear();
   if (p.row_names.size() == static_cast<std::size_t>(m)) {
     for (int i = 0; i < m; ++i)
       if (row_index[i] >= 0) out.row_names.push_back(p.row_names[i]);
     for (int i = mr; i < mr_all; ++i) out.row_names.push_back("hull" + std::to_string(i - mr));
   }
   out.name = p.name;
-  return red;
 }
 
 }  // namespace fmpc::miqp::detail

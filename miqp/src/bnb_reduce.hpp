@@ -32,7 +32,9 @@
 ///   larger set the big-M rows leave at fractional z; the integer-feasible points are the same.
 ///   Postsolve drops the θ_l.
 
+#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fmpc/miqp/problem.hpp"
@@ -87,8 +89,64 @@ struct Reduction {
   Eigen::VectorXd restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original) const;
 };
 
+using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+/// Scratch of the sparse conversions below (kept by the caller with its capacity).
+struct SparseScratch {
+  std::vector<int> start, order, pos;
+};
+
+/// R = A in row-major storage (the same entries, each row by increasing column, as Eigen's
+/// conversion), written into R's storage (no allocation when its sizes fit).
+void to_row_major(const SparseMatrix& A, RowMajorMatrix& R);
+
+/// out = the matrix of the triplets (rows x cols), duplicates summed in the order given, each
+/// column by increasing row: the same entries and sums as SparseMatrix::setFromTriplets,
+/// compressed, written into out's storage (no allocation when its sizes and the scratch fit).
+void triplets_to_csc(const std::vector<Triplet>& triplets, int rows, int cols, SparseMatrix& out,
+                     SparseScratch& scratch);
+
+/// The temporaries of reduce_problem, kept across calls (reduce_problem's internals).
+struct ReduceWorkspace {
+  struct Member {
+    int var = -1;
+    double lo = 0.0, hi = 0.0;
+    std::vector<std::pair<int, std::pair<double, double>>> pieces;  ///< v -> (g, h)
+  };
+  struct Family {
+    int sum_row = -1, theta = -1;
+    std::vector<Member> members;  ///< the first nm are in use, sorted by interval
+    std::size_t nm = 0;
+  };
+  struct HullPlan {
+    Reduction::Hull rec;  ///< θ, the members and their intervals (reduced indices filled later)
+    /// v -> (g, h) per member; the first npieces are in use.
+    std::vector<std::pair<int, std::vector<std::pair<double, double>>>> pieces;
+    std::size_t npieces = 0;
+  };
+  Eigen::VectorXd lb, ub, q;
+  SparseMatrix P;
+  RowMajorMatrix R;
+  std::vector<char> is_int, in_sos, p_empty, drop_row, drop_var, taken, secondary, used;
+  std::vector<int> col_count, kind, alias, partner, pieced, member_rows, new_index, row_index;
+  std::vector<std::vector<int>> rows_of;  ///< the first n in use
+  std::vector<std::pair<int, std::array<double, 3>>> half;
+  std::vector<Family> fams;  ///< the first nf in use
+  std::vector<HullPlan> hull_plans;
+  std::vector<Triplet> p_add, tw, ta, tp;
+  std::vector<double> bw, b_extra;
+  SparseScratch sparse;
+};
+
 /// Applies the reductions to a validated problem (bounds may be empty; integer_vars and
-/// sos1_groups are renumbered). `hull` switches the hull reformulation of disjunctions.
+/// sos1_groups are renumbered) into `out`, reusing the storage of `out` and `ws`: on a problem
+/// of the pattern of the previous call nothing is allocated, except by the epigraph reduction
+/// and by names (only when the problem has variable or row names). `hull` switches the hull
+/// reformulation of disjunctions; `log` builds the log lines (else out.log stays empty).
+void reduce_problem(const Problem& problem, bool hull, bool log, Reduction& out,
+                    ReduceWorkspace& ws);
+
+/// The same into a fresh Reduction (log lines built).
 Reduction reduce_problem(const Problem& problem, bool hull = true);
 
 }  // namespace fmpc::miqp::detail

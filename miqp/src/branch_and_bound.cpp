@@ -75,7 +75,7 @@ void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& sett
   // "automatic" means sparse for the node relaxations.
   if (set.ipm.kkt == KktBackend::automatic) set.ipm.kkt = KktBackend::sparse;
   r_original = problem.r;
-  red = detail::reduce_problem(problem, set.hull_disjunctions);
+  detail::reduce_problem(problem, set.hull_disjunctions, set.presolve_log, red, reduce_ws);
   prob = red.reduced;
   res.presolve.epigraphs_removed = red.epigraphs_removed;
   res.presolve.singleton_rows_removed = red.singleton_rows_removed;

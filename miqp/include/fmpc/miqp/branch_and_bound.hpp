@@ -72,6 +72,9 @@ struct BnbSettings {
   /// Big-M piecewise-linear disjunctions (recognized SOS1 families selecting pieces of one
   /// variable) replaced by their convex-hull formulation (docs/miqp_bnb.md, "Reductions").
   bool hull_disjunctions = true;
+  /// Build PresolveReport::log (one line per change). Off, only the counts are reported and
+  /// the reductions compose no strings (a controller setting up every tick).
+  bool presolve_log = true;
   bool rounding_heuristic = true;
   /// A node's interior-point solve stops once a dual-feasible iterate's objective proves the
   /// node prunable by the incumbent (IpmSettings::dual_cutoff).
