@@ -44,14 +44,30 @@ Eigen::VectorXd Disaggregation::extend(const Eigen::Ref<const Eigen::VectorXd>& 
 
 Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int) {
   Disaggregation out;
+  DisaggWorkspace ws;
+  disaggregate_shared_epigraphs(p, is_int, true, out, ws);
+  return out;
+}
+
+void disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int, bool want_log,
+                                   Disaggregation& out, DisaggWorkspace& ws) {
   const int n = p.num_vars();
   const int m = p.num_rows();
   out.n_before = n;
-  if (n == 0 || m == 0 || p.lb.size() != n || p.ub.size() != n) return out;
+  out.shared = 0;
+  out.perspectives = 0;
+  out.copies.clear();
+  out.log.clear();
+  out.definitions.clear();
+  if (n == 0 || m == 0 || p.lb.size() != n || p.ub.size() != n) return;
 
   // Row kinds and the SOC block of each row.
-  std::vector<int> kind(m), block(m, -1);   // kind 0 zero, 1 nonnegative, 2 second-order
-  std::vector<std::pair<int, int>> blocks;  // (first row, dim) of each second-order block
+  std::vector<int>& kind = ws.kind;  // kind 0 zero, 1 nonnegative, 2 second-order
+  std::vector<int>& block = ws.block;
+  std::vector<std::pair<int, int>>& blocks = ws.blocks;  // (first row, dim) of each SOC block
+  kind.assign(m, 0);
+  block.assign(m, -1);
+  blocks.clear();
   {
     int row = 0;
     for (const Cone& c : p.cones) {
@@ -64,55 +80,82 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
       row += c.dim;
     }
   }
-  if (blocks.size() < 2) return out;
-  const RowMajor R = p.A;
+  if (blocks.size() < 2) return;
+  to_row_major(p.A, ws.R);
+  const RowMajor& R = ws.R;
   const SparseMatrix& A = p.A;
 
-  // Per variable: its zero rows, nonnegative rows and second-order blocks.
-  std::vector<std::vector<int>> zero_rows(n);
-  std::vector<int> nonneg_count(n, 0);
-  std::vector<std::set<int>> var_blocks(n);
-  for (int j = 0; j < n; ++j)
+  // Per variable: its zero rows, nonnegative rows and the second-order blocks it is in (a
+  // column lists its rows in order, so its blocks come in increasing order: their count and
+  // the first are enough).
+  std::vector<std::vector<int>>& zero_rows = ws.zero_rows;
+  if (zero_rows.size() < static_cast<std::size_t>(n)) zero_rows.resize(n);
+  for (int j = 0; j < n; ++j) zero_rows[j].clear();
+  std::vector<int>& nonneg_count = ws.nonneg_count;
+  std::vector<int>& block_count = ws.block_count;
+  std::vector<int>& first_block = ws.first_block;
+  nonneg_count.assign(n, 0);
+  block_count.assign(n, 0);
+  first_block.assign(n, -1);
+  for (int j = 0; j < n; ++j) {
+    int last = -1;
     for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
       if (it.value() == 0.0) continue;
       const int i = static_cast<int>(it.row());
-      if (kind[i] == 0)
+      if (kind[i] == 0) {
         zero_rows[j].push_back(i);
-      else if (kind[i] == 1)
+      } else if (kind[i] == 1) {
         ++nonneg_count[j];
-      else
-        var_blocks[j].insert(block[i]);
+      } else if (block[i] != last) {
+        last = block[i];
+        if (block_count[j]++ == 0) first_block[j] = last;
+      }
     }
+  }
   // w is an auxiliary of block c: continuous, one defining zero row, otherwise only in c.
   auto aux_of = [&](int w) -> int {
     if (is_int[w] || zero_rows[w].size() != 1 || nonneg_count[w] != 0) return -1;
-    if (var_blocks[w].size() != 1) return -1;
-    return *var_blocks[w].begin();
+    if (block_count[w] != 1) return -1;
+    return first_block[w];
   };
   auto coef = [&](int i, int j) { return R.coeff(i, j); };
 
-  Propagator prop;
-  prop.setup(p, is_int);
-  const std::vector<double> l0(p.lb.data(), p.lb.data() + n), u0(p.ub.data(), p.ub.data() + n);
+  // The propagator is set up when a shared variable first needs its binaries probed.
+  Propagator& prop = ws.prop;
+  bool prop_ready = false;
+  ws.l0.assign(p.lb.data(), p.lb.data() + n);
+  ws.u0.assign(p.ub.data(), p.ub.data() + n);
+  const std::vector<double>& l0 = ws.l0;
+  const std::vector<double>& u0 = ws.u0;
 
   std::set<int> used_blocks;   // blocks already split (each belongs to one shared variable)
   std::vector<int> zero_rhs;   // rows whose constant moved onto the switching binary
   std::vector<Triplet> moved;  // (row, copy index, value)
   std::vector<std::pair<int, int>> remove;             // (row, t) entries taken out of A
   std::vector<std::pair<int, std::vector<int>>> sums;  // t and its copies
+  std::vector<int>& aux_in_row = ws.aux_in_row;        // definition row -> its auxiliary (this t)
+  aux_in_row.assign(m, -1);
+  auto& groups = ws.groups;  // block -> rows of t (cone rows and definitions); ng in use
 
   for (int t = 0; t < n; ++t) {
     if (is_int[t] || !(p.q[t] > 0.0) || !(l0[t] >= 0.0) || std::isfinite(u0[t])) continue;
     if (p.P.col(t).nonZeros() != 0 || nonneg_count[t] != 0) continue;
     // Group t's rows by the second-order block they feed.
-    std::map<int, std::vector<int>> rows_of;  // block -> rows of t (cone rows and definitions)
-    std::map<int, int> aux_in_row;            // definition row -> its auxiliary
+    std::size_t ng = 0;
+    auto rows_of_block = [&](int c) -> std::vector<int>& {
+      for (std::size_t g = 0; g < ng; ++g)
+        if (groups[g].first == c) return groups[g].second;
+      if (ng == groups.size()) groups.emplace_back();
+      groups[ng].first = c;
+      groups[ng].second.clear();
+      return groups[ng++].second;
+    };
     bool ok = true;
     for (SparseMatrix::InnerIterator it(A, t); it && ok; ++it) {
       if (it.value() == 0.0) continue;
       const int i = static_cast<int>(it.row());
       if (kind[i] == 2) {
-        rows_of[block[i]].push_back(i);
+        rows_of_block(block[i]).push_back(i);
         continue;
       }
       // A zero row with exactly one auxiliary of some block.
@@ -131,17 +174,21 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
         ok = false;
         break;
       }
-      rows_of[c].push_back(i);
+      rows_of_block(c).push_back(i);
       aux_in_row[i] = w;
     }
-    if (!ok || rows_of.size() < 2 || rows_of.size() > static_cast<std::size_t>(kMaxBlocks))
-      continue;
+    if (!ok || ng < 2 || ng > static_cast<std::size_t>(kMaxBlocks)) continue;
+    // In increasing block order (each block once).
+    std::sort(groups.begin(), groups.begin() + static_cast<std::ptrdiff_t>(ng),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
 
     // Per block: the direction of t in the cone, the switching binary.
     std::vector<int> bin;
     std::vector<std::vector<int>> persp;  // per block: rows whose constant becomes b_i y
     std::vector<std::vector<int>> defs;   // per block: definition rows of its auxiliaries
-    for (const auto& [c, rows] : rows_of) {
+    for (std::size_t g = 0; g < ng; ++g) {
+      const int c = groups[g].first;
+      const std::vector<int>& rows = groups[g].second;
       if (used_blocks.count(c)) {
         ok = false;
         break;
@@ -207,6 +254,10 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
       for (int y : cand) {
         std::vector<double> l = l0, u = u0;
         u[y] = 0.0;
+        if (!prop_ready) {
+          prop.setup(p, is_int);
+          prop_ready = true;
+        }
         if (!prop.propagate(l, u, kPasses)) continue;
         bool all_fixed = true;
         for (int j : base)
@@ -279,7 +330,9 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
 
     std::vector<int> idx;
     std::size_t k = 0;
-    for (const auto& [c, rows] : rows_of) {
+    for (std::size_t g = 0; g < ng; ++g) {
+      const int c = groups[g].first;
+      const std::vector<int>& rows = groups[g].second;
       used_blocks.insert(c);
       const int y = bin[k];
       if (!persp[k].empty()) ++out.perspectives;
@@ -312,11 +365,13 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
     }
     sums.emplace_back(t, idx);
     ++out.shared;
-    std::ostringstream os;
-    os << "x" << t << " shared by " << idx.size() << " switched cones: split into copies";
-    out.log.push_back(os.str());
+    if (want_log) {
+      std::ostringstream os;
+      os << "x" << t << " shared by " << idx.size() << " switched cones: split into copies";
+      out.log.push_back(os.str());
+    }
   }
-  if (out.copies.empty()) return out;
+  if (out.copies.empty()) return;
 
   // Rebuild A: t's entries in the blocks move to the copies; one row t - Σ s_k ≥ 0 per t.
   const int nc = static_cast<int>(out.copies.size());
@@ -352,7 +407,6 @@ Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>
       p.var_names.push_back(p.var_names[out.copies[k].t] + "_copy" + std::to_string(k));
   if (!p.row_names.empty())
     for (int r = 0; r < ns; ++r) p.row_names.push_back("disagg_" + std::to_string(sums[r].first));
-  return out;
 }
 
 }  // namespace fmpc::miqp::detail

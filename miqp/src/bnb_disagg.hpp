@@ -24,8 +24,11 @@
 /// (1 + t)(t - x) ≥ t² becoming (y + t)(t - x) ≥ t²).
 
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "bnb_propagate.hpp"
+#include "bnb_reduce.hpp"
 #include "fmpc/miqp/problem.hpp"
 
 namespace fmpc::miqp::detail {
@@ -59,7 +62,27 @@ struct Disaggregation {
   Eigen::VectorXd extend(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 };
 
-/// Applies the disaggregation to `p` in place (p.lb and p.ub of size n; is_int of size n).
+/// The temporaries of disaggregate_shared_epigraphs, kept across calls.
+struct DisaggWorkspace {
+  std::vector<int> kind, block, nonneg_count, block_count, first_block, aux_in_row;
+  std::vector<std::pair<int, int>> blocks;
+  std::vector<std::vector<int>> zero_rows;  ///< the first n in use
+  /// Rows of the candidate shared variable per second-order block (slots reused).
+  std::vector<std::pair<int, std::vector<int>>> groups;
+  std::vector<double> l0, u0;
+  RowMajorMatrix R;
+  Propagator prop;
+};
+
+/// Applies the disaggregation to `p` in place (p.lb and p.ub of size n; is_int of size n),
+/// recording it in `out` and reusing the storage of `out` and `ws`. Nothing is allocated on a
+/// problem of the previous call's pattern as long as no variable is shared by two or more
+/// second-order blocks (the search for switching binaries, and the transformation when it
+/// applies, still allocate). `log`: compose the log lines.
+void disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int, bool log,
+                                   Disaggregation& out, DisaggWorkspace& ws);
+
+/// The same into a fresh Disaggregation (log lines composed).
 Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int);
 
 }  // namespace fmpc::miqp::detail

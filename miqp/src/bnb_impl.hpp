@@ -40,6 +40,26 @@ inline constexpr double kLeafRetryTolerance = 1e-7;
 /// Sweeps of bound propagation per node (and per SOS1 probe).
 inline constexpr int kPropagationPasses = 4;
 
+/// The stages of BranchAndBound::setup: `own` is setup's own bookkeeping between the others
+/// (the reset, the copies of the problem, the integer list and groups, the relaxation copy).
+enum class SetupStage {
+  own,
+  reduce,        ///< reduce_problem
+  disaggregate,  ///< disaggregate_shared_epigraphs
+  presolve,      ///< Impl::presolve
+  detect_sos1,   ///< Impl::detect_sos1
+  propagation,   ///< the root's Propagator::setup and propagation with SOS1 probing
+  relaxation,    ///< Ipm::setup
+  done,
+};
+/// Told when each stage of a setup begins (a test counts the allocations of each stage);
+/// null, the default, costs one test per stage.
+using SetupProbe = void (*)(SetupStage);
+inline SetupProbe setup_probe = nullptr;
+inline void enter_stage(SetupStage stage) {
+  if (setup_probe != nullptr) setup_probe(stage);
+}
+
 }  // namespace detail
 
 struct BranchAndBound::Impl {
@@ -80,6 +100,7 @@ struct BranchAndBound::Impl {
 
   // Setup scratch (branch_and_bound.cpp), kept with its capacity across setups.
   detail::ReduceWorkspace reduce_ws;     // reduce_problem's temporaries
+  detail::DisaggWorkspace disagg_ws;     // disaggregate_shared_epigraphs' temporaries
   std::vector<char> is_int;              // per variable of prob: integer
   std::vector<double> root_l, root_u;    // root propagation bounds
   std::vector<int> sort_key, sort_vars;  // sorted members of a hull and of a group

@@ -69,13 +69,18 @@ void BranchAndBound::Impl::reset(const BnbSettings& settings) {
 }
 
 void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& settings) {
+  using detail::enter_stage;
+  using detail::SetupStage;
+  enter_stage(SetupStage::own);
   reset(settings);
   // The sparse KKT path is several times faster than the dense one even on the smallest
   // relaxations measured (19 variables, 76 rows: 0.68 ms against 2.6 ms per solve), so
   // "automatic" means sparse for the node relaxations.
   if (set.ipm.kkt == KktBackend::automatic) set.ipm.kkt = KktBackend::sparse;
   r_original = problem.r;
+  enter_stage(SetupStage::reduce);
   detail::reduce_problem(problem, set.hull_disjunctions, set.presolve_log, red, reduce_ws);
+  enter_stage(SetupStage::own);
   prob = red.reduced;
   res.presolve.epigraphs_removed = red.epigraphs_removed;
   res.presolve.singleton_rows_removed = red.singleton_rows_removed;
@@ -87,10 +92,16 @@ void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& sett
     is_int.assign(prob.num_vars(), 0);
     for (int j : prob.integer_vars) is_int[j] = 1;
     if (settings.presolve && settings.disaggregate && !res.presolve.infeasible) {
-      disagg = detail::disaggregate_shared_epigraphs(prob, is_int);
+      enter_stage(SetupStage::disaggregate);
+      detail::disaggregate_shared_epigraphs(prob, is_int, set.presolve_log, disagg, disagg_ws);
+      enter_stage(SetupStage::own);
     } else {
-      disagg = detail::Disaggregation{};
       disagg.n_before = prob.num_vars();
+      disagg.shared = 0;
+      disagg.perspectives = 0;
+      disagg.copies.clear();
+      disagg.definitions.clear();
+      disagg.log.clear();
     }
     res.presolve.epigraphs_disaggregated = disagg.shared;
     res.presolve.perspectives = disagg.perspectives;
@@ -108,12 +119,18 @@ void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& sett
     lb[j] = std::ceil(lb[j] - 1e-9);
     ub[j] = std::floor(ub[j] + 1e-9);
   }
-  if (settings.presolve && !res.presolve.infeasible) presolve();
+  if (settings.presolve && !res.presolve.infeasible) {
+    enter_stage(SetupStage::presolve);
+    presolve();
+    enter_stage(SetupStage::own);
+  }
   for (int j : ints) {
     if (!std::isfinite(lb[j])) lb[j] = -kIntegerBoundCap;
     if (!std::isfinite(ub[j])) ub[j] = kIntegerBoundCap;
   }
+  enter_stage(SetupStage::detect_sos1);
   detect_sos1();
+  enter_stage(SetupStage::own);
   // The groups as variable indices; the slots (and their capacity) are reused.
   sos1_vars.resize(sos1.size());
   for (std::size_t g = 0; g < sos1.size(); ++g) {
@@ -146,12 +163,15 @@ void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& sett
     // yaw of a piecewise sin/cos, say), which then become rows of the relaxation.
     is_int.assign(n, 0);
     for (int j : ints) is_int[j] = 1;
-    prop.setup(prob, is_int);
     std::vector<double>& l = root_l;
     std::vector<double>& u = root_u;
     l.assign(lb.data(), lb.data() + n);
     u.assign(ub.data(), ub.data() + n);
-    if (!propagate_bounds(l, u)) {
+    enter_stage(SetupStage::propagation);
+    prop.setup(prob, is_int);
+    const bool feasible = propagate_bounds(l, u);
+    enter_stage(SetupStage::own);
+    if (!feasible) {
       res.presolve.infeasible = true;
       res.presolve.log.push_back("root propagation with SOS1 probing: infeasible");
     } else {
@@ -193,10 +213,13 @@ void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& sett
     if (settings.time_limit_s > 0.0) s.time_limit_s = settings.time_limit_s;
     // A B&B set up again (an MPC controller's, every tick) keeps its relaxation workspace:
     // the sparse KKT keeps its symbolic analysis for a KKT matrix of the same pattern.
+    enter_stage(SetupStage::relaxation);
     ipm.setup(relax, s);
+    enter_stage(SetupStage::own);
   }
   ready = true;
   res.solve_time_s = seconds_since(t0);
+  enter_stage(SetupStage::done);
 }
 
 bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
