@@ -630,6 +630,11 @@ const Eigen::MatrixXd& crba(const Model& model, Data& data,
   // Composite inertias in the world frame: Ycrb_parent += Ycrb_child needs no transform.
   for (int i = 0; i < n; ++i) transform_inertia(model.inertia[i], data.oMi[i], data.Ycrb[i]);
   for (int i = n - 1; i >= 1; --i) data.Ycrb[model.parent[i]] += data.Ycrb[i];
+  return crba_from_composites(model, data);
+}
+
+const Eigen::MatrixXd& crba_from_composites(const Model& model, Data& data) {
+  const int n = model.nbodies;
   Eigen::MatrixXd& M = data.M;
   const Transform& oM0 = data.oMi[0];
   for (int i = 1; i < n; ++i) {

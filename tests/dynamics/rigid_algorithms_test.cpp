@@ -292,6 +292,26 @@ TEST_P(RigidAlgorithms, CentroidalMomentumMatrixMatchesSumOfBodyMomenta) {
   }
 }
 
+TEST_P(RigidAlgorithms, MassMatrixFromCentroidalPassEqualsCrbaAndItsVelocityPassEqualsKinematics) {
+  // The whole-body QP takes M and J̇v from one centroidal() pass: the same numbers (bit for bit)
+  // as crba(q) and forward_kinematics(q, v) on their own.
+  fd::Data data(model), d2(model);
+  std::mt19937 rng(18);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd q = fd::testing::random_q(model, rng);
+    const Eigen::VectorXd v = fd::testing::random_v(model, rng, 2.0);
+    fd::centroidal(model, data, q, v);
+    const Eigen::MatrixXd M = fd::crba_from_composites(model, data);
+    EXPECT_TRUE(M == fd::crba(model, d2, q));
+    fd::forward_kinematics(model, d2, q, v);
+    for (int i = 0; i < model.nbodies; ++i) {
+      EXPECT_TRUE(data.v[i] == d2.v[i]) << "body " << i;
+      EXPECT_TRUE(data.a[i] == d2.a[i]) << "body " << i;
+      EXPECT_TRUE(data.oMi[i].R == d2.oMi[i].R && data.oMi[i].p == d2.oMi[i].p) << "body " << i;
+    }
+  }
+}
+
 TEST_P(RigidAlgorithms, CentroidalBiasMatchesFiniteDifferencesAndNewtonEuler) {
   fd::Data data(model), d2(model);
   std::mt19937 rng(17);

@@ -198,6 +198,10 @@ const Eigen::VectorXd& nonlinear_effects(const Model& model, Data& data,
 /// including forward kinematics. Returns data.M.
 const Eigen::MatrixXd& crba(const Model& model, Data& data,
                             const Eigen::Ref<const Eigen::VectorXd>& q);
+/// M from what crba, centroidal_map and centroidal leave in data at the same q: the placements
+/// data.oMi and the world-frame composite inertias data.Ycrb. The same numbers as crba(q) after
+/// one of those, without a second kinematics and composite-inertia pass. Returns data.M.
+const Eigen::MatrixXd& crba_from_composites(const Model& model, Data& data);
 /// Forward dynamics (ABA, Featherstone table 7.1, floating base, in the world frame): v̇ from
 /// (q, v, tau), including forward kinematics (fills liMi, oMi, ov, oa; data.v is left as is).
 /// Returns data.ddq.
