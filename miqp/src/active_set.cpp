@@ -193,6 +193,70 @@ inline void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index k, d
   }
 }
 
+// The Cholesky factorization of the lead block and its inverse (factor_H) on raw column-major
+// storage: L holds the lower triangle of H on entry and L (H = LLᵀ) on return; column j of
+// X (rows j..n-1) becomes column j of L⁻¹. Every update is y_i -= a·x_i or y_i /= l per entry,
+// one rounding per operation (no fused multiply-add) and, per entry, in the order of the
+// right-looking algorithm, so the vector width the compiler picks changes no bit of the
+// result. Returns false at a pivot that is not positive; min_pivot is the smallest diagonal
+// entry of L.
+__attribute__((always_inline)) inline bool cholesky_inverse_kernel(double* __restrict L,
+                                                                   Eigen::Index ldl,
+                                                                   double* __restrict X,
+                                                                   Eigen::Index ldx, int n,
+                                                                   double& min_pivot) {
+  min_pivot = kInf;
+  for (int k = 0; k < n; ++k) {
+    double* lk = L + k * ldl;
+    const double d = lk[k];
+    if (!(d > 0.0)) return false;
+    const double l = std::sqrt(d);
+    min_pivot = std::min(min_pivot, l);
+    lk[k] = l;
+    for (int i = k + 1; i < n; ++i) lk[i] /= l;
+    for (int j = k + 1; j < n; ++j) {
+      const double a = lk[j];
+      double* lj = L + j * ldl;
+      for (int i = j; i < n; ++i) lj[i] -= a * lk[i];
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    double* x = X + j * ldx;
+    for (int i = j; i < n; ++i) x[i] = 0.0;
+    x[j] = 1.0;
+    for (int k = j; k < n; ++k) {
+      const double* lk = L + k * ldl;
+      const double xk = x[k] / lk[k];
+      x[k] = xk;
+      for (int i = k + 1; i < n; ++i) x[i] -= xk * lk[i];
+    }
+  }
+  return true;
+}
+
+bool cholesky_inverse_generic(double* L, Eigen::Index ldl, double* X, Eigen::Index ldx, int n,
+                              double& min_pivot) {
+  return cholesky_inverse_kernel(L, ldl, X, ldx, n, min_pivot);
+}
+
+#ifdef FMPC_ACTIVE_SET_AVX2
+// AVX2 without FMA: four-wide multiplies and subtractions, the same roundings.
+__attribute__((target("avx2"))) bool cholesky_inverse_avx2(double* L, Eigen::Index ldl, double* X,
+                                                           Eigen::Index ldx, int n,
+                                                           double& min_pivot) {
+  return cholesky_inverse_kernel(L, ldl, X, ldx, n, min_pivot);
+}
+#endif
+
+bool cholesky_inverse(double* L, Eigen::Index ldl, double* X, Eigen::Index ldx, int n,
+                      double& min_pivot) {
+#ifdef FMPC_ACTIVE_SET_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return cholesky_inverse_avx2(L, ldl, X, ldx, n, min_pivot);
+#endif
+  return cholesky_inverse_generic(L, ldl, X, ldx, n, min_pivot);
+}
+
 }  // namespace
 
 void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -382,46 +446,22 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
   if (lead == 0) return;
   // Right-looking Cholesky of the lead block, H = LLᵀ, on the lower triangle: column k is
   // scaled, then the trailing lower triangle takes the rank-1 update column by column (each a
-  // contiguous axpy).
+  // contiguous axpy). Then J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down
+  // the columns of L) is row j of J0; it is computed in the lower triangle's column j of a
+  // scratch and transposed.
   L_.resize(lead, lead);
   X_.resize(lead, lead);
   L_.triangularView<Eigen::Lower>() = H_.topLeftCorner(lead, lead).triangularView<Eigen::Lower>();
   double min_pivot = kInf;
-  for (int k = 0; k < lead; ++k) {
-    const double d = L_(k, k);
-    if (!(d > 0.0)) {
-      fail(where, "expected " + std::string(field) +
-                      " positive definite, got a failed Cholesky factorization");
-    }
-    const double l = std::sqrt(d);
-    min_pivot = std::min(min_pivot, l);
-    L_(k, k) = l;
-    const int below = lead - k - 1;
-    if (below == 0) break;
-    L_.col(k).tail(below) /= l;
-    for (int j = k + 1; j < lead; ++j) {
-      const int len = lead - j;
-      L_.col(j).tail(len) -= L_(j, k) * L_.col(k).tail(len);
-    }
+  if (!cholesky_inverse(L_.data(), L_.outerStride(), X_.data(), X_.outerStride(), lead,
+                        min_pivot)) {
+    fail(where, "expected " + std::string(field) +
+                    " positive definite, got a failed Cholesky factorization");
   }
   if (!(min_pivot * min_pivot > 1e-14 * std::max(1.0, scale))) {
     fail(where, "expected " + std::string(field) +
                     " positive definite, got smallest squared Cholesky pivot " +
                     std::to_string(min_pivot * min_pivot));
-  }
-  // J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down the columns of L) is
-  // row j of J0; it is computed in the upper triangle's column j of a scratch and transposed.
-  for (int j = 0; j < lead; ++j) {
-    auto x = X_.col(j).tail(lead - j);
-    x.setZero();
-    x[0] = 1.0;
-    for (int k = j; k < lead; ++k) {
-      const int o = k - j;
-      const double xk = x[o] / L_(k, k);
-      x[o] = xk;
-      const int len = lead - k - 1;
-      if (len > 0) x.tail(len) -= xk * L_.col(k).tail(len);
-    }
   }
   J0_.topLeftCorner(lead, lead).triangularView<Eigen::Upper>() =
       X_.topLeftCorner(lead, lead).transpose();
