@@ -16,16 +16,17 @@ bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& x) { return x.allFinite
 
 // Every entry finite: x·0 is ±0 for finite x and NaN otherwise (two partial sums, no branch;
 // Eigen's allFinite compares x − x entry by entry and is several times slower on H).
-bool finite_entries(const Eigen::MatrixXd& m) {
-  const double* p = m.data();
-  const Eigen::Index size = m.size();
+bool finite_entries(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   double a0 = 0.0, a1 = 0.0;
-  Eigen::Index i = 0;
-  for (; i + 1 < size; i += 2) {
-    a0 += p[i] * 0.0;
-    a1 += p[i + 1] * 0.0;
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    const double* p = m.data() + j * m.outerStride();
+    Eigen::Index i = 0;
+    for (; i + 1 < m.rows(); i += 2) {
+      a0 += p[i] * 0.0;
+      a1 += p[i + 1] * 0.0;
+    }
+    if (i < m.rows()) a0 += p[i] * 0.0;
   }
-  if (i < size) a0 += p[i] * 0.0;
   return a0 == 0.0 && a1 == 0.0;
 }
 
@@ -100,6 +101,9 @@ WholeBodyQp::WholeBodyQp(const dynamics::Model& model, const WbcQpSettings& sett
   vdot_p_ = Eigen::VectorXd::Zero(nv_);
 
   Jt_ = Eigen::MatrixXd::Zero(kMaxTasks * 6 + nj_, nv_);
+  At_ = Eigen::MatrixXd::Zero(nv_, kMaxTasks * 6);
+  NF_ = Eigen::MatrixXd::Zero(nv_, nv_);
+  free_cols_.assign(static_cast<std::size_t>(nv_), 0);
   Jw_ = Eigen::MatrixXd::Zero(kMaxTasks * 6, nv_);
   Q_ = Eigen::MatrixXd::Identity(nv_, nv_);
   N_ = Eigen::MatrixXd::Identity(nv_, nv_);
@@ -169,13 +173,13 @@ void WholeBodyQp::update_state(const Eigen::Ref<const Eigen::VectorXd>& q,
   joint_acc_.setZero();
   mode_ = {ContactMode::none, ContactMode::none};
   if (!q_.allFinite() || !v_.allFinite()) return;  // solve() reports the failure
-  // One pass per quantity, shared by every task: centroidal map and bias, CRBA, then the
-  // forward kinematics with v last so that data_.v and data_.a hold the velocity-product
-  // accelerations J̇v reads. The nonlinear effects run on their own Data.
+  // One kinematics pass shared by every quantity and task: centroidal() computes the
+  // placements, the world-frame composite inertias (from which CRBA only projects M), the
+  // twists and the velocity-product accelerations J̇v reads (data_.v, data_.a: the numbers
+  // forward_kinematics(q, v) gives). The nonlinear effects run on their own Data.
   dynamics::centroidal(model_, data_, q_, v_);
-  dynamics::crba(model_, data_, q_);
+  dynamics::crba_from_composites(model_, data_);
   dynamics::nonlinear_effects(model_, rnea_data_, q_, v_);
-  dynamics::forward_kinematics(model_, data_, q_, v_);
   for (int f = 0; f < 2; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
     dynamics::frame_jacobian(model_, data_, feet_[fi].sole_frame,
@@ -250,16 +254,42 @@ void WholeBodyQp::add_frame_task(int frame, const Eigen::Ref<const Eigen::Matrix
   }
   MotionTask& t = next_task();
   t.in_task_jacobian = in_task_jacobian;
-  dynamics::frame_jacobian(model_, data_, frame, dynamics::ReferenceFrame::local_world_aligned,
-                           data_.J6);
-  const Eigen::Matrix<double, 6, 1> jdv = dynamics::frame_classical_acceleration(
-      model_, data_, frame, dynamics::ReferenceFrame::local_world_aligned);
+  // The soles' Jacobians and J̇v are already those of update_state (the same function on the
+  // same kinematics); other frames are computed here.
+  const Eigen::MatrixXd* J = &data_.J6;
+  Eigen::Matrix<double, 6, 1> jdv;
+  int sole = -1;
+  for (int f = 0; f < 2; ++f) {
+    if (feet_[static_cast<std::size_t>(f)].sole_frame == frame) sole = f;
+  }
+  if (sole >= 0) {
+    J = &Jsole_[static_cast<std::size_t>(sole)];
+    jdv = sole_jdv_[static_cast<std::size_t>(sole)];
+  } else {
+    dynamics::frame_jacobian(model_, data_, frame, dynamics::ReferenceFrame::local_world_aligned,
+                             data_.J6);
+    jdv = dynamics::frame_classical_acceleration(model_, data_, frame,
+                                                 dynamics::ReferenceFrame::local_world_aligned);
+  }
   for (Eigen::Index r = 0; r < k; ++r) {
     if (!(weight[r] > 0.0)) continue;
-    t.J.row(t.rows).noalias() = axes.row(r) * data_.J6;
+    // An axis that is a unit row (every task but the toe-off's sole axes) selects a row of J.
+    int unit = -1, nonzeros = 0;
+    for (int c = 0; c < 6; ++c) {
+      if (axes(r, c) != 0.0) {
+        ++nonzeros;
+        unit = axes(r, c) == 1.0 ? c : -1;
+      }
+    }
+    if (nonzeros == 1 && unit >= 0) {
+      t.J.row(t.rows) = J->row(unit);
+      t.p[t.rows] = acceleration[r] - jdv[unit];
+    } else {
+      t.J.row(t.rows).noalias() = axes.row(r) * (*J);
+      t.p[t.rows] = acceleration[r] - axes.row(r).dot(jdv);
+    }
     // 5.13: the floating-base columns scaled by α (the lift-off preference for leg joints).
     t.J.row(t.rows).head<6>() *= base_scale;
-    t.p[t.rows] = acceleration[r] - axes.row(r).dot(jdv);
     t.weight[t.rows] = weight[r];
     ++t.rows;
   }
@@ -325,12 +355,23 @@ void WholeBodyQp::build_contacts() {
 }
 
 void WholeBodyQp::compute_null_space() {
-  // J_task of 5.10: every motion row that is part of the task Jacobian, and the posture rows.
+  // J_task of 5.10 (kept whole for task_jacobian()): every motion row that is part of the task
+  // Jacobian, then the posture rows.
   jt_rows_ = 0;
   for (int k = 0; k < ntasks_; ++k) {
     const MotionTask& t = tasks_[static_cast<std::size_t>(k)];
     if (!t.in_task_jacobian) continue;
     for (int r = 0; r < t.rows; ++r) Jt_.row(jt_rows_++) = t.J.row(r);
+  }
+  const int motion_rows = jt_rows_;
+  // A posture row is the unit row of its joint. Ordering the columns as the other (free)
+  // ones F and the posture joints P, J_task = [A B; 0 I], so J_task x = 0 forces x_P = 0 and
+  // then A x_F = 0: the null space is that of the motion rows restricted to F, embedded with
+  // zeros. The rank-revealing QR below factors that |F| x rows block (21 x 20 on the
+  // Atlas-like robot, whose arms and neck are posture joints) instead of nv x (rows + |P|).
+  nfree_ = 0;
+  for (int c = 0; c < nv_; ++c) {
+    if (c < 6 || !(joint_weight_[c - 6] > 0.0)) free_cols_[static_cast<std::size_t>(nfree_++)] = c;
   }
   for (int j = 0; j < nj_; ++j) {
     if (!(joint_weight_[j] > 0.0)) continue;
@@ -343,29 +384,47 @@ void WholeBodyQp::compute_null_space() {
     N_.setIdentity();
     return;
   }
-  // Rank-revealing: column-pivoted Householder QR of J_taskᵀ, J_taskᵀ P = Q R. The first
-  // rank columns of Q span the row space of J_task, so J⁺J = Q_r Q_rᵀ without forming
-  // (JᵀJ)⁻¹, which is singular at straight knees.
-  qr_.setThreshold(settings_.null_space_tol);
-  qr_.compute(Jt_.topRows(jt_rows_).transpose());
-  jt_rank_ = static_cast<int>(qr_.rank());
-  // N = I − Q_r Q_rᵀ = Q_n Q_nᵀ with Q_n the last nv − rank columns of Q: only those are
-  // formed, by applying the reflectors to the matching columns of the identity (the null space
-  // is a few dimensions, the row space most of the 36).
-  const int null_dim = nv_ - jt_rank_;
-  if (null_dim == 0) {
-    N_.setZero();
-    return;
+  const int posture_rows = jt_rows_ - motion_rows;
+  N_.setZero();
+  auto NF = NF_.topLeftCorner(nfree_, nfree_);
+  if (motion_rows == 0) {
+    // Only posture rows: the null space is every free direction.
+    jt_rank_ = posture_rows;
+    NF.setIdentity();
+  } else {
+    // Aᵀ (|F| x rows): column r is motion row r on the free columns.
+    auto At = At_.topLeftCorner(nfree_, motion_rows);
+    for (int r = 0; r < motion_rows; ++r) {
+      for (int i = 0; i < nfree_; ++i) At(i, r) = Jt_(r, free_cols_[static_cast<std::size_t>(i)]);
+    }
+    // Rank-revealing: column-pivoted Householder QR, Aᵀ P = Q R. The first rank columns of Q
+    // span the row space of A, so A⁺A = Q_r Q_rᵀ without forming (AᵀA)⁻¹, which is singular
+    // at straight knees.
+    qr_.setThreshold(settings_.null_space_tol);
+    qr_.compute(At);
+    const int rank = static_cast<int>(qr_.rank());
+    jt_rank_ = posture_rows + rank;
+    // N_F = I − Q_r Q_rᵀ = Q_n Q_nᵀ with Q_n the last |F| − rank columns of Q: only those are
+    // formed, by applying the reflectors to the matching columns of the identity (the null
+    // space is a few dimensions, the row space most of the free columns).
+    const int null_dim = nfree_ - rank;
+    if (null_dim == 0) return;  // N = 0
+    auto Qn = Q_.topLeftCorner(nfree_, null_dim);
+    Qn.setZero();
+    Qn.bottomRows(null_dim).setIdentity();
+    qr_.householderQ().applyThisOnTheLeft(Qn, qr_work_);
+    NF.noalias() = Qn * Qn.transpose();
   }
-  auto Qn = Q_.leftCols(null_dim);
-  Qn.setZero();
-  Qn.bottomRows(null_dim).setIdentity();
-  qr_.householderQ().applyThisOnTheLeft(Qn, qr_work_);
-  N_.noalias() = Qn * Qn.transpose();
+  for (int j = 0; j < nfree_; ++j) {
+    const int cj = free_cols_[static_cast<std::size_t>(j)];
+    for (int i = 0; i < nfree_; ++i) N_(free_cols_[static_cast<std::size_t>(i)], cj) = NF(i, j);
+  }
 }
 
 void WholeBodyQp::build_hessian() {
-  H_.setZero();
+  // Only the v̇ block accumulates; the v̇-ρ blocks and the ρ block's off-diagonal stay zero
+  // from construction.
+  H_.topLeftCorner(nv_, nv_).setZero();
   g_.setZero();
   auto Hvv = H_.topLeftCorner(nv_, nv_);
   auto gv = g_.head(nv_);
@@ -592,8 +651,10 @@ const WbcSolution& WholeBodyQp::solve() {
     return sol_;
   }
   assemble();
-  if (!finite_entries(H_) || !g_.allFinite() || !A_eq_.allFinite() || !b_eq_.allFinite() ||
-      !b_in_.allFinite()) {
+  // H's v̇ block is the only part that depends on the state (its ρ diagonal is the constant
+  // weight, the rest zero).
+  if (!finite_entries(H_.topLeftCorner(nv_, nv_)) || !g_.allFinite() || !A_eq_.allFinite() ||
+      !b_eq_.allFinite() || !b_in_.allFinite()) {
     sol_.qp_status = miqp::Status::numerical_error;
     fail_tick();
     return sol_;

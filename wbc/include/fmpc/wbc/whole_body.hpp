@@ -175,7 +175,9 @@ class WholeBodyQp {
   /// projector N = I − J⁺J (valid after assemble / solve with a privileged term).
   Eigen::MatrixXd task_jacobian() const { return Jt_.topRows(jt_rows_); }
   const Eigen::MatrixXd& null_space_projector() const { return N_; }
-  /// Computes N = I − J⁺J for J_task from the column-pivoted QR of J_taskᵀ (rank-revealing).
+  /// Computes N = I − J⁺J for J_task from a column-pivoted (rank-revealing) QR: of the motion
+  /// rows' transpose on the columns without a posture row (a posture row is a unit row, so the
+  /// null space has no component on its joint).
   void compute_null_space();
   int task_jacobian_rank() const { return jt_rank_; }
   const Eigen::MatrixXd& hessian() const { return H_; }
@@ -227,6 +229,11 @@ class WholeBodyQp {
   int jt_rank_ = 0;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
   Eigen::MatrixXd Q_, N_;
+  // The null space is computed on the columns without a posture row (compute_null_space):
+  // their indices, the transposed motion rows on them and the projector there.
+  std::vector<int> free_cols_;
+  int nfree_ = 0;
+  Eigen::MatrixXd At_, NF_;
   Eigen::VectorXd qr_work_, scratch_;
 
   // QP data. Jw_: the motion rows scaled by √w, stacked for one rank-k update of H.
