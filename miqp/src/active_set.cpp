@@ -197,16 +197,18 @@ inline void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index k, d
 // storage: L holds the lower triangle of H on entry and L (H = LLᵀ) on return; column j of
 // X (rows j..n-1) becomes column j of L⁻¹. Every update is y_i -= a·x_i or y_i /= l per entry,
 // one rounding per operation (no fused multiply-add) and, per entry, in the order of the
-// right-looking algorithm, so the vector width the compiler picks changes no bit of the
-// result. Returns false at a pivot that is not positive; min_pivot is the smallest diagonal
-// entry of L.
+// right-looking algorithm (two columns per pass change the loop, not that order), so the
+// vector width the compiler picks changes no bit of the result. Returns false at a pivot that is
+// not positive; min_pivot is the smallest diagonal entry of L.
 __attribute__((always_inline)) inline bool cholesky_inverse_kernel(double* __restrict L,
                                                                    Eigen::Index ldl,
                                                                    double* __restrict X,
                                                                    Eigen::Index ldx, int n,
                                                                    double& min_pivot) {
   min_pivot = kInf;
-  for (int k = 0; k < n; ++k) {
+  // Columns k and k + 1 are finished first, then each later column takes both updates in one
+  // pass (first k's, then k + 1's, as the one-column-at-a-time order gives them).
+  const auto finish = [&](int k) {
     double* lk = L + k * ldl;
     const double d = lk[k];
     if (!(d > 0.0)) return false;
@@ -214,22 +216,42 @@ __attribute__((always_inline)) inline bool cholesky_inverse_kernel(double* __res
     min_pivot = std::min(min_pivot, l);
     lk[k] = l;
     for (int i = k + 1; i < n; ++i) lk[i] /= l;
-    for (int j = k + 1; j < n; ++j) {
+    return true;
+  };
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    const double* lk = L + k * ldl;
+    const double* lk1 = L + (k + 1) * ldl;
+    if (!finish(k)) return false;
+    {
+      double* lj = L + (k + 1) * ldl;
+      const double a = lk[k + 1];
+      for (int i = k + 1; i < n; ++i) lj[i] -= a * lk[i];
+    }
+    if (!finish(k + 1)) return false;
+    for (int j = k + 2; j < n; ++j) {
       const double a = lk[j];
+      const double b = lk1[j];
       double* lj = L + j * ldl;
-      for (int i = j; i < n; ++i) lj[i] -= a * lk[i];
+      for (int i = j; i < n; ++i) lj[i] = (lj[i] - a * lk[i]) - b * lk1[i];
     }
   }
+  if (k < n && !finish(k)) return false;
   for (int j = 0; j < n; ++j) {
     double* x = X + j * ldx;
     for (int i = j; i < n; ++i) x[i] = 0.0;
     x[j] = 1.0;
-    for (int k = j; k < n; ++k) {
-      const double* lk = L + k * ldl;
-      const double xk = x[k] / lk[k];
-      x[k] = xk;
-      for (int i = k + 1; i < n; ++i) x[i] -= xk * lk[i];
+    int c = j;
+    for (; c + 1 < n; c += 2) {
+      const double* lc = L + c * ldl;
+      const double* lc1 = L + (c + 1) * ldl;
+      const double xc = x[c] / lc[c];
+      x[c] = xc;
+      const double xc1 = (x[c + 1] - xc * lc[c + 1]) / lc1[c + 1];
+      x[c + 1] = xc1;
+      for (int i = c + 2; i < n; ++i) x[i] = (x[i] - xc * lc[i]) - xc1 * lc1[i];
     }
+    if (c < n) x[c] /= L[c * ldl + c];
   }
   return true;
 }
