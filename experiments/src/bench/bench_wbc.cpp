@@ -180,6 +180,9 @@ int cmd_bench_wbc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
   qp_wall.reserve(total);
   wbc_walk::Replay tick_replay(walk, rec);
   for (std::size_t k = 0; k < total; ++k) {
+    // A fresh controller for each replay is built outside the timer: the tick is timed, not
+    // the construction (the first tick's cold start is still a tick).
+    tick_replay.prepare();
     const auto w0 = bench::Clock::now();
     const double c0 = bench::thread_cpu_seconds();
     tick_replay.next();

@@ -187,14 +187,18 @@ void Replay::set_qp_hooks(fw::WbcQpHooks hooks) {
   if (stack_) stack_->wbc().qp().set_qp_hooks(hooks_);
 }
 
-const Eigen::VectorXd& Replay::next() {
+void Replay::prepare() {
   if (recording_.ticks() == 0) throw std::invalid_argument("Replay::next: the recording is empty");
-  ++index_;
-  if (!stack_ || index_ >= recording_.ticks()) {
-    index_ = 0;
+  if (!stack_ || index_ + 1 >= recording_.ticks()) {
+    index_ = -1;
     stack_.emplace(walk_);
     stack_->wbc().qp().set_qp_hooks(hooks_);
   }
+}
+
+const Eigen::VectorXd& Replay::next() {
+  prepare();
+  ++index_;
   const auto k = static_cast<std::size_t>(index_);
   if (cold_) stack_->wbc().qp().reset();
   const Eigen::VectorXd& tau = stack_->tick(recording_.sensed[k], index_ == 0);

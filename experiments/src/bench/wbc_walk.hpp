@@ -119,7 +119,11 @@ Rerun rerun(const Walk& walk, const Recording& recording);
 class Replay {
  public:
   Replay(const Walk& walk, const Recording& recording);
-  /// The next recorded tick through the stack; its torques.
+  /// Builds the fresh Stack the next call of next() needs (at the start and after the last
+  /// recorded tick; nothing otherwise), so that a timer around next() times only the tick.
+  void prepare();
+  /// The next recorded tick through the stack (prepare() first if it was not called); its
+  /// torques.
   const Eigen::VectorXd& next();
   /// Index of the tick next() returned last.
   int index() const { return index_; }
