@@ -270,6 +270,65 @@ __attribute__((target("avx2"))) bool cholesky_inverse_avx2(double* L, Eigen::Ind
 }
 #endif
 
+// form_j's W = V T and W2 = J0 W on raw column-major storage (V n x p with column i zero above
+// row i, T p x p upper triangular, J0 upper triangular in its lead x lead block and diagonal
+// after it). Per entry the same multiplies and additions in the same order as one axpy per
+// column pair, each rounded on its own, so the vector width changes no bit of the result.
+__attribute__((always_inline)) inline void vt_and_j0_kernel(
+    const double* __restrict V, Eigen::Index ldv, const double* __restrict T, Eigen::Index ldt,
+    const double* __restrict J0, Eigen::Index ldj, int n, int lead, int p, double* __restrict W,
+    Eigen::Index ldw, double* __restrict W2, Eigen::Index ldw2) {
+  for (int j = 0; j < p; ++j) {
+    double* wj = W + j * ldw;
+    const double* tj = T + j * ldt;
+    const double t0 = tj[0];
+    for (int r = 0; r < n; ++r) wj[r] = t0 * V[r];
+    for (int i = 1; i <= j; ++i) {
+      const double a = tj[i];
+      const double* vi = V + i * ldv;
+      for (int r = i; r < n; ++r) wj[r] += a * vi[r];
+    }
+    double* w2 = W2 + j * ldw2;
+    if (lead > 0) {
+      const double a = wj[lead - 1];
+      const double* u = J0 + (lead - 1) * ldj;
+      for (int r = 0; r < lead; ++r) w2[r] = a * u[r];
+      for (int i = 0; i + 1 < lead; ++i) {
+        const double b = wj[i];
+        const double* ui = J0 + i * ldj;
+        for (int r = 0; r <= i; ++r) w2[r] += b * ui[r];
+      }
+    }
+    for (int r = lead; r < n; ++r) w2[r] = J0[r * ldj + r] * wj[r];
+  }
+}
+
+void vt_and_j0_generic(const double* V, Eigen::Index ldv, const double* T, Eigen::Index ldt,
+                       const double* J0, Eigen::Index ldj, int n, int lead, int p, double* W,
+                       Eigen::Index ldw, double* W2, Eigen::Index ldw2) {
+  vt_and_j0_kernel(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+
+#ifdef FMPC_ACTIVE_SET_AVX2
+__attribute__((target("avx2"))) void vt_and_j0_avx2(const double* V, Eigen::Index ldv,
+                                                    const double* T, Eigen::Index ldt,
+                                                    const double* J0, Eigen::Index ldj, int n,
+                                                    int lead, int p, double* W, Eigen::Index ldw,
+                                                    double* W2, Eigen::Index ldw2) {
+  vt_and_j0_kernel(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+#endif
+
+void vt_and_j0_product(const double* V, Eigen::Index ldv, const double* T, Eigen::Index ldt,
+                       const double* J0, Eigen::Index ldj, int n, int lead, int p, double* W,
+                       Eigen::Index ldw, double* W2, Eigen::Index ldw2) {
+#ifdef FMPC_ACTIVE_SET_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return vt_and_j0_avx2(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+#endif
+  vt_and_j0_generic(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+
 bool cholesky_inverse(double* L, Eigen::Index ldl, double* X, Eigen::Index ldx, int n,
                       double& min_pivot) {
 #ifdef FMPC_ACTIVE_SET_AVX2
@@ -703,17 +762,9 @@ void ActiveSetQp::form_j() {
   // upper triangular (column i of U is nonzero in rows 0..i), the tail diagonal.
   const int lead = lead_;
   const int tail = n_ - lead;
-  for (int j = 0; j < p; ++j) {
-    auto wj = W_.col(j);
-    wj = T_(0, j) * V_.col(0);
-    for (int i = 1; i <= j; ++i) wj.tail(n_ - i) += T_(i, j) * V_.col(i).tail(n_ - i);
-    auto w2 = W2_.col(j);
-    if (lead > 0) {
-      w2.head(lead) = wj[lead - 1] * J0_.col(lead - 1).head(lead);
-      for (int i = 0; i + 1 < lead; ++i) w2.head(i + 1) += wj[i] * J0_.col(i).head(i + 1);
-    }
-    w2.tail(tail) = J0_.diagonal().tail(tail).cwiseProduct(wj.tail(tail));
-  }
+  const Eigen::Index ldv = V_.outerStride(), ldt = T_.outerStride(), ldj = J0_.outerStride();
+  vt_and_j0_product(V_.data(), ldv, T_.data(), ldt, J0_.data(), ldj, n_, lead, p, W_.data(),
+                    W_.outerStride(), W2_.data(), W2_.outerStride());
   // J = J0 − W2 Vᵀ.
 #ifdef FMPC_ACTIVE_SET_AVX2
   if (cpu_has_avx2_fma()) {
