@@ -193,6 +193,151 @@ inline void rotate_columns(Eigen::MatrixXd& M, Eigen::Index i, Eigen::Index k, d
   }
 }
 
+// The Cholesky factorization of the lead block and its inverse (factor_H) on raw column-major
+// storage: L holds the lower triangle of H on entry and L (H = LLᵀ) on return; column j of
+// X (rows j..n-1) becomes column j of L⁻¹. Every update is y_i -= a·x_i or y_i /= l per entry,
+// one rounding per operation (no fused multiply-add) and, per entry, in the order of the
+// right-looking algorithm (two columns per pass change the loop, not that order), so the
+// vector width the compiler picks changes no bit of the result. Returns false at a pivot that is
+// not positive; min_pivot is the smallest diagonal entry of L.
+__attribute__((always_inline)) inline bool cholesky_inverse_kernel(double* __restrict L,
+                                                                   Eigen::Index ldl,
+                                                                   double* __restrict X,
+                                                                   Eigen::Index ldx, int n,
+                                                                   double& min_pivot) {
+  min_pivot = kInf;
+  // Columns k and k + 1 are finished first, then each later column takes both updates in one
+  // pass (first k's, then k + 1's, as the one-column-at-a-time order gives them).
+  const auto finish = [&](int k) {
+    double* lk = L + k * ldl;
+    const double d = lk[k];
+    if (!(d > 0.0)) return false;
+    const double l = std::sqrt(d);
+    min_pivot = std::min(min_pivot, l);
+    lk[k] = l;
+    for (int i = k + 1; i < n; ++i) lk[i] /= l;
+    return true;
+  };
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    const double* lk = L + k * ldl;
+    const double* lk1 = L + (k + 1) * ldl;
+    if (!finish(k)) return false;
+    {
+      double* lj = L + (k + 1) * ldl;
+      const double a = lk[k + 1];
+      for (int i = k + 1; i < n; ++i) lj[i] -= a * lk[i];
+    }
+    if (!finish(k + 1)) return false;
+    for (int j = k + 2; j < n; ++j) {
+      const double a = lk[j];
+      const double b = lk1[j];
+      double* lj = L + j * ldl;
+      for (int i = j; i < n; ++i) lj[i] = (lj[i] - a * lk[i]) - b * lk1[i];
+    }
+  }
+  if (k < n && !finish(k)) return false;
+  for (int j = 0; j < n; ++j) {
+    double* x = X + j * ldx;
+    for (int i = j; i < n; ++i) x[i] = 0.0;
+    x[j] = 1.0;
+    int c = j;
+    for (; c + 1 < n; c += 2) {
+      const double* lc = L + c * ldl;
+      const double* lc1 = L + (c + 1) * ldl;
+      const double xc = x[c] / lc[c];
+      x[c] = xc;
+      const double xc1 = (x[c + 1] - xc * lc[c + 1]) / lc1[c + 1];
+      x[c + 1] = xc1;
+      for (int i = c + 2; i < n; ++i) x[i] = (x[i] - xc * lc[i]) - xc1 * lc1[i];
+    }
+    if (c < n) x[c] /= L[c * ldl + c];
+  }
+  return true;
+}
+
+bool cholesky_inverse_generic(double* L, Eigen::Index ldl, double* X, Eigen::Index ldx, int n,
+                              double& min_pivot) {
+  return cholesky_inverse_kernel(L, ldl, X, ldx, n, min_pivot);
+}
+
+#ifdef FMPC_ACTIVE_SET_AVX2
+// AVX2 without FMA: four-wide multiplies and subtractions, the same roundings.
+__attribute__((target("avx2"))) bool cholesky_inverse_avx2(double* L, Eigen::Index ldl, double* X,
+                                                           Eigen::Index ldx, int n,
+                                                           double& min_pivot) {
+  return cholesky_inverse_kernel(L, ldl, X, ldx, n, min_pivot);
+}
+#endif
+
+// form_j's W = V T and W2 = J0 W on raw column-major storage (V n x p with column i zero above
+// row i, T p x p upper triangular, J0 upper triangular in its lead x lead block and diagonal
+// after it). Per entry the same multiplies and additions in the same order as one axpy per
+// column pair, each rounded on its own, so the vector width changes no bit of the result.
+__attribute__((always_inline)) inline void vt_and_j0_kernel(
+    const double* __restrict V, Eigen::Index ldv, const double* __restrict T, Eigen::Index ldt,
+    const double* __restrict J0, Eigen::Index ldj, int n, int lead, int p, double* __restrict W,
+    Eigen::Index ldw, double* __restrict W2, Eigen::Index ldw2) {
+  for (int j = 0; j < p; ++j) {
+    double* wj = W + j * ldw;
+    const double* tj = T + j * ldt;
+    const double t0 = tj[0];
+    for (int r = 0; r < n; ++r) wj[r] = t0 * V[r];
+    for (int i = 1; i <= j; ++i) {
+      const double a = tj[i];
+      const double* vi = V + i * ldv;
+      for (int r = i; r < n; ++r) wj[r] += a * vi[r];
+    }
+    double* w2 = W2 + j * ldw2;
+    if (lead > 0) {
+      const double a = wj[lead - 1];
+      const double* u = J0 + (lead - 1) * ldj;
+      for (int r = 0; r < lead; ++r) w2[r] = a * u[r];
+      for (int i = 0; i + 1 < lead; ++i) {
+        const double b = wj[i];
+        const double* ui = J0 + i * ldj;
+        for (int r = 0; r <= i; ++r) w2[r] += b * ui[r];
+      }
+    }
+    for (int r = lead; r < n; ++r) w2[r] = J0[r * ldj + r] * wj[r];
+  }
+}
+
+void vt_and_j0_generic(const double* V, Eigen::Index ldv, const double* T, Eigen::Index ldt,
+                       const double* J0, Eigen::Index ldj, int n, int lead, int p, double* W,
+                       Eigen::Index ldw, double* W2, Eigen::Index ldw2) {
+  vt_and_j0_kernel(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+
+#ifdef FMPC_ACTIVE_SET_AVX2
+__attribute__((target("avx2"))) void vt_and_j0_avx2(const double* V, Eigen::Index ldv,
+                                                    const double* T, Eigen::Index ldt,
+                                                    const double* J0, Eigen::Index ldj, int n,
+                                                    int lead, int p, double* W, Eigen::Index ldw,
+                                                    double* W2, Eigen::Index ldw2) {
+  vt_and_j0_kernel(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+#endif
+
+void vt_and_j0_product(const double* V, Eigen::Index ldv, const double* T, Eigen::Index ldt,
+                       const double* J0, Eigen::Index ldj, int n, int lead, int p, double* W,
+                       Eigen::Index ldw, double* W2, Eigen::Index ldw2) {
+#ifdef FMPC_ACTIVE_SET_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return vt_and_j0_avx2(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+#endif
+  vt_and_j0_generic(V, ldv, T, ldt, J0, ldj, n, lead, p, W, ldw, W2, ldw2);
+}
+
+bool cholesky_inverse(double* L, Eigen::Index ldl, double* X, Eigen::Index ldx, int n,
+                      double& min_pivot) {
+#ifdef FMPC_ACTIVE_SET_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return cholesky_inverse_avx2(L, ldl, X, ldx, n, min_pivot);
+#endif
+  return cholesky_inverse_generic(L, ldl, X, ldx, n, min_pivot);
+}
+
 }  // namespace
 
 void ActiveSetQp::setup(const Eigen::Ref<const Eigen::MatrixXd>& H,
@@ -382,46 +527,22 @@ void ActiveSetQp::factor_H(const Eigen::Ref<const Eigen::MatrixXd>& H, std::stri
   if (lead == 0) return;
   // Right-looking Cholesky of the lead block, H = LLᵀ, on the lower triangle: column k is
   // scaled, then the trailing lower triangle takes the rank-1 update column by column (each a
-  // contiguous axpy).
+  // contiguous axpy). Then J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down
+  // the columns of L) is row j of J0; it is computed in the lower triangle's column j of a
+  // scratch and transposed.
   L_.resize(lead, lead);
   X_.resize(lead, lead);
   L_.triangularView<Eigen::Lower>() = H_.topLeftCorner(lead, lead).triangularView<Eigen::Lower>();
   double min_pivot = kInf;
-  for (int k = 0; k < lead; ++k) {
-    const double d = L_(k, k);
-    if (!(d > 0.0)) {
-      fail(where, "expected " + std::string(field) +
-                      " positive definite, got a failed Cholesky factorization");
-    }
-    const double l = std::sqrt(d);
-    min_pivot = std::min(min_pivot, l);
-    L_(k, k) = l;
-    const int below = lead - k - 1;
-    if (below == 0) break;
-    L_.col(k).tail(below) /= l;
-    for (int j = k + 1; j < lead; ++j) {
-      const int len = lead - j;
-      L_.col(j).tail(len) -= L_(j, k) * L_.col(k).tail(len);
-    }
+  if (!cholesky_inverse(L_.data(), L_.outerStride(), X_.data(), X_.outerStride(), lead,
+                        min_pivot)) {
+    fail(where, "expected " + std::string(field) +
+                    " positive definite, got a failed Cholesky factorization");
   }
   if (!(min_pivot * min_pivot > 1e-14 * std::max(1.0, scale))) {
     fail(where, "expected " + std::string(field) +
                     " positive definite, got smallest squared Cholesky pivot " +
                     std::to_string(min_pivot * min_pivot));
-  }
-  // J0 = L⁻ᵀ: column j of X = L⁻¹ by forward substitution (axpys down the columns of L) is
-  // row j of J0; it is computed in the upper triangle's column j of a scratch and transposed.
-  for (int j = 0; j < lead; ++j) {
-    auto x = X_.col(j).tail(lead - j);
-    x.setZero();
-    x[0] = 1.0;
-    for (int k = j; k < lead; ++k) {
-      const int o = k - j;
-      const double xk = x[o] / L_(k, k);
-      x[o] = xk;
-      const int len = lead - k - 1;
-      if (len > 0) x.tail(len) -= xk * L_.col(k).tail(len);
-    }
   }
   J0_.topLeftCorner(lead, lead).triangularView<Eigen::Upper>() =
       X_.topLeftCorner(lead, lead).transpose();
@@ -641,17 +762,9 @@ void ActiveSetQp::form_j() {
   // upper triangular (column i of U is nonzero in rows 0..i), the tail diagonal.
   const int lead = lead_;
   const int tail = n_ - lead;
-  for (int j = 0; j < p; ++j) {
-    auto wj = W_.col(j);
-    wj = T_(0, j) * V_.col(0);
-    for (int i = 1; i <= j; ++i) wj.tail(n_ - i) += T_(i, j) * V_.col(i).tail(n_ - i);
-    auto w2 = W2_.col(j);
-    if (lead > 0) {
-      w2.head(lead) = wj[lead - 1] * J0_.col(lead - 1).head(lead);
-      for (int i = 0; i + 1 < lead; ++i) w2.head(i + 1) += wj[i] * J0_.col(i).head(i + 1);
-    }
-    w2.tail(tail) = J0_.diagonal().tail(tail).cwiseProduct(wj.tail(tail));
-  }
+  const Eigen::Index ldv = V_.outerStride(), ldt = T_.outerStride(), ldj = J0_.outerStride();
+  vt_and_j0_product(V_.data(), ldv, T_.data(), ldt, J0_.data(), ldj, n_, lead, p, W_.data(),
+                    W_.outerStride(), W2_.data(), W2_.outerStride());
   // J = J0 − W2 Vᵀ.
 #ifdef FMPC_ACTIVE_SET_AVX2
   if (cpu_has_avx2_fma()) {
