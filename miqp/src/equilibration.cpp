@@ -27,16 +27,17 @@ void scale_matrix(SparseMatrix& M, const Eigen::VectorXd& left, const Eigen::Vec
 
 }  // namespace
 
-Equilibration ruiz_equilibrate(SparseMatrix& P, Eigen::VectorXd& q, SparseMatrix& A,
-                               Eigen::VectorXd& b, const std::vector<ConeBlock>& cones,
-                               int iterations) {
+void ruiz_equilibrate(SparseMatrix& P, Eigen::VectorXd& q, SparseMatrix& A, Eigen::VectorXd& b,
+                      const std::vector<ConeBlock>& cones, int iterations, Equilibration& eq) {
   const int n = static_cast<int>(q.size());
   const int m = static_cast<int>(b.size());
-  Equilibration eq;
-  eq.D = Eigen::VectorXd::Ones(n);
-  eq.E = Eigen::VectorXd::Ones(m);
+  eq.D.setOnes(n);
+  eq.E.setOnes(m);
   eq.c = 1.0;
-  Eigen::VectorXd dcol(n), erow(m);
+  Eigen::VectorXd& dcol = eq.dcol;
+  Eigen::VectorXd& erow = eq.erow;
+  dcol.resize(n);
+  erow.resize(m);
   for (int it = 0; it < iterations; ++it) {
     // Infinity norms of the columns of [P Aᵀ; A 0]: first n from P and A, last m from rows of A.
     dcol.setZero();
@@ -83,7 +84,6 @@ Equilibration ruiz_equilibrate(SparseMatrix& P, Eigen::VectorXd& q, SparseMatrix
     q *= c;
     eq.c = c;
   }
-  return eq;
 }
 
 }  // namespace fmpc::miqp::detail

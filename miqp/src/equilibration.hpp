@@ -15,14 +15,16 @@ namespace fmpc::miqp::detail {
 /// Scaled data P̃ = c D P D, q̃ = c D q, Ã = E A D, b̃ = E b; the original variables are
 /// x = D x̃, s = E⁻¹ s̃, z = E z̃ / c.
 struct Equilibration {
-  Eigen::VectorXd D;  ///< n, column scaling
-  Eigen::VectorXd E;  ///< m, row scaling
-  double c = 1.0;     ///< cost scaling
+  Eigen::VectorXd D;           ///< n, column scaling
+  Eigen::VectorXd E;           ///< m, row scaling
+  double c = 1.0;              ///< cost scaling
+  Eigen::VectorXd dcol, erow;  ///< one pass's factors (scratch, kept to reuse its storage)
 };
 
-/// Scales P (full symmetric), q, A and b in place. With iterations == 0 the scaling is identity.
-Equilibration ruiz_equilibrate(SparseMatrix& P, Eigen::VectorXd& q, SparseMatrix& A,
-                               Eigen::VectorXd& b, const std::vector<ConeBlock>& cones,
-                               int iterations);
+/// Scales P (full symmetric), q, A and b in place and writes the scaling into `eq`, whose
+/// vectors are reused (no allocation when their sizes are unchanged). With iterations == 0 the
+/// scaling is identity.
+void ruiz_equilibrate(SparseMatrix& P, Eigen::VectorXd& q, SparseMatrix& A, Eigen::VectorXd& b,
+                      const std::vector<ConeBlock>& cones, int iterations, Equilibration& eq);
 
 }  // namespace fmpc::miqp::detail

@@ -132,6 +132,7 @@ struct Ipm::Impl {
   SparseMatrix P, A;
   Eigen::VectorXd q, b;
   Equilibration eq;
+  std::vector<Cone> cone_list;  ///< the problem's cones and the bound rows' block
   ConeSet cones;
   KktSystem kkt;
   bool has_quadratic = false;
@@ -188,6 +189,39 @@ struct Ipm::Impl {
   void run();
 };
 
+namespace {
+
+/// Copies `src` into `dst` reusing dst's storage (no allocation when dst already holds at least
+/// as many entries and the same number of columns): the same matrix as `dst = src`.
+void copy_sparse(const SparseMatrix& src, SparseMatrix& dst) {
+  if (!src.isCompressed()) {
+    dst = src;
+    dst.makeCompressed();
+    return;
+  }
+  if (dst.rows() != src.rows() || dst.cols() != src.cols() || !dst.isCompressed())
+    dst.resize(src.rows(), src.cols());
+  const int nnz = static_cast<int>(src.nonZeros());
+  dst.resizeNonZeros(nnz);
+  std::copy(src.outerIndexPtr(), src.outerIndexPtr() + src.outerSize() + 1, dst.outerIndexPtr());
+  std::copy(src.innerIndexPtr(), src.innerIndexPtr() + nnz, dst.innerIndexPtr());
+  std::copy(src.valuePtr(), src.valuePtr() + nnz, dst.valuePtr());
+}
+
+/// True when every column of the CSC matrix lists its rows in increasing order.
+bool rows_sorted(const SparseMatrix& M) {
+  for (int j = 0; j < M.outerSize(); ++j) {
+    int prev = -1;
+    for (SparseMatrix::InnerIterator it(M, j); it; ++it) {
+      if (it.row() <= prev) return false;
+      prev = static_cast<int>(it.row());
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void Ipm::Impl::build(const Problem& problem) {
   n = problem.num_vars();
   m = problem.num_rows();
@@ -210,39 +244,64 @@ void Ipm::Impl::build(const Problem& problem) {
   N = n + M;
 
   // Bounds as nonnegative rows: x_i + s = ub_i and -x_i + s = -lb_i.
-  std::vector<Triplet> trip;
-  trip.reserve(static_cast<size_t>(problem.A.nonZeros()) + nub + nlb);
-  for (int j = 0; j < problem.A.outerSize(); ++j) {
-    for (SparseMatrix::InnerIterator it(problem.A, j); it; ++it) {
-      trip.emplace_back(static_cast<int>(it.row()), j, it.value());
-    }
-  }
   b.resize(M);
   b.head(m) = problem.b;
-  for (int t = 0; t < nub; ++t) {
-    trip.emplace_back(m + t, ub_var[t], 1.0);
-    b[m + t] = problem.ub[ub_var[t]];
+  for (int t = 0; t < nub; ++t) b[m + t] = problem.ub[ub_var[t]];
+  for (int t = 0; t < nlb; ++t) b[m + nub + t] = -problem.lb[lb_var[t]];
+  if (problem.A.isCompressed() && rows_sorted(problem.A)) {
+    // The augmented A written column by column into the kept storage: column j holds the
+    // problem's entries (rows < m, in order), then j's upper-bound row, then its lower-bound
+    // row, the matrix setFromTriplets builds from the same entries (no duplicates to sum).
+    const int nnz = static_cast<int>(problem.A.nonZeros()) + nub + nlb;
+    if (A.rows() != M || A.cols() != n || !A.isCompressed()) A.resize(M, n);
+    A.resizeNonZeros(nnz);
+    int* cp = A.outerIndexPtr();
+    int* ri = A.innerIndexPtr();
+    double* v = A.valuePtr();
+    const int* acp = problem.A.outerIndexPtr();
+    const int* ari = problem.A.innerIndexPtr();
+    const double* av = problem.A.valuePtr();
+    int pos = 0, tu = 0, tl = 0;
+    cp[0] = 0;
+    for (int j = 0; j < n; ++j) {
+      for (int p = acp[j]; p < acp[j + 1]; ++p) {
+        ri[pos] = ari[p];
+        v[pos++] = av[p];
+      }
+      if (tu < nub && ub_var[tu] == j) {
+        ri[pos] = m + tu++;
+        v[pos++] = 1.0;
+      }
+      if (tl < nlb && lb_var[tl] == j) {
+        ri[pos] = m + nub + tl++;
+        v[pos++] = -1.0;
+      }
+      cp[j + 1] = pos;
+    }
+  } else {
+    std::vector<Triplet> trip;
+    trip.reserve(static_cast<size_t>(problem.A.nonZeros()) + nub + nlb);
+    for (int j = 0; j < problem.A.outerSize(); ++j) {
+      for (SparseMatrix::InnerIterator it(problem.A, j); it; ++it) {
+        trip.emplace_back(static_cast<int>(it.row()), j, it.value());
+      }
+    }
+    for (int t = 0; t < nub; ++t) trip.emplace_back(m + t, ub_var[t], 1.0);
+    for (int t = 0; t < nlb; ++t) trip.emplace_back(m + nub + t, lb_var[t], -1.0);
+    A.resize(M, n);
+    A.setFromTriplets(trip.begin(), trip.end());
+    A.makeCompressed();
   }
-  for (int t = 0; t < nlb; ++t) {
-    trip.emplace_back(m + nub + t, lb_var[t], -1.0);
-    b[m + nub + t] = -problem.lb[lb_var[t]];
-  }
-  A.resize(M, n);
-  A.setFromTriplets(trip.begin(), trip.end());
-  A.makeCompressed();
-  P = problem.P;
-  P.makeCompressed();
+  copy_sparse(problem.P, P);
   q = problem.q;
   has_quadratic = P.nonZeros() > 0;
 
-  std::vector<Cone> cone_list = problem.cones;
+  cone_list = problem.cones;
   if (nub + nlb > 0) cone_list.push_back({ConeType::nonnegative, nub + nlb});
   cones.init(cone_list);
 
   const int iters = settings.equilibrate ? settings.equilibrate_iterations : 0;
-  eq = detail::ruiz_equilibrate(P, q, A, b, cones.blocks(), iters);
-  P.makeCompressed();
-  A.makeCompressed();
+  detail::ruiz_equilibrate(P, q, A, b, cones.blocks(), iters, eq);
 
   const bool dense = settings.kkt == KktBackend::dense ||
                      (settings.kkt == KktBackend::automatic && N <= settings.dense_threshold);
@@ -258,11 +317,13 @@ void Ipm::Impl::build(const Problem& problem) {
   dense_products = kkt.dense() && n > 0 && M > 0 &&
                    static_cast<double>(A.nonZeros()) >= 0.25 * static_cast<double>(M) * n;
   if (dense_products) {
-    Adense = Eigen::MatrixXd(A);
-    Pdense = Eigen::MatrixXd(P);
-  } else {
-    Adense.resize(0, 0);
-    Pdense.resize(0, 0);
+    // Written into the kept storage (setZero keeps it when the shape is unchanged).
+    Adense.setZero(M, n);
+    Pdense.setZero(n, n);
+    for (int j = 0; j < n; ++j) {
+      for (SparseMatrix::InnerIterator it(A, j); it; ++it) Adense(it.row(), j) = it.value();
+      for (SparseMatrix::InnerIterator it(P, j); it; ++it) Pdense(it.row(), j) = it.value();
+    }
   }
   x.setZero(n);
   z.setZero(M);
@@ -289,7 +350,13 @@ void Ipm::Impl::build(const Problem& problem) {
   rhs2.setZero(N);
   sol1.setZero(N);
   sol2.setZero(N);
-  result = Result{};
+  // The state of a fresh workspace, in the kept vectors.
+  tau = kappa = 1.0;
+  rtau = dtau = dkappa = 0.0;
+  met = Metrics{};
+  normb = normq = 0.0;
+  result.status = Status::numerical_error;
+  result.info = SolveInfo{};
   result.x.setZero(n);
   result.y.setZero(n);
   result.z.setZero(m);
@@ -778,19 +845,18 @@ void Ipm::setup(const Problem& problem, const IpmSettings& settings) {
   check_finite("Problem::q", problem.q);
   check_finite("Problem::b", problem.b);
   if (!std::isfinite(problem.r)) refuse("Problem::r", "a finite value", problem.r);
-  auto fresh = std::make_unique<Impl>();
-  fresh->settings = settings;
-  if (impl_ && impl_->ready) {
-    // A workspace set up again (a B&B per MPC tick): the sparse symbolic analysis is kept
-    // when the new KKT pattern is the same (SparseLdl::setup).
-    fresh->kkt.adopt_symbolic(std::move(impl_->kkt));
-    impl_->ready = false;
-  }
-  fresh->build(problem);
-  fresh->ready = true;
-  fresh->setup_time = seconds_since(t0);
-  fresh->result.info.setup_time_s = fresh->setup_time;
-  impl_ = std::move(fresh);
+  // A workspace set up again (a B&B per MPC tick) is rebuilt in place: every buffer keeps its
+  // storage, so a problem of the same shapes and nonzero pattern allocates nothing, and the
+  // sparse symbolic analysis is kept when the KKT pattern is the same (SparseLdl::setup). The
+  // data are validated above, so the rebuild cannot fail half way.
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  Impl& d = *impl_;
+  d.ready = false;
+  d.settings = settings;
+  d.build(problem);
+  d.ready = true;
+  d.setup_time = seconds_since(t0);
+  d.result.info.setup_time_s = d.setup_time;
 }
 
 void Ipm::update_q(const Eigen::Ref<const Eigen::VectorXd>& q) {

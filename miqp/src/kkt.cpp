@@ -441,22 +441,49 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   refine_reltol_ = refine_reltol;
   cones_ = &cones;
   identity_ = true;
+  // The state of a fresh object (a workspace set up again keeps only the storage, and the
+  // sparse symbolic analysis for an unchanged pattern): no dense back end until setup_dense.
+  groups_.clear();
+  gA_.clear();
+  gB_.clear();
+  socblk_.clear();
+  keep_.clear();
+  dense_rows_ = false;
+  dense_p_ = false;
+  last_dyn_ = 0;
+  last_err_ = 0.0;
   rblocks_.clear();
   for (const ConeBlock& blk : cones.blocks()) {
     if (blk.offset < mr_) rblocks_.push_back(blk);
   }
 
-  const SparseMatrix At = A.transpose();  // column i = row i of A
+  // A by rows (the transpose's CSC, columns in increasing order within a row), in kept
+  // storage: row i holds the entries [arp_[i], arp_[i + 1]) of arc_ / arv_.
+  arp_.assign(m_ + 1, 0);
+  for (int j = 0; j < n_; ++j) {
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) ++arp_[it.row() + 1];
+  }
+  for (int i = 0; i < m_; ++i) arp_[i + 1] += arp_[i];
+  arc_.resize(static_cast<size_t>(arp_[m_]));
+  arv_.resize(static_cast<size_t>(arp_[m_]));
+  afill_.assign(arp_.begin(), arp_.end() - 1);
+  for (int j = 0; j < n_; ++j) {
+    for (SparseMatrix::InnerIterator it(A, j); it; ++it) {
+      const int pos = afill_[it.row()]++;
+      arc_[pos] = j;
+      arv_[pos] = it.value();
+    }
+  }
   // Bound rows: one entry each (checked; a row with another pattern is a caller's bug).
   bvar_.assign(nb_, 0);
   bval_.assign(nb_, 0.0);
   bh_.assign(nb_, 1.0);
   bhreg_inv_.assign(nb_, 0.0);
   for (int t = 0; t < nb_; ++t) {
-    SparseMatrix::InnerIterator it(At, mr_ + t);
-    if (it) {
-      bvar_[t] = static_cast<int>(it.row());
-      bval_[t] = it.value();
+    const int p = arp_[mr_ + t];
+    if (p < arp_[mr_ + t + 1]) {
+      bvar_[t] = arc_[p];
+      bval_[t] = arv_[p];
     }
   }
   colptr_.assign(Nr_ + 1, 0);
@@ -478,15 +505,16 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
     colptr_[j + 1] = static_cast<int>(rowidx_.size());
   }
   // Columns of z: Aᵀ entries, then the upper part of the (2,2) block, diagonal last.
-  std::vector<int> soc_start(mr_, -1);  // row -> offset of its SOC block, -1 otherwise
+  std::vector<int>& soc_start = soc_start_;  // row -> offset of its SOC block, -1 otherwise
+  soc_start.assign(mr_, -1);
   for (const ConeBlock& blk : rblocks_) {
     if (blk.type != ConeType::second_order) continue;
     for (int i = 0; i < blk.dim; ++i) soc_start[blk.offset + i] = blk.offset;
   }
   for (int i = 0; i < mr_; ++i) {
-    for (SparseMatrix::InnerIterator it(At, i); it; ++it) {
-      rowidx_.push_back(it.row());
-      val_.push_back(it.value());
+    for (int p = arp_[i]; p < arp_[i + 1]; ++p) {
+      rowidx_.push_back(arc_[p]);
+      val_.push_back(arv_[p]);
     }
     const int first = (soc_start[i] >= 0) ? soc_start[i] : i;
     for (int r = first; r <= i; ++r) {
@@ -504,30 +532,27 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   red_.assign(Nr_, 0.0);
   red2_.assign(Nr_, 0.0);
   if (dense_ && pick_cheaper) {
-    const double dense_work = setup_dense(P, A, cones);
+    const double dense_work = setup_dense(P, cones);
     if (sparse_ldl_.setup(Nr_, colptr_, rowidx_)) {
       const double sparse_work =
           sparse_ldl_.factor_flops() + 8.0 * static_cast<double>(sparse_ldl_.factor_nnz());
       if (kSparseOverhead * sparse_work < dense_work) {
+        // The dense storage (at most dense_threshold squared) is kept for a following setup.
         dense_ = false;
-        dense_ldl_ = DenseLdl();  // release the dense storage
         groups_.clear();
         gA_.clear();
         gB_.clear();
         // The multiply must not take the dense back end's shortcuts on the sparse path.
         dense_rows_ = false;
         dense_p_ = false;
-        gdense_.resize(0, 0);
-        gdense_scaled_.resize(0, 0);
-        pdense_.resize(0, 0);
       }
     }
   } else if (dense_) {
-    setup_dense(P, A, cones);
+    setup_dense(P, cones);
   } else if (!sparse_ldl_.setup(Nr_, colptr_, rowidx_)) {
     // AMD refused the pattern (cannot happen for a valid CSC); fall back to the dense path.
     dense_ = true;
-    setup_dense(P, A, cones);
+    setup_dense(P, cones);
   }
   supernodal_.reset();
   simplicial_flops_ = dense_ ? 0.0 : sparse_ldl_.factor_flops();
@@ -547,8 +572,7 @@ void KktSystem::setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSe
   }
 }
 
-double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones) {
-  const SparseMatrix Ar = SparseMatrix(A.transpose());  // column i = row i of A
+double KktSystem::setup_dense(const SparseMatrix& P, const ConeSet& cones) {
   groups_.clear();
   gcol_.clear();
   gA_.clear();
@@ -560,9 +584,9 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
   // Rows kept in F: second-order rows (pivoted first, as -(H + δI) blocks) and equality rows.
   auto keep_row = [&](int r) {
     keep_.push_back(r);
-    for (SparseMatrix::InnerIterator it(Ar, r); it; ++it) {
-      kcol_.push_back(static_cast<int>(it.row()));
-      kval_.push_back(it.value());
+    for (int p = arp_[r]; p < arp_[r + 1]; ++p) {
+      kcol_.push_back(arc_[p]);
+      kval_.push_back(arv_[p]);
     }
     kptr_.push_back(static_cast<int>(kcol_.size()));
   };
@@ -586,9 +610,9 @@ double KktSystem::setup_dense(const SparseMatrix& P, const SparseMatrix& A, cons
       Group g;
       g.row = r;
       g.coff = static_cast<int>(gcol_.size());
-      for (SparseMatrix::InnerIterator it(Ar, r); it; ++it) {
-        gcol_.push_back(static_cast<int>(it.row()));
-        gA_.push_back(it.value());
+      for (int p = arp_[r]; p < arp_[r + 1]; ++p) {
+        gcol_.push_back(arc_[p]);
+        gA_.push_back(arv_[p]);
       }
       g.cols = static_cast<int>(gcol_.size()) - g.coff;
       groups_.push_back(g);

@@ -108,13 +108,13 @@ class KktSystem {
   /// iteration is clearly smaller.
   /// supernodal: +1 forces the supernodal path on the sparse back end (when the cones allow
   /// it), 0 chooses it by the simplicial factor's fill (kSupernodalFlops), -1 never.
+  /// Called again, every buffer keeps its storage: a problem of the same shapes and nonzero
+  /// pattern allocates nothing (the supernodal path excepted), and the sparse symbolic analysis
+  /// is kept when the reduced KKT pattern is unchanged.
   void setup(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones, bool dense,
              double static_reg, double reg_eps, double reg_delta, int max_refine,
              double refine_reltol, bool pick_cheaper = false, int num_bound_rows = 0,
              int supernodal = 0);
-  /// Takes over `old`'s sparse symbolic analysis, so that a following setup() whose reduced
-  /// KKT pattern is the one `old` analysed skips the ordering and the symbolic factorization.
-  void adopt_symbolic(KktSystem&& old) { sparse_ldl_ = std::move(old.sparse_ldl_); }
   /// Writes -WᵀW of the current scaling into the (2,2) block.
   void update_scaling(const ConeSet& cones);
   /// Writes -I (0 on zero-cone rows) into the (2,2) block, for the initial point.
@@ -158,9 +158,10 @@ class KktSystem {
   double static_regularization() const { return static_reg_; }
 
  private:
-  /// Sets up the condensed dense back end; returns the estimated multiply-adds of one
+  /// Sets up the condensed dense back end from P and the rows of A recorded by setup();
+  /// returns the estimated multiply-adds of one
   /// factorization plus four solves.
-  double setup_dense(const SparseMatrix& P, const SparseMatrix& A, const ConeSet& cones);
+  double setup_dense(const SparseMatrix& P, const ConeSet& cones);
   /// Builds and factors F (dense back end); returns DenseLdl::factor's count.
   int factor_dense();
   /// Dense back end: x = F-based solve of the full system, in place.
@@ -186,6 +187,9 @@ class KktSystem {
   std::vector<double> bh_;                  ///< bound row t: current scaling h_t (unregularized)
   std::vector<double> bhreg_inv_;           ///< 1 / (h_t + δ) of the last factorization
   std::vector<ConeBlock> rblocks_;          ///< cone blocks of the kept rows
+  std::vector<int> arp_, arc_;              ///< A by rows at setup: row pointers, columns
+  std::vector<double> arv_;                 ///< ... and values
+  std::vector<int> afill_, soc_start_;      ///< setup scratch
   mutable std::vector<double> red_, red2_;  ///< reduced right-hand sides / solutions
 
   /// Dense back end: one orthant row, eliminated through its columns.
