@@ -18,9 +18,28 @@ constexpr double kWiden = 1e-9;
 }  // namespace
 
 void Propagator::setup(const Problem& p, const std::vector<char>& is_int) {
+  // Every buffer keeps its storage: set up again on a problem of the same shapes and pattern,
+  // nothing is allocated.
   n_ = p.num_vars();
   is_int_ = is_int;
-  const Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = p.A;
+  // A by rows (columns in increasing order within a row, explicit zeros kept here and skipped
+  // below): arp_ / arc_ / arv_.
+  const int m = p.num_rows();
+  arp_.assign(m + 1, 0);
+  for (int j = 0; j < p.A.outerSize(); ++j) {
+    for (SparseMatrix::InnerIterator it(p.A, j); it; ++it) ++arp_[it.row() + 1];
+  }
+  for (int i = 0; i < m; ++i) arp_[i + 1] += arp_[i];
+  arc_.resize(static_cast<size_t>(arp_[m]));
+  arv_.resize(static_cast<size_t>(arp_[m]));
+  fill_.assign(arp_.begin(), arp_.end() - 1);
+  for (int j = 0; j < p.A.outerSize(); ++j) {
+    for (SparseMatrix::InnerIterator it(p.A, j); it; ++it) {
+      const int pos = fill_[it.row()]++;
+      arc_[pos] = j;
+      arv_[pos] = it.value();
+    }
+  }
   rp_.assign(1, 0);
   ci_.clear();
   val_.clear();
@@ -30,10 +49,10 @@ void Propagator::setup(const Problem& p, const std::vector<char>& is_int) {
   for (const Cone& c : p.cones) {
     for (int i = row; i < row + c.dim; ++i) {
       if (c.type == ConeType::second_order) continue;
-      for (decltype(R)::InnerIterator it(R, i); it; ++it) {
-        if (it.value() == 0.0) continue;
-        ci_.push_back(static_cast<int>(it.col()));
-        val_.push_back(it.value());
+      for (int q = arp_[i]; q < arp_[i + 1]; ++q) {
+        if (arv_[q] == 0.0) continue;
+        ci_.push_back(arc_[q]);
+        val_.push_back(arv_[q]);
       }
       rp_.push_back(static_cast<int>(ci_.size()));
       rhs_.push_back(p.b[i]);
@@ -51,9 +70,9 @@ void Propagator::setup(const Problem& p, const std::vector<char>& is_int) {
   for (int j : ci_) ++cp_[j + 1];
   for (int j = 0; j < n_; ++j) cp_[j + 1] += cp_[j];
   ri_.assign(ci_.size(), 0);
-  std::vector<int> fill(cp_.begin(), cp_.end() - 1);
+  fill_.assign(cp_.begin(), cp_.end() - 1);
   for (int r = 0; r < rows; ++r)
-    for (int p = rp_[r]; p < rp_[r + 1]; ++p) ri_[fill[ci_[p]]++] = r;
+    for (int q = rp_[r]; q < rp_[r + 1]; ++q) ri_[fill_[ci_[q]]++] = r;
   dirty_.assign(rows, 0);
   pending_.assign(rows, 0);
   last_valid_ = false;

@@ -19,7 +19,8 @@ namespace fmpc::miqp::detail {
 
 class Propagator {
  public:
-  /// Linear rows of `p` (second-order blocks are skipped). is_int has size n.
+  /// Linear rows of `p` (second-order blocks are skipped). is_int has size n. Called again on
+  /// a problem of the same shapes and nonzero pattern, it allocates nothing.
   void setup(const Problem& p, const std::vector<char>& is_int);
 
   /// Tightens [l, u] in place; false when the bounds cross (infeasible). At most `passes`
@@ -38,6 +39,8 @@ class Propagator {
   std::vector<double> val_, rhs_;
   std::vector<char> two_sided_;  // zero-cone row: also -aᵀx ≤ -β
   std::vector<char> is_int_;
+  std::vector<int> arp_, arc_, fill_;  // setup scratch: the problem's A by rows, fill pointers
+  std::vector<double> arv_;
   mutable std::vector<double> pl_, pu_, ul_, uu_;  // probing scratch
   // Event-driven sweeps: a row is visited again only when one of its variables' bounds
   // moved. `dirty_` marks rows still to visit; `pending_` the rows left dirty when the last
