@@ -81,6 +81,12 @@ struct BranchAndBound::Impl {
   // ------------------------------------------------ presolve (bnb_presolve.cpp)
   void presolve();
   void detect_sos1();
+  /// Row-wise index of prob.A into ps_row_ptr / ps_row_col / ps_row_pos (each row's columns
+  /// in increasing order, with the positions of their values in prob.A).
+  void index_rows();
+  // Presolve scratch, kept so that a setup on a problem of the same pattern reuses it.
+  std::vector<int> ps_row_ptr, ps_row_col, ps_row_pos, ps_fill, ps_kind, ps_group;
+  Eigen::VectorXd ps_lb0, ps_ub0;
 
   // ------------------------------------------------ search (bnb_search.cpp)
   /// The search from the root; fills and returns res.
@@ -93,6 +99,20 @@ struct BranchAndBound::Impl {
   /// bound exceeds it); +inf for solves whose solution is needed (strong branching).
   Relaxation solve_node(std::vector<double>& nlb, std::vector<double>& nub,
                         double cutoff = detail::kInf);
+  /// The same into `out` (its x keeps its storage; x is meaningful only when solved).
+  void solve_node(std::vector<double>& nlb, std::vector<double>& nub, double cutoff,
+                  Relaxation& out);
+  /// A node with a fresh node's fields, from the pool of spare nodes when it has one (their
+  /// bound vectors keep their storage).
+  Node take_node();
+  /// Returns a node to the pool; `nd` is left as a default node.
+  void recycle_node(Node&& nd);
+  // Search storage kept across solves (a B&B set up again every MPC tick reuses it).
+  std::vector<Node> open_nodes;   // the open nodes, a heap in NodeOrder
+  std::vector<Node> spare_nodes;  // the pool
+  Node current_node;              // the node being processed
+  Relaxation node_rel;            // its relaxation
+  Eigen::VectorXd node_x;         // its point (the relaxation's, or a split point)
   /// The relaxation value from which a node is pruned by the current incumbent (gap_closed).
   double cutoff_value() const {
     if (!std::isfinite(inc_obj)) return detail::kInf;
@@ -166,13 +186,18 @@ struct BranchAndBound::Impl {
   /// choice propagated. False when propagation rejects every choice of some group.
   bool round_with_propagation(const Eigen::VectorXd& x, const Node& node, Eigen::VectorXd& out);
   /// A candidate's integers rounded and fixed, its continuous part accepted as it is or
-  /// re-optimized with the integers substituted out (fix_variables.hpp): the objective and
-  /// point when feasible. `status` (optional) receives the outcome of the continuous solve
-  /// (solved when the candidate was accepted without one, primal_infeasible when the
-  /// assignment has none) and `bound` the smaller of its primal and dual objectives (+inf when
-  /// infeasible).
-  std::optional<std::pair<double, Eigen::VectorXd>> evaluate_assignment(
-      const Eigen::VectorXd& x_int_full, Status* status = nullptr, double* bound = nullptr);
+  /// re-optimized with the integers substituted out (fix_variables.hpp): true when feasible,
+  /// with its objective in `objective` and its point in eval_x. `status` (optional) receives
+  /// the outcome of the continuous solve (solved when the candidate was accepted without one,
+  /// primal_infeasible when the assignment has none) and `bound` the smaller of its primal
+  /// and dual objectives (+inf when infeasible).
+  bool evaluate_assignment(const Eigen::VectorXd& x_int_full, double& objective,
+                           Status* status = nullptr, double* bound = nullptr);
+  // Heuristics storage kept across solves: the evaluated point and its scratch, the rounded
+  // points, the rounding's bounds and orders.
+  Eigen::VectorXd eval_x, eval_int, eval_rows, eval_cols, heur_x;
+  std::vector<double> round_l, round_u, round_l2, round_u2;
+  std::vector<std::pair<double, int>> round_order, round_members;
   void try_incumbent(const Eigen::VectorXd& x);
   /// Takes an evaluated feasible point as the incumbent when it improves on it.
   void accept_incumbent(double objective, const Eigen::VectorXd& x);

@@ -12,12 +12,38 @@
 
 namespace fmpc::miqp {
 
+void BranchAndBound::Impl::index_rows() {
+  const int m = prob.num_rows();
+  std::vector<int>& rp = ps_row_ptr;
+  rp.assign(m + 1, 0);
+  for (int j = 0; j < prob.A.outerSize(); ++j)
+    for (SparseMatrix::InnerIterator it(prob.A, j); it; ++it) ++rp[it.row() + 1];
+  for (int i = 0; i < m; ++i) rp[i + 1] += rp[i];
+  ps_row_col.resize(static_cast<size_t>(rp[m]));
+  ps_row_pos.resize(static_cast<size_t>(rp[m]));
+  ps_fill.assign(rp.begin(), rp.end() - 1);
+  const double* v0 = prob.A.valuePtr();
+  for (int j = 0; j < prob.A.outerSize(); ++j) {
+    for (SparseMatrix::InnerIterator it(prob.A, j); it; ++it) {
+      const int k = ps_fill[it.row()]++;
+      ps_row_col[k] = j;
+      ps_row_pos[k] = static_cast<int>(&it.valueRef() - v0);
+    }
+  }
+}
+
 void BranchAndBound::Impl::presolve() {
   PresolveReport& rep = res.presolve;
   const int m = prob.num_rows();
-  // Row-wise copy of the linear rows (zero and nonnegative cones) for propagation.
-  Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = prob.A;
-  std::vector<int> kind(m, -1);  // 0 zero, 1 nonnegative, -1 conic
+  // Row-wise index of A (columns in increasing order within a row, as a row-major copy has
+  // them); the values are read and tightened in prob.A itself, through ps_row_pos.
+  index_rows();
+  const std::vector<int>& rp = ps_row_ptr;
+  const std::vector<int>& rc = ps_row_col;
+  const std::vector<int>& rpos = ps_row_pos;
+  double* av = prob.A.valuePtr();
+  std::vector<int>& kind = ps_kind;  // 0 zero, 1 nonnegative, -1 conic
+  kind.assign(m, -1);
   int row = 0;
   for (const Cone& c : prob.cones) {
     for (int i = 0; i < c.dim; ++i)
@@ -26,34 +52,38 @@ void BranchAndBound::Impl::presolve() {
   }
   // Which bounds may be tightened: integer variables always, continuous ones only where the
   // original bound is finite (so the relaxation's row pattern stays what the user gave).
-  const Eigen::VectorXd lb0 = lb, ub0 = ub;
+  ps_lb0 = lb;
+  ps_ub0 = ub;
+  const Eigen::VectorXd& lb0 = ps_lb0;
+  const Eigen::VectorXd& ub0 = ps_ub0;
   auto may_tighten = [&](int j, bool upper) {
     return int_pos[j] >= 0 || std::isfinite(upper ? ub0[j] : lb0[j]);
   };
   auto log = [&rep](const std::string& s) {
     if (rep.log.size() < 200) rep.log.push_back(s);
   };
+  const bool logging = set.presolve_log;
 
   // Bound propagation: for a row aᵀx ≤ β, a_j x_j ≤ β - min activity of the other terms.
   auto propagate_row = [&](int i, double sign) -> bool {  // returns change
     const double beta = sign * prob.b[i];
     double minact = 0.0;
     int ninf = 0, inf_j = -1;
-    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
-      const double a = sign * it.value();
-      const double bnd = a > 0 ? lb[it.col()] : ub[it.col()];
+    for (int p = rp[i]; p < rp[i + 1]; ++p) {
+      const double a = sign * av[rpos[p]];
+      const double bnd = a > 0 ? lb[rc[p]] : ub[rc[p]];
       if (!std::isfinite(bnd)) {
         ++ninf;
-        inf_j = static_cast<int>(it.col());
+        inf_j = rc[p];
       } else {
         minact += a * bnd;
       }
     }
     if (ninf > 1) return false;
     bool changed = false;
-    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
-      const int j = static_cast<int>(it.col());
-      const double a = sign * it.value();
+    for (int p = rp[i]; p < rp[i + 1]; ++p) {
+      const int j = rc[p];
+      const double a = sign * av[rpos[p]];
       if (std::abs(a) < 1e-12) continue;
       double rest;
       if (ninf == 1) {
@@ -101,7 +131,7 @@ void BranchAndBound::Impl::presolve() {
   }
   for (int j = 0; j < n; ++j) {
     if (lb[j] > ub[j]) lb[j] = ub[j];  // within round-off
-    if (lb[j] != lb0[j] || ub[j] != ub0[j]) {
+    if (logging && (lb[j] != lb0[j] || ub[j] != ub0[j])) {
       std::ostringstream os;
       os << "x" << j << " bounds [" << lb0[j] << ", " << ub0[j] << "] -> [" << lb[j] << ", "
          << ub[j] << "]";
@@ -113,19 +143,19 @@ void BranchAndBound::Impl::presolve() {
   // largest activity of the other terms: if a_k < 0 and U > β, a_k may rise to β - U (at y = 1
   // the row then reads aᵀx ≤ U, still redundant); if a_k > 0 and U < β, a_k and β both drop by
   // β - U (same row at y = 1, still redundant at y = 0).
-  bool modified = false;
   for (int i = 0; i < m; ++i) {
     if (kind[i] != 1) continue;
-    for (decltype(R)::InnerIterator it(R, i); it; ++it) {
-      const int k = static_cast<int>(it.col());
+    for (int p = rp[i]; p < rp[i + 1]; ++p) {
+      const int k = rc[p];
       if (int_pos[k] < 0 || lb[k] != 0.0 || ub[k] != 1.0) continue;
-      const double ak = it.value();
+      double& ak_ref = av[rpos[p]];
+      const double ak = ak_ref;
       double U = 0.0;
       bool finite = true;
-      for (decltype(R)::InnerIterator jt(R, i); jt; ++jt) {
-        if (jt.col() == k) continue;
-        const double a = jt.value();
-        const double bnd = a > 0 ? ub[jt.col()] : lb[jt.col()];
+      for (int q = rp[i]; q < rp[i + 1]; ++q) {
+        if (rc[q] == k) continue;
+        const double a = av[rpos[q]];
+        const double bnd = a > 0 ? ub[rc[q]] : lb[rc[q]];
         if (!std::isfinite(bnd)) {
           finite = false;
           break;
@@ -136,52 +166,53 @@ void BranchAndBound::Impl::presolve() {
       const double beta = prob.b[i];
       const double slack = 1e-9 * std::max(1.0, std::abs(beta));
       if (ak < 0 && U > beta + slack && ak < beta - U - slack) {
-        std::ostringstream os;
-        os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << beta - U;
-        log(os.str());
-        it.valueRef() = beta - U;
-        modified = true;
+        if (logging) {
+          std::ostringstream os;
+          os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << beta - U;
+          log(os.str());
+        }
+        ak_ref = beta - U;
         ++rep.coefficients_tightened;
       } else if (ak > 0 && U < beta - slack && ak > beta - U + slack) {
-        std::ostringstream os;
-        os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << ak - (beta - U)
-           << ", rhs " << beta << " -> " << U;
-        log(os.str());
-        it.valueRef() = ak - (beta - U);
+        if (logging) {
+          std::ostringstream os;
+          os << "row " << i << ": coefficient of x" << k << " " << ak << " -> " << ak - (beta - U)
+             << ", rhs " << beta << " -> " << U;
+          log(os.str());
+        }
+        ak_ref = ak - (beta - U);
         prob.b[i] = U;
-        modified = true;
         ++rep.coefficients_tightened;
       }
     }
   }
-  if (modified) {
-    prob.A = R;  // back to CSC
-    prob.A.makeCompressed();
-  }
 }
 
 void BranchAndBound::Impl::detect_sos1() {
+  std::vector<int>& grp = ps_group;
   for (const auto& g : prob.sos1_groups) {
-    std::vector<int> grp;
+    grp.clear();
     for (int v : g)
       if (int_pos[v] >= 0) grp.push_back(int_pos[v]);
     if (grp.size() >= 2) sos1.push_back(grp);
   }
   if (!set.detect_sos1) return;
   // Rows Σ c·y_i = c over binaries (zero cone, one coefficient value) are SOS1 groups.
-  Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = prob.A;
+  index_rows();
+  const double* av = prob.A.valuePtr();
   int row = 0;
   for (const Cone& c : prob.cones) {
     if (c.type == ConeType::zero) {
       for (int i = row; i < row + c.dim; ++i) {
-        std::vector<int> grp;
+        grp.clear();
         double coef = 0.0;
         bool ok = true;
-        for (decltype(R)::InnerIterator it(R, i); it; ++it) {
-          const int j = static_cast<int>(it.col());
+        for (int p = ps_row_ptr[i]; p < ps_row_ptr[i + 1]; ++p) {
+          const int j = ps_row_col[p];
+          const double v = av[ps_row_pos[p]];
           if (int_pos[j] < 0 || lb[j] < 0.0 || ub[j] > 1.0) ok = false;
-          if (coef == 0.0) coef = it.value();
-          if (it.value() != coef) ok = false;
+          if (coef == 0.0) coef = v;
+          if (v != coef) ok = false;
           grp.push_back(int_pos[j]);
         }
         if (!ok || grp.size() < 2 || coef == 0.0 || prob.b[i] != coef) continue;

@@ -76,6 +76,9 @@ struct BnbSettings {
   /// A node's interior-point solve stops once a dual-feasible iterate's objective proves the
   /// node prunable by the incumbent (IpmSettings::dual_cutoff).
   bool early_termination = true;
+  /// Fill PresolveReport::log with one line per change. false: the counts only, no strings
+  /// built (a setup repeated every control tick then allocates nothing for its report).
+  bool presolve_log = true;
   bool verbose = false;
   /// Relaxation settings. Defaults for the search: tolerances 1e-8 (node bounds are the
   /// smaller of the primal and dual objectives, accurate far below the 1e-6 gap) and no
