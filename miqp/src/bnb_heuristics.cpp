@@ -31,20 +31,23 @@ void BranchAndBound::Impl::node_heuristics(const Eigen::VectorXd& x, const Node&
     // rounded point it is accepted without a solve, and when the relaxation's optimum does not
     // depend on the pieced variables (a footstep whose reach is slack) its objective is the
     // node's bound, which closes the gap at the root.
-    Eigen::VectorXd xr = x;
+    Eigen::VectorXd& xr = heur_x;
+    xr = x;
     if (red.round_disjunctions(xr)) try_incumbent(xr);
     if (gap_closed(node_obj)) return;
   }
   if (root || (!std::isfinite(inc_obj) && res.nodes % 16 == 0)) {
     // Rounding with propagation: at the root, and every 16 nodes while there is no incumbent.
-    Eigen::VectorXd xr;
-    if (round_with_propagation(x, node, xr)) try_incumbent(xr);
+    if (round_with_propagation(x, node, heur_x)) try_incumbent(heur_x);
   }
 }
 
 bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, const Node& node,
                                                   Eigen::VectorXd& out) {
-  std::vector<double> l(lb.data(), lb.data() + n), u(ub.data(), ub.data() + n);
+  std::vector<double>& l = round_l;
+  std::vector<double>& u = round_u;
+  l.assign(lb.data(), lb.data() + n);
+  u.assign(ub.data(), ub.data() + n);
   for (std::size_t k = 0; k < ints.size(); ++k) {
     l[ints[k]] = node.lb[k];
     u[ints[k]] = node.ub[k];
@@ -54,16 +57,19 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
     return false;
   }
   auto value = [&](int var) { return std::clamp(x[var], l[var], u[var]); };
-  std::vector<std::pair<double, int>> order;  // (largest member value, group)
+  std::vector<std::pair<double, int>>& order = round_order;  // (largest member value, group)
+  order.clear();
   for (std::size_t g = 0; g < sos1_vars.size(); ++g) {
     double mx = -kInf;
     for (int v : sos1_vars[g]) mx = std::max(mx, value(v));
     order.emplace_back(-mx, static_cast<int>(g));
   }
   std::stable_sort(order.begin(), order.end());
-  std::vector<double> l2, u2;
+  std::vector<double>& l2 = round_l2;
+  std::vector<double>& u2 = round_u2;
   for (const auto& [neg, g] : order) {
-    std::vector<std::pair<double, int>> members;
+    std::vector<std::pair<double, int>>& members = round_members;
+    members.clear();
     for (int v : sos1_vars[g])
       if (u[v] > 0.5) members.emplace_back(-value(v), v);
     std::stable_sort(members.begin(), members.end());
@@ -97,24 +103,27 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
   return true;
 }
 
-std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate_assignment(
-    const Eigen::VectorXd& x_in, Status* status, double* bound) {
+bool BranchAndBound::Impl::evaluate_assignment(const Eigen::VectorXd& x_in, double& objective,
+                                               Status* status, double* bound) {
   if (status) *status = Status::numerical_error;
   if (bound) *bound = -kInf;
-  Eigen::VectorXd xi = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd& xi = eval_int;
+  xi.setZero(n);
   for (int j : ints) {
     const double v = std::round(x_in[j]);
-    if (!std::isfinite(v) || v < lb[j] - 1e-9 || v > ub[j] + 1e-9) return std::nullopt;
+    if (!std::isfinite(v) || v < lb[j] - 1e-9 || v > ub[j] + 1e-9) return false;
     xi[j] = v;
   }
+  Eigen::VectorXd& x = eval_x;
   {
     // A relaxation solution that is integral already is optimal for its integers: accept it
     // as it is (integers rounded) when it satisfies the rows, without another solve.
-    Eigen::VectorXd xr = x_in;
-    for (int j : ints) xr[j] = xi[j];
-    if (prob.constraint_violation(xr).scaled <= kDirectAcceptViolation) {
+    x = x_in;
+    for (int j : ints) x[j] = xi[j];
+    if (prob.constraint_violation(x, eval_rows).scaled <= kDirectAcceptViolation) {
       if (status) *status = Status::solved;
-      return std::make_pair(prob.objective(xr), xr);
+      objective = prob.objective(x, eval_cols);
+      return true;
     }
   }
   // Otherwise the continuous part is optimized with the integers substituted out (an exact,
@@ -122,7 +131,7 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
   Eigen::VectorXd values(static_cast<Eigen::Index>(ints.size()));
   for (std::size_t k = 0; k < ints.size(); ++k) values[static_cast<Eigen::Index>(k)] = xi[ints[k]];
   FixedVariables fixed = fix_variables(prob, ints, values);
-  Eigen::VectorXd x = fixed.fixed_x;
+  x = fixed.fixed_x;
   if (!fixed.free_vars.empty()) {
     Problem& p = fixed.problem;
     p.lb = fixed.free_part(lb);
@@ -146,16 +155,18 @@ std::optional<std::pair<double, Eigen::VectorXd>> BranchAndBound::Impl::evaluate
       *bound = r.status == Status::primal_infeasible
                    ? kInf
                    : std::min(r.info.objective, r.info.dual_objective);
-    if (!has_solution(r.status)) return std::nullopt;
+    if (!has_solution(r.status)) return false;
     x = fixed.full_x(r.x);
   }
-  const Problem::Violation v = prob.constraint_violation(x);
-  if (v.scaled > 1e-6) return std::nullopt;
-  return std::make_pair(prob.objective(x), x);
+  const Problem::Violation v = prob.constraint_violation(x, eval_rows);
+  if (v.scaled > 1e-6) return false;
+  objective = prob.objective(x, eval_cols);
+  return true;
 }
 
 void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
-  if (const auto e = evaluate_assignment(x)) accept_incumbent(e->first, e->second);
+  double objective = kInf;
+  if (evaluate_assignment(x, objective)) accept_incumbent(objective, eval_x);
 }
 
 void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::VectorXd& x) {
@@ -174,10 +185,10 @@ void BranchAndBound::Impl::solve_leaf(const Node& node, double& pruned_min, bool
   for (std::size_t i = 0; i < ints.size(); ++i) xl[ints[i]] = node.lb[i];
   Status leaf = Status::numerical_error;
   double leaf_bound = -kInf;
-  const auto e = evaluate_assignment(xl, &leaf, &leaf_bound);
-  if (e) {
+  double objective = kInf;
+  if (evaluate_assignment(xl, objective, &leaf, &leaf_bound)) {
     ++res.leaves_solved_directly;
-    accept_incumbent(e->first, e->second);
+    accept_incumbent(objective, eval_x);
     return;
   }
   if (leaf == Status::primal_infeasible) {

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
-#include <queue>
 #include <vector>
 
 #include "bnb_impl.hpp"
@@ -28,9 +27,19 @@ const BnbResult& BranchAndBound::Impl::search() {
   if (res.presolve.infeasible) return finish(MipStatus::infeasible, kInf, t_start);
 
   const std::size_t ni = ints.size();
-  std::priority_queue<Node, std::vector<Node>, NodeOrder> open;
+  // The open nodes as a binary heap in NodeOrder (what std::priority_queue keeps), in kept
+  // storage; nodes come from and return to a pool, so a search repeated on a kept workspace
+  // reuses their bound vectors.
+  std::vector<Node>& open = open_nodes;
+  for (Node& nd : open) recycle_node(std::move(nd));
+  open.clear();
+  const NodeOrder order;
+  auto push_open = [&](Node&& nd) {
+    open.push_back(std::move(nd));
+    std::push_heap(open.begin(), open.end(), order);
+  };
   long next_id = 0;
-  Node root;
+  Node root = take_node();
   root.id = next_id++;
   root.lb.resize(ni);
   root.ub.resize(ni);
@@ -43,18 +52,22 @@ const BnbResult& BranchAndBound::Impl::search() {
   bool first = true;
   std::optional<Node> dive;  // the child processed next without going back to the queue
   int dive_left = 0;
-  open.push(root);
+  push_open(std::move(root));
+  Node& node = current_node;
+  Relaxation& rel = node_rel;
+  Eigen::VectorXd& x = node_x;
 
   while (!open.empty() || dive) {
     if (out_of_time()) break;
     if (res.nodes >= set.node_limit) break;
-    Node node;
+    recycle_node(std::move(node));
     if (dive) {
       node = std::move(*dive);
       dive.reset();
     } else {
-      node = open.top();
-      open.pop();
+      std::pop_heap(open.begin(), open.end(), order);
+      node = std::move(open.back());
+      open.pop_back();
       dive_left = set.dive_depth;
     }
     if (prunable(node.bound)) {
@@ -62,7 +75,10 @@ const BnbResult& BranchAndBound::Impl::search() {
       continue;
     }
     ++res.nodes;
-    const Relaxation rel = node.pre ? *node.pre : solve_node(node.lb, node.ub, cutoff_value());
+    if (node.pre)
+      rel = *node.pre;
+    else
+      solve_node(node.lb, node.ub, cutoff_value(), rel);
     if (rel.kind == Relaxation::Kind::cutoff) {
       pruned_min = std::min(pruned_min, std::max(rel.objective, node.bound));
       continue;
@@ -76,7 +92,6 @@ const BnbResult& BranchAndBound::Impl::search() {
       continue;
     }
     double node_obj = rel.objective;
-    Eigen::VectorXd x = rel.x;
     if (rel.kind == Relaxation::Kind::failed) {
       // No bound from this node: split the first unfixed integer at its midpoint.
       node_obj = node.bound;
@@ -91,10 +106,11 @@ const BnbResult& BranchAndBound::Impl::search() {
         solve_leaf(node, pruned_min, unresolved);
         continue;
       }
-      x = Eigen::VectorXd::Zero(n);
+      x.setZero(n);
       x[ints[k]] = 0.5 * (node.lb[k] + node.ub[k]) + 0.25;
       if (std::floor(x[ints[k]]) == x[ints[k]]) x[ints[k]] += 0.5;
     } else {
+      x = rel.x;
       record_pseudocost(node, node.bound, node_obj);
       node_obj = std::max(node_obj, node.bound);
       if (prunable(node_obj)) {
@@ -135,10 +151,12 @@ const BnbResult& BranchAndBound::Impl::search() {
       continue;
     }
 
-    Node down, up;
+    Node down = take_node(), up = take_node();
     bool prefer_up = false;
     if (!make_children(x, node, node_obj, down, up, prefer_up)) {
       unresolved = true;  // every fractional variable is fixed: numerical trouble
+      recycle_node(std::move(down));
+      recycle_node(std::move(up));
       continue;
     }
     down.id = next_id++;
@@ -146,18 +164,26 @@ const BnbResult& BranchAndBound::Impl::search() {
     Node& first_child = prefer_up ? up : down;
     Node& second_child = prefer_up ? down : up;
     // (A child that strong branching found infeasible has bound +inf: it is dropped.)
-    if (second_child.bound < kInf) open.push(second_child);
-    if (first_child.bound == kInf) continue;
+    if (second_child.bound < kInf)
+      push_open(std::move(second_child));
+    else
+      recycle_node(std::move(second_child));
+    if (first_child.bound == kInf) {
+      recycle_node(std::move(first_child));
+      continue;
+    }
     // Without an incumbent the dive goes on to a leaf (depth first until the first solution).
     if (dive_left > 0 || !std::isfinite(inc_obj)) {
       --dive_left;
       dive = std::move(first_child);
     } else {
-      open.push(first_child);
+      push_open(std::move(first_child));
     }
   }
+  recycle_node(std::move(node));
+  if (dive) recycle_node(std::move(*dive));
 
-  double lower = open.empty() ? kInf : open.top().bound;
+  double lower = open.empty() ? kInf : open.front().bound;
   if (dive) lower = std::min(lower, dive->bound);
   const bool exhausted = open.empty() && !dive;
   lower = std::min(lower, pruned_min);
@@ -185,9 +211,42 @@ const BnbResult& BranchAndBound::Impl::finish(MipStatus status, double lower,
   return res;
 }
 
+detail::Node BranchAndBound::Impl::take_node() {
+  if (spare_nodes.empty()) return Node{};
+  Node nd = std::move(spare_nodes.back());
+  spare_nodes.pop_back();
+  // A fresh node's fields, its bound vectors' storage kept.
+  nd.id = 0;
+  nd.depth = 0;
+  nd.bound = -kInf;
+  nd.lb.clear();
+  nd.ub.clear();
+  nd.branch_int = -1;
+  nd.branch_group = -1;
+  nd.direction = 0;
+  nd.fraction = 0.0;
+  nd.pre.reset();
+  return nd;
+}
+
+void BranchAndBound::Impl::recycle_node(Node&& nd) {
+  nd.pre.reset();
+  if (nd.lb.capacity() == 0 && nd.ub.capacity() == 0) return;  // nothing worth keeping
+  spare_nodes.push_back(std::move(nd));
+  nd = Node{};
+}
+
 Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub,
                                             double cutoff) {
   Relaxation out;
+  solve_node(nlb, nub, cutoff, out);
+  return out;
+}
+
+void BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub,
+                                      double cutoff, Relaxation& out) {
+  out.kind = Relaxation::Kind::failed;
+  out.objective = kInf;
   std::vector<double>& pl = node_l;
   std::vector<double>& pu = node_u;
   pl.assign(lb.data(), lb.data() + n);
@@ -199,7 +258,7 @@ Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vecto
   if (!propagate_bounds(pl, pu)) {
     ++res.propagation_prunes;
     out.kind = Relaxation::Kind::infeasible;
-    return out;
+    return;
   }
   for (std::size_t k = 0; k < ints.size(); ++k) {
     nlb[k] = pl[ints[k]];
@@ -262,7 +321,6 @@ Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vecto
       break;
     }
   }
-  return out;
 }
 
 }  // namespace fmpc::miqp

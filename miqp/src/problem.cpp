@@ -32,7 +32,14 @@ void check_finite(const Eigen::VectorXd& v, const std::string& field) {
 }  // namespace
 
 double Problem::objective(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  return 0.5 * x.dot(P * x) + q.dot(x) + r;
+  Eigen::VectorXd work;
+  return objective(x, work);
+}
+
+double Problem::objective(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& work) const {
+  work.resize(P.rows());
+  work.noalias() = P * x;
+  return 0.5 * x.dot(work) + q.dot(x) + r;
 }
 
 void Problem::validate() const {
@@ -121,8 +128,16 @@ void Problem::validate() const {
 }
 
 Problem::Violation Problem::constraint_violation(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  Eigen::VectorXd work;
+  return constraint_violation(x, work);
+}
+
+Problem::Violation Problem::constraint_violation(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                 Eigen::VectorXd& work) const {
   Violation v;
-  const Eigen::VectorXd s = b - A * x;  // must lie in K
+  work.resize(b.size());
+  work.noalias() = b - A * x;  // must lie in K
+  const Eigen::VectorXd& s = work;
   auto record = [&v](double viol, double rhs) {
     if (viol <= 0.0) return;
     v.absolute = std::max(v.absolute, viol);

@@ -65,6 +65,8 @@ struct Problem {
 
   /// ½xᵀPx + qᵀx + r.
   double objective(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// The same, with Px written into `work` (no allocation once work has size n).
+  double objective(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& work) const;
 
   /// Throws std::invalid_argument ("expected ..., got ...", naming the field) on inconsistent
   /// sizes, NaN/Inf in data (bounds may be ±inf, not NaN), lb > ub, non-symmetric P, or a P
@@ -78,6 +80,9 @@ struct Problem {
     double scaled = 0.0;
   };
   Violation constraint_violation(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// The same, with b - Ax written into `work` (no allocation once work has size m).
+  Violation constraint_violation(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 Eigen::VectorXd& work) const;
 };
 
 /// Dense storage of the same problem, for small problems built in code.
