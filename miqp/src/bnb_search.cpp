@@ -180,12 +180,13 @@ const BnbResult& BranchAndBound::Impl::search() {
       push_open(std::move(first_child));
     }
   }
-  recycle_node(std::move(node));
-  if (dive) recycle_node(std::move(*dive));
 
   double lower = open.empty() ? kInf : open.front().bound;
   if (dive) lower = std::min(lower, dive->bound);
   const bool exhausted = open.empty() && !dive;
+  // Back to the pool once their bounds are read (the open ones are recycled at the next search).
+  recycle_node(std::move(node));
+  if (dive) recycle_node(std::move(*dive));
   lower = std::min(lower, pruned_min);
   if (exhausted || gap_closed(lower)) {
     if (unresolved) return finish(MipStatus::numerical_error, std::min(lower, inc_obj), t_start);
