@@ -369,7 +369,15 @@ namespace {
 // by the square-root sweep, then per axis the value at s_0 stacked with the step rows (R_f,
 // Q_f,p) and triangularized once more; the yaw rows (R_θ) are residuals already. Fills
 // mp.feedback, mp.residual_map, mp.residual_offset and mp.problem.r (½Σρ²).
-void residual_cost(MpcProblem& mp, double sum_scale, int n) {
+// Workspaces of residual_cost (MpcBuildCache keeps them across ticks; a build without a cache
+// uses fresh ones).
+struct ResidualWorkspace {
+  Eigen::MatrixXd* stage;
+  Eigen::MatrixXd* value0;
+  Eigen::MatrixXd* block;
+};
+
+void residual_cost(MpcProblem& mp, double sum_scale, int n, const ResidualWorkspace& ws) {
   const int N = mp.samples;
   const int m = static_cast<int>(mp.steps.size());
   const MpcWeights& w = mp.weights;
@@ -386,22 +394,26 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n) {
   data.sqrt_q_v = std::sqrt(sum_scale * w.q_v);
   data.sqrt_q_xi = std::sqrt(sum_scale * w.q_xi);
   data.sqrt_r_xi = std::sqrt(sum_scale * w.r_xi);
+  // The sweep writes into the kept feedback rows and value factor (swapped in and back out, so
+  // that their storage is reused).
   detail::SweepResult sweep;
-  Eigen::MatrixXd stage;
-  if (!detail::square_root_sweep(data, sweep, stage)) {
-    refuse("weights", "a positive definite acceleration block", 0);
-  }
-  mp.feedback = std::move(sweep.feedback);
-  mp.residual_map = Eigen::MatrixXd::Zero(mp.residuals, n);
-  mp.residual_offset = Eigen::VectorXd::Zero(mp.residuals);
+  sweep.feedback.swap(mp.feedback);
+  sweep.value0.swap(*ws.value0);
+  const bool ok = detail::square_root_sweep(data, sweep, *ws.stage);
+  mp.feedback.swap(sweep.feedback);
+  ws.value0->swap(sweep.value0);
+  if (!ok) refuse("weights", "a positive definite acceleration block", 0);
+  const Eigen::MatrixXd& value0 = *ws.value0;
+  mp.residual_map.setZero(mp.residuals, n);
+  mp.residual_offset.setZero(mp.residuals);
   const int nv = m + 4;
-  Eigen::MatrixXd t(nv + 2 * m, m + 1);
+  Eigen::MatrixXd& t = *ws.block;
+  t.resize(nv + 2 * m, m + 1);
   double rho2 = 0.0;
   for (int axis = 0; axis < 2; ++axis) {
     t.setZero();
-    t.topLeftCorner(nv, m) = sweep.value0.middleCols(2, m);
-    t.col(m).head(nv) =
-        sweep.value0.leftCols(2) * mp.initial_state.col(axis) + sweep.value0.col(2 + m + axis);
+    t.topLeftCorner(nv, m) = value0.middleCols(2, m);
+    t.col(m).head(nv) = value0.leftCols(2) * mp.initial_state.col(axis) + value0.col(2 + m + axis);
     for (int i = 0; i < m; ++i) {
       const std::size_t si = static_cast<std::size_t>(i);
       t(nv + i, i) = std::sqrt(w.r_f);
@@ -450,10 +462,98 @@ bool same_plan(const dynamics::FootstepPlan& a, const dynamics::FootstepPlan& b)
   return true;
 }
 
-}  // namespace
+// Exactly the options that shape the rows (the sin/cos families, the reach rows, the layout).
+bool same_layout_options(const MpcOptions& a, const MpcOptions& b) {
+  return a.dt == b.dt && a.cop_inward_offset == b.cop_inward_offset &&
+         a.yaw_half_range == b.yaw_half_range && a.yaw_segments == b.yaw_segments &&
+         a.binaries == b.binaries && a.reachability == b.reachability &&
+         a.eliminate_accelerations == b.eliminate_accelerations &&
+         a.residual_cost == b.residual_cost && a.integral_weights == b.integral_weights &&
+         a.preview_window == b.preview_window && a.sliding_window_s == b.sliding_window_s;
+}
 
-MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
-                         const MpcOptions& options, MpcBuildCache* cache) {
+bool same_regions(const std::vector<StepRegion>& a, const std::vector<StepRegion>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].step != b[i].step || a[i].margin != b[i].margin ||
+        a[i].region.vertices() != b[i].region.vertices())
+      return false;
+  }
+  return true;
+}
+
+Eigen::Vector4d reach_key(const dynamics::RobotDescription& r) {
+  return {r.reach_x_min, r.reach_x_max, r.reach_y_min, r.reach_y_max};
+}
+
+// ω samples of the window written into `s` (dynamics::sample_omega or constant_omega_samples,
+// the same arithmetic), reusing its vectors when they have the size.
+void fill_omega_samples(const dynamics::OmegaTrajectory* omega, double omega0, double t0, double dt,
+                        int intervals, dynamics::OmegaSamples& s) {
+  if (intervals < 1) refuse("n_intervals", "at least 1", intervals);
+  s.t0 = t0;
+  s.dt = dt;
+  s.omega.resize(intervals + 1);
+  s.omega_dot.resize(intervals + 1);
+  s.dcm_rate_gain.resize(intervals + 1);
+  if (omega == nullptr) {
+    if (!std::isfinite(omega0) || omega0 <= 0.0) refuse("omega", "a positive frequency", omega0);
+    s.omega.setConstant(omega0);
+    s.omega_dot.setZero();
+    s.dcm_rate_gain.setConstant(omega0);
+    return;
+  }
+  for (int k = 0; k <= intervals; ++k) {
+    const double t = t0 + k * dt;
+    omega->evaluate(t, s.omega[k], s.omega_dot[k]);
+    s.dcm_rate_gain[k] = s.omega[k] - s.omega_dot[k] / s.omega[k];  // D = ω − ω'/ω
+  }
+}
+
+// The DCM rate gain D(t) = ω − ω'/ω at t0 + k dt, as fill_omega_samples computes it.
+double rate_gain_at(const dynamics::OmegaTrajectory* omega, double omega0, double t0, double dt,
+                    int k) {
+  if (omega == nullptr) return omega0;
+  double w = 0.0, wd = 0.0;
+  omega->evaluate(t0 + k * dt, w, wd);
+  return w - wd / w;
+}
+
+// The residual rows' entries of A (w − residual_map x = residual_offset): for every nonzero of
+// residual_map (row-major), its position in A's CSC value array.
+void record_residual_slots(const MpcProblem& mp, std::vector<MpcBuildCache::ResidualSlot>& slots) {
+  slots.clear();
+  const miqp::SparseMatrix& a = mp.problem.A;
+  for (int i = 0; i < mp.residuals; ++i) {
+    for (int j = 0; j < mp.first_residual; ++j) {
+      if (mp.residual_map(i, j) == 0.0) continue;
+      int index = -1;
+      for (int k = a.outerIndexPtr()[j]; k < a.outerIndexPtr()[j + 1]; ++k) {
+        if (a.innerIndexPtr()[k] == i) index = k;
+      }
+      if (index < 0) refuse("residual rows", "an entry of A for every nonzero", j);
+      slots.push_back({i, j, index});
+    }
+  }
+}
+
+// True when residual_map has exactly the recorded nonzero pattern (then the problem's A keeps
+// its sparsity and only the values move).
+bool same_residual_pattern(const MpcProblem& mp,
+                           const std::vector<MpcBuildCache::ResidualSlot>& slots) {
+  std::size_t s = 0;
+  for (int i = 0; i < mp.residuals; ++i) {
+    for (int j = 0; j < mp.first_residual; ++j) {
+      if (mp.residual_map(i, j) == 0.0) continue;
+      if (s >= slots.size() || slots[s].row != i || slots[s].col != j) return false;
+      ++s;
+    }
+  }
+  return s == slots.size();
+}
+
+void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptions& options,
+                MpcBuildCache* cache, MpcProblem& mp, bool in_place) {
   weights.validate();
   options.validate();
   input.robot.validate();
@@ -479,6 +579,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
       cache->sole_x = input.robot.sole_center_x();
       cache->sole_y = input.robot.sole_center_y();
       cache->plan = plan;
+      cache->layout_valid = false;
       cache->phases.swap(local_phases);
       std::swap(cache->vrp, local_table);
       ++cache->plan_misses;
@@ -519,7 +620,17 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     }
   }
 
-  MpcProblem mp;
+  // The kept problem's layout is reused when everything that shapes its rows is unchanged
+  // (the plan part was a hit, so the plan and the CoP geometry are the same).
+  const bool reuse = in_place && cache != nullptr && plan_cached && !sliding &&
+                     options.eliminate_accelerations && options.residual_cost &&
+                     cache->layout_valid && cache->layout_problem == &mp &&
+                     cache->layout_first == first && cache->layout_m == m &&
+                     same_layout_options(cache->layout_options, options) &&
+                     cache->layout_reach == reach_key(input.robot) &&
+                     same_regions(cache->layout_regions, input.step_regions);
+  if (cache != nullptr && in_place) cache->layout_valid = false;  // until this build completes
+  if (!reuse) mp = MpcProblem{};
   mp.weights = weights;
   mp.weights.steps = static_cast<int>(m);
   mp.t0 = input.time;
@@ -531,7 +642,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     return input.omega ? dynamics::sample_omega(*input.omega, t0, options.dt, intervals)
                        : dynamics::constant_omega_samples(omega0, t0, options.dt, intervals);
   };
-  mp.omega = omega_samples(input.time, N);
+  fill_omega_samples(input.omega, omega0, input.time, options.dt, N, mp.omega);
   mp.residual_form = options.eliminate_accelerations && options.residual_cost;
 
   // ξ_f: the nominal plan's DCM at the window end, reverse-integrated (same Heun operators) from
@@ -569,16 +680,18 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     mp.dcm_final = rest;
   } else {
     const int tail = std::max(1, static_cast<int>(std::ceil((duration - t_window) / options.dt)));
-    const dynamics::OmegaSamples om = omega_samples(t_window, tail);
     // Backward Heun steps (ERRATA 2.21) from the rest point; the plan ends at rest, y_tail = ξ_f.
+    // The rate gains of the tail samples are evaluated as the loop reaches them (no storage).
     Eigen::Vector2d xi = rest;
     Eigen::Vector2d y_next = rest;
+    double gain_next = rate_gain_at(input.omega, omega0, t_window, options.dt, tail);
     for (int k = tail; k >= 1; --k) {
       const Eigen::Vector2d y = nominal_vrp(vrp_table, t_window + (k - 1) * options.dt);
-      const dynamics::HeunCoefficients h =
-          dynamics::heun_reverse_step(om.dcm_rate_gain[k - 1], om.dcm_rate_gain[k], options.dt);
+      const double gain = rate_gain_at(input.omega, omega0, t_window, options.dt, k - 1);
+      const dynamics::HeunCoefficients h = dynamics::heun_reverse_step(gain, gain_next, options.dt);
       xi = h.a * xi + h.b * y + h.c * y_next;
       y_next = y;
+      gain_next = gain;
     }
     mp.dcm_final = xi;
   }
@@ -600,7 +713,7 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   mp.ux = mp.eliminated ? -1 : 0;
   mp.uy = mp.eliminated ? -1 : N;
   int n = 2 * N - shift;
-  for (std::size_t i = 0; i < m; ++i) {
+  for (std::size_t i = 0; i < m && !reuse; ++i) {
     const dynamics::Step& st = plan.steps[first + i];
     StepVars v;
     v.plan_index = first + i;
@@ -620,7 +733,9 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
     }
     mp.steps.push_back(v);
   }
-  if (mp.residual_form) {  // w: m residuals per axis, then one per yaw
+  if (reuse) {
+    n = mp.problem.num_vars();    // the kept layout (steps, sin/cos, residual variables)
+  } else if (mp.residual_form) {  // w: m residuals per axis, then one per yaw
     mp.first_residual = n;
     mp.residuals = 3 * static_cast<int>(m);
     n += mp.residuals;
@@ -632,8 +747,8 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   }
 
   // VRP reference (2.16) on k = 0..N: y_s = vrp_const + vrp_steps p.
-  mp.vrp_steps = Eigen::MatrixXd::Zero(N + 1, static_cast<Eigen::Index>(m));
-  mp.vrp_const = Eigen::MatrixXd::Zero(N + 1, 2);
+  mp.vrp_steps.setZero(N + 1, static_cast<Eigen::Index>(m));
+  mp.vrp_const.setZero(N + 1, 2);
   for (int k = 0; k <= N; ++k) {
     const double t = input.time + k * options.dt;
     for (const auto& [id, w] : reference_weights(vrp_table, t)) {
@@ -658,7 +773,24 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   Eigen::VectorXd q;
   double r = 0.0;
   if (mp.residual_form) {
-    residual_cost(mp, sum_scale, n);
+    Eigen::MatrixXd stage, value0, block;
+    const ResidualWorkspace ws =
+        cache != nullptr
+            ? ResidualWorkspace{&cache->sweep_stage, &cache->sweep_value0, &cache->residual_block}
+            : ResidualWorkspace{&stage, &value0, &block};
+    residual_cost(mp, sum_scale, n, ws);
+    if (reuse && same_residual_pattern(mp, cache->residual_slots)) {
+      // The same rows: write the moved values (the residual rows come first in A and b, and
+      // each of their entries is one triplet, so the values are what a fresh build stores).
+      double* values = mp.problem.A.valuePtr();
+      for (const MpcBuildCache::ResidualSlot& slot : cache->residual_slots) {
+        values[slot.index] = -mp.residual_map(slot.row, slot.col);
+      }
+      mp.problem.b.head(mp.residuals) = mp.residual_offset;
+      ++cache->layout_hits;
+      cache->layout_valid = true;
+      return;
+    }
     P = Eigen::MatrixXd::Zero(n, n);
     P.diagonal().segment(mp.first_residual, mp.residuals).setOnes();
     q = Eigen::VectorXd::Zero(n);
@@ -837,31 +969,64 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
   }
   mp.problem = builder.build();
   mp.problem.name = "dcm_mpc";
+  if (in_place && cache != nullptr && mp.residual_form && !sliding) {
+    record_residual_slots(mp, cache->residual_slots);
+    cache->layout_problem = &mp;
+    cache->layout_first = first;
+    cache->layout_m = m;
+    cache->layout_options = options;
+    cache->layout_reach = reach_key(input.robot);
+    cache->layout_regions = input.step_regions;
+    cache->layout_valid = true;
+    ++cache->layout_misses;
+  }
+}
+
+}  // namespace
+
+MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
+                         const MpcOptions& options, MpcBuildCache* cache) {
+  MpcProblem mp;
+  build_into(input, weights, options, cache, mp, false);
   return mp;
 }
 
+void build_problem_in_place(const MpcInput& input, const MpcWeights& weights,
+                            const MpcOptions& options, MpcBuildCache& cache, MpcProblem& out) {
+  build_into(input, weights, options, &cache, out, true);
+}
+
 MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  MpcSolution sol;
+  decode(mp, x, sol);
+  return sol;
+}
+
+void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, MpcSolution& sol) {
   if (x.size() != mp.problem.num_vars()) {
     refuse("x", std::to_string(mp.problem.num_vars()) + " entries", static_cast<double>(x.size()));
   }
   const int N = mp.samples;
   const std::size_t m = mp.steps.size();
-  MpcSolution sol;
   sol.x = x;
   sol.accelerations.resize(N, 2);
+  sol.steps.resize(m);
+  sol.yaws.resize(m);
+  sol.yaw_segments.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
     const StepVars& v = mp.steps[i];
-    sol.steps.emplace_back(x[v.px], x[v.py]);
-    sol.yaws.push_back(x[v.theta]);
+    sol.steps[i] = Eigen::Vector2d(x[v.px], x[v.py]);
+    sol.yaws[i] = x[v.theta];
     int seg = -1;
     if (v.c >= 0) {
       for (int l = 0; l < mp.sin_cos[i].segments(); ++l) {
         if (x[v.first_binary + l] > 0.5) seg = l;
       }
     }
-    sol.yaw_segments.push_back(seg);
+    sol.yaw_segments[i] = seg;
   }
-  for (int k = 0; k <= N; ++k) sol.times.push_back(mp.t0 + k * mp.dt);
+  sol.times.resize(static_cast<std::size_t>(N) + 1);
+  for (int k = 0; k <= N; ++k) sol.times[static_cast<std::size_t>(k)] = mp.t0 + k * mp.dt;
   sol.dcm.resize(2, N + 1);
   sol.dcm_velocity.resize(2, N + 1);
   sol.vrp.resize(2, N + 1);
@@ -869,11 +1034,11 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
   sol.dcm_reference.resize(2, N + 1);
   const double dt = mp.dt;
   const int mi = static_cast<int>(m);
-  Eigen::VectorXd u_expanded;
+  Eigen::VectorXd u_expanded;  // the expanded form only
   if (mp.eliminated && !mp.residual_form) u_expanded = mp.u_const + mp.u_from_vars * x;
   for (int axis = 0; axis < 2; ++axis) {
-    Eigen::VectorXd p(mi);
-    for (int i = 0; i < mi; ++i) p[i] = sol.steps[static_cast<std::size_t>(i)][axis];
+    // This axis' coordinate of window step i (read in place: no temporary vector).
+    auto p = [&](int i) { return sol.steps[static_cast<std::size_t>(i)][axis]; };
     // Zero-order hold of the accelerations (2.17), integrated step by step; in residual form
     // each u_k comes from the sweep's feedback row on the state reached.
     Eigen::Vector2d st = mp.initial_state.col(axis);
@@ -883,7 +1048,11 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
       double u = 0.0;
       if (mp.residual_form) {
         const auto g = mp.feedback.row(k);
-        u = -(g[1] * st[0] + g[2] * st[1] + g.segment(3, mi).dot(p) + g[3 + mi + axis]) / g[0];
+        // g.segment(3, m) · p summed in order (a row of a column-major matrix: Eigen sums it
+        // the same way, so the result is the same).
+        double gp = g[3] * p(0);
+        for (int i = 1; i < mi; ++i) gp += g[3 + i] * p(i);
+        u = -(g[1] * st[0] + g[2] * st[1] + gp + g[3 + mi + axis]) / g[0];
       } else if (mp.eliminated) {
         u = u_expanded[axis * N + k];
       } else {
@@ -900,11 +1069,21 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
       sol.vrp(axis, k) =
           sol.dcm(axis, k) - w / (w * w - mp.omega.omega_dot[k]) * sol.dcm_velocity(axis, k);
     }
-    const Eigen::VectorXd yref = mp.vrp_const.col(axis) + mp.vrp_steps * p;
-    sol.vrp_reference.row(axis) = yref.transpose();
+    // y_ref = vrp_const + vrp_steps p, the product accumulated column by column from zero
+    // (as a matrix-vector product sums it), written in place.
+    for (int k = 0; k <= N; ++k) {
+      double acc = 0.0;
+      for (int i = 0; i < mi; ++i) acc += mp.vrp_steps(k, i) * p(i);
+      sol.vrp_reference(axis, k) = mp.vrp_const(k, axis) + acc;
+    }
+    const auto yref = sol.vrp_reference.row(axis);
     // Reverse-time reference (2.22): backward Heun steps (ERRATA 2.21) from ξ_N = ξ_f.
     sol.dcm_reference(axis, N) = mp.dcm_final[axis];
-    if (mp.dcm_final_steps.size() > 0) sol.dcm_reference(axis, N) += mp.dcm_final_steps.dot(p);
+    if (mp.dcm_final_steps.size() > 0) {  // sliding window (allocates; not the default)
+      Eigen::VectorXd pv(mi);
+      for (int i = 0; i < mi; ++i) pv[i] = p(i);
+      sol.dcm_reference(axis, N) += mp.dcm_final_steps.dot(pv);
+    }
     for (int k = N; k >= 1; --k) {
       const dynamics::HeunCoefficients h =
           dynamics::heun_reverse_step(mp.omega.dcm_rate_gain[k - 1], mp.omega.dcm_rate_gain[k], dt);
@@ -913,7 +1092,6 @@ MpcSolution decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>
     }
   }
   sol.objective = mp.problem.objective(x);
-  return sol;
 }
 
 miqp::BnbSettings default_bnb_settings() {
@@ -952,7 +1130,7 @@ MpcSolution solve(const MpcProblem& mp, miqp::BranchAndBound& bnb,
   }
   const miqp::BnbResult& res = bnb.solve();
   MpcSolution sol;
-  if (res.x.size() == mp.problem.num_vars()) sol = decode(mp, res.x);
+  if (res.x.size() == mp.problem.num_vars()) decode(mp, res.x, sol);
   sol.status = res.status;
   sol.objective = res.objective;
   sol.best_bound = res.best_bound;
@@ -960,6 +1138,30 @@ MpcSolution solve(const MpcProblem& mp, miqp::BranchAndBound& bnb,
   sol.nodes = res.nodes;
   sol.solve_time_s = res.solve_time_s;
   return sol;
+}
+
+void solve(const MpcProblem& mp, miqp::BranchAndBound& bnb, const miqp::BnbSettings& settings,
+           const Eigen::VectorXd* previous, MpcSolution& out) {
+  bnb.setup(mp.problem, settings);
+  // The incumbent candidate as in solve() above; the nominal point only when there is no
+  // previous solution of this layout.
+  if (previous != nullptr && previous->size() == mp.problem.num_vars()) {
+    bnb.add_candidate(*previous);
+  } else {
+    bnb.add_candidate(mp.nominal_point());
+  }
+  const miqp::BnbResult& res = bnb.solve();
+  if (res.x.size() == mp.problem.num_vars()) {
+    decode(mp, res.x, out);
+  } else {
+    out.x.resize(0);  // no point: the caller sees an empty decision vector, as from solve()
+  }
+  out.status = res.status;
+  out.objective = res.objective;
+  out.best_bound = res.best_bound;
+  out.gap = res.gap;
+  out.nodes = res.nodes;
+  out.solve_time_s = res.solve_time_s;
 }
 
 }  // namespace fmpc::mpc

@@ -82,6 +82,29 @@ RecedingHorizonController::RecedingHorizonController(dynamics::FootstepPlan nomi
   phases_ = dynamics::timeline(nominal_);  // validates the plan
   if (nominal_.steps.empty()) refuse("plan.steps", "at least one step", 0);
   if (settings_.options.reachability) check_nominal_reach(nominal_, robot_);
+  // Storage for the solves a plan of this duration requests (one per period, the start-up and
+  // a margin), so that recording them and keeping their solutions in flight allocates nothing.
+  const std::size_t solves =
+      static_cast<std::size_t>(std::ceil(nominal_.duration() / settings_.solve_period)) + 4;
+  const std::size_t m = static_cast<std::size_t>(settings_.weights.steps);
+  records_.reserve(solves);
+  record_steps_pool_.resize(solves);
+  record_yaws_pool_.resize(solves);
+  for (std::size_t i = 0; i < solves; ++i) {
+    record_steps_pool_[i].reserve(m);
+    record_yaws_pool_[i].reserve(m);
+  }
+  const std::size_t in_flight =
+      static_cast<std::size_t>(std::ceil(settings_.solve_latency / settings_.solve_period)) + 2;
+  pending_.reserve(in_flight);
+  spare_solutions_.reserve(in_flight + 2);
+}
+
+MpcSolution RecedingHorizonController::take_spare() {
+  if (spare_solutions_.empty()) return MpcSolution{};
+  MpcSolution s = std::move(spare_solutions_.back());
+  spare_solutions_.pop_back();
+  return s;
 }
 
 bool RecedingHorizonController::replanning_allowed(double t) const {
@@ -119,7 +142,7 @@ void RecedingHorizonController::reference_at(double t, Eigen::Vector2d& dcm,
   vrp = dcm - dcm_velocity / gain;
 }
 
-void RecedingHorizonController::install(MpcSolution solution) {
+void RecedingHorizonController::install(MpcSolution&& solution) {
   // The window steps of the solution replace the plan's (they have not touched down yet: a
   // solution takes effect at its t_0, before the first window step's touchdown).
   std::size_t first = nominal_.steps.size();
@@ -133,6 +156,7 @@ void RecedingHorizonController::install(MpcSolution solution) {
     plan_.steps[first + i].position.head<2>() = solution.steps[i];
     plan_.steps[first + i].yaw = solution.yaws[i];
   }
+  if (active_) spare_solutions_.push_back(std::move(*active_));
   active_ = std::move(solution);
 }
 
@@ -189,9 +213,11 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   for (std::size_t i = 0; i < m; ++i)
     in.previous_steps.push_back(plan_.steps[first + i].position.head<2>());
 
-  MpcSolution sol;
+  // Decoded into a recycled buffer; the problem is updated in place within a window layout.
+  MpcSolution sol = take_spare();
   try {
-    const MpcProblem mp = build_problem(in, settings_.weights, settings_.options, &build_cache_);
+    build_problem_in_place(in, settings_.weights, settings_.options, build_cache_, problem_);
+    const MpcProblem& mp = problem_;
     rec.variables = mp.problem.num_vars();
     // The last accepted solution (in effect or still in flight) as the first incumbent, when it
     // has the same window (same layout); feasible, since the constraints depend only on it.
@@ -200,7 +226,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
         last_m_ == m) {
       warm = &last_x_;
     }
-    sol = solve(mp, bnb_, settings_.bnb, warm);
+    solve(mp, bnb_, settings_.bnb, warm, sol);
     rec.status = sol.status;
     rec.objective = sol.objective;
     rec.gap = sol.gap;
@@ -214,8 +240,15 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
       rec.failure = "non-finite solution";
     } else {
       rec.accepted = true;
-      rec.steps = sol.steps;
-      rec.yaws = sol.yaws;
+      // The record's vectors come from the reserved pool (copied into, not allocated).
+      if (!record_steps_pool_.empty()) {
+        rec.steps = std::move(record_steps_pool_.back());
+        rec.yaws = std::move(record_yaws_pool_.back());
+        record_steps_pool_.pop_back();
+        record_yaws_pool_.pop_back();
+      }
+      rec.steps.assign(sol.steps.begin(), sol.steps.end());
+      rec.yaws.assign(sol.yaws.begin(), sol.yaws.end());
     }
     if (observer_) observer_(mp, sol, rec);
   } catch (const std::exception& e) {
@@ -223,7 +256,10 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   }
   const bool accepted = rec.accepted;
   records_.push_back(std::move(rec));
-  if (!accepted) return;  // keep the previous solution (and the tracking law)
+  if (!accepted) {  // keep the previous solution (and the tracking law)
+    spare_solutions_.push_back(std::move(sol));
+    return;
+  }
   last_x_ = sol.x;
   last_first_ = first;
   last_m_ = m;
@@ -261,7 +297,7 @@ ControllerCommand RecedingHorizonController::update(double t, const Eigen::Vecto
   // Solutions whose simulated solve time has elapsed take effect, in request order.
   while (!pending_.empty() && t >= pending_.front().solution.times.front() - 1e-9) {
     install(std::move(pending_.front().solution));
-    pending_.pop_front();
+    pending_.erase(pending_.begin());
     cmd.new_solution = true;
   }
   if (t >= next_request_ - 1e-9) {

@@ -235,6 +235,23 @@ struct MpcBuildCache {
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
   long hits = 0, misses = 0;            ///< ξ_f reused / recomputed (for tests and benchmarks)
   long plan_hits = 0, plan_misses = 0;  ///< the plan part reused / recomputed
+  // Per window layout (build_problem_in_place; valid only with the plan part): the first window
+  // step, m and the options, reach limits and terrain regions the rows were built from, and
+  // where each nonzero of the residual rows (w = R p + g) lives in the kept problem's A.
+  struct ResidualSlot {
+    int row = 0, col = 0;  ///< entry (row, col) of residual_map
+    int index = 0;         ///< its position in A's value array
+  };
+  bool layout_valid = false;
+  const MpcProblem* layout_problem = nullptr;  ///< the problem the layout belongs to
+  std::size_t layout_first = 0, layout_m = 0;
+  MpcOptions layout_options;
+  Eigen::Vector4d layout_reach = Eigen::Vector4d::Zero();
+  std::vector<StepRegion> layout_regions;
+  std::vector<ResidualSlot> residual_slots;
+  long layout_hits = 0, layout_misses = 0;  ///< problem updated in place / built anew
+  // Workspaces of the square-root sweep and of the residual rows (sized once per m).
+  Eigen::MatrixXd sweep_stage, sweep_value0, residual_block;
 };
 
 /// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step
@@ -242,6 +259,17 @@ struct MpcBuildCache {
 /// (MpcBuildCache).
 MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
                          const MpcOptions& options = {}, MpcBuildCache* cache = nullptr);
+
+/// The same problem as build_problem() written into `out`, a problem kept by the caller with
+/// `cache` across ticks. Within one window layout (the same plan, first window step, m,
+/// options, reach limits and terrain regions, and the same nonzero pattern of the residual
+/// rows; residual form with the fixed window end only) the miqp::Problem's shapes and sparsity
+/// are unchanged: only the values that move are written (the residual rows' entries and
+/// right-hand side, the constant ½ρ², the window's ω samples, VRP maps, initial state, ξ_f and
+/// the sweep's feedback rows); any other change rebuilds `out` from scratch. Bit-identical to
+/// build_problem(). On an exception `out` is unspecified and its layout is rebuilt next time.
+void build_problem_in_place(const MpcInput& input, const MpcWeights& weights,
+                            const MpcOptions& options, MpcBuildCache& cache, MpcProblem& out);
 
 /// The solution mapped back to the walking quantities.
 struct MpcSolution {
@@ -265,6 +293,10 @@ struct MpcSolution {
 
 /// Reads the decision vector x back into steps, yaws and trajectories.
 MpcSolution decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd>& x);
+/// The same written into `out`, reusing its storage (no allocation when its vectors and
+/// matrices already have this problem's sizes). The solver fields of `out` are left as they
+/// are.
+void decode(const MpcProblem& mpc, const Eigen::Ref<const Eigen::VectorXd>& x, MpcSolution& out);
 
 /// B&B settings for this MIQCP: most-fractional branching without SOS1 branching (measured on
 /// a 4-step window, docs/mpc.md: SOS1 branching on the separate S and C groups needed ~2600
@@ -282,5 +314,9 @@ MpcSolution solve(const MpcProblem& mpc, const miqp::BnbSettings& settings = def
 /// same (miqp::BranchAndBound::setup). Same result as solve() above.
 MpcSolution solve(const MpcProblem& mpc, miqp::BranchAndBound& workspace,
                   const miqp::BnbSettings& settings, const Eigen::VectorXd* previous);
+/// The same decoded into `out` (decode(mpc, x, out): its storage reused); when the B&B returns
+/// no point, `out` keeps its trajectories and only its status and solver fields are set.
+void solve(const MpcProblem& mpc, miqp::BranchAndBound& workspace,
+           const miqp::BnbSettings& settings, const Eigen::VectorXd* previous, MpcSolution& out);
 
 }  // namespace fmpc::mpc

@@ -8,7 +8,6 @@
 /// the adjusted step. A failed solve (any status but optimal, e.g. the node budget exceeded or an
 /// exception while building) keeps the previous solution and is recorded. See docs/mpc.md.
 
-#include <deque>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -126,7 +125,10 @@ class RecedingHorizonController {
     std::size_t record = 0;
   };
   void request_solve(double t, const Eigen::Vector2d& dcm, double omega_now);
-  void install(MpcSolution solution);
+  /// Puts `solution` in effect; the solution it replaces goes back to the spare buffers.
+  void install(MpcSolution&& solution);
+  /// A solution buffer to decode into: a spare one (its storage reused) or a new one.
+  MpcSolution take_spare();
   bool replanning_allowed(double t) const;
   void reference_at(double t, Eigen::Vector2d& dcm, Eigen::Vector2d& dcm_velocity,
                     Eigen::Vector2d& vrp) const;
@@ -138,13 +140,22 @@ class RecedingHorizonController {
   const dynamics::OmegaTrajectory* omega_ = nullptr;
   std::vector<dynamics::Phase> phases_;
   std::optional<MpcSolution> active_;
-  std::deque<Pending> pending_;  ///< solutions in flight, in request order
-  Eigen::VectorXd last_x_;       ///< last accepted solution vector (the next incumbent)
+  /// Solutions in flight, in request order (front first; a vector whose capacity is kept).
+  std::vector<Pending> pending_;
+  /// Solution buffers no longer in effect nor in flight, decoded into by the next solves (a
+  /// solution moves from a spare to the in-flight queue, to the active slot and back here).
+  std::vector<MpcSolution> spare_solutions_;
+  /// Step and yaw vectors of the records to come, reserved at construction for the solves a
+  /// plan of this duration requests (a record takes one pair and copies the steps into it).
+  std::vector<std::vector<Eigen::Vector2d>> record_steps_pool_;
+  std::vector<std::vector<double>> record_yaws_pool_;
+  Eigen::VectorXd last_x_;  ///< last accepted solution vector (the next incumbent)
   std::size_t last_first_ = 0;
   std::size_t last_m_ = 0;
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
-  MpcBuildCache build_cache_;  ///< ξ_f of the current window (build_problem)
+  MpcBuildCache build_cache_;  ///< ξ_f of the current window, the problem's layout
+  MpcProblem problem_;         ///< kept across ticks and updated in place (build_problem_in_place)
   miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
   /// The solve's input, kept across ticks so that refilling it reuses the plan's and the
   /// window's storage instead of allocating them anew at every solve.
