@@ -49,6 +49,29 @@ CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const reachability::ConvexPoly
   return s;
 }
 
+CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const FixedPolygon& support, double cmp_margin) {
+  if (!(cmp_margin >= 0.0) || !std::isfinite(cmp_margin)) {
+    throw std::invalid_argument("cmp_margin: expected a finite distance >= 0, got " +
+                                std::to_string(cmp_margin));
+  }
+  if (!vrp.allFinite()) throw std::invalid_argument("vrp: expected a finite point, got NaN/Inf");
+  CopCmpSplit s;
+  s.cop = support.nearest_point(vrp);
+  if (cmp_margin > 0.0) {
+    FixedPolygon expanded;
+    if (!support.expand(cmp_margin, expanded)) {
+      throw std::invalid_argument("support: expected at most " +
+                                  std::to_string(FixedPolygon::kCapacity) +
+                                  " vertices after the CMP margin");
+    }
+    s.cmp = expanded.nearest_point(vrp);
+  } else {
+    s.cmp = s.cop;
+  }
+  s.cmp_outside_support = std::max(0.0, support.signed_distance(s.cmp));
+  return s;
+}
+
 reachability::ConvexPolygon observed_support(const dynamics::RobotDescription& r,
                                              const dynamics::WalkingObservation& obs) {
   std::vector<reachability::FootContact> contacts;

@@ -92,7 +92,9 @@ dynamics::WalkingCommand MpcWalkingController::tick(const dynamics::WalkingObser
   dynamics::WalkingCommand cmd;
   if (cmp_margin_ > 0.0) {
     // The CoP on the support, the CMP toward the VRP up to the margin (Figure 2.23, 2.15).
-    const CopCmpSplit split = split_vrp(c.vrp, observed_support(robot_, obs), cmp_margin_);
+    // The support is a fixed-capacity hull of the sole corners in contact (no allocation).
+    observed_support(robot_, obs, support_);
+    const CopCmpSplit split = split_vrp(c.vrp, support_, cmp_margin_);
     cmd.cop = split.cop;
     cmd.cmp = split.cmp;
   } else {

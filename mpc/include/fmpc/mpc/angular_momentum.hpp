@@ -9,6 +9,7 @@
 
 #include "fmpc/dynamics/robot.hpp"
 #include "fmpc/dynamics/walking_control.hpp"
+#include "fmpc/mpc/support_hull.hpp"
 #include "fmpc/reachability/polygon.hpp"
 
 namespace fmpc::mpc {
@@ -29,6 +30,11 @@ Eigen::Vector2d nearest_point(const reachability::ConvexPolygon& polygon, const 
 /// non-finite margin or a non-finite VRP.
 CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const reachability::ConvexPolygon& support,
                       double cmp_margin);
+
+/// The same split on a fixed-capacity support polygon (the adapter's every tick): no
+/// allocation, and the same CoP and CMP as the ConvexPolygon overload for the same polygon.
+/// Throws std::invalid_argument as above, or when the expanded polygon exceeds its capacity.
+CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const FixedPolygon& support, double cmp_margin);
 
 /// The support polygon of the feet in contact in an observation (both soles or the stance sole).
 reachability::ConvexPolygon observed_support(const dynamics::RobotDescription& robot,

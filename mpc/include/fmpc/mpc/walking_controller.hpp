@@ -11,6 +11,7 @@
 
 #include "fmpc/dynamics/walking_controller.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
+#include "fmpc/mpc/support_hull.hpp"
 #include "fmpc/reachability/terrain.hpp"
 
 namespace fmpc::mpc {
@@ -71,6 +72,7 @@ class MpcWalkingController : public dynamics::WalkingController {
   std::unique_ptr<RecedingHorizonController> controller_;
   dynamics::RobotDescription robot_;
   double cmp_margin_ = 0.0;
+  FixedPolygon support_;  ///< the feet in contact this tick (rebuilt in place every tick)
   std::vector<dynamics::Phase> phases_;
   long cbf_count_ = 0;
 };
