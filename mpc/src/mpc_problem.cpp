@@ -336,7 +336,13 @@ void check_nominal_reach(const dynamics::FootstepPlan& plan,
 }
 
 Eigen::VectorXd MpcProblem::nominal_point() const {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.num_vars());
+  Eigen::VectorXd x;
+  nominal_point(x);
+  return x;
+}
+
+void MpcProblem::nominal_point(Eigen::VectorXd& x) const {
+  x.setZero(problem.num_vars());
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const StepVars& v = steps[i];
     x[v.px] = nominal_steps[i].x();
@@ -351,7 +357,6 @@ Eigen::VectorXd MpcProblem::nominal_point() const {
     if (v.num_binaries == 2 * pwl.segments()) x[v.first_binary + pwl.segments() + seg] = 1.0;
   }
   fill_residuals(x);
-  return x;
 }
 
 void MpcProblem::fill_residuals(Eigen::Ref<Eigen::VectorXd> x) const {
@@ -359,8 +364,14 @@ void MpcProblem::fill_residuals(Eigen::Ref<Eigen::VectorXd> x) const {
   if (x.size() != problem.num_vars()) {
     refuse("x", std::to_string(problem.num_vars()) + " entries", static_cast<double>(x.size()));
   }
-  const Eigen::VectorXd w = residual_map * x + residual_offset;  // zero on the w columns
-  x.segment(first_residual, residuals) = w;
+  // w = residual_map x + residual_offset, each product accumulated over the columns from
+  // zero, as the matrix-vector product sums it, without a temporary. residual_map is zero on
+  // the w columns (the last ones), so the sum stops before them.
+  for (int i = 0; i < residuals; ++i) {
+    double acc = 0.0;
+    for (int j = 0; j < first_residual; ++j) acc += residual_map(i, j) * x[j];
+    x[first_residual + i] = acc + residual_offset[i];
+  }
 }
 
 namespace {
@@ -413,7 +424,12 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n, const ResidualWorksp
   for (int axis = 0; axis < 2; ++axis) {
     t.setZero();
     t.topLeftCorner(nv, m) = value0.middleCols(2, m);
-    t.col(m).head(nv) = value0.leftCols(2) * mp.initial_state.col(axis) + value0.col(2 + m + axis);
+    // value0.leftCols(2) s_0 + value0.col(2 + m + axis), row by row (the same two products
+    // and sums as the matrix-vector product, without its temporary).
+    const double s0 = mp.initial_state(0, axis), s1 = mp.initial_state(1, axis);
+    for (int r = 0; r < nv; ++r) {
+      t(r, m) = (value0(r, 0) * s0 + value0(r, 1) * s1) + value0(r, 2 + m + axis);
+    }
     for (int i = 0; i < m; ++i) {
       const std::size_t si = static_cast<std::size_t>(i);
       t(nv + i, i) = std::sqrt(w.r_f);
@@ -1091,7 +1107,12 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
           h.a * sol.dcm_reference(axis, k) + h.b * yref[k - 1] + h.c * yref[k];
     }
   }
-  sol.objective = mp.problem.objective(x);
+  // mp.problem.objective(x) = ½xᵀPx + qᵀx + r, with P x written into a per-thread scratch
+  // vector instead of a temporary (the same products and sums).
+  thread_local Eigen::VectorXd px;
+  px.resize(x.size());
+  px.noalias() = mp.problem.P * x;
+  sol.objective = 0.5 * x.dot(px) + mp.problem.q.dot(x) + mp.problem.r;
 }
 
 miqp::BnbSettings default_bnb_settings() {

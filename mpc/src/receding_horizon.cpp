@@ -215,9 +215,11 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
 
   // Decoded into a recycled buffer; the problem is updated in place within a window layout.
   MpcSolution sol = take_spare();
+  probe(SolveStage::input);
   try {
     build_problem_in_place(in, settings_.weights, settings_.options, build_cache_, problem_);
     const MpcProblem& mp = problem_;
+    probe(SolveStage::build);
     rec.variables = mp.problem.num_vars();
     // The last accepted solution (in effect or still in flight) as the first incumbent, when it
     // has the same window (same layout); feasible, since the constraints depend only on it.
@@ -226,7 +228,29 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
         last_m_ == m) {
       warm = &last_x_;
     }
-    solve(mp, bnb_, settings_.bnb, warm, sol);
+    // mpc::solve(mp, bnb_, settings_.bnb, warm, sol), stage by stage.
+    bnb_.setup(mp.problem, settings_.bnb);
+    probe(SolveStage::bnb_setup);
+    if (warm == nullptr) {
+      mp.nominal_point(candidate_);
+      warm = &candidate_;
+    }
+    bnb_.add_candidate(*warm);
+    probe(SolveStage::candidate);
+    const miqp::BnbResult& res = bnb_.solve();
+    probe(SolveStage::bnb_search);
+    if (res.x.size() == mp.problem.num_vars()) {
+      decode(mp, res.x, sol);
+    } else {
+      sol.x.resize(0);
+    }
+    sol.status = res.status;
+    sol.objective = res.objective;
+    sol.best_bound = res.best_bound;
+    sol.gap = res.gap;
+    sol.nodes = res.nodes;
+    sol.solve_time_s = res.solve_time_s;
+    probe(SolveStage::decode);
     rec.status = sol.status;
     rec.objective = sol.objective;
     rec.gap = sol.gap;
@@ -258,6 +282,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   records_.push_back(std::move(rec));
   if (!accepted) {  // keep the previous solution (and the tracking law)
     spare_solutions_.push_back(std::move(sol));
+    probe(SolveStage::record);
     return;
   }
   last_x_ = sol.x;
@@ -268,6 +293,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   } else {
     pending_.push_back(Pending{std::move(sol), records_.size() - 1});
   }
+  probe(SolveStage::record);
 }
 
 ControllerCommand RecedingHorizonController::update(double t, const Eigen::Vector3d& com,

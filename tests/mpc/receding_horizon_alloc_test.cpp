@@ -4,17 +4,43 @@
 // step) with a point-mass LIPM plant written here, at 250 Hz.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include "fmpc/dynamics/com_height.hpp"
+#include "fmpc/mpc/angular_momentum.hpp"
 #include "fmpc/mpc/receding_horizon.hpp"
+#include "fmpc/mpc/support_hull.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace fmpc::mpc {
 namespace {
+
+// Set to true once the branch-and-bound's setup, candidate and search (miqp/) allocate nothing
+// after the first solve: the whole in-place solving tick is then asserted to allocate only the
+// window-sized arrays (SolvingTicksAllocateOnlyTheWindowSizedArrays).
+constexpr bool kMiqpAllocationFree = false;
+
+constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
+
+// Allocations per stage of the solving ticks, read by the controller's stage probe.
+struct StageCounts {
+  std::array<long, kStages> total{};
+  std::array<long, kStages> max_in_one{};
+  long mark = 0;
+  static void probe(SolveStage s, void* self) {
+    auto* c = static_cast<StageCounts*>(self);
+    const long now = g_allocations.load();
+    const std::size_t i = static_cast<std::size_t>(s);
+    c->total[i] += now - c->mark;
+    c->max_in_one[i] = std::max(c->max_in_one[i], now - c->mark);
+    c->mark = now;
+  }
+  long at(SolveStage s) const { return total[static_cast<std::size_t>(s)]; }
+};
 
 struct TickCounts {
   long ticks = 0, allocations = 0, max_in_one_tick = 0;
@@ -29,6 +55,11 @@ struct LoopCounts {
   TickCounts tracking;  ///< ticks that neither solve nor install a solution
   TickCounts install;   ///< ticks that install a solution computed earlier, without solving
   TickCounts solving;   ///< ticks that build and solve an MPC problem (after the first)
+  /// Solving ticks whose problem was updated in place (the same window layout as the previous
+  /// solve) and those that rebuilt it (a new layout: once per touchdown).
+  TickCounts in_place, rebuilt;
+  StageCounts in_place_stages, rebuilt_stages;
+  TickCounts split;  ///< the adapter's support polygon and CoP/CMP split, every tick
   long failed = 0;
 };
 
@@ -45,6 +76,9 @@ LoopCounts run_counted(int m) {
   settings.weights = table_2_2();
   settings.weights.steps = m;
   RecedingHorizonController ctrl(plan, robot, settings, &omega);
+  StageCounts stages;
+  ctrl.set_stage_probe(&StageCounts::probe, &stages);
+  FixedPolygon support;
   double t_push = 0.0;
   for (const dynamics::Phase& ph : dynamics::timeline(plan)) {
     if (ph.kind == dynamics::PhaseKind::swing && ph.step_index == 2) {
@@ -62,14 +96,40 @@ LoopCounts run_counted(int m) {
     const Eigen::Vector3d com(x.x(), x.y(), robot.com_height);
     const Eigen::Vector3d com_velocity(v.x(), v.y(), 0.0);
     const std::size_t records = ctrl.records().size();
+    const long hits = ctrl.build_cache().layout_hits;
+    stages = StageCounts{};
     const long before = g_allocations.load();
+    stages.mark = before;
     const ControllerCommand cmd = ctrl.update(t, com, com_velocity);
     const long n = g_allocations.load() - before;
     const bool solved = ctrl.records().size() > records;
     if (solved && !ctrl.records().back().accepted) ++out.failed;
+    // The adapter's split of the commanded VRP on the feet in contact (the stance foot while
+    // a foot swings, both otherwise), as MpcWalkingController::tick does it.
+    dynamics::WalkingObservation obs;
+    const SwingFoot swing = ctrl.swing_foot(t);
+    const dynamics::FootstepPlan& adjusted = ctrl.plan();
+    const std::size_t next = swing.swinging ? swing.step : 0;
+    obs.left_foot = adjusted.foot_before(dynamics::Side::left, next);
+    obs.right_foot = adjusted.foot_before(dynamics::Side::right, next);
+    obs.left_contact = !swing.swinging || adjusted.steps[next].side != dynamics::Side::left;
+    obs.right_contact = !swing.swinging || adjusted.steps[next].side != dynamics::Side::right;
+    const long split_before = g_allocations.load();
+    observed_support(robot, obs, support);
+    const CopCmpSplit split = split_vrp(cmd.vrp, support, 0.10);
+    if (i > 0) out.split.add(g_allocations.load() - split_before);
+    (void)split;
     if (i > 0) {
       if (solved) {
         out.solving.add(n);
+        const bool in_place = ctrl.build_cache().layout_hits > hits;
+        (in_place ? out.in_place : out.rebuilt).add(n);
+        StageCounts& acc = in_place ? out.in_place_stages : out.rebuilt_stages;
+        for (int k = 0; k < kStages; ++k) {
+          const std::size_t s = static_cast<std::size_t>(k);
+          acc.total[s] += stages.total[s];
+          acc.max_in_one[s] = std::max(acc.max_in_one[s], stages.total[s]);
+        }
       } else if (cmd.new_solution) {
         out.install.add(n);
       } else {
@@ -93,6 +153,19 @@ LoopCounts run_counted(int m) {
       out.solving.ticks > 0 ? static_cast<double>(out.solving.allocations) / out.solving.ticks
                             : 0.0,
       out.solving.max_in_one_tick);
+  for (int in_place = 1; in_place >= 0; --in_place) {
+    const TickCounts& tc = in_place ? out.in_place : out.rebuilt;
+    const StageCounts& sc = in_place ? out.in_place_stages : out.rebuilt_stages;
+    std::printf("  %s: %ld ticks, %ld allocations;", in_place ? "updated in place" : "rebuilt",
+                tc.ticks, tc.allocations);
+    for (int k = 0; k < kStages; ++k) {
+      std::printf(" %s %ld (max %ld)", std::string(to_string(static_cast<SolveStage>(k))).c_str(),
+                  sc.total[static_cast<std::size_t>(k)],
+                  sc.max_in_one[static_cast<std::size_t>(k)]);
+    }
+    std::printf("\n");
+  }
+  std::printf("  split_vrp: %ld ticks, %ld allocations\n", out.split.ticks, out.split.allocations);
   return out;
 }
 
@@ -173,6 +246,43 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
     EXPECT_GT(c.tracking.ticks, 1000) << "m = " << m;
     EXPECT_EQ(c.tracking.allocations, 0) << "m = " << m;
     EXPECT_EQ(c.install.allocations, 0) << "m = " << m;
+  }
+}
+
+// The solving ticks, stage by stage (the controller's stage probe). Every stage of the MPC's
+// own (input, build, candidate, decode, record) and the adapter's support polygon and CoP/CMP
+// split allocate nothing beyond what the window's sample count N forces: N shrinks by about one
+// per solve within a window layout, and each Eigen array sized by it is reallocated when its
+// size changes (the problem's ω samples, ω', D, the VRP maps and the sweep's feedback rows: 6;
+// the decoded DCM, DCM velocity, VRP, VRP reference, reverse-time reference and accelerations:
+// 6). The ticks whose problem is updated in place are most of them; the others (a new window
+// layout, once per touchdown) rebuild the problem. The branch-and-bound's setup and search
+// (miqp/) are counted and printed; with kMiqpAllocationFree they must allocate nothing and a
+// whole solving tick of an in-place update only the window-sized arrays.
+TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
+  constexpr long kProblemArrays = 6, kSolutionArrays = 6;
+  for (int m : {1, 2, 4}) {
+    const LoopCounts c = run_counted(m);
+    ASSERT_EQ(c.failed, 0) << "m = " << m;
+    const StageCounts& s = c.in_place_stages;
+    EXPECT_GT(c.in_place.ticks, 4 * c.rebuilt.ticks) << "m = " << m;
+    EXPECT_EQ(c.split.allocations, 0) << "m = " << m;
+    EXPECT_EQ(s.at(SolveStage::input), 0) << "m = " << m;
+    EXPECT_EQ(s.at(SolveStage::record), 0) << "m = " << m;
+    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::build)], kProblemArrays)
+        << "m = " << m;
+    // A recycled buffer of another layout, or a new one (the first solves), also sizes the
+    // decision vector, the sample times and the three per-step vectors.
+    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::decode)], kSolutionArrays + 5)
+        << "m = " << m;
+    EXPECT_LE(s.at(SolveStage::decode), (kSolutionArrays + 1) * c.in_place.ticks) << "m = " << m;
+    if (kMiqpAllocationFree) {
+      EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
+      EXPECT_EQ(s.at(SolveStage::bnb_search), 0) << "m = " << m;
+      EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
+      EXPECT_LE(c.in_place.max_in_one_tick, kProblemArrays + kSolutionArrays) << "m = " << m;
+    }
   }
 }
 

@@ -175,6 +175,9 @@ struct MpcProblem {
   /// Decision vector of the nominal steps and yaws with zero accelerations (for tests and as a
   /// feasible starting point: binaries on the nominal yaw's segment).
   Eigen::VectorXd nominal_point() const;
+  /// The same written into x (resized to the problem's variables; no allocation when it has
+  /// that size already).
+  void nominal_point(Eigen::VectorXd& x) const;
   /// Sets the residual variables of x (residual form) from its step variables, so that
   /// problem.objective(x) is the cost of those steps; no-op in the expanded forms.
   void fill_residuals(Eigen::Ref<Eigen::VectorXd> x) const;

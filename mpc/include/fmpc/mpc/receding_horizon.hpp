@@ -10,6 +10,7 @@
 
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -83,6 +84,38 @@ struct SwingFoot {
   double yaw = 0.0;
 };
 
+/// The stages of a tick that solves, in order; a stage probe is called at the end of each
+/// (tests count the allocations of each stage between two calls).
+enum class SolveStage {
+  input,       ///< the solve's input (plan with landed steps, DCM, previous steps) filled
+  build,       ///< the problem built or updated in place (build_problem_in_place)
+  bnb_setup,   ///< miqp::BranchAndBound::setup on the problem
+  candidate,   ///< the incumbent candidate handed to the B&B
+  bnb_search,  ///< the B&B search
+  decode,      ///< the solution decoded into a recycled buffer
+  record,      ///< the solve record written and the solution queued or installed
+};
+
+constexpr std::string_view to_string(SolveStage s) {
+  switch (s) {
+    case SolveStage::input:
+      return "input";
+    case SolveStage::build:
+      return "build";
+    case SolveStage::bnb_setup:
+      return "bnb_setup";
+    case SolveStage::candidate:
+      return "candidate";
+    case SolveStage::bnb_search:
+      return "bnb_search";
+    case SolveStage::decode:
+      return "decode";
+    case SolveStage::record:
+      return "record";
+  }
+  return "unknown";
+}
+
 /// The receding-horizon controller. Feed it the measured CoM state every control tick with
 /// update(); it keeps the adjusted plan (nominal steps replaced by the optimized ones).
 class RecedingHorizonController {
@@ -98,6 +131,13 @@ class RecedingHorizonController {
                             const dynamics::OmegaTrajectory* omega = nullptr);
 
   void set_observer(SolveObserver observer) { observer_ = std::move(observer); }
+  /// A plain function called at the end of every stage of a solving tick with `context`
+  /// (null: none). It must not throw.
+  using StageProbe = void (*)(SolveStage, void* context);
+  void set_stage_probe(StageProbe probe, void* context) {
+    probe_ = probe;
+    probe_context_ = context;
+  }
 
   /// One control tick at time t (non-decreasing) with the measured CoM position and velocity
   /// (x, y, z). Requests/installs MPC solutions as due and returns the tracking command. The
@@ -154,6 +194,12 @@ class RecedingHorizonController {
   std::size_t last_m_ = 0;
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
+  StageProbe probe_ = nullptr;
+  void* probe_context_ = nullptr;
+  void probe(SolveStage s) {
+    if (probe_ != nullptr) probe_(s, probe_context_);
+  }
+  Eigen::VectorXd candidate_;  ///< the nominal point of a new layout (kept storage)
   MpcBuildCache build_cache_;  ///< ξ_f of the current window, the problem's layout
   MpcProblem problem_;         ///< kept across ticks and updated in place (build_problem_in_place)
   miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
