@@ -8,9 +8,9 @@
 /// the adjusted step. A failed solve (any status but optimal, e.g. the node budget exceeded or an
 /// exception while building) keeps the previous solution and is recorded. See docs/mpc.md.
 
-#include <deque>
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -84,6 +84,38 @@ struct SwingFoot {
   double yaw = 0.0;
 };
 
+/// The stages of a tick that solves, in order; a stage probe is called at the end of each
+/// (tests count the allocations of each stage between two calls).
+enum class SolveStage {
+  input,       ///< the solve's input (plan with landed steps, DCM, previous steps) filled
+  build,       ///< the problem built or updated in place (build_problem_in_place)
+  bnb_setup,   ///< miqp::BranchAndBound::setup on the problem
+  candidate,   ///< the incumbent candidate handed to the B&B
+  bnb_search,  ///< the B&B search
+  decode,      ///< the solution decoded into a recycled buffer
+  record,      ///< the solve record written and the solution queued or installed
+};
+
+constexpr std::string_view to_string(SolveStage s) {
+  switch (s) {
+    case SolveStage::input:
+      return "input";
+    case SolveStage::build:
+      return "build";
+    case SolveStage::bnb_setup:
+      return "bnb_setup";
+    case SolveStage::candidate:
+      return "candidate";
+    case SolveStage::bnb_search:
+      return "bnb_search";
+    case SolveStage::decode:
+      return "decode";
+    case SolveStage::record:
+      return "record";
+  }
+  return "unknown";
+}
+
 /// The receding-horizon controller. Feed it the measured CoM state every control tick with
 /// update(); it keeps the adjusted plan (nominal steps replaced by the optimized ones).
 class RecedingHorizonController {
@@ -99,6 +131,13 @@ class RecedingHorizonController {
                             const dynamics::OmegaTrajectory* omega = nullptr);
 
   void set_observer(SolveObserver observer) { observer_ = std::move(observer); }
+  /// A plain function called at the end of every stage of a solving tick with `context`
+  /// (null: none). It must not throw.
+  using StageProbe = void (*)(SolveStage, void* context);
+  void set_stage_probe(StageProbe probe, void* context) {
+    probe_ = probe;
+    probe_context_ = context;
+  }
 
   /// One control tick at time t (non-decreasing) with the measured CoM position and velocity
   /// (x, y, z). Requests/installs MPC solutions as due and returns the tracking command. The
@@ -126,7 +165,10 @@ class RecedingHorizonController {
     std::size_t record = 0;
   };
   void request_solve(double t, const Eigen::Vector2d& dcm, double omega_now);
-  void install(MpcSolution solution);
+  /// Puts `solution` in effect; the solution it replaces goes back to the spare buffers.
+  void install(MpcSolution&& solution);
+  /// A solution buffer to decode into: a spare one (its storage reused) or a new one.
+  MpcSolution take_spare();
   bool replanning_allowed(double t) const;
   void reference_at(double t, Eigen::Vector2d& dcm, Eigen::Vector2d& dcm_velocity,
                     Eigen::Vector2d& vrp) const;
@@ -138,13 +180,28 @@ class RecedingHorizonController {
   const dynamics::OmegaTrajectory* omega_ = nullptr;
   std::vector<dynamics::Phase> phases_;
   std::optional<MpcSolution> active_;
-  std::deque<Pending> pending_;  ///< solutions in flight, in request order
-  Eigen::VectorXd last_x_;       ///< last accepted solution vector (the next incumbent)
+  /// Solutions in flight, in request order (front first; a vector whose capacity is kept).
+  std::vector<Pending> pending_;
+  /// Solution buffers no longer in effect nor in flight, decoded into by the next solves (a
+  /// solution moves from a spare to the in-flight queue, to the active slot and back here).
+  std::vector<MpcSolution> spare_solutions_;
+  /// Step and yaw vectors of the records to come, reserved at construction for the solves a
+  /// plan of this duration requests (a record takes one pair and copies the steps into it).
+  std::vector<std::vector<Eigen::Vector2d>> record_steps_pool_;
+  std::vector<std::vector<double>> record_yaws_pool_;
+  Eigen::VectorXd last_x_;  ///< last accepted solution vector (the next incumbent)
   std::size_t last_first_ = 0;
   std::size_t last_m_ = 0;
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
-  MpcBuildCache build_cache_;  ///< ξ_f of the current window (build_problem)
+  StageProbe probe_ = nullptr;
+  void* probe_context_ = nullptr;
+  void probe(SolveStage s) {
+    if (probe_ != nullptr) probe_(s, probe_context_);
+  }
+  Eigen::VectorXd candidate_;  ///< the nominal point of a new layout (kept storage)
+  MpcBuildCache build_cache_;  ///< ξ_f of the current window, the problem's layout
+  MpcProblem problem_;         ///< kept across ticks and updated in place (build_problem_in_place)
   miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
   /// The solve's input, kept across ticks so that refilling it reuses the plan's and the
   /// window's storage instead of allocating them anew at every solve.
