@@ -1126,6 +1126,8 @@ miqp::BnbSettings default_bnb_settings() {
   // abs_gap (1e-9) as the floor.
   s.gap_floor = 0.0;
   s.gap_includes_constant = true;
+  // Set up every control tick: the presolve report keeps its counts but composes no log lines.
+  s.presolve_log = false;
   return s;
 }
 
