@@ -4,6 +4,7 @@
 /// scripts/plot_sim.py).
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -42,7 +43,11 @@ const char* kSimUsage =
     "With --max-push DEG[,DEG...]: bisection on the force (to 2 N) of a push of --push-duration\n"
     "(0.1 s) starting at the middle of the swing of step --push-step (2), per direction;\n"
     "writes DIR/max_push.json (the config's own pushes are dropped). On a rigid-body walking\n"
-    "config the force acts on the base and a run fails as a `fmpc sim` run does.\n"
+    "config the force acts on the base and a run fails as a `fmpc sim` run does. Success need\n"
+    "not be monotone in the force (it is not on the full body near its threshold): --verify N\n"
+    "then runs N forces below the result, --verify-spacing apart (default 2 N), and when one\n"
+    "falls reports monotone: false, the largest force recovered, and as the maximum the largest\n"
+    "force below which every run recovered (re-bisected below the lowest failing force).\n"
     "With --export-cbf CBFDIR (controller: mpc only): every MIQCP of the run as CBF files.\n"
     "The reduced-order simulator is a point-mass model, not a full-body robot.\n"
     "Exit code 0 when the run was written (fallen or not), 2 for usage errors or an invalid\n"
@@ -58,6 +63,8 @@ Args sim_args() {
               "(degrees, comma-separated) and write max_push.json")
       .option("push-step", true, "step whose mid-swing starts the push (default 2)")
       .option("push-duration", true, "push duration in seconds (default 0.1)")
+      .option("verify", true, "with --max-push: forces checked below the result (default 0)")
+      .option("verify-spacing", true, "with --verify: newtons between them (default 2)")
       .option("export-cbf", true, "controller mpc: write every MIQCP as CBF into this folder")
       .option("help", false, "show this help");
   return a;
@@ -120,6 +127,13 @@ int max_push(const Args& args, const std::string& file, const fs::path& dir, std
   PushSearch search;
   search.step_index = static_cast<std::size_t>(args.get_int("push-step", 2));
   search.duration = args.get_double("push-duration", 0.1);
+  search.verify_count = args.get_int("verify", 0);
+  if (search.verify_count < 0)
+    throw UsageError("--verify: expected a count >= 0, got " + args.get("verify", ""));
+  search.verify_spacing = args.get_double("verify-spacing", search.tolerance);
+  if (!(search.verify_spacing > 0.0) || !std::isfinite(search.verify_spacing))
+    throw UsageError("--verify-spacing: expected a positive force, got " +
+                     args.get("verify-spacing", ""));
   nlohmann::json j;
   try {
     ClosedLoopConfig config = load_closed_loop_config(file);
@@ -141,21 +155,35 @@ int max_push(const Args& args, const std::string& file, const fs::path& dir, std
                  {"duration_s", search.duration},
                  {"starts", "middle of the swing of that step"},
                  {"tolerance_n", search.tolerance}};
+    if (search.verify_count > 0)
+      j["push"]["verify"] = {{"count", search.verify_count}, {"spacing_n", search.verify_spacing}};
     j["body_weight_n"] = config.robot.mass * dynamics::kGravity;
     nlohmann::json rows = nlohmann::json::array();
     for (double deg : directions) {
       search.direction = deg * 3.14159265358979323846 / 180.0;
       const PushSearchResult r = max_recoverable_push(config, search);
-      rows.push_back({{"direction_deg", deg},
-                      {"max_force_n", r.max_force_n},
-                      {"min_failing_force_n", r.min_failing_force_n},
-                      {"body_weights", r.max_force_n / (config.robot.mass * dynamics::kGravity)},
-                      {"push_start_s", r.push_start_s},
-                      {"runs", r.runs},
-                      {"recovered_at_max", r.recovered_at_max},
-                      {"fell_unpushed", r.fell_unpushed}});
+      nlohmann::json row = {
+          {"direction_deg", deg},
+          {"max_force_n", r.max_force_n},
+          {"min_failing_force_n", r.min_failing_force_n},
+          {"body_weights", r.max_force_n / (config.robot.mass * dynamics::kGravity)},
+          {"push_start_s", r.push_start_s},
+          {"runs", r.runs},
+          {"recovered_at_max", r.recovered_at_max},
+          {"fell_unpushed", r.fell_unpushed}};
+      if (search.verify_count > 0) {
+        row["monotone"] = r.monotone;
+        row["largest_recovered_force_n"] = r.largest_recovered_force_n;
+        row["verify_runs"] = r.verify_runs;
+        row["verified_from_n"] = r.verified_from_n;
+      }
+      rows.push_back(row);
       out << "direction " << deg << " deg: max recoverable push " << r.max_force_n << " N ("
-          << r.runs << " runs)\n";
+          << r.runs << " runs)";
+      if (search.verify_count > 0 && !r.monotone)
+        out << "; not monotone: fell at " << r.min_failing_force_n << " N, recovered at "
+            << r.largest_recovered_force_n << " N";
+      out << "\n";
     }
     j["results"] = rows;
   } catch (const ConfigError& e) {

@@ -22,8 +22,9 @@ const char* kSweepUsage =
     "auto|bar|lines]\n"
     "       fmpc sweep merge --out DIR SHARD_DIR...\n"
     "       fmpc sweep kinds\n"
-    "Runs the cases of a sweep spec (base scenario x parameter grids x seeds, optional bisection)\n"
-    "on N threads. Each finished case is appended to DIR/journal.jsonl and fsynced, so a run\n"
+    "Runs the cases of a sweep spec (base scenario x parameter grids x seeds, optional bisection\n"
+    "with a check of monotonicity below its result) on N threads. Each finished case is appended "
+    "to DIR/journal.jsonl and fsynced, so a run\n"
     "killed at any moment continues with --resume without recomputing finished cases.\n"
     "--shard K/N runs cases K-1, K-1+N, K-1+2N, ... (K = 1..N); --shard slurm takes K and N from\n"
     "the Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT); `merge` joins the shard\n"
@@ -157,8 +158,10 @@ int cmd_sweep(const CommandArgs& args, std::ostream& out, std::ostream& err) {
     throw UsageError("option --progress: expected auto, bar or lines, got '" + progress + "'");
   }
   SweepReport report;
+  bool verified = false;
   try {
     const SweepSpec spec = load_sweep_spec(a.positional()[0]);
+    verified = spec.bisection && spec.bisection->verify_count > 0;
     report = run_sweep(spec, SweepCaseRegistry::builtin(), options, err);
   } catch (const std::invalid_argument& e) {  // ConfigError included
     err << "fmpc sweep: " << e.what() << "\n";
@@ -168,6 +171,7 @@ int cmd_sweep(const CommandArgs& args, std::ostream& out, std::ostream& err) {
       << report.errors << " with errors, " << report.wall_seconds << " s";
   if (report.wall_seconds > 0 && report.computed > 0)
     out << " (" << static_cast<double>(report.computed) / report.wall_seconds << " cases/s)";
+  if (verified) out << "; " << report.not_monotone << " of the computed cases not monotone";
   out << "\n";
   if (report.complete) {
     out << "results: " << options.out_dir << "/results.csv\n";

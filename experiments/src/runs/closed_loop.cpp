@@ -536,11 +536,17 @@ PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const Push
   if (!(search.duration > 0.0)) refuse("duration", "a positive duration", search.duration);
   if (!(search.tolerance > 0.0)) refuse("tolerance", "a positive force", search.tolerance);
   if (!(search.max_force > 0.0)) refuse("max_force", "a positive force", search.max_force);
+  if (search.verify_count < 0)
+    refuse("verify_count", "a non-negative count", static_cast<double>(search.verify_count));
+  if (!(search.verify_spacing >= 0.0))
+    refuse("verify_spacing", "a non-negative force", search.verify_spacing);
   PushSearchResult r;
   r.push_start_s = push_start_time(config.plan, search.step_index, "mid_swing");
   ClosedLoopConfig c = config;
+  const BisectionVerify verify{
+      search.verify_count, search.verify_spacing > 0.0 ? search.verify_spacing : search.tolerance};
   const BisectionResult b =
-      bisect_threshold(0.0, search.max_force, search.tolerance, [&](double force) {
+      bisect_threshold(0.0, search.max_force, search.tolerance, verify, [&](double force) {
         const sim::Push push =
             sim::Push::from_polar(force, search.direction, r.push_start_s, search.duration);
         if (c.rigid_body) {
@@ -557,6 +563,10 @@ PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const Push
         return !run_closed_loop_summary(c).fell;
       });
   r.runs = b.evaluations;
+  r.monotone = b.monotone;
+  r.verify_runs = b.verify_evaluations;
+  r.verified_from_n = std::isnan(b.verified_from) ? 0.0 : b.verified_from;
+  if (b.outcome != BisectionOutcome::fails_at_low) r.largest_recovered_force_n = b.largest_pass;
   switch (b.outcome) {
     case BisectionOutcome::fails_at_low:
       r.fell_unpushed = true;

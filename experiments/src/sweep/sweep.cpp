@@ -216,6 +216,8 @@ ojson manifest_json(const SweepSpec& spec, int shard, int shards, std::size_t sh
         {"name", b.name}, {"parameter", b.parameter}, {"low", b.low},
         {"high", b.high}, {"tolerance", b.tolerance}, {"success_field", b.success.field}};
     if (!b.fraction_of.empty()) m["bisection"]["fraction_of"] = b.fraction_of;
+    if (b.verify_count > 0)
+      m["bisection"]["verify"] = {{"count", b.verify_count}, {"spacing", b.verify_spacing}};
   }
   m["revision"] = project_revision();
   m["machine"] = machine_info();
@@ -479,18 +481,23 @@ SweepRow run_sweep_case(const SweepSpec& spec, const SweepCaseKind& kind, std::s
       row.fields.insert(row.fields.end(), s.begin(), s.end());
     } else {
       // Largest passing value: success at `low` and failure at `high` bracket the threshold,
-      // halved until the bracket is within the tolerance.
-      // The row keeps the summary of the last passing run (of the run at `low` when it fails).
+      // halved until the bracket is within the tolerance, then (verify) checked below.
+      // The row keeps the summary of the run at the reported value (of the run at `low` when it
+      // fails); without verification that is the last passing run.
       const SweepBisection& b = *spec.bisection;
-      SweepSummary kept;
-      bool first = true;
-      const BisectionResult r = bisect_threshold(b.low, b.high, b.tolerance, [&](double x) {
+      std::vector<std::pair<double, SweepSummary>> runs;
+      const BisectionVerify verify{b.verify_count, b.verify_spacing};
+      const BisectionResult r = bisect_threshold(b.low, b.high, b.tolerance, verify, [&](double x) {
         SweepSummary s = evaluate(spec, kind, c, x);
         const bool pass = b.success.holds(s);
-        if (first || pass) kept = std::move(s);
-        first = false;
+        runs.emplace_back(x, std::move(s));
         return pass;
       });
+      const double at = r.outcome == BisectionOutcome::fails_at_low ? b.low : r.pass;
+      SweepSummary kept;
+      for (auto& [x, s] : runs)
+        if (x == at) kept = std::move(s);
+      runs.clear();
       const std::int64_t evaluations = r.evaluations;
       SweepValue value, fail;
       std::string status;
@@ -513,6 +520,18 @@ SweepRow run_sweep_case(const SweepSpec& spec, const SweepCaseKind& kind, std::s
       row.fields.push_back({b.name + "_fail", fail});
       row.fields.push_back({b.name + "_status", status});
       row.fields.push_back({b.name + "_evaluations", evaluations});
+      if (b.verify_count > 0) {
+        // What the check found (columns only when asked for, so that the tables of specs
+        // without `verify` keep their bytes).
+        const bool passed = r.outcome != BisectionOutcome::fails_at_low;
+        row.fields.push_back({b.name + "_monotone", r.monotone});
+        row.fields.push_back(
+            {b.name + "_largest_success", passed ? SweepValue(r.largest_pass) : SweepValue()});
+        row.fields.push_back({b.name + "_verified_from", std::isnan(r.verified_from)
+                                                             ? SweepValue()
+                                                             : SweepValue(r.verified_from)});
+        row.fields.push_back({b.name + "_verify_evaluations", std::int64_t{r.verify_evaluations}});
+      }
       if (!b.fraction_of.empty()) {
         const SweepValue* of = find_field(kept, b.fraction_of);
         const double num = sweep_value_number(value).value_or(std::nan(""));
@@ -622,7 +641,7 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepCaseRegistry& registry,
   std::atomic<bool> stop{false};
   std::mutex write_mutex;
   std::exception_ptr failure;
-  std::size_t computed = 0, errors = 0;
+  std::size_t computed = 0, errors = 0, not_monotone = 0;
   const auto start = Clock::now();
   auto worker = [&] {
     while (!stop.load()) {
@@ -648,6 +667,10 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepCaseRegistry& registry,
       }
       ++computed;
       if (find_field(row.fields, "error") != nullptr) ++errors;
+      if (spec.bisection) {
+        const SweepValue* m = find_field(row.fields, spec.bisection->name + "_monotone");
+        if (m != nullptr && std::holds_alternative<bool>(*m) && !std::get<bool>(*m)) ++not_monotone;
+      }
       progress.tick();
     }
   };
@@ -665,6 +688,7 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepCaseRegistry& registry,
   if (failure) std::rethrow_exception(failure);
   report.computed = computed;
   report.errors = errors;
+  report.not_monotone = not_monotone;
   report.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
 
   const std::vector<SweepRow> rows = read_sweep_journal(journal.string());

@@ -398,6 +398,26 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& file) {
     bis.tolerance = b.positive("tolerance");
     bis.success = parse_predicate(b.map("success"), b.path("success"));
     if (b.has("fraction_of")) bis.fraction_of = b.string("fraction_of");
+    if (b.has("verify")) {
+      // A count (spacing: the tolerance) or {count, spacing}.
+      const YAML::Node v = b.node()["verify"];
+      const std::string key = b.path("verify");
+      long long count = 0;
+      if (v.IsMap()) {
+        YamlMap vm = b.map("verify");
+        count = integer(vm, "count", 1);
+        bis.verify_spacing = vm.has("spacing") ? vm.positive("spacing") : bis.tolerance;
+        vm.finish();
+      } else {
+        count = integer(b, "verify", 1);
+        bis.verify_spacing = bis.tolerance;
+      }
+      if (count > 1000)
+        throw ConfigError(
+            file, yaml_line(v), key,
+            "expected at most 1000 verification values, got " + std::to_string(count));
+      bis.verify_count = static_cast<int>(count);
+    }
     b.finish();
     spec.bisection = bis;
   }

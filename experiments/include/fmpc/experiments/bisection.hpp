@@ -2,7 +2,16 @@
 /// @file bisection.hpp
 /// The one threshold bisection of the toolkit: the largest value of a parameter at which a run
 /// still passes (a push the robot recovers from), used by the sweep engine's `bisection:` and by
-/// max_recoverable_push (`fmpc sim --max-push`, `fmpc compare`).
+/// max_recoverable_push (`fmpc sim --max-push`, `fmpc compare`). Bisection finds one crossing
+/// from pass to fail; when success is not monotone in the parameter (a full-body walk that falls
+/// at 384 N and recovers at 391 N) that crossing need not be the lowest one, so the search can
+/// check its result on a few more values below it (BisectionVerify) and report what it found.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 namespace fmpc::experiments {
 
@@ -13,12 +22,32 @@ enum class BisectionOutcome {
   bracketed,       ///< pass <= threshold < fail with fail - pass <= tolerance
 };
 
+/// The check of monotonicity after the bisection: `count` values pass - spacing, pass -
+/// 2 spacing, ... below the bisection's largest passing value (those above `low`, which is known
+/// to pass). count 0: no check (the plain bisection).
+struct BisectionVerify {
+  int count = 0;
+  double spacing = 0.0;  ///< > 0 when count > 0
+};
+
 /// Result: the largest value known to pass and the smallest known to fail.
 struct BisectionResult {
   BisectionOutcome outcome = BisectionOutcome::bracketed;
-  double pass = 0.0;  ///< meaningful unless fails_at_low
-  double fail = 0.0;  ///< meaningful unless passes_at_high
-  int evaluations = 0;
+  /// Largest value below which every evaluated value passed (the reported threshold); it passed
+  /// itself. Meaningful unless fails_at_low.
+  double pass = 0.0;
+  double fail = 0.0;    ///< smallest evaluated value that failed; meaningful unless passes_at_high
+  int evaluations = 0;  ///< calls of `passes` (each value is evaluated once)
+  /// Every evaluated failure lies above every evaluated pass. False when the verification found
+  /// a failure below the bisection's pass; `pass`/`fail` are then re-bracketed below it.
+  bool monotone = true;
+  /// Largest evaluated value that passed (the bisection's own pass; above `fail` when not
+  /// monotone). Meaningful unless fails_at_low.
+  double largest_pass = 0.0;
+  int verify_evaluations = 0;  ///< evaluations of the verification values
+  /// Lowest verification value evaluated (NaN when none was: no check asked, fails_at_low, or
+  /// every verification value was at or below `low`).
+  double verified_from = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Evaluates `passes(low)`, then `passes(high)`, then halves [pass, fail] at
@@ -36,7 +65,7 @@ BisectionResult bisect_threshold(double low, double high, double tolerance, Pass
   ++r.evaluations;
   if (passes(high)) {
     r.outcome = BisectionOutcome::passes_at_high;
-    r.pass = high;
+    r.pass = r.largest_pass = high;
     return r;
   }
   double lo = low, hi = high;
@@ -45,8 +74,65 @@ BisectionResult bisect_threshold(double low, double high, double tolerance, Pass
     ++r.evaluations;
     (passes(mid) ? lo : hi) = mid;
   }
+  r.pass = r.largest_pass = lo;
+  r.fail = hi;
+  return r;
+}
+
+/// The bisection above, then its check (a plain bisection when verify.count is 0):
+///  1. evaluates the verification values p - k spacing (k = 1..count, only those above `low`)
+///     below the bisection's pass p;
+///  2. when one of them fails, the result is not monotone: `fail` becomes the lowest failing
+///     value evaluated, and [largest passing value below it, it] is bisected to `tolerance`
+///     again, so that `pass` is the largest value below which every evaluated value passed.
+/// Every evaluation of the plain bisection comes first and in its order; a value is never
+/// evaluated twice. Bisection alone keeps its invariant (every evaluated pass lies below every
+/// evaluated failure), so only values outside its path can show a failure below its pass.
+template <typename Passes>
+BisectionResult bisect_threshold(double low, double high, double tolerance,
+                                 const BisectionVerify& verify, Passes&& passes) {
+  std::vector<std::pair<double, bool>> seen;
+  int calls = 0;
+  const auto evaluate = [&](double x) {
+    for (const auto& [value, ok] : seen)
+      if (value == x) return ok;
+    ++calls;
+    const bool ok = passes(x);
+    seen.emplace_back(x, ok);
+    return ok;
+  };
+  BisectionResult r = bisect_threshold(low, high, tolerance, evaluate);
+  if (verify.count <= 0 || r.outcome == BisectionOutcome::fails_at_low) return r;
+  const int before = calls;
+  for (int k = 1; k <= verify.count; ++k) {
+    const double x = r.largest_pass - static_cast<double>(k) * verify.spacing;
+    if (!(x > low)) break;
+    evaluate(x);
+    r.verified_from = x;
+  }
+  r.verify_evaluations = calls - before;
+  double lowest_fail = std::numeric_limits<double>::infinity();
+  for (const auto& [value, ok] : seen)
+    if (!ok) lowest_fail = std::min(lowest_fail, value);
+  if (lowest_fail > r.largest_pass) {
+    r.evaluations = calls;
+    return r;
+  }
+  // A failure below a pass: bisect again between it and the largest pass below it (`low` at
+  // worst, which passed).
+  r.monotone = false;
+  double lo = low;
+  for (const auto& [value, ok] : seen)
+    if (ok && value < lowest_fail) lo = std::max(lo, value);
+  double hi = lowest_fail;
+  while (hi - lo > tolerance) {
+    const double mid = lo + 0.5 * (hi - lo);
+    (evaluate(mid) ? lo : hi) = mid;
+  }
+  r.outcome = BisectionOutcome::bracketed;
   r.pass = lo;
   r.fail = hi;
+  r.evaluations = calls;
   return r;
 }
 

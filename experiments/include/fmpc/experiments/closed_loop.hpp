@@ -216,20 +216,32 @@ struct PushSearch {
   double duration = 0.1;       ///< [s]
   double max_force = 3000.0;   ///< upper end of the bracket [N]
   double tolerance = 2.0;      ///< bracket width at the end [N]
+  /// Forces checked below the bisection's result (bisection.hpp, BisectionVerify): 0 for the
+  /// plain bisection; `verify_spacing` apart, the tolerance when 0.
+  int verify_count = 0;
+  double verify_spacing = 0.0;
 };
 
-/// Result of the bisection: `max_force_n` is the largest force known to be recovered.
+/// Result of the bisection: `max_force_n` is the largest force below which every evaluated
+/// force was recovered (itself included).
 struct PushSearchResult {
   double max_force_n = 0.0;
   double min_failing_force_n = 0.0;  ///< smallest force known to fail (max_force when none did)
   int runs = 0;
-  bool recovered_at_max = false;  ///< even the bracket's upper end was recovered
-  bool fell_unpushed = false;     ///< the run without a push already fell (max_force_n = 0)
+  /// No evaluated force that fell lies below one that was recovered (always true without
+  /// verification, which is the only way a lower failure can be found).
+  bool monotone = true;
+  double largest_recovered_force_n = 0.0;  ///< above min_failing_force_n when not monotone
+  int verify_runs = 0;                     ///< runs of the verification forces
+  double verified_from_n = 0.0;            ///< lowest verification force (0 when none)
+  bool recovered_at_max = false;           ///< even the bracket's upper end was recovered
+  bool fell_unpushed = false;  ///< the run without a push already fell (max_force_n = 0)
   double push_start_s = 0.0;
 };
 
 /// Bisection on the magnitude of a push of `search.duration` starting at the middle of the swing
-/// of step `search.step_index` (the config's own pushes are replaced), to `search.tolerance`.
+/// of step `search.step_index` (the config's own pushes are replaced), to `search.tolerance`,
+/// then checked on `search.verify_count` lower forces.
 /// On the rigid body the horizontal force acts on the base (as a rigid-body config's `pushes:`)
 /// and a run fails by the criteria of `fmpc sim` (fell, base height, tilt, stance slip).
 PushSearchResult max_recoverable_push(const ClosedLoopConfig& config, const PushSearch& search);

@@ -44,6 +44,9 @@ struct SweepReport {
   std::size_t resumed = 0;      ///< found finished in the journal
   std::size_t computed = 0;     ///< computed by this invocation
   std::size_t errors = 0;       ///< cases whose kind threw (their row has an `error` field)
+  /// Computed cases whose bisection check found a failure below a success (`NAME_monotone`
+  /// false; only with `bisection.verify`).
+  std::size_t not_monotone = 0;
   double wall_seconds = 0.0;
   bool complete = false;  ///< every case of the shard is in the journal (results.csv written)
 };

@@ -64,7 +64,9 @@ struct SweepPredicate {
 };
 
 /// Largest value of `parameter` in [low, high] whose case satisfies `success`, by bisection to
-/// `tolerance` (success is assumed monotone: it holds below the threshold, fails above).
+/// `tolerance`. Bisection assumes success is monotone (it holds below the threshold, fails
+/// above); with `verify_count` > 0 the result is checked on that many values below it, spaced by
+/// `verify_spacing` (bisection.hpp), and the row says whether a lower value failed.
 struct SweepBisection {
   std::string name;       ///< output column, e.g. "max_push_n"
   std::string parameter;  ///< dotted path into the base scenario
@@ -75,6 +77,10 @@ struct SweepBisection {
   /// Optional summary field F: adds the column NAME_fraction = NAME / F (F of the run at NAME;
   /// empty unless both are numbers and F > 0), e.g. the maximum push over its bound.
   std::string fraction_of;
+  /// `verify: N` or `verify: {count: N, spacing: S}` (S defaults to the tolerance); 0: no check,
+  /// and the row has the plain bisection's columns only.
+  int verify_count = 0;
+  double verify_spacing = 0.0;
   int line = 0;
 };
 
