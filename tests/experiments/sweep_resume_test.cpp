@@ -91,13 +91,17 @@ std::size_t run_and_kill(const std::vector<std::string>& args, const fs::path& j
   return complete_lines(journal);
 }
 
-TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
+// Runs `spec_text` once uninterrupted and once killed twice and resumed, in fresh folders under
+// `name`, and checks that the tables are identical and every case is in the journal once.
+void expect_resume_after_kills_matches(const std::string& name, const char* spec_text,
+                                       std::size_t cases) {
   ASSERT_TRUE(fs::exists(kFmpc)) << kFmpc;
-  const fs::path dir = fs::temp_directory_path() / ("fmpc_sweep_kill_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("fmpc_sweep_kill_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path spec = dir / "spec.yaml";
-  std::ofstream(spec) << kSpec;
+  std::ofstream(spec) << spec_text;
   const fs::path log = dir / "log.txt";
 
   const fs::path full = dir / "full", killed = dir / "killed";
@@ -105,17 +109,17 @@ TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
             0)
       << read(log);
   const std::string expected = read(full / "results.csv");
-  ASSERT_EQ(std::count(expected.begin(), expected.end(), '\n'), static_cast<long>(kCases + 1));
+  ASSERT_EQ(std::count(expected.begin(), expected.end(), '\n'), static_cast<long>(cases + 1));
 
   const std::vector<std::string> args{"sweep",  spec.string(), "--out",      killed.string(),
                                       "--jobs", "2",           "--progress", "lines"};
   std::vector<std::string> resume = args;
   resume.push_back("--resume");
   const std::size_t first = run_and_kill(args, killed / "journal.jsonl", 10, log);
-  EXPECT_LT(first, kCases) << "the run finished before the kill: make the cases slower";
+  EXPECT_LT(first, cases) << "the run finished before the kill: make the cases slower";
   EXPECT_FALSE(fs::exists(killed / "results.csv"));
   const std::size_t second = run_and_kill(resume, killed / "journal.jsonl", first + 20, log);
-  EXPECT_LT(second, kCases);
+  EXPECT_LT(second, cases);
   EXPECT_GE(second, first);
   ASSERT_EQ(wait_exit(spawn(resume, log)), 0) << read(log);
 
@@ -124,9 +128,41 @@ TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
   const std::vector<SweepRow> rows = read_sweep_journal((killed / "journal.jsonl").string());
   std::set<std::size_t> indices;
   for (const SweepRow& r : rows) indices.insert(r.index);
-  EXPECT_EQ(rows.size(), kCases);
-  EXPECT_EQ(indices.size(), kCases);
+  EXPECT_EQ(rows.size(), cases);
+  EXPECT_EQ(indices.size(), cases);
   fs::remove_all(dir);
+}
+
+TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
+  expect_resume_after_kills_matches("plain", kSpec, kCases);
+}
+
+// The same with a bisection and its check of monotonicity (bisection.verify): 96 cases of 13
+// bisection and 4 verification evaluations with 2000 Monte Carlo samples each.
+const char* kVerifiedSpec =
+    "name: kill_test_verified\n"
+    "kind: capturability\n"
+    "base:\n"
+    "  com_height: 0.9\n"
+    "  max_steps: 4\n"
+    "  samples: 2000\n"
+    "  sample_radius: 1.0\n"
+    "parameters:\n"
+    "  min_step_time: {from: 0.25, to: 0.95, count: 8}\n"
+    "  max_step_length: [0.3, 0.5, 0.7]\n"
+    "  foot_radius: [0.0, 0.05]\n"
+    "  cmp_margin: [0.0, 0.06]\n"
+    "bisection:\n"
+    "  name: max_offset_m\n"
+    "  parameter: icp_offset\n"
+    "  low: 0.0\n"
+    "  high: 2.0\n"
+    "  tolerance: 0.001\n"
+    "  success: {field: captured, equals: true}\n"
+    "  verify: {count: 4, spacing: 0.0005}\n";
+
+TEST(SweepResume, KilledTwiceWithVerifiedBisectionsGivesTheRowsOfAnUninterruptedRun) {
+  expect_resume_after_kills_matches("verified", kVerifiedSpec, kCases);
 }
 
 }  // namespace
