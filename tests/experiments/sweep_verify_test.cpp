@@ -498,5 +498,15 @@ TEST(SweepVerify, MaxPushWithVerifyReportsTheCheck) {
       2);
 }
 
+// The shipped full-body spec with the check builds every case and asks for the check.
+TEST(SweepVerify, ShippedFullBodyVerifySpecIsValid) {
+  const SweepSpec spec = load_sweep_spec(kSweeps + "/fullbody_push_verify.yaml");
+  EXPECT_EQ(spec.case_count(), 3u);
+  ASSERT_TRUE(spec.bisection.has_value());
+  EXPECT_EQ(spec.bisection->verify_count, 5);
+  EXPECT_EQ(spec.bisection->verify_spacing, 2.0);
+  EXPECT_NO_THROW(validate_sweep(spec, SweepCaseRegistry::builtin()));
+}
+
 }  // namespace
 }  // namespace fmpc::experiments
