@@ -102,10 +102,38 @@ TEST(BisectionVerify, AFailingBandBelowTheBisectionIsFoundAndBracketed) {
   // The largest success is the plain bisection's: below 100 by less than the tolerance.
   EXPECT_LT(b.largest_pass, 100.0);
   EXPECT_GE(b.largest_pass, 99.0);
-  EXPECT_EQ(b.verify_evaluations, 4);
-  EXPECT_EQ(b.verified_from, b.largest_pass - 20.0);
-  // 2 ends + 8 halvings of 200 to 1, 4 checks, 3 halvings of [79.22, 84.22] to 1.
-  EXPECT_EQ(b.evaluations, 2 + 8 + 4 + 3);
+  // The check is repeated below the new result: 4 more values, all below the band.
+  EXPECT_EQ(b.verify_evaluations, 8);
+  EXPECT_EQ(b.verified_from, b.pass - 20.0);
+  // 2 ends + 8 halvings of 200 to 1, 4 checks, 3 halvings of [79.22, 84.22] to 1, 4 checks.
+  EXPECT_EQ(b.evaluations, 2 + 8 + 4 + 3 + 4);
+}
+
+// Failing bands one below the other, each within the check's reach of the next: the repeated
+// check walks down through all of them and ends below the lowest one.
+TEST(BisectionVerify, TheRepeatedCheckWalksDownThroughStackedBands) {
+  // Fails at [95, 96), [89, 90), [83, 84) and from 100 up; passes elsewhere. The bisection
+  // (to 0.25 in [0, 200]) ends at 99.8 without entering a band; its 8 checks 1 apart reach
+  // 95.8, and the checks below each re-bracketed result reach into the next band down.
+  const auto f = [](double x) {
+    return x < 100.0 && !(x >= 95.0 && x < 96.0) && !(x >= 89.0 && x < 90.0) &&
+           !(x >= 83.0 && x < 84.0);
+  };
+  Recorded r;
+  r.result = bisect_threshold(0.0, 200.0, 0.25, BisectionVerify{8, 1.0}, [&](double x) {
+    const bool ok = f(x);
+    r.calls.emplace_back(x, ok);
+    return ok;
+  });
+  expect_consistent(r);
+  EXPECT_FALSE(r.result.monotone);
+  EXPECT_LT(r.result.pass, 83.0);
+  EXPECT_GE(r.result.fail, 83.0);
+  EXPECT_LE(r.result.fail - r.result.pass, 0.25);
+  EXPECT_GE(r.result.largest_pass, 99.75);
+  // The last check: the 8 values 1 apart below the result all passed.
+  EXPECT_EQ(r.result.verified_from, r.result.pass - 8.0);
+  for (int k = 1; k <= 8; ++k) EXPECT_TRUE(f(r.result.pass - k));
 }
 
 TEST(BisectionVerify, AMonotoneOutcomeKeepsThePlainBisectionsBracket) {
@@ -279,7 +307,8 @@ TEST(SweepVerify, RowsReportTheBracketBelowAFailingBandAndKeepTheRunAtIt) {
     const bool monotone = std::get<bool>(*find_field(row.fields, "max_x_monotone"));
     const std::int64_t checks =
         std::get<std::int64_t>(*find_field(row.fields, "max_x_verify_evaluations"));
-    EXPECT_EQ(checks, 4);
+    // 4 checks, and 4 more below the re-bracketed result when the first ones hit the band.
+    EXPECT_EQ(checks, band && threshold == 100.0 ? 8 : 4);
     // The kept summary is the run at the reported value.
     EXPECT_EQ(number(row, "x"), number(row, "max_x"));
     EXPECT_EQ(std::get<bool>(*find_field(row.fields, "passed")), true);
@@ -304,7 +333,7 @@ TEST(SweepVerify, RowsReportTheBracketBelowAFailingBandAndKeepTheRunAtIt) {
     const double largest = number(row, "max_x_largest_success");
     EXPECT_LT(largest, std::min(threshold, 200.0));
     EXPECT_GE(largest, std::min(threshold, 200.0) - 1.0);
-    EXPECT_EQ(number(row, "max_x_verified_from"), largest - 20.0);
+    EXPECT_EQ(number(row, "max_x_verified_from"), lo - 20.0);
   }
 }
 
@@ -448,19 +477,20 @@ TEST(SweepVerify, ReducedOrderChecksAreConfirmedByIndependentRuns) {
     const double lo = number(row, "max_push_n"), hi = number(row, "max_push_n_fail");
     const double largest = number(row, "max_push_n_largest_success");
     const bool monotone = std::get<bool>(*find_field(row.fields, "max_push_n_monotone"));
-    EXPECT_EQ(std::get<std::int64_t>(*find_field(row.fields, "max_push_n_verify_evaluations")), 3);
-    EXPECT_EQ(number(row, "max_push_n_verified_from"), largest - 12.0);
+    EXPECT_GE(std::get<std::int64_t>(*find_field(row.fields, "max_push_n_verify_evaluations")), 3);
+    EXPECT_EQ(number(row, "max_push_n_verified_from"), lo - 12.0);
     const auto fell = [&](double force) {
       return run_closed_loop_summary(reduced_with_push(force, deg)).fell;
     };
     EXPECT_FALSE(fell(lo)) << deg << " deg, " << lo << " N";
     EXPECT_TRUE(fell(hi)) << deg << " deg, " << hi << " N";
     EXPECT_FALSE(fell(largest)) << deg << " deg, " << largest << " N";
-    bool any_checked_fell = false;
-    for (int k = 1; k <= 3; ++k) any_checked_fell = any_checked_fell || fell(largest - 4.0 * k);
-    EXPECT_EQ(monotone, !any_checked_fell) << deg;
-    if (monotone) {
-      EXPECT_EQ(largest, lo);
+    // The last check: the 3 forces 4 N apart below the maximum were recovered.
+    for (int k = 1; k <= 3; ++k) EXPECT_FALSE(fell(lo - 4.0 * k)) << deg << " deg";
+    // Monotone: the maximum is the plain bisection's; otherwise a recovered force above a fall.
+    EXPECT_EQ(monotone, largest == lo) << deg;
+    if (!monotone) {
+      EXPECT_GT(largest, hi) << deg;
     }
   }
 }
@@ -482,10 +512,10 @@ TEST(SweepVerify, MaxPushWithVerifyReportsTheCheck) {
   const nlohmann::json j = nlohmann::json::parse(read(dir.sub("out") + "/max_push.json"));
   EXPECT_EQ(j["push"]["verify"]["count"], 3);
   const nlohmann::json& r = j["results"][0];
-  EXPECT_EQ(r["verify_runs"], 3);
+  EXPECT_GE(r["verify_runs"].get<int>(), 3);
   const double lo = r["max_force_n"], hi = r["min_failing_force_n"];
   const double largest = r["largest_recovered_force_n"];
-  EXPECT_EQ(r["verified_from_n"].get<double>(), largest - 12.0);
+  EXPECT_EQ(r["verified_from_n"].get<double>(), lo - 12.0);
   EXPECT_LE(hi - lo, 2.0);
   EXPECT_GE(largest, lo);
   EXPECT_EQ(r["monotone"].get<bool>(), largest == lo);

@@ -23,8 +23,8 @@ enum class BisectionOutcome {
 };
 
 /// The check of monotonicity after the bisection: `count` values pass - spacing, pass -
-/// 2 spacing, ... below the bisection's largest passing value (those above `low`, which is known
-/// to pass). count 0: no check (the plain bisection).
+/// 2 spacing, ... below the result (those above `low`, which is known to pass), repeated below
+/// each lower result a failure leads to. count 0: no check (the plain bisection).
 struct BisectionVerify {
   int count = 0;
   double spacing = 0.0;  ///< > 0 when count > 0
@@ -39,14 +39,15 @@ struct BisectionResult {
   double fail = 0.0;    ///< smallest evaluated value that failed; meaningful unless passes_at_high
   int evaluations = 0;  ///< calls of `passes` (each value is evaluated once)
   /// Every evaluated failure lies above every evaluated pass. False when the verification found
-  /// a failure below the bisection's pass; `pass`/`fail` are then re-bracketed below it.
+  /// a failure below the bisection's pass; `pass`/`fail` are then re-bracketed below the lowest
+  /// failure found.
   bool monotone = true;
   /// Largest evaluated value that passed (the bisection's own pass; above `fail` when not
   /// monotone). Meaningful unless fails_at_low.
   double largest_pass = 0.0;
-  int verify_evaluations = 0;  ///< evaluations of the verification values
-  /// Lowest verification value evaluated (NaN when none was: no check asked, fails_at_low, or
-  /// every verification value was at or below `low`).
+  int verify_evaluations = 0;  ///< evaluations of the verification values (all repetitions)
+  /// Lowest verification value of the last check, the one below `pass` (NaN when none was
+  /// evaluated: no check asked, fails_at_low, or every value was at or below `low`).
   double verified_from = std::numeric_limits<double>::quiet_NaN();
 };
 
@@ -80,14 +81,17 @@ BisectionResult bisect_threshold(double low, double high, double tolerance, Pass
 }
 
 /// The bisection above, then its check (a plain bisection when verify.count is 0):
-///  1. evaluates the verification values p - k spacing (k = 1..count, only those above `low`)
-///     below the bisection's pass p;
-///  2. when one of them fails, the result is not monotone: `fail` becomes the lowest failing
-///     value evaluated, and [largest passing value below it, it] is bisected to `tolerance`
-///     again, so that `pass` is the largest value below which every evaluated value passed.
+///  1. evaluates the verification values t - k spacing (k = 1..count, only those above `low`)
+///     below t, the bisection's pass;
+///  2. when one of them fails, the result is not monotone: [largest passing value below the
+///     lowest failing value evaluated, that failure] is bisected to `tolerance` again, t becomes
+///     its lower end, and step 1 is repeated below the new t, until the `count` values below t
+///     all pass. Then `pass` = t is the largest value below which every evaluated value passed,
+///     and the `count` values t - spacing, ... (above `low`) are among them.
 /// Every evaluation of the plain bisection comes first and in its order; a value is never
 /// evaluated twice. Bisection alone keeps its invariant (every evaluated pass lies below every
-/// evaluated failure), so only values outside its path can show a failure below its pass.
+/// evaluated failure), so only values outside its path can show a failure below its pass. Each
+/// repetition lowers t by more than `spacing`, so the search ends (at `low` at the latest).
 template <typename Passes>
 BisectionResult bisect_threshold(double low, double high, double tolerance,
                                  const BisectionVerify& verify, Passes&& passes) {
@@ -101,37 +105,43 @@ BisectionResult bisect_threshold(double low, double high, double tolerance,
     seen.emplace_back(x, ok);
     return ok;
   };
+  const auto lowest_fail = [&] {
+    double f = std::numeric_limits<double>::infinity();
+    for (const auto& [value, ok] : seen)
+      if (!ok) f = std::min(f, value);
+    return f;
+  };
   BisectionResult r = bisect_threshold(low, high, tolerance, evaluate);
   if (verify.count <= 0 || r.outcome == BisectionOutcome::fails_at_low) return r;
-  const int before = calls;
-  for (int k = 1; k <= verify.count; ++k) {
-    const double x = r.largest_pass - static_cast<double>(k) * verify.spacing;
-    if (!(x > low)) break;
-    evaluate(x);
-    r.verified_from = x;
+  double top = r.largest_pass;
+  while (true) {
+    const int before = calls;
+    r.verified_from = std::numeric_limits<double>::quiet_NaN();
+    for (int k = 1; k <= verify.count; ++k) {
+      const double x = top - static_cast<double>(k) * verify.spacing;
+      if (!(x > low)) break;
+      evaluate(x);
+      r.verified_from = x;
+    }
+    r.verify_evaluations += calls - before;
+    const double fail = lowest_fail();
+    if (fail > top) break;  // every checked value below `top` passed
+    // A failure below a pass: bisect again between it and the largest pass below it (`low` at
+    // worst, which passed), then check below the new lower end.
+    r.monotone = false;
+    double lo = low;
+    for (const auto& [value, ok] : seen)
+      if (ok && value < fail) lo = std::max(lo, value);
+    double hi = fail;
+    while (hi - lo > tolerance) {
+      const double mid = lo + 0.5 * (hi - lo);
+      (evaluate(mid) ? lo : hi) = mid;
+    }
+    r.outcome = BisectionOutcome::bracketed;
+    top = lo;
   }
-  r.verify_evaluations = calls - before;
-  double lowest_fail = std::numeric_limits<double>::infinity();
-  for (const auto& [value, ok] : seen)
-    if (!ok) lowest_fail = std::min(lowest_fail, value);
-  if (lowest_fail > r.largest_pass) {
-    r.evaluations = calls;
-    return r;
-  }
-  // A failure below a pass: bisect again between it and the largest pass below it (`low` at
-  // worst, which passed).
-  r.monotone = false;
-  double lo = low;
-  for (const auto& [value, ok] : seen)
-    if (ok && value < lowest_fail) lo = std::max(lo, value);
-  double hi = lowest_fail;
-  while (hi - lo > tolerance) {
-    const double mid = lo + 0.5 * (hi - lo);
-    (evaluate(mid) ? lo : hi) = mid;
-  }
-  r.outcome = BisectionOutcome::bracketed;
-  r.pass = lo;
-  r.fail = hi;
+  r.pass = top;
+  if (!r.monotone) r.fail = lowest_fail();
   r.evaluations = calls;
   return r;
 }
