@@ -57,7 +57,9 @@ SwingTrajectory::SwingTrajectory(const dynamics::FootPose& start, const dynamics
       t_xy_(t0 + settings.lift_fraction * (t1 - t0)),
       t_fit_xy_(t_xy_),
       t_z_(t0 + settings.drop_fraction * (t1 - t0)),
-      t_fit_z_(t_z_) {
+      t_fit_z_(t_z_),
+      fraction_t0_(t0),
+      fraction_T_(t1 - t0) {
   if (!(t1 > t0)) {
     throw std::invalid_argument("SwingTrajectory: expected touchdown time > lift-off time, got " +
                                 std::to_string(t1) + " <= " + std::to_string(t0));
@@ -87,8 +89,13 @@ void SwingTrajectory::fit_base(const Eigen::Vector3d& p, const Eigen::Vector3d& 
   t_fit_z_ = std::max(t, t_z_);
   const double T_xy = t1_ - t_fit_xy_;
   const double T_z = t1_ - t_fit_z_;
-  // Before t_z_ the straight-line height is the start's, at rest (as x, y before t_xy_).
-  base_[2].fit(p.z(), v.z(), a.z(), end_.position.z(), -settings_.touchdown_velocity, 0.0, T_z);
+  // Before t_z_ the straight-line height is the start's, at rest (as x, y before t_xy_); after
+  // a retime before the drop, pre_z_ brings it to rest at pre_z_rest_ by t_z_.
+  if (pre_z_active_ && t < t_z_) {
+    base_[2].fit(pre_z_rest_, 0.0, 0.0, end_.position.z(), -settings_.touchdown_velocity, 0.0, T_z);
+  } else {
+    base_[2].fit(p.z(), v.z(), a.z(), end_.position.z(), -settings_.touchdown_velocity, 0.0, T_z);
+  }
   // Before t_xy_ the horizontal state is the start at rest, so fitting from it over
   // [t_fit_xy_, t1] is continuous.
   for (int k = 0; k < 2; ++k) {
@@ -108,7 +115,49 @@ void SwingTrajectory::retarget(const dynamics::FootPose& end, double time) {
            std::max(time, t_fit_));
 }
 
-double SwingTrajectory::fraction(double time) const { return (time - t_start_) / (t1_ - t_start_); }
+void SwingTrajectory::retime(double touchdown_time, double time) {
+  if (touchdown_time == t1_) return;
+  // As retarget: the final descent (5.4.2) is not re-planned.
+  if (time >= t1_ - 1e-3) return;
+  if (!(touchdown_time > time)) {
+    throw std::invalid_argument("SwingTrajectory::retime: expected touchdown time > " +
+                                std::to_string(time) + ", got " + std::to_string(touchdown_time));
+  }
+  const double t = std::max(time, t_start_);
+  const SwingSample full = sample(t);
+  // The fraction keeps its value u at t and reaches 1 at the new touchdown; the bump, a function
+  // of the fraction, runs its remaining part over the new remaining time.
+  const double u = fraction(t);
+  const double T = (touchdown_time - t) / (1.0 - u);
+  fraction_t0_ = t - u * T;
+  fraction_T_ = T;
+  t1_ = touchdown_time;
+  // The lift (lift_fraction) and drop (drop_fraction) phases, if still to come, start at the
+  // same fraction of the re-timed swing. Before them the axes are at rest, so a fit that starts
+  // there is continuous.
+  if (t < t_xy_) t_xy_ = t + (settings_.lift_fraction - u) * T;
+  const bool before_drop = t < t_z_;
+  if (before_drop) t_z_ = t + (settings_.drop_fraction - u) * T;
+  // The base path is what remains of the reference once the re-timed bump is taken out, so
+  // base + bump is continuous to the acceleration at t.
+  double bp, bv, ba;
+  bump(u, T, bp, bv, ba);
+  Eigen::Vector3d p = full.position, v = full.velocity, a = full.acceleration;
+  p.z() -= settings_.height * bp;
+  v.z() -= settings_.height * bv;
+  a.z() -= settings_.height * ba;
+  if (before_drop) {
+    // The base z is at rest before the drop; the bump's changed rate leaves it with (v, a),
+    // brought back to rest at the same height by the time the drop starts.
+    pre_z_active_ = true;
+    t_pre_z_ = t;
+    pre_z_rest_ = p.z();
+    pre_z_.fit(p.z(), v.z(), a.z(), p.z(), 0.0, 0.0, t_z_ - t);
+  }
+  fit_base(p, v, a, full.yaw, full.yaw_rate, full.yaw_acceleration, t);
+}
+
+double SwingTrajectory::fraction(double time) const { return (time - fraction_t0_) / fraction_T_; }
 
 SwingSample SwingTrajectory::base_sample(double time) const {
   SwingSample s;
@@ -133,6 +182,11 @@ SwingSample SwingTrajectory::base_sample(double time) const {
   if (time < t_fit_z_) {  // before the height change starts: at rest vertically
     s.velocity.z() = 0.0;
     s.acceleration.z() = 0.0;
+    if (pre_z_active_ && time >= t_pre_z_) {  // after a retime before the drop (see pre_z_)
+      const double T_pre = t_z_ - t_pre_z_;
+      pre_z_.eval((time - t_pre_z_) / T_pre, T_pre, s.position.z(), s.velocity.z(),
+                  s.acceleration.z());
+    }
   }
   if (time < t_fit_xy_) {  // before the horizontal motion starts: at rest horizontally
     s.velocity.head<2>().setZero();
@@ -146,7 +200,7 @@ SwingSample SwingTrajectory::base_sample(double time) const {
 SwingSample SwingTrajectory::sample(double time) const {
   SwingSample s = base_sample(time);
   double p, v, a;
-  bump((time - t_start_) / (t1_ - t_start_), t1_ - t_start_, p, v, a);
+  bump(fraction(time), fraction_T_, p, v, a);
   s.position.z() += settings_.height * p;
   s.velocity.z() += settings_.height * v;
   s.acceleration.z() += settings_.height * a;

@@ -51,12 +51,22 @@ class SwingTrajectory {
   /// re-planned from the current reference state so that it stays continuous. From 1 ms before
   /// the expected touchdown on, the target is kept (the final descent is not moved sideways).
   void retarget(const dynamics::FootPose& end, double time);
+  /// Moves the expected touchdown to `touchdown_time` (a swing speed-up or re-planned timing),
+  /// re-planned at `time` from the current reference so that position, velocity and
+  /// acceleration stay continuous. The remaining swing keeps its shape: the bump runs its
+  /// remaining share over the new remaining time, the base path is refitted (minimum jerk) to
+  /// the end pose with the 5.4.2 downward velocity, and the swing fraction (5.13's α, the
+  /// touchdown detector's arming) is re-scaled to reach 1 at the new touchdown, continuously.
+  /// The same time, or a time from 1 ms before the expected touchdown on, changes nothing.
+  /// Throws std::invalid_argument for touchdown_time <= time.
+  void retime(double touchdown_time, double time);
   /// Sample at t: clamped to the start before t0; after t1 the foot keeps descending at the
   /// touchdown velocity (5.4.2).
   SwingSample sample(double time) const;
   double start_time() const { return t_start_; }
   double end_time() const { return t1_; }
-  /// Elapsed share of the swing, (t − t0)/(t1 − t0), not clamped above 1.
+  /// Elapsed share of the swing, (t − t0)/(t1 − t0), not clamped above 1; after a retime,
+  /// linear from its value at the retime instant to 1 at the new touchdown.
   double fraction(double time) const;
 
  private:
@@ -73,13 +83,24 @@ class SwingTrajectory {
 
   SwingSettings settings_;
   dynamics::FootPose end_;
-  double t_start_ = 0.0;         ///< lift-off (the bump's start)
-  double t_fit_ = 0.0;           ///< start of the current base fit (lift-off or the last retarget)
-  double t1_ = 1.0;              ///< expected touchdown
-  double t_xy_ = 0.0;            ///< start of the horizontal motion (lift_fraction)
-  double t_fit_xy_ = 0.0;        ///< start of the current fit of x, y and yaw
-  double t_z_ = 0.0;             ///< start of the straight-line height change (drop_fraction)
-  double t_fit_z_ = 0.0;         ///< start of the current fit of z
+  double t_start_ = 0.0;   ///< lift-off (the bump's start)
+  double t_fit_ = 0.0;     ///< start of the current base fit (lift-off or the last retarget)
+  double t1_ = 1.0;        ///< expected touchdown
+  double t_xy_ = 0.0;      ///< start of the horizontal motion (lift_fraction)
+  double t_fit_xy_ = 0.0;  ///< start of the current fit of x, y and yaw
+  double t_z_ = 0.0;       ///< start of the straight-line height change (drop_fraction)
+  double t_fit_z_ = 0.0;   ///< start of the current fit of z
+  /// The swing fraction (and the bump's argument) is (t − fraction_t0_) / fraction_T_: t0 and
+  /// t1 − t0 until a retime, then the line through (t_retime, fraction) and (t1, 1).
+  double fraction_t0_ = 0.0;
+  double fraction_T_ = 1.0;
+  /// A retime before the height change starts (drop_fraction) leaves the base z with the
+  /// velocity and acceleration by which the bump's rate changed; this quintic takes it back to
+  /// rest at pre_z_rest_ over [t_pre_z_, t_z_], where the height change is fitted from rest.
+  bool pre_z_active_ = false;
+  Quintic pre_z_;
+  double t_pre_z_ = 0.0;
+  double pre_z_rest_ = 0.0;
   std::array<Quintic, 4> base_;  // x, y, z, yaw
 };
 
