@@ -13,6 +13,8 @@ namespace {
 using dynamics::Side;
 constexpr std::array<Side, 2> kSides{Side::left, Side::right};
 int idx(Side s) { return s == Side::left ? 0 : 1; }
+// Shortest time a swing is given to reach its target, from its start or a re-time [s].
+constexpr double kMinSwingRemaining = 0.05;
 
 Eigen::Matrix3d yaw_rotation(double yaw) {
   return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -183,17 +185,26 @@ void WholeBodyController::update_contacts(const WbcSensed& s, const WbcReference
     } else if (-rise > settings_.step_down_drop) {
       ss.drop_fraction = std::max(ss.drop_fraction, settings_.step_down_drop_fraction);
     }
-    const double t1 = std::max(ref.step.touchdown_time, s.time + 0.05);
+    const double t1 = std::max(ref.step.touchdown_time, s.time + kMinSwingRemaining);
     swing_.emplace(start, ref.step.target, s.time, t1, ss);
+    swing_touchdown_command_ = ref.step.touchdown_time;
     swing_index_ = ref.step.index;
     swing_side_ = side;
     touchdown_[static_cast<std::size_t>(idx(side))].arm(s.time);
     mode_[static_cast<std::size_t>(idx(side))] = ContactMode::none;
   }
   if (swing_) {
-    // A re-planned touchdown (step adjustment) moves the end of the swing.
-    if (ref.step.active && ref.step.index == swing_index_)
+    if (ref.step.active && ref.step.index == swing_index_) {
+      // A re-timed touchdown (the ICP feedback's swing speed-up, an MPC's re-planned timing)
+      // moves the end of the swing in time; the re-scaled swing fraction then arms the
+      // touchdown detector and drives α (5.13), and the 5.4.2 schedule counts from it.
+      if (ref.step.touchdown_time != swing_touchdown_command_) {
+        swing_->retime(std::max(ref.step.touchdown_time, s.time + kMinSwingRemaining), s.time);
+        swing_touchdown_command_ = ref.step.touchdown_time;
+      }
+      // A re-planned touchdown (step adjustment) moves the end of the swing.
       swing_->retarget(ref.step.target, s.time);
+    }
     const int f = idx(swing_side_);
     // Touchdown from the sensed force, once the foot has had time to leave the ground.
     if (swing_->fraction(s.time) > 0.5 &&

@@ -146,6 +146,7 @@ class WholeBodyController {
   std::array<TouchdownDetector, 2> touchdown_;
   std::optional<SwingTrajectory> swing_;
   std::size_t swing_index_ = static_cast<std::size_t>(-1);
+  double swing_touchdown_command_ = 0.0;  ///< the reference's touchdown time the swing follows
   dynamics::Side swing_side_ = dynamics::Side::left;
   bool swing_landed_ = false;
   std::array<ContactMode, 2> mode_{ContactMode::flat, ContactMode::flat};
