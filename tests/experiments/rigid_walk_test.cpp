@@ -307,14 +307,6 @@ TEST(RigidWalkConfig, ARobotWithoutTheNamedFramesIsRefused) {
   expect_refused(f, "robot", line_of(f, "robot:"));
 }
 
-// The whole-body controller does not follow a swing the speed-up shortens: refused, not run
-// with a plan clock that no longer matches the feet.
-TEST(RigidWalkConfig, SwingSpeedUpIsRefusedOnTheRigidBody) {
-  const std::string f =
-      variant("speed_up.yaml", "  type: icp\n", "  type: icp\n  speed_up: dynamics\n");
-  expect_refused(f, "controller.speed_up", line_of(f, "speed_up:"));
-}
-
 TEST(RigidWalkConfig, AMisspelledWbcKeyNamesItsLine) {
   const std::string f = variant("typo.yaml", "straight_legs: true", "straigth_legs: true");
   expect_refused(f, "wbc.straigth_legs", line_of(f, "straigth_legs"));

@@ -276,7 +276,7 @@ void IcpWalkingController::dynamics_speed_up(const dynamics::WalkingObservation&
   if (!std::isfinite(su.unclamped_time_advance) || su.unclamped_time_advance <= 0.0) return;
   const double used = shift_ - swing_shift_base_;
   const double budget = std::max(0.0, T - options_.min_swing_time - used);
-  const double remaining = std::max(0.0, T - t_in_swing);
+  const double remaining = std::max(0.0, T - t_in_swing - options_.speed_up_notice);
   shift_ += std::min({su.unclamped_time_advance, budget, remaining});
 }
 
@@ -298,8 +298,8 @@ void IcpWalkingController::optimization_speed_up(const dynamics::WalkingObservat
     return J + options_.speed_up_weight * (T - T_nom) * (T - T_nom);
   };
   descent_->iterate(cost);
-  // The swing cannot end before now.
-  const double T = std::max(descent_->time(), elapsed + 1e-9);
+  // The swing cannot end before now (plus the notice a real foot needs to come down).
+  const double T = std::max(descent_->time(), elapsed + std::max(1e-9, options_.speed_up_notice));
   shift_ = std::max(shift_, swing_shift_base_ + (T_nom - T));
 }
 
@@ -334,6 +334,8 @@ void IcpControllerOptions::validate() const {
     refuse("simple_safety_factor", "a positive number", std::to_string(simple_safety_factor));
   if (!(min_swing_time > 0.0) || !std::isfinite(min_swing_time))
     refuse("min_swing_time", "a positive time", std::to_string(min_swing_time));
+  if (!(speed_up_notice >= 0.0) || !std::isfinite(speed_up_notice))
+    refuse("speed_up_notice", "a finite time >= 0", std::to_string(speed_up_notice));
   if (!(cop_shrink >= 0.0) || !std::isfinite(cop_shrink))
     refuse("cop_shrink", "a finite distance >= 0", std::to_string(cop_shrink));
   if (!std::isfinite(cmp_expand))

@@ -13,8 +13,6 @@ namespace {
 using dynamics::Side;
 constexpr std::array<Side, 2> kSides{Side::left, Side::right};
 int idx(Side s) { return s == Side::left ? 0 : 1; }
-// Shortest time a swing is given to reach its target, from its start or a re-time [s].
-constexpr double kMinSwingRemaining = 0.05;
 
 Eigen::Matrix3d yaw_rotation(double yaw) {
   return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -199,8 +197,15 @@ void WholeBodyController::update_contacts(const WbcSensed& s, const WbcReference
       // moves the end of the swing in time; the re-scaled swing fraction then arms the
       // touchdown detector and drives α (5.13), and the 5.4.2 schedule counts from it.
       if (ref.step.touchdown_time != swing_touchdown_command_) {
-        swing_->retime(std::max(ref.step.touchdown_time, s.time + kMinSwingRemaining), s.time);
-        swing_touchdown_command_ = ref.step.touchdown_time;
+        // At least kMinSwingRemaining from now, but that floor never delays the touchdown the
+        // swing already has (a command inside it keeps the current one).
+        const double cmd = ref.step.touchdown_time;
+        const double floor = s.time + kMinSwingRemaining;
+        const double t1 = cmd < swing_->end_time()
+                              ? std::max(cmd, std::min(swing_->end_time(), floor))
+                              : std::max(cmd, floor);
+        if (t1 > s.time) swing_->retime(t1, s.time);
+        swing_touchdown_command_ = cmd;
       }
       // A re-planned touchdown (step adjustment) moves the end of the swing.
       swing_->retarget(ref.step.target, s.time);

@@ -332,15 +332,11 @@ void read_rigid_body_config(YamlMap& root, const std::string& base_dir, ClosedLo
     if (root.has("duration")) o.duration = root.positive("duration");
     c.plan = read_plan(root, "plan", base_dir);
     read_walking_controller(root, c);
-    // The whole-body controller fixes a swing's touchdown time at lift-off (the swing trajectory
-    // is built to it), so a swing the ICP feedback shortens would only advance the controller's
-    // plan clock while the foot lands on the old time: refused until the swing follows a
-    // re-timed touchdown (docs/closed_loop.md, "Not built"; docs/sweeps.md).
-    if (const auto* icp = std::get_if<wbc::IcpControllerOptions>(&c.controller);
-        icp != nullptr && icp->speed_up != wbc::SpeedUpMode::none)
-      root.fail(doc["controller"]["speed_up"], "controller.speed_up",
-                "expected none on the rigid body: the whole-body controller does not follow a "
-                "swing shortened by the speed-up");
+    // A speed-up on the rigid body gives the swing foot at least the whole-body controller's
+    // shortest re-timed swing to come down, unless the config says otherwise.
+    if (auto* icp = std::get_if<wbc::IcpControllerOptions>(&c.controller);
+        icp != nullptr && !doc["controller"]["speed_up_notice"])
+      icp->speed_up_notice = wbc::WholeBodyController::kMinSwingRemaining;
     try {
       c.robot = root.has("reduced_model") ? read_robot(root.string("reduced_model"), base_dir)
                                           : fd::atlas_like();

@@ -76,6 +76,7 @@ void read_walking_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (m.has("adjusted_steps")) o.adjusted_steps = m.count("adjusted_steps");
   if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
   if (m.has("min_swing_time")) o.min_swing_time = m.positive("min_swing_time");
+  o.speed_up_notice = m.non_negative_or("speed_up_notice", o.speed_up_notice);
   if (m.has("use_slack")) o.use_slack = m.choice("use_slack", {"true", "false"}) == "true";
   o.cop_shrink = m.non_negative_or("cop_shrink", o.cop_shrink);
   o.cmp_expand = m.number_or("cmp_expand", o.cmp_expand);
@@ -446,6 +447,11 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
                      {"nominal", vec_json(r.nominal)},
                      {"planned", vec_json(r.planned)},
                      {"achieved", vec_json(r.achieved)}});
+    if (r.lift_off_touchdown_s)
+      steps.back()["lift_off_touchdown_s"] = json_number(*r.lift_off_touchdown_s);
+    if (r.commanded_touchdown_s)
+      steps.back()["commanded_touchdown_s"] = json_number(*r.commanded_touchdown_s);
+    if (r.touchdown_s) steps.back()["touchdown_s"] = json_number(*r.touchdown_s);
   }
   j["steps"] = steps;
   j["max_step_adjustment_m"] = json_number(s.max_step_adjustment_m);

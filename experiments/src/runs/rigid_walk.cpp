@@ -223,6 +223,8 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   std::vector<Eigen::Vector3d> planned(n, Eigen::Vector3d::Constant(nan));
   std::vector<Eigen::Vector3d> achieved(n, Eigen::Vector3d::Constant(nan));
   std::vector<bool> landed(n, false);
+  // Per step: commanded touchdown at lift-off and at detection, detection time (summary.json).
+  std::vector<double> lift_off_touchdown(n, nan), commanded_touchdown(n, nan), touchdown(n, nan);
 
   // Until the first command arrives the robot holds its CMP under the CoM.
   dynamics::WalkingCommand current;
@@ -338,6 +340,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
         gait.swing_side = kSides[f];
         gait.swing_step = ref.step.index;
         gait.phase_start_time = sensed.time;
+        if (ref.step.index < n) lift_off_touchdown[ref.step.index] = ref.step.touchdown_time;
       }
       gait.contact[f] = now;
     }
@@ -347,6 +350,9 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       if (i < n) {
         const fd::Transform X = fd::frame_placement(model, wd, soles[f]);
         landed[i] = true;
+        touchdown[i] = sensed.time;
+        if (ref.step.active && ref.step.index == i)
+          commanded_touchdown[i] = ref.step.touchdown_time;
         achieved[i] = Eigen::Vector3d(X.p.x(), X.p.y(), yaw_of(X.R));
         planned[i] = Eigen::Vector3d(ref.step.target.position.x(), ref.step.target.position.y(),
                                      ref.step.target.yaw);
@@ -447,6 +453,11 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     r.planned = planned[i];
     r.achieved = achieved[i];
     r.landed = landed[i];
+    if (r.landed) {
+      if (std::isfinite(lift_off_touchdown[i])) r.lift_off_touchdown_s = lift_off_touchdown[i];
+      if (std::isfinite(commanded_touchdown[i])) r.commanded_touchdown_s = commanded_touchdown[i];
+      r.touchdown_s = touchdown[i];
+    }
     if (r.landed)
       s.max_step_adjustment_m =
           std::max(s.max_step_adjustment_m, (r.achieved.head<2>() - r.nominal.head<2>()).norm());

@@ -95,6 +95,11 @@ struct StepRecord {
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();
   Eigen::Vector3d achieved = Eigen::Vector3d::Zero();
   bool landed = false;  ///< false: not reached before the end or the fall (planned/achieved NaN)
+  /// Rigid-body runs, landed steps: the commanded touchdown time when the swing started, the
+  /// commanded one when touchdown was detected (a speed-up or re-planned timing moves it), and
+  /// the detection time (the sensed normal force above the detector's threshold for its hold
+  /// time) [s]. Not written when empty.
+  std::optional<double> lift_off_touchdown_s, commanded_touchdown_s, touchdown_s;
 };
 
 /// The `wbc` object of a rigid-body walk's summary.json. The fields marked measured come from

@@ -45,8 +45,13 @@ struct IcpControllerOptions {
   int adjusted_steps = 1;             ///< plan inversion: steps adjusted at once (N of 3.19)
   double simple_safety_factor = 1.0;  ///< simple adjustment: γ scale (3.29)
   double min_swing_time = 0.6;        ///< no speed-up makes a swing shorter [s]
-  bool use_slack = true;              ///< η of 3.34; false: the variant without it
-  double cop_shrink = 0.005;          ///< CoP polygon shrunk by this (3.44) [m]
+  /// No speed-up moves the touchdown closer than this to now [s]: 0 lets it land at once (the
+  /// reduced-order simulator places the foot at the commanded time); a real swing foot needs
+  /// time to come down (the rigid body's default is the whole-body controller's shortest
+  /// re-timed swing, 0.05 s).
+  double speed_up_notice = 0.0;
+  bool use_slack = true;      ///< η of 3.34; false: the variant without it
+  double cop_shrink = 0.005;  ///< CoP polygon shrunk by this (3.44) [m]
   /// CMP polygon expansion (3.45) [m]; negative: the robot's margin (cmp_margin for the simple
   /// model and no adjustment, cmp_margin_plan_inversion for plan inversion).
   double cmp_expand = -1.0;

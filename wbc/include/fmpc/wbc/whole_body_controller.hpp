@@ -106,6 +106,8 @@ struct WbcTickInfo {
 
 class WholeBodyController {
  public:
+  /// Shortest time a swing is given to reach its target, from its start or a re-time [s].
+  static constexpr double kMinSwingRemaining = 0.05;
   /// The model is borrowed. `nominal_q` is the posture the arms, back and neck hold and the
   /// privileged configuration's non-knee part.
   WholeBodyController(const dynamics::Model& model, const Eigen::VectorXd& nominal_q,
