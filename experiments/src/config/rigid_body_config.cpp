@@ -314,6 +314,13 @@ std::string to_string(JointController controller) {
   return "unknown";
 }
 
+// Default controller.speed_up_notice on the rigid body [s] (docs/closed_loop.md): measured on
+// atlas_wbc_push_forward_speedup.yaml, 0.05 s (the whole-body controller's shortest re-timed
+// swing) let steps 1-3 and 6-8 be detected 37-54 ms after their commanded touchdown, 0.15 s
+// 16-22 ms, as in the same walk without speed-up (9-20 ms: the detector's 5 ms hold and the
+// foot's tracking lag).
+constexpr double kRigidSpeedUpNotice = 0.15;
+
 void read_rigid_body_config(YamlMap& root, const std::string& base_dir, ClosedLoopConfig& c) {
   const YAML::Node doc = root.node();
   c.simulator = SimulatorKind::rigid_body;
@@ -332,11 +339,12 @@ void read_rigid_body_config(YamlMap& root, const std::string& base_dir, ClosedLo
     if (root.has("duration")) o.duration = root.positive("duration");
     c.plan = read_plan(root, "plan", base_dir);
     read_walking_controller(root, c);
-    // A speed-up on the rigid body gives the swing foot at least the whole-body controller's
-    // shortest re-timed swing to come down, unless the config says otherwise.
+    // A speed-up on the rigid body leaves the swing foot time to come down, unless the config
+    // says otherwise: compressed into the last tens of ms, the descent lags its reference by
+    // millimetres, which the slow 5.4.2 final descent turns into tens of ms of late landing.
     if (auto* icp = std::get_if<wbc::IcpControllerOptions>(&c.controller);
         icp != nullptr && !doc["controller"]["speed_up_notice"])
-      icp->speed_up_notice = wbc::WholeBodyController::kMinSwingRemaining;
+      icp->speed_up_notice = kRigidSpeedUpNotice;
     try {
       c.robot = root.has("reduced_model") ? read_robot(root.string("reduced_model"), base_dir)
                                           : fd::atlas_like();
