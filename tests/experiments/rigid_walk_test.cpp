@@ -133,6 +133,43 @@ TEST(RigidWalk, ForwardPushInSwingIsRecoveredByMovingTheStep) {
   EXPECT_GT(s.steps[4].achieved.x() - s.steps[4].nominal.x(), 0.05);
 }
 
+// The same forward push with the swing speed-up (3.10-3.13): the whole-body controller re-times
+// its swing, so the pushed step lands on the shortened touchdown rather than the one commanded
+// at lift-off (before the swing was re-timed it landed 0.2 s after its shortened command). The
+// detection lag (touchdown_s - commanded_touchdown_s) is the walk's own: the detector's 5 ms hold
+// and the foot's tracking lag, 5-36 ms in the same walk without speed-up; the final step (which
+// lands 0.1 s late in both walks, the final transfer's slower DCM) is left out.
+TEST(RigidWalk, ForwardPushWithSpeedUpLandsOnTheShortenedTouchdown) {
+  expect_walks("atlas_wbc_push_forward_speedup.yaml");
+  const fe::ClosedLoopSummary& s = run_once("atlas_wbc_push_forward_speedup.yaml").summary;
+  const fe::ClosedLoopSummary& plain = run_once("atlas_wbc_push_forward.yaml").summary;
+  ASSERT_EQ(s.steps.size(), plain.steps.size());
+  ASSERT_GE(s.steps.size(), 6u);
+  for (std::size_t i = 0; i + 1 < s.steps.size(); ++i) {
+    const fe::StepRecord& st = s.steps[i];
+    ASSERT_TRUE(st.touchdown_s && st.commanded_touchdown_s && st.lift_off_touchdown_s) << i;
+    const double lag = *st.touchdown_s - *st.commanded_touchdown_s;
+    const double plain_lag = *plain.steps[i].touchdown_s - *plain.steps[i].commanded_touchdown_s;
+    std::cout << "step " << i << ": commanded at lift-off " << *st.lift_off_touchdown_s
+              << " s, at touchdown " << *st.commanded_touchdown_s << " s, detected "
+              << *st.touchdown_s << " s (lag " << 1e3 * lag << " ms; without speed-up "
+              << 1e3 * plain_lag << " ms)\n";
+    EXPECT_GE(lag, 0.0) << i;
+    EXPECT_LT(lag, 0.045) << i;
+  }
+  // The pushed step: shortened by tens of ms, and the foot lands before the touchdown commanded
+  // at its lift-off, earlier than the same step without speed-up.
+  const fe::StepRecord& pushed = s.steps[4];
+  EXPECT_LT(*pushed.commanded_touchdown_s, *pushed.lift_off_touchdown_s - 0.04);
+  EXPECT_LT(*pushed.touchdown_s, *pushed.lift_off_touchdown_s - 0.02);
+  EXPECT_LT(*pushed.touchdown_s, *plain.steps[4].touchdown_s - 0.05);
+  // The speed-up takes part of the recovery off the step adjustment.
+  EXPECT_LT(s.max_step_adjustment_m, 0.5 * plain.max_step_adjustment_m);
+}
+TEST(RigidWalk, ForwardPushWithSpeedUpRerunsBitIdentically) {
+  expect_bit_identical_rerun("atlas_wbc_push_forward_speedup.yaml");
+}
+
 // Straight legs (5.8 + the privileged configuration) against the same walk with bent legs
 // (5.7 + a CoM height PD): the mean stance knee angle must be at most half the bent run's.
 TEST(RigidWalk, StraightLegsHalveTheMeanStanceKneeOfBentLegs) {
