@@ -1,9 +1,10 @@
-# Full-body push sweep: the maximum recoverable push of three ICP feedback variants on the
+# Full-body push sweep: the maximum recoverable push of five ICP feedback variants on the
 # rigid-body simulator (whole-body controller),
 # five 0.3 m steps, a 0.1 s push from the middle of the swing of step 1, every 45 degrees;
 # bisection on the force to 10 N in [0, 2000] N, each as a fraction of the capturability bound.
-# The swing speed-up is left out: the whole-body controller does not follow a shortened swing
-# (docs/sweeps.md). 3 variants x 8 directions = 24 cases.
+# The speed-up variants (dynamics-based, 3.10-3.13) allow swings down to 0.4 s (the base's
+# 0.6 s swing and the default min_swing_time 0.6 s would leave them no budget); the whole-body
+# controller re-times its swing to the shortened touchdown. 5 variants x 8 directions = 40 cases.
 name: fullbody_push_variants
 kind: closed_loop
 base_file: fullbody_push_base.yaml
@@ -13,6 +14,11 @@ parameters:
       feedback_only: {controller: {angular_momentum: false, step_adjustment: none}}
       step_adjustment: {controller: {step_adjustment: plan_inversion}}
       step_adjustment_am: {controller: {step_adjustment: plan_inversion, angular_momentum: true}}
+      speed_up:
+        controller: {angular_momentum: false, step_adjustment: none, speed_up: dynamics,
+                     min_swing_time: 0.4}
+      speed_up_step_adjustment:
+        controller: {step_adjustment: plan_inversion, speed_up: dynamics, min_swing_time: 0.4}
   push.direction_deg: {from: 0, to: 315, step: 45}
 bisection:
   name: max_push_n

@@ -269,12 +269,12 @@ TEST(SweepFullBody, TheReducedOrderTwinSharesTheFullBodysBound) {
 }
 
 // The shipped full-body spec and its twin are valid: every case builds (frames, reach, terrain)
-// and both have 24 cases.
+// and both have 40 cases (5 variants x 8 directions).
 TEST(SweepFullBody, ShippedSpecsAreValid) {
   for (const char* name : {"fullbody_push_variants.yaml", "fullbody_push_variants_reduced.yaml"}) {
     const std::string path = kSweeps + "/" + name;
     const SweepSpec spec = load_sweep_spec(path);
-    EXPECT_EQ(spec.case_count(), 24u) << path;
+    EXPECT_EQ(spec.case_count(), 40u) << path;
     EXPECT_NO_THROW(validate_sweep(spec, SweepCaseRegistry::builtin())) << path;
   }
 }
