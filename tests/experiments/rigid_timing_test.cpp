@@ -55,7 +55,7 @@ std::size_t column(const fe::TimeSeries& ts, const std::string& name) {
 std::vector<double> touchdown_trailing_knees(const fe::ClosedLoopResult& r) {
   std::vector<double> out;
   for (const fe::StepRecord& st : r.summary.steps)
-    if (st.touchdown) out.push_back(st.touchdown->stance_knee_rad);
+    if (st.stance_knee_at_touchdown_rad) out.push_back(*st.stance_knee_at_touchdown_rad);
   return out;
 }
 
@@ -73,9 +73,10 @@ void expect_touchdowns_match_timeseries(const fe::ClosedLoopResult& r, const fd:
                     rk = column(ts, "right_knee");
   std::size_t exact = 0;
   for (const fe::StepRecord& st : r.summary.steps) {
-    ASSERT_EQ(st.touchdown.has_value(), st.landed) << "step " << st.index;
-    if (!st.touchdown) continue;
-    const double t = st.touchdown->time_s;
+    ASSERT_EQ(st.touchdown_s.has_value(), st.landed) << "step " << st.index;
+    if (!st.touchdown_s) continue;
+    ASSERT_TRUE(st.stance_knee_at_touchdown_rad.has_value()) << "step " << st.index;
+    const double t = *st.touchdown_s;
     std::size_t k = 0;  // the first row that counts the step as landed
     while (k < ts.rows() && ts.values[k * nc + sc] < static_cast<double>(st.index + 1)) ++k;
     ASSERT_LT(k, ts.rows()) << "step " << st.index << " never counted in steps_completed";
@@ -86,7 +87,7 @@ void expect_touchdowns_match_timeseries(const fe::ClosedLoopResult& r, const fd:
     const std::size_t knee = plan.steps.at(st.index).side == fd::Side::left ? rk : lk;
     for (std::size_t q = 0; q < k; ++q) {
       if (ts.values[q * nc + tc] != t) continue;
-      EXPECT_EQ(ts.values[q * nc + knee], st.touchdown->stance_knee_rad) << "step " << st.index;
+      EXPECT_EQ(ts.values[q * nc + knee], *st.stance_knee_at_touchdown_rad) << "step " << st.index;
       ++exact;
     }
   }

@@ -76,6 +76,7 @@ void read_walking_controller(YamlMap& root, ClosedLoopConfig& c) {
   if (m.has("adjusted_steps")) o.adjusted_steps = m.count("adjusted_steps");
   if (m.has("simple_safety_factor")) o.simple_safety_factor = m.positive("simple_safety_factor");
   if (m.has("min_swing_time")) o.min_swing_time = m.positive("min_swing_time");
+  o.speed_up_notice = m.non_negative_or("speed_up_notice", o.speed_up_notice);
   if (m.has("use_slack")) o.use_slack = m.choice("use_slack", {"true", "false"}) == "true";
   o.cop_shrink = m.non_negative_or("cop_shrink", o.cop_shrink);
   o.cmp_expand = m.number_or("cmp_expand", o.cmp_expand);
@@ -446,14 +447,16 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
                      {"nominal", vec_json(r.nominal)},
                      {"planned", vec_json(r.planned)},
                      {"achieved", vec_json(r.achieved)}});
-    // The rigid body's detected touchdowns (null for a step that did not land); the reduced
-    // runs' summaries keep their keys.
+    // The rigid body's touchdowns (null for a step that did not land); the reduced runs'
+    // summaries keep their keys.
     if (s.wbc) {
       const nlohmann::json none(nullptr);
+      const auto opt = [&](const std::optional<double>& v) { return v ? json_number(*v) : none; };
       nlohmann::json& st = steps.back();
-      st["touchdown_time_s"] = r.touchdown ? json_number(r.touchdown->time_s) : none;
-      st["stance_knee_at_touchdown_rad"] =
-          r.touchdown ? json_number(r.touchdown->stance_knee_rad) : none;
+      st["lift_off_touchdown_s"] = opt(r.lift_off_touchdown_s);
+      st["commanded_touchdown_s"] = opt(r.commanded_touchdown_s);
+      st["touchdown_s"] = opt(r.touchdown_s);
+      st["stance_knee_at_touchdown_rad"] = opt(r.stance_knee_at_touchdown_rad);
     }
   }
   j["steps"] = steps;

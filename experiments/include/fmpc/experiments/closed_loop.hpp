@@ -95,13 +95,14 @@ struct StepRecord {
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();
   Eigen::Vector3d achieved = Eigen::Vector3d::Zero();
   bool landed = false;  ///< false: not reached before the end or the fall (planned/achieved NaN)
-  /// A step's touchdown on the rigid body as the whole-body controller detected it.
-  struct Touchdown {
-    double time_s = 0.0;           ///< the 1 kHz tick of the detection [s]
-    double stance_knee_rad = 0.0;  ///< the other leg's sensed knee angle at that tick [rad]
-  };
-  /// Rigid-body runs only, and only for steps that landed.
-  std::optional<Touchdown> touchdown;
+  /// Rigid-body runs, landed steps: the commanded touchdown time when the swing started, the
+  /// commanded one when touchdown was detected (a speed-up or re-planned timing moves it), and
+  /// the detection time (the sensed normal force above the detector's threshold for its hold
+  /// time) [s]. Not written when empty.
+  std::optional<double> lift_off_touchdown_s, commanded_touchdown_s, touchdown_s;
+  /// Rigid-body runs, landed steps: the other (stance) leg's sensed knee angle at the tick of
+  /// the detection [rad].
+  std::optional<double> stance_knee_at_touchdown_rad;
 };
 
 /// The `wbc` object of a rigid-body walk's summary.json. The fields marked measured come from

@@ -106,6 +106,8 @@ struct WbcTickInfo {
 
 class WholeBodyController {
  public:
+  /// Shortest time a swing is given to reach its target, from its start or a re-time [s].
+  static constexpr double kMinSwingRemaining = 0.05;
   /// The model is borrowed. `nominal_q` is the posture the arms, back and neck hold and the
   /// privileged configuration's non-knee part.
   WholeBodyController(const dynamics::Model& model, const Eigen::VectorXd& nominal_q,
@@ -146,6 +148,7 @@ class WholeBodyController {
   std::array<TouchdownDetector, 2> touchdown_;
   std::optional<SwingTrajectory> swing_;
   std::size_t swing_index_ = static_cast<std::size_t>(-1);
+  double swing_touchdown_command_ = 0.0;  ///< the reference's touchdown time the swing follows
   dynamics::Side swing_side_ = dynamics::Side::left;
   bool swing_landed_ = false;
   std::array<ContactMode, 2> mode_{ContactMode::flat, ContactMode::flat};
