@@ -335,6 +335,16 @@ void check_nominal_reach(const dynamics::FootstepPlan& plan,
   }
 }
 
+dynamics::OmegaSamples MpcProblem::omega_samples() const {
+  dynamics::OmegaSamples s;
+  s.t0 = omega_storage.t0;
+  s.dt = omega_storage.dt;
+  s.omega = omega();
+  s.omega_dot = omega_dot();
+  s.dcm_rate_gain = dcm_rate_gain();
+  return s;
+}
+
 Eigen::VectorXd MpcProblem::nominal_point() const {
   Eigen::VectorXd x;
   nominal_point(x);
@@ -379,7 +389,7 @@ namespace {
 // The cost 2.35 in residual form (MpcOptions::residual_cost): the accelerations minimized out
 // by the square-root sweep, then per axis the value at s_0 stacked with the step rows (R_f,
 // Q_f,p) and triangularized once more; the yaw rows (R_θ) are residuals already. Fills
-// mp.feedback, mp.residual_map, mp.residual_offset and mp.problem.r (½Σρ²).
+// mp.feedback_storage, mp.residual_map, mp.residual_offset and mp.problem.r (½Σρ²).
 // Workspaces of residual_cost (MpcBuildCache keeps them across ticks; a build without a cache
 // uses fresh ones).
 struct ResidualWorkspace {
@@ -396,9 +406,9 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n, const ResidualWorksp
   data.samples = N;
   data.steps = m;
   data.dt = mp.dt;
-  data.omega = &mp.omega;
-  data.vrp_steps = &mp.vrp_steps;
-  data.vrp_const = &mp.vrp_const;
+  data.omega = &mp.omega_storage;
+  data.vrp_steps = &mp.vrp_steps_storage;
+  data.vrp_const = &mp.vrp_const_storage;
   data.dcm_final = mp.dcm_final;
   if (mp.dcm_final_steps.size() > 0) data.dcm_final_steps = &mp.dcm_final_steps;
   data.sqrt_q_f = std::sqrt(w.q_f);
@@ -408,10 +418,10 @@ void residual_cost(MpcProblem& mp, double sum_scale, int n, const ResidualWorksp
   // The sweep writes into the kept feedback rows and value factor (swapped in and back out, so
   // that their storage is reused).
   detail::SweepResult sweep;
-  sweep.feedback.swap(mp.feedback);
+  sweep.feedback.swap(mp.feedback_storage);
   sweep.value0.swap(*ws.value0);
   const bool ok = detail::square_root_sweep(data, sweep, *ws.stage);
-  mp.feedback.swap(sweep.feedback);
+  mp.feedback_storage.swap(sweep.feedback);
   ws.value0->swap(sweep.value0);
   if (!ok) refuse("weights", "a positive definite acceleration block", 0);
   const Eigen::MatrixXd& value0 = *ws.value0;
@@ -502,21 +512,24 @@ Eigen::Vector4d reach_key(const dynamics::RobotDescription& r) {
   return {r.reach_x_min, r.reach_x_max, r.reach_y_min, r.reach_y_max};
 }
 
-// ω samples of the window written into `s` (dynamics::sample_omega or constant_omega_samples,
-// the same arithmetic), reusing its vectors when they have the size.
+// ω samples of the window written into the first intervals + 1 entries of `s`
+// (dynamics::sample_omega or constant_omega_samples, the same arithmetic). Its vectors are
+// resized only when shorter: longer ones (a larger earlier window) keep their storage and their
+// entries past the window are left as they are.
 void fill_omega_samples(const dynamics::OmegaTrajectory* omega, double omega0, double t0, double dt,
                         int intervals, dynamics::OmegaSamples& s) {
   if (intervals < 1) refuse("n_intervals", "at least 1", intervals);
   s.t0 = t0;
   s.dt = dt;
-  s.omega.resize(intervals + 1);
-  s.omega_dot.resize(intervals + 1);
-  s.dcm_rate_gain.resize(intervals + 1);
+  const Eigen::Index n = intervals + 1;
+  if (s.omega.size() < n) s.omega.resize(n);
+  if (s.omega_dot.size() < n) s.omega_dot.resize(n);
+  if (s.dcm_rate_gain.size() < n) s.dcm_rate_gain.resize(n);
   if (omega == nullptr) {
     if (!std::isfinite(omega0) || omega0 <= 0.0) refuse("omega", "a positive frequency", omega0);
-    s.omega.setConstant(omega0);
-    s.omega_dot.setZero();
-    s.dcm_rate_gain.setConstant(omega0);
+    s.omega.head(n).setConstant(omega0);
+    s.omega_dot.head(n).setZero();
+    s.dcm_rate_gain.head(n).setConstant(omega0);
     return;
   }
   for (int k = 0; k <= intervals; ++k) {
@@ -658,7 +671,7 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
     return input.omega ? dynamics::sample_omega(*input.omega, t0, options.dt, intervals)
                        : dynamics::constant_omega_samples(omega0, t0, options.dt, intervals);
   };
-  fill_omega_samples(input.omega, omega0, input.time, options.dt, N, mp.omega);
+  fill_omega_samples(input.omega, omega0, input.time, options.dt, N, mp.omega_storage);
   mp.residual_form = options.eliminate_accelerations && options.residual_cost;
 
   // ξ_f: the nominal plan's DCM at the window end, reverse-integrated (same Heun operators) from
@@ -763,8 +776,15 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
   }
 
   // VRP reference (2.16) on k = 0..N: y_s = vrp_const + vrp_steps p.
-  mp.vrp_steps.setZero(N + 1, static_cast<Eigen::Index>(m));
-  mp.vrp_const.setZero(N + 1, 2);
+  // The storage keeps its rows when it has enough (a larger earlier window): only the live
+  // N + 1 rows are cleared and filled.
+  if (mp.vrp_steps_storage.rows() < N + 1 ||
+      mp.vrp_steps_storage.cols() != static_cast<Eigen::Index>(m)) {
+    mp.vrp_steps_storage.resize(N + 1, static_cast<Eigen::Index>(m));
+  }
+  if (mp.vrp_const_storage.rows() < N + 1) mp.vrp_const_storage.resize(N + 1, 2);
+  mp.vrp_steps_storage.topRows(N + 1).setZero();
+  mp.vrp_const_storage.topRows(N + 1).setZero();
   for (int k = 0; k <= N; ++k) {
     const double t = input.time + k * options.dt;
     for (const auto& [id, w] : reference_weights(vrp_table, t)) {
@@ -772,10 +792,10 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
       if (id >= static_cast<int>(first) && id <= static_cast<int>(last)) {
         // The CoP offset is rotated by the nominal yaw (constant), the ankle is the variable.
         const Eigen::Vector2d& ankle = vrp_table.ankle[static_cast<std::size_t>(id + 2)];
-        mp.vrp_steps(k, id - static_cast<int>(first)) += w;
-        mp.vrp_const.row(k) += w * (cop - ankle).transpose();
+        mp.vrp_steps_storage(k, id - static_cast<int>(first)) += w;
+        mp.vrp_const_storage.row(k) += w * (cop - ankle).transpose();
       } else {
-        mp.vrp_const.row(k) += w * cop.transpose();
+        mp.vrp_const_storage.row(k) += w * cop.transpose();
       }
     }
   }
@@ -812,8 +832,9 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
     q = Eigen::VectorXd::Zero(n);
     r = mp.problem.r;  // ½(ρ_x² + ρ_y²), set by residual_cost
   } else {
-    mp.forward = dynamics::forward_dcm_operators(mp.omega);
-    mp.reverse = dynamics::reverse_dcm_operators(mp.omega);
+    const dynamics::OmegaSamples live = mp.omega_samples();
+    mp.forward = dynamics::forward_dcm_operators(live);
+    mp.reverse = dynamics::reverse_dcm_operators(live);
     const int n_full = n + shift;
     P = Eigen::MatrixXd::Zero(n_full, n_full);
     q = Eigen::VectorXd::Zero(n_full);
@@ -845,9 +866,9 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
         Eigen::MatrixXd F = place_u(mp.forward.phiu_vrp);
         for (std::size_t i = 0; i < m; ++i) {
           const int col = (axis == 0 ? mp.steps[i].px : mp.steps[i].py) + shift;
-          F.col(col) -= mp.vrp_steps.col(static_cast<Eigen::Index>(i)).tail(N);
+          F.col(col) -= mp.vrp_steps().col(static_cast<Eigen::Index>(i)).tail(N);
         }
-        const Eigen::VectorXd g = mp.vrp_const.col(axis).tail(N) - mp.forward.phi0_vrp * s0;
+        const Eigen::VectorXd g = mp.vrp_const().col(axis).tail(N) - mp.forward.phi0_vrp * s0;
         add_least_squares(P, q, r, sum_scale * weights.q_v, F, g);
       }
       // Q_ξ: DCM velocity k = 1..N; R_ξ: DCM acceleration.
@@ -1025,7 +1046,10 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
   const int N = mp.samples;
   const std::size_t m = mp.steps.size();
   sol.x = x;
-  sol.accelerations.resize(N, 2);
+  // The trajectories' storage grows to the largest window decoded and is then reused: only
+  // its first N + 1 columns (N acceleration rows) are written and live.
+  sol.samples = N;
+  if (sol.accelerations_storage.rows() < N) sol.accelerations_storage.resize(N, 2);
   sol.steps.resize(m);
   sol.yaws.resize(m);
   sol.yaw_segments.resize(m);
@@ -1043,11 +1067,10 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
   }
   sol.times.resize(static_cast<std::size_t>(N) + 1);
   for (int k = 0; k <= N; ++k) sol.times[static_cast<std::size_t>(k)] = mp.t0 + k * mp.dt;
-  sol.dcm.resize(2, N + 1);
-  sol.dcm_velocity.resize(2, N + 1);
-  sol.vrp.resize(2, N + 1);
-  sol.vrp_reference.resize(2, N + 1);
-  sol.dcm_reference.resize(2, N + 1);
+  for (Eigen::Matrix2Xd* a : {&sol.dcm_storage, &sol.dcm_velocity_storage, &sol.vrp_storage,
+                              &sol.vrp_reference_storage, &sol.dcm_reference_storage}) {
+    if (a->cols() < N + 1) a->resize(2, N + 1);
+  }
   const double dt = mp.dt;
   const int mi = static_cast<int>(m);
   Eigen::VectorXd u_expanded;  // the expanded form only
@@ -1058,12 +1081,12 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
     // Zero-order hold of the accelerations (2.17), integrated step by step; in residual form
     // each u_k comes from the sweep's feedback row on the state reached.
     Eigen::Vector2d st = mp.initial_state.col(axis);
-    sol.dcm(axis, 0) = st[0];
-    sol.dcm_velocity(axis, 0) = st[1];
+    sol.dcm_storage(axis, 0) = st[0];
+    sol.dcm_velocity_storage(axis, 0) = st[1];
     for (int k = 0; k < N; ++k) {
       double u = 0.0;
       if (mp.residual_form) {
-        const auto g = mp.feedback.row(k);
+        const auto g = mp.feedback_storage.row(k);
         // g.segment(3, m) · p summed in order (a row of a column-major matrix: Eigen sums it
         // the same way, so the result is the same).
         double gp = g[3] * p(0);
@@ -1074,37 +1097,38 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
       } else {
         u = x[(axis == 0 ? mp.ux : mp.uy) + k];
       }
-      sol.accelerations(k, axis) = u;
+      sol.accelerations_storage(k, axis) = u;
       st = Eigen::Vector2d(st[0] + dt * st[1] + 0.5 * dt * dt * u, st[1] + dt * u);
-      sol.dcm(axis, k + 1) = st[0];
-      sol.dcm_velocity(axis, k + 1) = st[1];
+      sol.dcm_storage(axis, k + 1) = st[0];
+      sol.dcm_velocity_storage(axis, k + 1) = st[1];
     }
     // y_k = C_k s_k (2.18), k = 0..N.
     for (int k = 0; k <= N; ++k) {
-      const double w = mp.omega.omega[k];
-      sol.vrp(axis, k) =
-          sol.dcm(axis, k) - w / (w * w - mp.omega.omega_dot[k]) * sol.dcm_velocity(axis, k);
+      const double w = mp.omega_storage.omega[k];
+      sol.vrp_storage(axis, k) =
+          sol.dcm_storage(axis, k) -
+          w / (w * w - mp.omega_storage.omega_dot[k]) * sol.dcm_velocity_storage(axis, k);
     }
     // y_ref = vrp_const + vrp_steps p, the product accumulated column by column from zero
     // (as a matrix-vector product sums it), written in place.
     for (int k = 0; k <= N; ++k) {
       double acc = 0.0;
-      for (int i = 0; i < mi; ++i) acc += mp.vrp_steps(k, i) * p(i);
-      sol.vrp_reference(axis, k) = mp.vrp_const(k, axis) + acc;
+      for (int i = 0; i < mi; ++i) acc += mp.vrp_steps_storage(k, i) * p(i);
+      sol.vrp_reference_storage(axis, k) = mp.vrp_const_storage(k, axis) + acc;
     }
-    const auto yref = sol.vrp_reference.row(axis);
+    const auto yref = sol.vrp_reference_storage.row(axis);
     // Reverse-time reference (2.22): backward Heun steps (ERRATA 2.21) from ξ_N = ξ_f.
-    sol.dcm_reference(axis, N) = mp.dcm_final[axis];
+    sol.dcm_reference_storage(axis, N) = mp.dcm_final[axis];
     if (mp.dcm_final_steps.size() > 0) {  // sliding window (allocates; not the default)
       Eigen::VectorXd pv(mi);
       for (int i = 0; i < mi; ++i) pv[i] = p(i);
-      sol.dcm_reference(axis, N) += mp.dcm_final_steps.dot(pv);
+      sol.dcm_reference_storage(axis, N) += mp.dcm_final_steps.dot(pv);
     }
     for (int k = N; k >= 1; --k) {
-      const dynamics::HeunCoefficients h =
-          dynamics::heun_reverse_step(mp.omega.dcm_rate_gain[k - 1], mp.omega.dcm_rate_gain[k], dt);
-      sol.dcm_reference(axis, k - 1) =
-          h.a * sol.dcm_reference(axis, k) + h.b * yref[k - 1] + h.c * yref[k];
+      const dynamics::HeunCoefficients h = dynamics::heun_reverse_step(
+          mp.omega_storage.dcm_rate_gain[k - 1], mp.omega_storage.dcm_rate_gain[k], dt);
+      sol.dcm_reference_storage(axis, k - 1) =
+          h.a * sol.dcm_reference_storage(axis, k) + h.b * yref[k - 1] + h.c * yref[k];
     }
   }
   // mp.problem.objective(x) = ½xᵀPx + qᵀx + r, with P x written into a per-thread scratch

@@ -124,17 +124,17 @@ void RecedingHorizonController::reference_at(double t, Eigen::Vector2d& dcm,
   const double t0 = s.times.front();
   const double h = n > 0 ? s.times[1] - s.times[0] : 1.0;
   if (n <= 0 || t >= s.times.back()) {
-    dcm = s.dcm.col(n);
+    dcm = s.dcm().col(n);
     dcm_velocity.setZero();
-    vrp = s.vrp.col(n);
-    if (t < s.times.back() + 1e-12 && n > 0) dcm_velocity = s.dcm_velocity.col(n);
+    vrp = s.vrp().col(n);
+    if (t < s.times.back() + 1e-12 && n > 0) dcm_velocity = s.dcm_velocity().col(n);
     return;
   }
   const double u = std::max(0.0, (t - t0) / h);
   const int k = std::min(n - 1, static_cast<int>(std::floor(u)));
   const double a = std::clamp(u - k, 0.0, 1.0);
-  dcm = (1.0 - a) * s.dcm.col(k) + a * s.dcm.col(k + 1);
-  dcm_velocity = (1.0 - a) * s.dcm_velocity.col(k) + a * s.dcm_velocity.col(k + 1);
+  dcm = (1.0 - a) * s.dcm().col(k) + a * s.dcm().col(k + 1);
+  dcm_velocity = (1.0 - a) * s.dcm_velocity().col(k) + a * s.dcm_velocity().col(k + 1);
   // The VRP of the DCM state at t (2.18 with the interpolated state): y = ξ − ξ'/D.
   double w = std::sqrt(dynamics::kGravity / robot_.com_height), wd = 0.0;
   if (omega_) omega_->evaluate(t, w, wd);
@@ -257,7 +257,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
     rec.nodes = sol.nodes;
     rec.solve_time_s = sol.solve_time_s;
     const bool finite = sol.x.size() == mp.problem.num_vars() && sol.x.allFinite() &&
-                        sol.dcm.allFinite() && sol.vrp.allFinite();
+                        sol.dcm().allFinite() && sol.vrp().allFinite();
     if (sol.status != miqp::MipStatus::optimal) {
       rec.failure = std::string("status ") + std::string(miqp::to_string(sol.status));
     } else if (!finite) {

@@ -66,7 +66,8 @@ bool square_root_sweep(const SweepData& d, SweepResult& out, Eigen::MatrixXd& st
   const int nv = m + 4;  // value factor columns [ξ, ξ', p, c_x, c_y]
   const int nc = m + 5;  // stage columns [u, ξ, ξ', p, c_x, c_y]
   const int nr = m + 7;  // u row, value rows, VRP row, DCM velocity row
-  out.feedback.resize(N, nc);
+  // Rows past N (kept from a larger window) keep their storage and are not written.
+  if (out.feedback.rows() < N || out.feedback.cols() != nc) out.feedback.resize(N, nc);
   out.value0.setZero(nv, nv);
   stage.resize(nr, nc);
   const Eigen::MatrixXd& a_steps = *d.vrp_steps;

@@ -21,9 +21,9 @@ struct SweepData {
   int samples = 0;                      ///< N
   int steps = 0;                        ///< m
   double dt = 0.0;                      ///< Δt of the zero-order hold (2.17)
-  const dynamics::OmegaSamples* omega;  ///< k = 0..N (C_k of 2.18)
-  const Eigen::MatrixXd* vrp_steps;     ///< (N+1) x m (2.16)
-  const Eigen::MatrixXd* vrp_const;     ///< (N+1) x 2
+  const dynamics::OmegaSamples* omega;  ///< k = 0..N read (C_k of 2.18); may be longer
+  const Eigen::MatrixXd* vrp_steps;     ///< rows k = 0..N read, m columns (2.16)
+  const Eigen::MatrixXd* vrp_const;     ///< rows k = 0..N read, 2 columns
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
   /// ξ_f's dependence on the steps (m entries, both axes; PreviewWindow::sliding), or null.
   const Eigen::VectorXd* dcm_final_steps = nullptr;
@@ -39,7 +39,7 @@ struct SweepData {
 struct SweepResult {
   /// Row k: [r_uu, r_u(ξ), r_u(ξ'), r_u(p), r_u(c_x), r_u(c_y)], the optimal acceleration is
   /// u_k = −(r_u · [s_k; p; e_axis]) / r_uu.
-  Eigen::MatrixXd feedback;  ///< N x (m + 5)
+  Eigen::MatrixXd feedback;  ///< rows 0..N-1 written (kept when it has more), m + 5 columns
   /// V_0(s_0, p) = ½‖value0 · [s_0; p; e_axis]‖²: the minimum over every acceleration.
   Eigen::MatrixXd value0;  ///< (m + 4) x (m + 4), upper triangular
 };

@@ -81,8 +81,8 @@ ExportedRun run_and_export(const std::string& name, int m, SinCosBinaries binari
     e.loop_bound = sol.best_bound;
     e.loop_nodes = sol.nodes;
     e.loop_x = sol.x;
-    for (Eigen::Index k = 0; k < p.omega.omega.size(); ++k)
-      e.omega_departure = std::max(e.omega_departure, std::abs(p.omega.omega(k) / omega0 - 1.0));
+    for (Eigen::Index k = 0; k < p.omega().size(); ++k)
+      e.omega_departure = std::max(e.omega_departure, std::abs(p.omega()(k) / omega0 - 1.0));
     out.push_back(std::move(e));
   });
   fe::RunOptions ro;

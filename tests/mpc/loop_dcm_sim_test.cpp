@@ -61,7 +61,7 @@ Drive drive(const fe::ClosedLoopConfig& c, double t0, const fd::OmegaTrajectory*
   MpcInput probe = in;
   const MpcProblem p0 = build_problem(probe, w);
   const MpcSolution nominal = decode(p0, p0.nominal_point());
-  const Eigen::Vector2d start = nominal.dcm_reference.col(0);
+  const Eigen::Vector2d start = nominal.dcm_reference().col(0);
   in.dcm = start;
   in.dcm_velocity.setZero();
   const MpcProblem mp = build_problem(in, w);
@@ -95,15 +95,15 @@ Drive drive(const fe::ClosedLoopConfig& c, double t0, const fd::OmegaTrajectory*
   };
   // The MPC's own samples of D are those of the same ω(t).
   for (int k = 0; k <= n; ++k)
-    EXPECT_NEAR(mp.omega.dcm_rate_gain(k), gain(s.times[static_cast<std::size_t>(k)]), 1e-12);
+    EXPECT_NEAR(mp.dcm_rate_gain()(k), gain(s.times[static_cast<std::size_t>(k)]), 1e-12);
   const fd::OmegaTrajectory sim_omega = plan_omega(c);
   int k = 0;
   while (k < n && !plant.fallen()) {
     const double tm = plant.time() + 0.5 * kSimDt;
     const double tau = tm - s.times[static_cast<std::size_t>(k)];
-    const Eigen::Vector2d u = (s.dcm_velocity.col(k + 1) - s.dcm_velocity.col(k)) / dt;
-    const Eigen::Vector2d xi = s.dcm.col(k) + tau * s.dcm_velocity.col(k) + 0.5 * tau * tau * u;
-    const Eigen::Vector2d xid = s.dcm_velocity.col(k) + tau * u;
+    const Eigen::Vector2d u = (s.dcm_velocity().col(k + 1) - s.dcm_velocity().col(k)) / dt;
+    const Eigen::Vector2d xi = s.dcm().col(k) + tau * s.dcm_velocity().col(k) + 0.5 * tau * tau * u;
+    const Eigen::Vector2d xid = s.dcm_velocity().col(k) + tau * u;
     cmd.cop = inside;
     cmd.cmp = xi - xid / gain(tm);
     plant.step(cmd);
@@ -112,7 +112,7 @@ Drive drive(const fe::ClosedLoopConfig& c, double t0, const fd::OmegaTrajectory*
     const double t_next = s.times[static_cast<std::size_t>(k + 1)];
     if (plant.time() > t_next - 0.5 * kSimDt) {
       ++k;
-      d.worst = std::max(d.worst, (plant.dcm().head<2>() - s.dcm.col(k)).norm());
+      d.worst = std::max(d.worst, (plant.dcm().head<2>() - s.dcm().col(k)).norm());
     }
   }
   d.fell = plant.fallen();

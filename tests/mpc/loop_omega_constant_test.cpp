@@ -48,11 +48,11 @@ OmegaRun run(const fe::ClosedLoopConfig& c) {
   OmegaRun r;
   ctl.set_observer([&](const MpcProblem& p, const MpcSolution&, const SolveRecord&) {
     ++r.problems;
-    for (Eigen::Index k = 0; k < p.omega.omega.size(); ++k) {
-      r.max_omega_error = std::max(r.max_omega_error, std::abs(p.omega.omega(k) - omega0));
-      r.max_omega_dot = std::max(r.max_omega_dot, std::abs(p.omega.omega_dot(k)));
+    for (Eigen::Index k = 0; k < p.omega().size(); ++k) {
+      r.max_omega_error = std::max(r.max_omega_error, std::abs(p.omega()(k) - omega0));
+      r.max_omega_dot = std::max(r.max_omega_dot, std::abs(p.omega_dot()(k)));
       r.max_relative_departure =
-          std::max(r.max_relative_departure, std::abs(p.omega.omega(k) / omega0 - 1.0));
+          std::max(r.max_relative_departure, std::abs(p.omega()(k) / omega0 - 1.0));
     }
   });
   fe::RunOptions o;

@@ -52,9 +52,9 @@ MpcSolution solve_at(const fd::FootstepPlan& plan, const fd::RobotDescription& r
   probe.dcm = Eigen::Vector2d::Zero();
   const MpcProblem p0 = build_problem(probe, w, o);
   const MpcSolution nominal = decode(p0, p0.nominal_point());
-  in.dcm = nominal.dcm_reference.col(0) + offset;
-  const double gain = p0.omega.dcm_rate_gain(0);
-  in.dcm_velocity = gain * (in.dcm - nominal.vrp_reference.col(0));
+  in.dcm = nominal.dcm_reference().col(0) + offset;
+  const double gain = p0.dcm_rate_gain()(0);
+  in.dcm_velocity = gain * (in.dcm - nominal.vrp_reference().col(0));
   const MpcProblem mp = build_problem(in, w, o);
   if (problem != nullptr) *problem = mp;
   return solve(mp);
@@ -74,8 +74,8 @@ TEST(MpcLoopOmega, CinderBlockOmegaDiffersFromTheConstantOneByMoreThanFivePercen
   double max_rel = 0.0;
   const double constant = std::sqrt(fd::kGravity / c.robot.com_height);
   ctl.set_observer([&](const MpcProblem& p, const MpcSolution&, const SolveRecord&) {
-    for (Eigen::Index k = 0; k < p.omega.omega.size(); ++k)
-      max_rel = std::max(max_rel, std::abs(p.omega.omega(k) / constant - 1.0));
+    for (Eigen::Index k = 0; k < p.omega().size(); ++k)
+      max_rel = std::max(max_rel, std::abs(p.omega()(k) / constant - 1.0));
   });
   ctl.reset(ctx);
   ASSERT_NE(ctl.omega(), nullptr);
@@ -114,9 +114,9 @@ double max_dcm_mismatch(const fd::ComHeightPlan& heights, const fd::OmegaTraject
   auto vrp = [&](double t) {
     const int k = std::clamp(static_cast<int>(std::floor((t - s.times[0]) / dt)), 0, n - 1);
     const double tau = t - s.times[static_cast<std::size_t>(k)];
-    const Eigen::Vector2d u = (s.dcm_velocity.col(k + 1) - s.dcm_velocity.col(k)) / dt;
-    const Eigen::Vector2d xi = s.dcm.col(k) + tau * s.dcm_velocity.col(k) + 0.5 * tau * tau * u;
-    const Eigen::Vector2d xid = s.dcm_velocity.col(k) + tau * u;
+    const Eigen::Vector2d u = (s.dcm_velocity().col(k + 1) - s.dcm_velocity().col(k)) / dt;
+    const Eigen::Vector2d xi = s.dcm().col(k) + tau * s.dcm_velocity().col(k) + 0.5 * tau * tau * u;
+    const Eigen::Vector2d xid = s.dcm_velocity().col(k) + tau * u;
     // D(t) as the MPC has it: its samples D_k (those of its VRP 2.18), joined by the plant's
     // shape between them (the plant's D plus the linear interpolation of the differences).
     const double a = tau / dt;
@@ -128,11 +128,11 @@ double max_dcm_mismatch(const fd::ComHeightPlan& heights, const fd::OmegaTraject
   };
   // At the samples this is the VRP the MPC decoded (2.18 with its C_k).
   for (int k = 1; k <= n; ++k) {
-    const Eigen::Vector2d y = s.dcm.col(k) - s.dcm_velocity.col(k) / mpc_omega.dcm_rate_gain(k);
-    EXPECT_LT((y - s.vrp.col(k)).norm(), 1e-9) << k;
+    const Eigen::Vector2d y = s.dcm().col(k) - s.dcm_velocity().col(k) / mpc_omega.dcm_rate_gain(k);
+    EXPECT_LT((y - s.vrp().col(k)).norm(), 1e-9) << k;
   }
   // CoM start: ẋ = 0, x = ξ_0 (any state with ξ_0 = x + ẋ/ω would do).
-  Eigen::Vector2d x = s.dcm.col(0), v = Eigen::Vector2d::Zero();
+  Eigen::Vector2d x = s.dcm().col(0), v = Eigen::Vector2d::Zero();
   double t = s.times[0];
   const int sub = 200;
   const double h = dt / sub;
@@ -151,7 +151,7 @@ double max_dcm_mismatch(const fd::ComHeightPlan& heights, const fd::OmegaTraject
       t += h;
     }
     const Eigen::Vector2d xi = x + v / sim_omega.omega(t);
-    worst = std::max(worst, (xi - s.dcm.col(k + 1)).norm());
+    worst = std::max(worst, (xi - s.dcm().col(k + 1)).norm());
   }
   return worst;
 }
@@ -174,11 +174,11 @@ TEST(MpcLoopOmega, DecodedDcmMatchesTheSimulatorsTimeVaryingModel) {
   const Eigen::Vector2d offset(0.02, -0.01);
   const MpcSolution tv = solve_at(c.plan, c.robot, t0, &omega, offset, &p_tv);
   ASSERT_EQ(tv.status, miqp::MipStatus::optimal);
-  const double err_tv = max_dcm_mismatch(heights, omega, tv, p_tv.omega, 1.0);
+  const double err_tv = max_dcm_mismatch(heights, omega, tv, p_tv.omega_samples(), 1.0);
   EXPECT_LT(err_tv, 1e-6) << "t0 = " << t0;
   const MpcSolution cst = solve_at(c.plan, c.robot, t0, nullptr, offset, &p_c);
   ASSERT_EQ(cst.status, miqp::MipStatus::optimal);
-  const double err_c = max_dcm_mismatch(heights, omega, cst, p_c.omega, 1.0);
+  const double err_c = max_dcm_mismatch(heights, omega, cst, p_c.omega_samples(), 1.0);
   EXPECT_GT(err_c, 1e-3) << "the constant-ω MPC should not match the height-changing plant";
 }
 

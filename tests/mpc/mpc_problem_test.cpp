@@ -186,7 +186,7 @@ TEST(MpcProblem, BuiltCostEqualsDirectCostWithTimeVaryingOmega) {
   s.input.omega = &omega;
   s.options.eliminate_accelerations = false;
   const MpcProblem mp = build_problem(s.input, s.weights, s.options);
-  ASSERT_GT(std::abs(mp.omega.omega_dot[3]), 1e-3);
+  ASSERT_GT(std::abs(mp.omega_dot()[3]), 1e-3);
   std::mt19937 rng(11);
   std::normal_distribution<double> noise(0.0, 1.0);
   Eigen::VectorXd x = mp.nominal_point();
@@ -314,8 +314,8 @@ TEST(MpcProblem, EliminatedAccelerationsGiveTheFullProblemOptimum) {
   for (std::size_t i = 0; i < a.steps.size(); ++i) {
     EXPECT_LT((a.steps[i] - b.steps[i]).norm(), 1e-5) << "step " << i;
   }
-  EXPECT_LT((a.accelerations - b.accelerations).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_LT((a.dcm - b.dcm).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((a.accelerations() - b.accelerations()).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((a.dcm() - b.dcm()).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(MpcProblem, SharedSegmentBinariesGiveTheSameOptimum) {
@@ -425,7 +425,7 @@ TEST(MpcProblem, NominalDcmTrajectoryMatchesReverseReferenceUpToDiscretization) 
     for (std::size_t i = 0; i < sol.steps.size(); ++i) {
       EXPECT_LT((sol.steps[i] - mp.nominal_steps[i]).norm(), 1e-5);
     }
-    errors.push_back((sol.dcm - sol.dcm_reference).cwiseAbs().maxCoeff());
+    errors.push_back((sol.dcm() - sol.dcm_reference()).cwiseAbs().maxCoeff());
   }
   std::printf("max |dcm - reference|: dt 0.05 -> %.3e, dt 0.025 -> %.3e\n", errors[0], errors[1]);
   EXPECT_LT(errors[0], 2e-3);
@@ -547,8 +547,8 @@ TEST(MpcResidualForm, OptimumEqualsTheExpandedFormsOnSampledLoopProblems) {
         EXPECT_LT((a.steps[i] - b.steps[i]).norm(), 1e-4) << "m " << steps << " step " << i;
       }
       // The decoded trajectories of the two forms agree (feedback rollout vs. u = u_c + K v).
-      EXPECT_LT((a.dcm - b.dcm).cwiseAbs().maxCoeff(), 1e-5);
-      EXPECT_LT((a.vrp - b.vrp).cwiseAbs().maxCoeff(), 1e-4);
+      EXPECT_LT((a.dcm() - b.dcm()).cwiseAbs().maxCoeff(), 1e-5);
+      EXPECT_LT((a.vrp() - b.vrp()).cwiseAbs().maxCoeff(), 1e-4);
     }
   }
 }
@@ -696,8 +696,8 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   EXPECT_EQ(cache.plan_misses, 1);
   EXPECT_EQ(cache.plan_hits, 0);
   EXPECT_EQ(first.dcm_final, plain.dcm_final);
-  EXPECT_EQ(first.vrp_const, plain.vrp_const);
-  EXPECT_EQ(first.vrp_steps, plain.vrp_steps);
+  EXPECT_EQ(first.vrp_const(), plain.vrp_const());
+  EXPECT_EQ(first.vrp_steps(), plain.vrp_steps());
   // One solve period later, same window: a hit, and the same ξ_f as a fresh build.
   s.input.time += s.options.dt;
   const MpcProblem later = build_problem(s.input, s.weights, s.options, &cache);
@@ -705,8 +705,8 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   EXPECT_EQ(cache.hits, 1);
   EXPECT_EQ(cache.plan_hits, 1);
   EXPECT_EQ(later.dcm_final, later_plain.dcm_final);
-  EXPECT_EQ(later.vrp_const, later_plain.vrp_const);
-  EXPECT_EQ(later.vrp_steps, later_plain.vrp_steps);
+  EXPECT_EQ(later.vrp_const(), later_plain.vrp_const());
+  EXPECT_EQ(later.vrp_steps(), later_plain.vrp_steps());
   EXPECT_EQ(Eigen::MatrixXd(later.problem.P), Eigen::MatrixXd(later_plain.problem.P));
   EXPECT_EQ(later.problem.b, later_plain.problem.b);
   EXPECT_EQ(Eigen::MatrixXd(later.problem.A), Eigen::MatrixXd(later_plain.problem.A));
@@ -718,7 +718,7 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   EXPECT_EQ(cache.misses, 2);
   EXPECT_EQ(cache.plan_misses, 2);
   EXPECT_EQ(moved.dcm_final, moved_plain.dcm_final);
-  EXPECT_EQ(moved.vrp_const, moved_plain.vrp_const);
+  EXPECT_EQ(moved.vrp_const(), moved_plain.vrp_const());
   EXPECT_GT((moved.dcm_final - later.dcm_final).norm(), 1e-6);
 }
 
@@ -752,7 +752,7 @@ TEST(MpcPreviewWindow, FixedEndKeepsTheTerminalDcmOfThePlanWhateverTheAdjustment
     EXPECT_NEAR(t_end, 0.375 + 2 * 1.5, 1e-9);  // swing start of step 2
     const Eigen::Vector2d plan_dcm =
         nominal_dcm(s.input.plan, s.input.robot, s.options.cop_inward_offset, t_end, mp.dt);
-    EXPECT_LT((sol.dcm_reference.col(mp.samples) - plan_dcm).norm(), 1e-9);
+    EXPECT_LT((sol.dcm_reference().col(mp.samples) - plan_dcm).norm(), 1e-9);
     EXPECT_EQ(mp.dcm_final_steps.size(), 0);
   }
   const double moved = (solves.back().second.steps[0] - solves.front().second.steps[0]).norm();
@@ -769,11 +769,12 @@ TEST(MpcPreviewWindow, SlidingWindowTerminalDcmMovesWithTheAdjustedStep) {
     adjusted.steps[0].position.head<2>() = sol.steps[0];
     const Eigen::Vector2d adjusted_dcm =
         nominal_dcm(adjusted, s.input.robot, s.options.cop_inward_offset, t_end, mp.dt);
-    EXPECT_LT((sol.dcm_reference.col(mp.samples) - adjusted_dcm).norm(), 1e-9);
+    EXPECT_LT((sol.dcm_reference().col(mp.samples) - adjusted_dcm).norm(), 1e-9);
   }
   const Eigen::Vector2d first =
-      solves.front().second.dcm_reference.col(solves.front().first.samples);
-  const Eigen::Vector2d last = solves.back().second.dcm_reference.col(solves.back().first.samples);
+      solves.front().second.dcm_reference().col(solves.front().first.samples);
+  const Eigen::Vector2d last =
+      solves.back().second.dcm_reference().col(solves.back().first.samples);
   EXPECT_GT((last - first).norm(), 0.005) << "the final DCM moves with the step";
 }
 
@@ -794,8 +795,8 @@ TEST(MpcPreviewWindow, SlidingWindowResidualFormEqualsTheExpandedForm) {
     EXPECT_NEAR(o->objective, residual.objective, 1e-6 * std::max(1.0, residual.objective));
     for (std::size_t i = 0; i < residual.steps.size(); ++i)
       EXPECT_LT((o->steps[i] - residual.steps[i]).norm(), 1e-5);
-    EXPECT_LT((o->dcm_reference.col(o->dcm_reference.cols() - 1) -
-               residual.dcm_reference.col(residual.dcm_reference.cols() - 1))
+    EXPECT_LT((o->dcm_reference().col(o->dcm_reference().cols() - 1) -
+               residual.dcm_reference().col(residual.dcm_reference().cols() - 1))
                   .norm(),
               1e-5);
   }

@@ -27,9 +27,9 @@ MpcInput nominal_input(const dynamics::FootstepPlan& plan, double t, const MpcWe
   in.dcm = 0.5 * (plan.initial_left.position + plan.initial_right.position).head<2>();
   const MpcProblem probe = build_problem(in, w);
   const MpcSolution nominal = decode(probe, probe.nominal_point());
-  in.dcm = nominal.dcm_reference.col(0);
+  in.dcm = nominal.dcm_reference().col(0);
   const double omega = std::sqrt(dynamics::kGravity / in.robot.com_height);
-  in.dcm_velocity = omega * (in.dcm - nominal.vrp_reference.col(0));
+  in.dcm_velocity = omega * (in.dcm - nominal.vrp_reference().col(0));
   return in;
 }
 
@@ -75,13 +75,13 @@ TEST(Table21Plans, DecodedDcmIsTheExactZeroOrderHoldSolution) {
   for (int axis = 0; axis < 2; ++axis) {
     double xi = in.dcm[axis], v = in.dcm_velocity[axis];
     for (int k = 0; k < mp.samples; ++k) {
-      const double u = sol.accelerations(k, axis);
+      const double u = sol.accelerations()(k, axis);
       xi += v * mp.dt + 0.5 * u * mp.dt * mp.dt;
       v += u * mp.dt;
-      EXPECT_NEAR(sol.dcm(axis, k + 1), xi, 1e-9);
-      EXPECT_NEAR(sol.dcm_velocity(axis, k + 1), v, 1e-9);
-      const double om = mp.omega.omega[k + 1], od = mp.omega.omega_dot[k + 1];
-      EXPECT_NEAR(sol.vrp(axis, k + 1), xi - om / (om * om - od) * v, 1e-9);
+      EXPECT_NEAR(sol.dcm()(axis, k + 1), xi, 1e-9);
+      EXPECT_NEAR(sol.dcm_velocity()(axis, k + 1), v, 1e-9);
+      const double om = mp.omega()[k + 1], od = mp.omega_dot()[k + 1];
+      EXPECT_NEAR(sol.vrp()(axis, k + 1), xi - om / (om * om - od) * v, 1e-9);
     }
   }
 }

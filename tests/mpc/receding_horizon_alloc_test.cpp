@@ -251,17 +251,21 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
 
 // The solving ticks, stage by stage (the controller's stage probe). Every stage of the MPC's
 // own (input, build, candidate, decode, record) and the adapter's support polygon and CoP/CMP
-// split allocate nothing beyond what the window's sample count N forces: N shrinks by about one
-// per solve within a window layout, and each Eigen array sized by it is reallocated when its
-// size changes (the problem's ω samples, ω', D, the VRP maps and the sweep's feedback rows: 6;
-// the decoded DCM, DCM velocity, VRP, VRP reference, reverse-time reference and accelerations:
-// 6). The ticks whose problem is updated in place are most of them; the others (a new window
-// layout, once per touchdown) rebuild the problem. The branch-and-bound's setup and search
-// (miqp/) are counted and printed; with kMiqpAllocationFree they must allocate nothing and a
-// whole solving tick of an in-place update only the window-sized arrays.
+// split allocate nothing on a tick whose problem is updated in place: the arrays sized by the
+// window's sample count N (which shrinks by about one per solve within a layout) keep the
+// storage of the largest window they held and expose the live part. The only decode
+// allocations left are those into a solution buffer that is new (the first solves) or still
+// sized for another layout: it sizes the decision vector, the sample times, the three per-step
+// vectors and, for a longer window, the six trajectories. The ticks whose problem is updated in
+// place are most of them; the others (a new window layout, once per touchdown) rebuild the
+// problem. The branch-and-bound's setup and search (miqp/) are counted and printed; with
+// kMiqpAllocationFree they must allocate nothing and a whole in-place solving tick at most what
+// a decode into such a buffer needs.
 TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
   if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
-  constexpr long kProblemArrays = 6, kSolutionArrays = 6;
+  // A decode into a new buffer or one of another layout: x, the times, the steps, yaws and yaw
+  // segments, and the six trajectories.
+  constexpr long kForeignBufferDecode = 11;
   for (int m : {1, 2, 4}) {
     const LoopCounts c = run_counted(m);
     ASSERT_EQ(c.failed, 0) << "m = " << m;
@@ -270,18 +274,19 @@ TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
     EXPECT_EQ(c.split.allocations, 0) << "m = " << m;
     EXPECT_EQ(s.at(SolveStage::input), 0) << "m = " << m;
     EXPECT_EQ(s.at(SolveStage::record), 0) << "m = " << m;
-    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::build)], kProblemArrays)
+    EXPECT_EQ(s.at(SolveStage::build), 0) << "m = " << m;
+    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::decode)], kForeignBufferDecode)
         << "m = " << m;
-    // A recycled buffer of another layout, or a new one (the first solves), also sizes the
-    // decision vector, the sample times and the three per-step vectors.
-    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::decode)], kSolutionArrays + 5)
+    // Only the first in-place ticks of a layout can meet a buffer of another layout (the
+    // recycled buffers rotate through a handful of solves): far fewer than one such decode per
+    // in-place tick (measured: 29, 31, 35 allocations over 162 in-place ticks for m = 1, 2, 4).
+    EXPECT_LE(s.at(SolveStage::decode), kForeignBufferDecode * (c.rebuilt.ticks + 1))
         << "m = " << m;
-    EXPECT_LE(s.at(SolveStage::decode), (kSolutionArrays + 1) * c.in_place.ticks) << "m = " << m;
     if (kMiqpAllocationFree) {
       EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
       EXPECT_EQ(s.at(SolveStage::bnb_search), 0) << "m = " << m;
       EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
-      EXPECT_LE(c.in_place.max_in_one_tick, kProblemArrays + kSolutionArrays) << "m = " << m;
+      EXPECT_LE(c.in_place.max_in_one_tick, kForeignBufferDecode) << "m = " << m;
     }
   }
 }

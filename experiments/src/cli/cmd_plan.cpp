@@ -329,10 +329,10 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
       const mpc::MpcProblem p0 =
           mpc::build_problem(probe, cfg.mpc.settings.weights, cfg.mpc.settings.options);
       const mpc::MpcSolution nominal = mpc::decode(p0, p0.nominal_point());
-      in.dcm = nominal.dcm_reference.col(0) + cfg.dcm_offset;
+      in.dcm = nominal.dcm_reference().col(0) + cfg.dcm_offset;
       // ξ' = D (ξ − y) with D = ω − ω'/ω (2.8); D = ω for a constant ω.
-      const double w0 = p0.omega.omega(0), wd0 = p0.omega.omega_dot(0);
-      in.dcm_velocity = (in.dcm - nominal.vrp_reference.col(0)) * (w0 - wd0 / w0);
+      const double w0 = p0.omega()(0), wd0 = p0.omega_dot()(0);
+      in.dcm_velocity = (in.dcm - nominal.vrp_reference().col(0)) * (w0 - wd0 / w0);
     }
     in.step_regions = cfg.mpc.settings.step_regions;
     mp = mpc::build_problem(in, cfg.mpc.settings.weights, cfg.mpc.settings.options);
@@ -379,8 +379,8 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
     for (int k = 0; k <= mp.samples; ++k) {
       const double t = mp.t0 + k * mp.dt;
       tt.push_back(t);
-      ww.push_back(mp.omega.omega(k));
-      wd.push_back(mp.omega.omega_dot(k));
+      ww.push_back(mp.omega()(k));
+      wd.push_back(mp.omega_dot()(k));
       z.push_back(heights->com(t).z);
       zs.push_back(heights->support(t).z);
     }
@@ -418,26 +418,26 @@ int cmd_plan(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
                  {"variables", mp.problem.num_vars()},
                  {"rows", mp.problem.num_rows()}};
   if (sol.x.size() > 0) {
-    j["dcm"] = trajectory(sol.times, sol.dcm);
-    j["dcm_velocity"] = trajectory(sol.times, sol.dcm_velocity);
-    j["vrp"] = trajectory(sol.times, sol.vrp);
-    j["vrp_reference"] = trajectory(sol.times, sol.vrp_reference);
-    j["dcm_reference"] = trajectory(sol.times, sol.dcm_reference);
+    j["dcm"] = trajectory(sol.times, sol.dcm());
+    j["dcm_velocity"] = trajectory(sol.times, sol.dcm_velocity());
+    j["vrp"] = trajectory(sol.times, sol.vrp());
+    j["vrp_reference"] = trajectory(sol.times, sol.vrp_reference());
+    j["dcm_reference"] = trajectory(sol.times, sol.dcm_reference());
     // CoM from x' = ω(ξ − x) (2.2, 2.7), ξ piecewise linear between samples, 20 RK4 substeps,
     // ω linear between the MPC's samples.
-    Eigen::Matrix2Xd com(2, sol.dcm.cols());
+    Eigen::Matrix2Xd com(2, sol.dcm().cols());
     // Starts at x = ξ_0: exact at rest (t = 0); for a later start the CoM is not part of the
     // MPC state and this is only the CoM of a start from rest at ξ_0.
     Eigen::Vector2d x = in.dcm;
     com.col(0) = x;
-    for (Eigen::Index k = 0; k + 1 < sol.dcm.cols(); ++k) {
+    for (Eigen::Index k = 0; k + 1 < sol.dcm().cols(); ++k) {
       const int sub = 20;
       const double h = mp.dt / sub;
       for (int s = 0; s < sub; ++s) {
         auto xi = [&](double a) {
-          return ((1.0 - a) * sol.dcm.col(k) + a * sol.dcm.col(k + 1)).eval();
+          return ((1.0 - a) * sol.dcm().col(k) + a * sol.dcm().col(k + 1)).eval();
         };
-        const double wk = mp.omega.omega(k), wk1 = mp.omega.omega(k + 1);
+        const double wk = mp.omega()(k), wk1 = mp.omega()(k + 1);
         auto om = [&](double a) { return wk == wk1 ? wk : (1.0 - a) * wk + a * wk1; };
         const double a0 = static_cast<double>(s) / sub, a1 = static_cast<double>(s + 1) / sub;
         const double am = 0.5 * (a0 + a1);

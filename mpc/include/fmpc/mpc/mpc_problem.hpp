@@ -146,9 +146,12 @@ struct MpcProblem {
   bool eliminated = false;      ///< accelerations eliminated: u = u_const + u_from_vars x
   Eigen::MatrixXd u_from_vars;  ///< 2N x n (u_x then u_y), eliminated in expanded form
   Eigen::VectorXd u_const;      ///< 2N, eliminated in expanded form
-  /// Residual form: u_k = −(r_k · [s_k; p_axis; e_axis]) / r_k0 per axis with r_k row k of this
-  /// matrix (columns [r_uu, ξ, ξ', p_1..p_m, c_x, c_y]; detail::square_root_sweep).
-  Eigen::MatrixXd feedback;
+  /// Residual form: u_k = −(r_k · [s_k; p_axis; e_axis]) / r_k0 per axis with r_k row k of
+  /// feedback() (columns [r_uu, ξ, ξ', p_1..p_m, c_x, c_y]; detail::square_root_sweep). The
+  /// storage keeps the rows of the largest window it held (N shrinks by one per tick within a
+  /// window layout and a resized Eigen matrix reallocates); feedback() is its live part.
+  Eigen::MatrixXd feedback_storage;
+  auto feedback() const { return feedback_storage.topRows(samples); }
   bool residual_form = false;
   int first_residual = -1;  ///< index of the first residual variable w (residual form)
   int residuals = 0;        ///< number of residual variables
@@ -161,14 +164,25 @@ struct MpcProblem {
   /// Sliding window only (m entries, the same for both axes; empty otherwise): ξ_f of an axis
   /// is dcm_final + dcm_final_steps · (that axis' coordinates of the window steps).
   Eigen::VectorXd dcm_final_steps;
-  dynamics::OmegaSamples omega;  ///< k = 0..N
+  /// ω, ω' and D = ω − ω'/ω at k = 0..N: the storage may hold more samples (kept from a larger
+  /// window, as feedback_storage); omega(), omega_dot() and dcm_rate_gain() are the live N + 1.
+  dynamics::OmegaSamples omega_storage;
+  auto omega() const { return omega_storage.omega.head(samples + 1); }
+  auto omega_dot() const { return omega_storage.omega_dot.head(samples + 1); }
+  auto dcm_rate_gain() const { return omega_storage.dcm_rate_gain.head(samples + 1); }
+  /// The live samples as an OmegaSamples of exactly N + 1 entries (a copy, for the dense
+  /// operators of the expanded forms).
+  dynamics::OmegaSamples omega_samples() const;
   /// Dense operators, built only for the expanded forms (decode integrates step by step).
   dynamics::ForwardDcmOperators forward;
   dynamics::ReverseDcmOperators reverse;
-  /// VRP reference y_s = vrp_const + vrp_steps * [p_x or p_y of the window steps], k = 0..N
-  /// (2.16); the same matrix for both axes, one constant column per axis.
-  Eigen::MatrixXd vrp_steps;  ///< (N+1) x m
-  Eigen::MatrixXd vrp_const;  ///< (N+1) x 2
+  /// VRP reference y_s = vrp_const() + vrp_steps() * [p_x or p_y of the window steps],
+  /// k = 0..N (2.16); the same matrix for both axes, one constant column per axis. The storage
+  /// may have more rows (kept from a larger window); the accessors give the live N + 1.
+  Eigen::MatrixXd vrp_steps_storage;  ///< >= N+1 rows, m columns
+  Eigen::MatrixXd vrp_const_storage;  ///< >= N+1 rows, 2 columns
+  auto vrp_steps() const { return vrp_steps_storage.topRows(samples + 1); }  ///< (N+1) x m
+  auto vrp_const() const { return vrp_const_storage.topRows(samples + 1); }  ///< (N+1) x 2
   std::vector<Eigen::Vector2d> nominal_steps, previous_steps;
   std::vector<double> nominal_yaws;
   MpcWeights weights;
@@ -279,13 +293,27 @@ struct MpcSolution {
   miqp::MipStatus status = miqp::MipStatus::numerical_error;
   std::vector<Eigen::Vector2d> steps;  ///< optimized step positions of the window
   std::vector<double> yaws;
-  std::vector<int> yaw_segments;       ///< chosen sin segment per step (-1 without c, s)
-  std::vector<double> times;           ///< t_k, k = 0..N
-  Eigen::Matrix2Xd dcm, dcm_velocity;  ///< k = 0..N (k = 0 is the initial state)
-  Eigen::Matrix2Xd vrp;                ///< k = 1..N stored at columns 1..N; column 0 = C_0 s_0
-  Eigen::Matrix2Xd vrp_reference;      ///< k = 0..N from the optimized steps (2.16)
-  Eigen::Matrix2Xd dcm_reference;      ///< k = 0..N reverse-time (2.22) from vrp_reference
-  Eigen::MatrixX2d accelerations;      ///< N x 2
+  std::vector<int> yaw_segments;  ///< chosen sin segment per step (-1 without c, s)
+  std::vector<double> times;      ///< t_k, k = 0..N
+  /// N of the decoded window (-1 before any decode). The trajectories below are read through
+  /// the accessors, which give the live N + 1 columns (N rows for the accelerations); the
+  /// storage keeps the size of the largest window decoded into it, so that decoding a shorter
+  /// window (N shrinks by one per tick in a receding horizon) reuses it without reallocating.
+  int samples = -1;
+  Eigen::Matrix2Xd dcm_storage, dcm_velocity_storage, vrp_storage, vrp_reference_storage,
+      dcm_reference_storage;
+  Eigen::MatrixX2d accelerations_storage;
+  /// k = 0..N (k = 0 is the initial state).
+  auto dcm() const { return dcm_storage.leftCols(samples + 1); }
+  auto dcm_velocity() const { return dcm_velocity_storage.leftCols(samples + 1); }
+  /// k = 1..N at columns 1..N; column 0 = C_0 s_0.
+  auto vrp() const { return vrp_storage.leftCols(samples + 1); }
+  /// k = 0..N from the optimized steps (2.16).
+  auto vrp_reference() const { return vrp_reference_storage.leftCols(samples + 1); }
+  /// k = 0..N reverse-time (2.22) from vrp_reference().
+  auto dcm_reference() const { return dcm_reference_storage.leftCols(samples + 1); }
+  /// N x 2.
+  auto accelerations() const { return accelerations_storage.topRows(samples < 0 ? 0 : samples); }
   double objective = 0.0;
   double best_bound = 0.0;
   double gap = 0.0;
