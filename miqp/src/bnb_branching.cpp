@@ -178,7 +178,8 @@ bool BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& nod
 
 int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, const Node& node,
                                           double node_obj, double* score_out, bool outside_groups) {
-  std::vector<std::pair<double, int>> cand;  // (fractionality, k)
+  std::vector<std::pair<double, int>>& cand = var_cand;  // (fractionality, k)
+  cand.clear();
   for (std::size_t k = 0; k < ints.size(); ++k) {
     if (outside_groups && in_group[k]) continue;
     const double f = fractionality(x[ints[k]]);
@@ -186,8 +187,11 @@ int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, const Node& 
       cand.emplace_back(f, static_cast<int>(k));
   }
   if (cand.empty()) return -1;
-  std::stable_sort(cand.begin(), cand.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  // Most fractional first, ties in increasing k: the order a stable sort by fractionality
+  // gives (k was appended in increasing order), without a stable sort's temporary buffer.
+  std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  });
   if (set.branching == Branching::most_fractional) return cand.front().second;
 
   // Reliability branching: strong-branch the most fractional unreliable candidates.
@@ -198,12 +202,18 @@ int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, const Node& 
     ++strong;
     const double v = x[ints[k]];
     for (int dir : {-1, 1}) {
-      std::vector<double> l = node.lb, u = node.ub;
+      // The child's bounds and relaxation in kept storage (only its kind and objective are
+      // read here).
+      std::vector<double>& l = sb_l;
+      std::vector<double>& u = sb_u;
+      l.assign(node.lb.begin(), node.lb.end());
+      u.assign(node.ub.begin(), node.ub.end());
       if (dir < 0)
         u[k] = std::floor(v);
       else
         l[k] = std::ceil(v);
-      const Relaxation r = solve_node(l, u);
+      Relaxation& r = sb_rel;
+      solve_node(l, u, kInf, r);
       if (r.kind != Relaxation::Kind::solved) continue;
       Node probe;
       probe.branch_int = k;

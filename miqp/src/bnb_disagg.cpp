@@ -24,22 +24,34 @@ bool fixed(double l, double u) { return u - l <= 1e-7 * std::max(1.0, std::abs(l
 }  // namespace
 
 Eigen::VectorXd Disaggregation::restore(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  Eigen::VectorXd out = x.head(n_before);
+  Eigen::VectorXd out;
+  restore(x, out);
+  return out;
+}
+
+void Disaggregation::restore(const Eigen::Ref<const Eigen::VectorXd>& x,
+                             Eigen::VectorXd& out) const {
+  out = x.head(n_before);
   for (const Definition& d : definitions) {
     double rest = 0.0;
     for (const auto& [j, a] : d.terms) rest += a * out[j];
     out[d.w] = (d.b - rest) / d.a_w;
   }
-  return out;
 }
 
 Eigen::VectorXd Disaggregation::extend(const Eigen::Ref<const Eigen::VectorXd>& x) const {
-  Eigen::VectorXd out(n_before + static_cast<int>(copies.size()));
+  Eigen::VectorXd out;
+  extend(x, out);
+  return out;
+}
+
+void Disaggregation::extend(const Eigen::Ref<const Eigen::VectorXd>& x,
+                            Eigen::VectorXd& out) const {
+  out.resize(n_before + static_cast<int>(copies.size()));
   out.head(n_before) = x;
   for (std::size_t k = 0; k < copies.size(); ++k)
     out[n_before + static_cast<int>(k)] =
         std::round(x[copies[k].binary]) == 1.0 ? std::max(0.0, x[copies[k].t]) : 0.0;
-  return out;
 }
 
 Disaggregation disaggregate_shared_epigraphs(Problem& p, const std::vector<char>& is_int) {

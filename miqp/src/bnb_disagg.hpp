@@ -57,9 +57,13 @@ struct Disaggregation {
   /// blocks stay satisfied: t >= s_k and t's direction lies in the cone; at y_k = 0 the block
   /// holds for every t >= 0).
   Eigen::VectorXd restore(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// The same into `out` (its storage reused when the size fits; must not alias x).
+  void restore(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const;
 
   /// Extends a point of the problem before the transformation (s_k = t when y_k rounds to 1).
   Eigen::VectorXd extend(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// The same into `out` (its storage reused when the size fits; must not alias x).
+  void extend(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const;
 };
 
 /// The temporaries of disaggregate_shared_epigraphs, kept across calls.

@@ -64,7 +64,9 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
     for (int v : sos1_vars[g]) mx = std::max(mx, value(v));
     order.emplace_back(-mx, static_cast<int>(g));
   }
-  std::stable_sort(order.begin(), order.end());
+  // The pairs are distinct (their second members are), so a plain sort gives the order a
+  // stable one would, without its temporary buffer.
+  std::sort(order.begin(), order.end());
   std::vector<double>& l2 = round_l2;
   std::vector<double>& u2 = round_u2;
   for (const auto& [neg, g] : order) {
@@ -72,7 +74,7 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
     members.clear();
     for (int v : sos1_vars[g])
       if (u[v] > 0.5) members.emplace_back(-value(v), v);
-    std::stable_sort(members.begin(), members.end());
+    std::sort(members.begin(), members.end());  // distinct pairs, as above
     bool ok = false;
     for (const auto& [negv, v] : members) {
       l2 = l;
@@ -172,6 +174,7 @@ void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
 void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::VectorXd& x) {
   if (objective >= inc_obj) return;
   inc_obj = objective;
+  if (inc_x.size() == 0 && inc_spare.size() == x.size()) inc_x.swap(inc_spare);
   inc_x = x;
   ++res.incumbent_updates;
   if (set.verbose)

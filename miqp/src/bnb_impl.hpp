@@ -91,6 +91,7 @@ struct BranchAndBound::Impl {
   detail::PseudocostTable gpc;  // per SOS1 group: left child down, right child up
 
   Eigen::VectorXd inc_x;
+  Eigen::VectorXd inc_spare;  // the storage of the last setup's incumbent (inc_x is empty)
   double inc_obj = detail::kInf;
   Eigen::VectorXd candidate;   // add_candidate(), in the caller's variables
   bool has_candidate = false;  // evaluated at the root when the gap is still open
@@ -116,6 +117,10 @@ struct BranchAndBound::Impl {
   // ------------------------------------------------ presolve (bnb_presolve.cpp)
   void presolve();
   void detect_sos1();
+  /// Writes `grp` as group number sos1_count (reusing that slot of sos1 and its storage when
+  /// the last setup had one, so the groups of a setup like the last allocate nothing).
+  void push_sos1(const std::vector<int>& grp);
+  std::size_t sos1_count = 0;  // groups written by detect_sos1 so far
   /// Row-wise index of prob.A into ps_row_ptr / ps_row_col / ps_row_pos (each row's columns
   /// in increasing order, with the positions of their values in prob.A).
   void index_rows();
@@ -143,11 +148,14 @@ struct BranchAndBound::Impl {
   /// Returns a node to the pool; `nd` is left as a default node.
   void recycle_node(Node&& nd);
   // Search storage kept across solves (a B&B set up again every MPC tick reuses it).
-  std::vector<Node> open_nodes;   // the open nodes, a heap in NodeOrder
-  std::vector<Node> spare_nodes;  // the pool
-  Node current_node;              // the node being processed
-  Relaxation node_rel;            // its relaxation
-  Eigen::VectorXd node_x;         // its point (the relaxation's, or a split point)
+  std::vector<Node> open_nodes;         // the open nodes, a heap in NodeOrder
+  std::vector<Node> spare_nodes;        // the pool
+  Node current_node;                    // the node being processed
+  Relaxation node_rel;                  // its relaxation
+  Eigen::VectorXd node_x;               // its point (the relaxation's, or a split point)
+  Eigen::VectorXd cand_r, cand_x;       // the caller's candidate restricted and extended
+  Eigen::VectorXd out_restored, out_w;  // finish: the incumbent restored, epigraph scratch
+  Eigen::VectorXd res_x_spare;          // the storage of the last result's x (res.x empty)
   /// The relaxation value from which a node is pruned by the current incumbent (gap_closed).
   double cutoff_value() const {
     if (!std::isfinite(inc_obj)) return detail::kInf;
@@ -185,6 +193,11 @@ struct BranchAndBound::Impl {
   double fractionality(double v) const { return std::abs(v - std::round(v)); }
 
   // ------------------------------------------------ branching (bnb_branching.cpp)
+  // choose_variable's scratch, kept across nodes and solves: the candidates, a strong
+  // branching child's bounds and its relaxation.
+  std::vector<std::pair<double, int>> var_cand;
+  std::vector<double> sb_l, sb_u;
+  Relaxation sb_rel;
   /// Fills the two children of a node whose relaxation (x, node_obj) is not integral: a split
   /// of an SOS1 group or a variable's floor / ceiling, the child to visit first in
   /// `prefer_up`. False when no integer can be branched on (numerical trouble).

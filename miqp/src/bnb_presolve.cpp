@@ -188,13 +188,28 @@ void BranchAndBound::Impl::presolve() {
   }
 }
 
+void BranchAndBound::Impl::push_sos1(const std::vector<int>& grp) {
+  if (sos1_count < sos1.size())
+    sos1[sos1_count].assign(grp.begin(), grp.end());
+  else
+    sos1.push_back(grp);
+  ++sos1_count;
+}
+
 void BranchAndBound::Impl::detect_sos1() {
+  // The groups are written over the slots of the last setup's (push_sos1); the unused ones
+  // are dropped on every return.
+  sos1_count = 0;
+  struct Trim {
+    BranchAndBound::Impl& d;
+    ~Trim() { d.sos1.resize(d.sos1_count); }
+  } trim{*this};
   std::vector<int>& grp = ps_group;
   for (const auto& g : prob.sos1_groups) {
     grp.clear();
     for (int v : g)
       if (int_pos[v] >= 0) grp.push_back(int_pos[v]);
-    if (grp.size() >= 2) sos1.push_back(grp);
+    if (grp.size() >= 2) push_sos1(grp);
   }
   if (!set.detect_sos1) return;
   // Rows Σ c·y_i = c over binaries (zero cone, one coefficient value) are SOS1 groups.
@@ -217,8 +232,9 @@ void BranchAndBound::Impl::detect_sos1() {
         }
         if (!ok || grp.size() < 2 || coef == 0.0 || prob.b[i] != coef) continue;
         std::sort(grp.begin(), grp.end());
-        if (std::find(sos1.begin(), sos1.end(), grp) == sos1.end()) {
-          sos1.push_back(grp);
+        const auto used = sos1.begin() + static_cast<std::ptrdiff_t>(sos1_count);
+        if (std::find(sos1.begin(), used, grp) == used) {
+          push_sos1(grp);
           ++res.presolve.sos1_groups_detected;
         }
       }

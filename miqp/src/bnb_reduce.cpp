@@ -14,23 +14,35 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 Eigen::VectorXd Reduction::postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced) const {
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n_original);
-  for (std::size_t i = 0; i < kept.size(); ++i) x[kept[i]] = x_reduced[static_cast<int>(i)];
-  for (const auto& [removed, same] : aliases) x[removed] = x[same];
-  for (const Epigraph& e : epigraphs) {
-    const Eigen::VectorXd w = e.b_w - e.A_w * x;
-    x[e.tau] = (w.squaredNorm() / e.d - e.b0 - e.bk) / (2.0 * e.alpha);
-  }
+  Eigen::VectorXd x, w;
+  postsolve(x_reduced, x, w);
   return x;
 }
 
+void Reduction::postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced, Eigen::VectorXd& x,
+                          Eigen::VectorXd& w) const {
+  x.setZero(n_original);
+  for (std::size_t i = 0; i < kept.size(); ++i) x[kept[i]] = x_reduced[static_cast<int>(i)];
+  for (const auto& [removed, same] : aliases) x[removed] = x[same];
+  for (const Epigraph& e : epigraphs) {
+    w.noalias() = e.b_w - e.A_w * x;
+    x[e.tau] = (w.squaredNorm() / e.d - e.b0 - e.bk) / (2.0 * e.alpha);
+  }
+}
+
 Eigen::VectorXd Reduction::restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original) const {
-  Eigen::VectorXd x(reduced.num_vars());
+  Eigen::VectorXd x;
+  restrict(x_original, x);
+  return x;
+}
+
+void Reduction::restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original,
+                         Eigen::VectorXd& x) const {
+  x.resize(reduced.num_vars());
   for (std::size_t i = 0; i < kept.size(); ++i) x[static_cast<int>(i)] = x_original[kept[i]];
   for (const Hull& h : hulls)
     for (std::size_t l = 0; l < h.z.size(); ++l)
       x[h.first + static_cast<int>(l)] = x_original[h.z[l]] * x_original[h.theta];
-  return x;
 }
 
 bool Reduction::round_disjunctions(Eigen::VectorXd& x) const {

@@ -85,8 +85,14 @@ struct Reduction {
 
   /// Original x from the reduced one (τ of removed epigraphs from their formula).
   Eigen::VectorXd postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced) const;
+  /// The same into `x` (its storage reused when the size fits; `w` is scratch for the
+  /// epigraphs' w). `x` must not alias `x_reduced`.
+  void postsolve(const Eigen::Ref<const Eigen::VectorXd>& x_reduced, Eigen::VectorXd& x,
+                 Eigen::VectorXd& w) const;
   /// Reduced x from an original one (drops removed variables).
   Eigen::VectorXd restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original) const;
+  /// The same into `x` (its storage reused when the size fits; must not alias x_original).
+  void restrict(const Eigen::Ref<const Eigen::VectorXd>& x_original, Eigen::VectorXd& x) const;
 };
 
 using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;

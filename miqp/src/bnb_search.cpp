@@ -129,7 +129,11 @@ const BnbResult& BranchAndBound::Impl::search() {
     if (first && has_candidate && !gap_closed(node_obj)) {
       // The caller's candidate (add_candidate), needed only when the root left the gap open.
       has_candidate = false;
-      if (!res.presolve.infeasible) try_incumbent(disagg.extend(red.restrict(candidate)));
+      if (!res.presolve.infeasible) {
+        red.restrict(candidate, cand_r);
+        disagg.extend(cand_r, cand_x);
+        try_incumbent(cand_x);
+      }
     }
     first = false;
     if (prunable(node_obj)) {
@@ -204,7 +208,15 @@ const BnbResult& BranchAndBound::Impl::finish(MipStatus status, double lower,
                                               Clock::time_point t_start) {
   has_candidate = false;  // a candidate belongs to one solve
   res.status = status;
-  res.x = inc_x.size() > 0 ? red.postsolve(disagg.restore(inc_x)) : Eigen::VectorXd();
+  // The point is written into the storage of the last setup's result (res_x_spare).
+  if (inc_x.size() > 0) {
+    if (res.x.size() == 0 && res_x_spare.size() == red.n_original) res.x.swap(res_x_spare);
+    disagg.restore(inc_x, out_restored);
+    red.postsolve(out_restored, res.x, out_w);
+  } else {
+    if (res.x.size() > 0) res.x.swap(res_x_spare);
+    res.x.resize(0);
+  }
   res.objective = inc_obj;
   res.best_bound = std::isfinite(inc_obj) ? std::min(lower, inc_obj) : lower;
   res.gap = std::isfinite(inc_obj) ? std::max(0.0, gap_of(res.best_bound)) : kInf;

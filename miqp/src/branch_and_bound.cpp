@@ -57,15 +57,21 @@ void BranchAndBound::Impl::reset(const BnbSettings& settings) {
   t0 = Clock::now();
   set = settings;
   // The search state a fresh Impl starts from (search() resets its own counters).
+  // No incumbent (inc_x empty); its storage waits in inc_spare for the next one.
+  if (inc_x.size() > 0) inc_x.swap(inc_spare);
   inc_x.resize(0);
   inc_obj = detail::kInf;
   has_candidate = false;
   time_up = false;
   std::vector<std::string> log = std::move(res.presolve.log);
   log.clear();
+  // The result's point starts empty; its storage waits in res_x_spare for finish().
+  if (res.x.size() > 0) res.x.swap(res_x_spare);
+  res.x.resize(0);
   res = BnbResult{};
   res.presolve.log = std::move(log);
-  sos1.clear();
+  // sos1 keeps the last setup's groups (nothing reads them before detect_sos1 rewrites them
+  // in place and drops the slots it did not use).
 }
 
 void BranchAndBound::Impl::setup(const Problem& problem, const BnbSettings& settings) {
@@ -231,7 +237,9 @@ bool BranchAndBound::set_incumbent(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (!x.allFinite()) refuse("x", "finite entries", NAN);
   if (d.res.presolve.infeasible) return false;
   const double before = d.inc_obj;
-  d.try_incumbent(d.disagg.extend(d.red.restrict(x)));
+  d.red.restrict(x, d.cand_r);
+  d.disagg.extend(d.cand_r, d.cand_x);
+  d.try_incumbent(d.cand_x);
   return d.inc_obj < before;
 }
 
