@@ -140,18 +140,24 @@ bool BranchAndBound::Impl::evaluate_assignment(const Eigen::VectorXd& x_in, doub
     p.ub = fixed.free_part(ub);
     IpmSettings s = set.ipm;
     s.time_limit_s = 0.0;
-    Result r = solve_ipm(p, s);
+    // A kept interior point (set up again on every such solve: the candidates of an MPC's
+    // ticks fix the same integers, so its KKT analysis and buffers are reused), which gives
+    // what a fresh one (solve_ipm) gives.
+    leaf_ipm.setup(p, s);
+    const Result* rp = &leaf_ipm.solve();
     ++res.relaxations;
-    if (!has_solution(r.status) && r.status != Status::primal_infeasible &&
-        r.status != Status::dual_infeasible) {
+    if (!has_solution(rp->status) && rp->status != Status::primal_infeasible &&
+        rp->status != Status::dual_infeasible) {
       // A nearly degenerate continuous part (clay0204h: a rectangle that just fits its
       // circle) can defeat the search's settings (1e-8, no refinement): one retry at 1e-7 with
       // iterative refinement (that leaf then solves, to Ipopt's objective 9460).
       s.eps_abs = s.eps_rel = kLeafRetryTolerance;
       s.max_refinement_steps = IpmSettings{}.max_refinement_steps;
-      r = solve_ipm(p, s);
+      leaf_ipm.setup(p, s);
+      rp = &leaf_ipm.solve();
       ++res.relaxations;
     }
+    const Result& r = *rp;
     if (status) *status = r.status;
     if (bound)
       *bound = r.status == Status::primal_infeasible

@@ -156,6 +156,7 @@ struct BranchAndBound::Impl {
   Eigen::VectorXd cand_r, cand_x;       // the caller's candidate restricted and extended
   Eigen::VectorXd out_restored, out_w;  // finish: the incumbent restored, epigraph scratch
   Eigen::VectorXd res_x_spare;          // the storage of the last result's x (res.x empty)
+  Ipm leaf_ipm;  // evaluate_assignment's solves of a continuous part (integers fixed)
   /// The relaxation value from which a node is pruned by the current incumbent (gap_closed).
   double cutoff_value() const {
     if (!std::isfinite(inc_obj)) return detail::kInf;
