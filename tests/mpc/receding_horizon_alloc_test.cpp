@@ -19,9 +19,12 @@
 namespace fmpc::mpc {
 namespace {
 
-// Set to true once the branch-and-bound's setup, candidate and search (miqp/) allocate nothing
-// after the first solve: the whole in-place solving tick is then asserted to allocate only the
-// window-sized arrays (SolvingTicksAllocateOnlyTheWindowSizedArrays).
+// Set to true once the branch-and-bound's search (miqp/) allocates nothing after the first
+// solve, as its setup and the candidate already do (asserted below): the whole in-place solving
+// tick is then asserted to allocate only the window-sized arrays
+// (SolvingTicksAllocateOnlyTheWindowSizedArrays). The search still allocates when the caller's
+// candidate violates the new problem's rows and its continuous part is re-optimized
+// (fix_variables builds the substituted problem with sparse products).
 constexpr bool kMiqpAllocationFree = false;
 
 constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
@@ -256,9 +259,10 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
 // size changes (the problem's ω samples, ω', D, the VRP maps and the sweep's feedback rows: 6;
 // the decoded DCM, DCM velocity, VRP, VRP reference, reverse-time reference and accelerations:
 // 6). The ticks whose problem is updated in place are most of them; the others (a new window
-// layout, once per touchdown) rebuild the problem. The branch-and-bound's setup and search
-// (miqp/) are counted and printed; with kMiqpAllocationFree they must allocate nothing and a
-// whole solving tick of an in-place update only the window-sized arrays.
+// layout, once per touchdown) rebuild the problem. The branch-and-bound's setup and the
+// candidate allocate nothing; its search is counted and printed, and with kMiqpAllocationFree
+// it must allocate nothing too and a whole solving tick of an in-place update only the
+// window-sized arrays.
 TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
   if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   constexpr long kProblemArrays = 6, kSolutionArrays = 6;
@@ -277,10 +281,11 @@ TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
     EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::decode)], kSolutionArrays + 5)
         << "m = " << m;
     EXPECT_LE(s.at(SolveStage::decode), (kSolutionArrays + 1) * c.in_place.ticks) << "m = " << m;
+    // The B&B's setup on the kept Impl and add_candidate's copy allocate nothing.
+    EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
+    EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
     if (kMiqpAllocationFree) {
-      EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
       EXPECT_EQ(s.at(SolveStage::bnb_search), 0) << "m = " << m;
-      EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
       EXPECT_LE(c.in_place.max_in_one_tick, kProblemArrays + kSolutionArrays) << "m = " << m;
     }
   }
