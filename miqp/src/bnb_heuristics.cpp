@@ -64,7 +64,9 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
     for (int v : sos1_vars[g]) mx = std::max(mx, value(v));
     order.emplace_back(-mx, static_cast<int>(g));
   }
-  std::stable_sort(order.begin(), order.end());
+  // The pairs are distinct (their second members are), so a plain sort gives the order a
+  // stable one would, without its temporary buffer.
+  std::sort(order.begin(), order.end());
   std::vector<double>& l2 = round_l2;
   std::vector<double>& u2 = round_u2;
   for (const auto& [neg, g] : order) {
@@ -72,7 +74,7 @@ bool BranchAndBound::Impl::round_with_propagation(const Eigen::VectorXd& x, cons
     members.clear();
     for (int v : sos1_vars[g])
       if (u[v] > 0.5) members.emplace_back(-value(v), v);
-    std::stable_sort(members.begin(), members.end());
+    std::sort(members.begin(), members.end());  // distinct pairs, as above
     bool ok = false;
     for (const auto& [negv, v] : members) {
       l2 = l;
@@ -138,18 +140,24 @@ bool BranchAndBound::Impl::evaluate_assignment(const Eigen::VectorXd& x_in, doub
     p.ub = fixed.free_part(ub);
     IpmSettings s = set.ipm;
     s.time_limit_s = 0.0;
-    Result r = solve_ipm(p, s);
+    // A kept interior point (set up again on every such solve: the candidates of an MPC's
+    // ticks fix the same integers, so its KKT analysis and buffers are reused), which gives
+    // what a fresh one (solve_ipm) gives.
+    leaf_ipm.setup(p, s);
+    const Result* rp = &leaf_ipm.solve();
     ++res.relaxations;
-    if (!has_solution(r.status) && r.status != Status::primal_infeasible &&
-        r.status != Status::dual_infeasible) {
+    if (!has_solution(rp->status) && rp->status != Status::primal_infeasible &&
+        rp->status != Status::dual_infeasible) {
       // A nearly degenerate continuous part (clay0204h: a rectangle that just fits its
       // circle) can defeat the search's settings (1e-8, no refinement): one retry at 1e-7 with
       // iterative refinement (that leaf then solves, to Ipopt's objective 9460).
       s.eps_abs = s.eps_rel = kLeafRetryTolerance;
       s.max_refinement_steps = IpmSettings{}.max_refinement_steps;
-      r = solve_ipm(p, s);
+      leaf_ipm.setup(p, s);
+      rp = &leaf_ipm.solve();
       ++res.relaxations;
     }
+    const Result& r = *rp;
     if (status) *status = r.status;
     if (bound)
       *bound = r.status == Status::primal_infeasible
@@ -172,6 +180,7 @@ void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {
 void BranchAndBound::Impl::accept_incumbent(double objective, const Eigen::VectorXd& x) {
   if (objective >= inc_obj) return;
   inc_obj = objective;
+  if (inc_x.size() == 0 && inc_spare.size() == x.size()) inc_x.swap(inc_spare);
   inc_x = x;
   ++res.incumbent_updates;
   if (set.verbose)

@@ -19,9 +19,12 @@
 namespace fmpc::mpc {
 namespace {
 
-// Set to true once the branch-and-bound's setup, candidate and search (miqp/) allocate nothing
-// after the first solve: the whole in-place solving tick is then asserted to allocate only the
-// window-sized arrays (SolvingTicksAllocateOnlyTheWindowSizedArrays).
+// Set to true once the branch-and-bound's search (miqp/) allocates nothing after the first
+// solve, as its setup and the candidate already do (asserted below): the whole in-place solving
+// tick is then asserted to allocate only the window-sized arrays
+// (SolvingTicksAllocateOnlyTheWindowSizedArrays). The search still allocates when the caller's
+// candidate violates the new problem's rows and its continuous part is re-optimized
+// (fix_variables builds the substituted problem with sparse products).
 constexpr bool kMiqpAllocationFree = false;
 
 constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
@@ -258,9 +261,9 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
 // sized for another layout: it sizes the decision vector, the sample times, the three per-step
 // vectors and, for a longer window, the six trajectories. The ticks whose problem is updated in
 // place are most of them; the others (a new window layout, once per touchdown) rebuild the
-// problem. The branch-and-bound's setup and search (miqp/) are counted and printed; with
-// kMiqpAllocationFree they must allocate nothing and a whole in-place solving tick at most what
-// a decode into such a buffer needs.
+// problem. The branch-and-bound's setup and the candidate allocate nothing; its search is
+// counted and printed, and with kMiqpAllocationFree it must allocate nothing too and a whole
+// in-place solving tick at most what a decode into such a buffer needs.
 TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
   if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   // A decode into a new buffer or one of another layout: x, the times, the steps, yaws and yaw
@@ -282,10 +285,11 @@ TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
     // in-place tick (measured: 29, 31, 35 allocations over 162 in-place ticks for m = 1, 2, 4).
     EXPECT_LE(s.at(SolveStage::decode), kForeignBufferDecode * (c.rebuilt.ticks + 1))
         << "m = " << m;
+    // The B&B's setup on the kept Impl and add_candidate's copy allocate nothing.
+    EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
+    EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
     if (kMiqpAllocationFree) {
-      EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
       EXPECT_EQ(s.at(SolveStage::bnb_search), 0) << "m = " << m;
-      EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
       EXPECT_LE(c.in_place.max_in_one_tick, kForeignBufferDecode) << "m = " << m;
     }
   }
