@@ -7,68 +7,14 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include <vector>
 
 #include "../../miqp/src/bnb_propagate.hpp"
 #include "fmpc/experiments/footstep_miqcp.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-// The replacements pair operator new with malloc and operator delete with free, which GCC's
-// -Wmismatched-new-delete cannot see through once they are inlined.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpragmas"
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && defined(__GLIBC__)
-#define FMPC_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  count();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+#include "support/allocation_counter.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -133,6 +79,7 @@ void bounds_of(const Problem& p, std::vector<double>& l, std::vector<double>& u)
 }
 
 TEST(PropagatorReuse, SamePatternSetupPropagateAndProbeDoNotAllocate) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   const Instance in = footstep_instance(3);
   ASSERT_TRUE(same_pattern(in.first.A, in.second.A));
   ASSERT_FALSE(in.first.b == in.second.b);
@@ -145,14 +92,13 @@ TEST(PropagatorReuse, SamePatternSetupPropagateAndProbeDoNotAllocate) {
   std::vector<double> l2, u2;
   bounds_of(in.second, l2, u2);  // sized before the counted region
 
-  g_allocations = 0;
-  g_counting = true;
+  const long before = g_allocations.load();
   prop.setup(in.second, in.is_int);
   const bool ok1 = prop.propagate(l2, u2, 4);
   const bool ok2 = prop.probe_sos1(l2, u2, in.groups, 4);
   const bool ok3 = prop.propagate(l2, u2, 4);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0);
   ASSERT_TRUE(ok1 && ok2 && ok3);
 
   // A fresh propagator on the second problem derives the same bounds, bit for bit.
@@ -172,13 +118,12 @@ TEST(PropagatorReuse, SamePatternSetupPropagateAndProbeDoNotAllocate) {
 }
 
 TEST(PropagatorReuse, CounterSeesTheFirstSetup) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   const Instance in = footstep_instance(4);
-  g_allocations = 0;
-  g_counting = true;
+  const long before = g_allocations.load();
   detail::Propagator prop;
   prop.setup(in.first, in.is_int);
-  g_counting = false;
-  EXPECT_GT(g_allocations.load(), 0);
+  EXPECT_GT(g_allocations.load() - before, 0);
 }
 
 }  // namespace

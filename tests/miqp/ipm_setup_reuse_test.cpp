@@ -8,67 +8,13 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "fmpc/miqp/ipm.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-// The replacements pair operator new with malloc and operator delete with free, which GCC's
-// -Wmismatched-new-delete cannot see through once they are inlined.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpragmas"
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && defined(__GLIBC__)
-#define FMPC_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  count();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+#include "support/allocation_counter.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -135,6 +81,7 @@ class IpmSetupReuse : public ::testing::TestWithParam<KktBackend> {};
 // values of P, q, A, b and the bounds, as the B&B relaxation of each MPC tick) and the solve
 // after it allocate nothing, and give bit for bit what a fresh workspace gives.
 TEST_P(IpmSetupReuse, SamePatternSetupAndSolveDoNotAllocate) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   IpmSettings s;
   s.kkt = GetParam();
   const Problem first = sparse_problem(7, 1);
@@ -145,14 +92,13 @@ TEST_P(IpmSetupReuse, SamePatternSetupAndSolveDoNotAllocate) {
   ipm.setup(first, s);
   ASSERT_EQ(ipm.solve().status, Status::solved);
 
-  g_allocations = 0;
-  g_counting = true;
+  const long before = g_allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
   ipm.setup(second, s);
   const Result& again = ipm.solve();
   Eigen::internal::set_is_malloc_allowed(true);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0);
   EXPECT_EQ(again.status, Status::solved);
 
   Ipm fresh;
