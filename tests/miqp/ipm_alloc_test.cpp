@@ -6,64 +6,10 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include "fmpc/miqp/ipm.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-// The replacements pair operator new with malloc and operator delete with free, which GCC's
-// -Wmismatched-new-delete cannot see through once they are inlined.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpragmas"
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  count();
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
-
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && defined(__GLIBC__)
-#define FMPC_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  count();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+#include "support/allocation_counter.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -95,6 +41,7 @@ Problem test_problem(unsigned seed) {
 }
 
 TEST(IpmAlloc, DenseSolveDoesNotAllocate) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   const Problem prob = test_problem(1);
   IpmSettings s;
   s.kkt = KktBackend::dense;
@@ -102,21 +49,21 @@ TEST(IpmAlloc, DenseSolveDoesNotAllocate) {
   ipm.setup(prob, s);
   Eigen::VectorXd q2 = prob.q * 1.01;  // allocated before the guarded region
 
-  g_allocations = 0;
-  g_counting = true;
+  long before = g_allocations.load();
   Eigen::internal::set_is_malloc_allowed(false);
   const Status first = ipm.solve().status;
   ipm.update_q(q2);
   const Status second = ipm.solve().status;
   Eigen::internal::set_is_malloc_allowed(true);
-  g_counting = false;
+  const long allocations = g_allocations.load() - before;
 
   EXPECT_EQ(first, Status::solved);
   EXPECT_EQ(second, Status::solved);
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(allocations, 0);
 }
 
 TEST(IpmAlloc, SparseSolveDoesNotAllocateEither) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   // Not required by the architecture, but the sparse path keeps its symbolic analysis and all
   // numeric storage from setup(), so it allocates nothing per solve either.
   const Problem prob = test_problem(3);
@@ -124,32 +71,27 @@ TEST(IpmAlloc, SparseSolveDoesNotAllocateEither) {
   s.kkt = KktBackend::sparse;
   Ipm ipm;
   ipm.setup(prob, s);
-  g_allocations = 0;
-  g_counting = true;
+  long before = g_allocations.load();
   const Status st = ipm.solve().status;
-  g_counting = false;
+  const long allocations = g_allocations.load() - before;
   EXPECT_EQ(st, Status::solved);
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(allocations, 0);
 }
 
 TEST(IpmAlloc, CounterSeesAllocations) {
+  if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   // The counter itself works: setup() allocates (so a zero above is meaningful).
   const Problem prob = test_problem(2);
-  g_allocations = 0;
-  g_counting = true;
+  long before = g_allocations.load();
   Ipm ipm;
   ipm.setup(prob);
-  g_counting = false;
-  EXPECT_GT(g_allocations.load(), 0);
-#ifdef FMPC_COUNT_MALLOC
+  EXPECT_GT(g_allocations.load() - before, 0);
   // Eigen allocates through malloc, not operator new: the malloc hook must see it too.
-  g_allocations = 0;
-  g_counting = true;
+  before = g_allocations.load();
   Eigen::VectorXd v(1000);
-  g_counting = false;
+  const long vector_allocations = g_allocations.load() - before;
   v.setZero();
-  EXPECT_GT(g_allocations.load(), 0);
-#endif
+  EXPECT_GT(vector_allocations, 0);
 }
 
 }  // namespace
