@@ -1163,6 +1163,13 @@ MpcSolution solve(const MpcProblem& mp, const miqp::BnbSettings& settings,
 
 MpcSolution solve(const MpcProblem& mp, miqp::BranchAndBound& bnb,
                   const miqp::BnbSettings& settings, const Eigen::VectorXd* previous) {
+  MpcSolution sol;
+  solve(mp, bnb, settings, previous, sol);
+  return sol;
+}
+
+void solve(const MpcProblem& mp, miqp::BranchAndBound& bnb, const miqp::BnbSettings& settings,
+           const Eigen::VectorXd* previous, MpcSolution& out) {
   bnb.setup(mp.problem, settings);
   // The previous solution of this layout, else the nominal steps and yaws (binaries on the
   // nominal yaw's segment), is the candidate incumbent. It is evaluated (its continuous part
@@ -1176,32 +1183,10 @@ MpcSolution solve(const MpcProblem& mp, miqp::BranchAndBound& bnb,
     bnb.add_candidate(mp.nominal_point());
   }
   const miqp::BnbResult& res = bnb.solve();
-  MpcSolution sol;
-  if (res.x.size() == mp.problem.num_vars()) decode(mp, res.x, sol);
-  sol.status = res.status;
-  sol.objective = res.objective;
-  sol.best_bound = res.best_bound;
-  sol.gap = res.gap;
-  sol.nodes = res.nodes;
-  sol.solve_time_s = res.solve_time_s;
-  return sol;
-}
-
-void solve(const MpcProblem& mp, miqp::BranchAndBound& bnb, const miqp::BnbSettings& settings,
-           const Eigen::VectorXd* previous, MpcSolution& out) {
-  bnb.setup(mp.problem, settings);
-  // The incumbent candidate as in solve() above; the nominal point only when there is no
-  // previous solution of this layout.
-  if (previous != nullptr && previous->size() == mp.problem.num_vars()) {
-    bnb.add_candidate(*previous);
-  } else {
-    bnb.add_candidate(mp.nominal_point());
-  }
-  const miqp::BnbResult& res = bnb.solve();
   if (res.x.size() == mp.problem.num_vars()) {
     decode(mp, res.x, out);
   } else {
-    out.x.resize(0);  // no point: the caller sees an empty decision vector, as from solve()
+    out.x.resize(0);  // no point: the caller sees an empty decision vector
   }
   out.status = res.status;
   out.objective = res.objective;
