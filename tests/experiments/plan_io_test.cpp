@@ -384,5 +384,19 @@ TEST(ConfigPlan, OldGeneratorSpellingIsAcceptedWithADeprecationMessage) {
   EXPECT_EQ(plan_to_yaml(q), plan_to_yaml(ref));
 }
 
+// A config in the working directory has an empty base directory: a data/ path is still found
+// by walking up from the working directory, and not found gives the path back (no exception).
+TEST(ResolveConfigPath, EmptyBaseDirectoryWalksUpFromTheWorkingDirectory) {
+  namespace fs = std::filesystem;
+  const fs::path old = fs::current_path();
+  fs::current_path(fs::path(FMPC_SOURCE_DIR) / "data" / "sims");
+  const std::string found = resolve_config_path("data/robots/atlas.urdf", "");
+  fs::current_path(fs::temp_directory_path());
+  const std::string missing = resolve_config_path("data/robots/no_such_robot.urdf", "");
+  fs::current_path(old);
+  EXPECT_TRUE(fs::equivalent(found, fs::path(FMPC_SOURCE_DIR) / "data/robots/atlas.urdf"));
+  EXPECT_EQ(missing, "data/robots/no_such_robot.urdf");
+}
+
 }  // namespace
 }  // namespace fmpc::experiments

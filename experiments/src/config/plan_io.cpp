@@ -116,7 +116,9 @@ std::string resolve_config_path(const std::string& path, const std::string& base
   if (p.is_absolute()) return path;
   if (fs::exists(base / p)) return (base / p).string();
   if (path.rfind("data/", 0) == 0) {
-    for (fs::path d = fs::absolute(base); !d.empty(); d = d.parent_path()) {
+    // A config in the working directory has an empty base, which fs::absolute refuses.
+    for (fs::path d = base.empty() ? fs::current_path() : fs::absolute(base); !d.empty();
+         d = d.parent_path()) {
       if (fs::exists(d / p)) return (d / p).string();
       if (d == d.parent_path()) break;
     }
