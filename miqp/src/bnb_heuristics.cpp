@@ -9,6 +9,7 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -130,14 +131,17 @@ bool BranchAndBound::Impl::evaluate_assignment(const Eigen::VectorXd& x_in, doub
   }
   // Otherwise the continuous part is optimized with the integers substituted out (an exact,
   // interior-rich problem instead of lb = ub rows), on the search's root bounds.
-  Eigen::VectorXd values(static_cast<Eigen::Index>(ints.size()));
+  // The substituted problem is written into kept storage: the candidates of an MPC's ticks
+  // fix the same integers of a problem of the same pattern, so only its values change.
+  Eigen::VectorXd& values = eval_values;
+  values.resize(static_cast<Eigen::Index>(ints.size()));
   for (std::size_t k = 0; k < ints.size(); ++k) values[static_cast<Eigen::Index>(k)] = xi[ints[k]];
-  FixedVariables fixed = fix_variables(prob, ints, values);
+  FixedVariables& fixed = fix_variables(prob, ints, values, fix_ws);
   x = fixed.fixed_x;
   if (!fixed.free_vars.empty()) {
     Problem& p = fixed.problem;
-    p.lb = fixed.free_part(lb);
-    p.ub = fixed.free_part(ub);
+    fixed.free_part(lb, p.lb);
+    fixed.free_part(ub, p.ub);
     IpmSettings s = set.ipm;
     s.time_limit_s = 0.0;
     // A kept interior point (set up again on every such solve: the candidates of an MPC's
@@ -164,12 +168,34 @@ bool BranchAndBound::Impl::evaluate_assignment(const Eigen::VectorXd& x_in, doub
                    ? kInf
                    : std::min(r.info.objective, r.info.dual_objective);
     if (!has_solution(r.status)) return false;
-    x = fixed.full_x(r.x);
+    fixed.full_x(r.x, x);
   }
   const Problem::Violation v = prob.constraint_violation(x, eval_rows);
   if (v.scaled > 1e-6) return false;
   objective = prob.objective(x, eval_cols);
   return true;
+}
+
+void BranchAndBound::Impl::prepare_assignment_solve() {
+  if (!ready || res.presolve.infeasible || fix_ws.reusable(prob, ints)) return;
+  // The substituted problem of evaluate_assignment (integers at their root lower bounds: the
+  // values do not matter, the pattern does) and its interior point set up once, so that the
+  // candidate's re-optimization in solve() only rewrites values.
+  Eigen::VectorXd& values = eval_values;
+  values.resize(static_cast<Eigen::Index>(ints.size()));
+  for (std::size_t k = 0; k < ints.size(); ++k) values[static_cast<Eigen::Index>(k)] = lb[ints[k]];
+  FixedVariables& fixed = fix_variables(prob, ints, values, fix_ws);
+  if (fixed.free_vars.empty()) return;
+  Problem& p = fixed.problem;
+  fixed.free_part(lb, p.lb);
+  fixed.free_part(ub, p.ub);
+  IpmSettings s = set.ipm;
+  s.time_limit_s = 0.0;
+  try {
+    leaf_ipm.setup(p, s);
+  } catch (const std::invalid_argument&) {
+    // Nothing prepared: evaluate_assignment sets it up itself (and reports what it finds).
+  }
 }
 
 void BranchAndBound::Impl::try_incumbent(const Eigen::VectorXd& x) {

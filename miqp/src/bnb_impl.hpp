@@ -26,6 +26,7 @@
 #include "bnb_propagate.hpp"
 #include "bnb_reduce.hpp"
 #include "fmpc/miqp/branch_and_bound.hpp"
+#include "fmpc/miqp/fix_variables.hpp"
 
 namespace fmpc::miqp {
 namespace detail {
@@ -245,8 +246,14 @@ struct BranchAndBound::Impl {
   // Heuristics storage kept across solves: the evaluated point and its scratch, the rounded
   // points, the rounding's bounds and orders.
   Eigen::VectorXd eval_x, eval_int, eval_rows, eval_cols, heur_x;
+  Eigen::VectorXd eval_values;     // the integers' values handed to fix_variables
+  FixedVariablesWorkspace fix_ws;  // the substituted problem of the last re-optimization
   std::vector<double> round_l, round_u, round_l2, round_u2;
   std::vector<std::pair<double, int>> round_order, round_members;
+  /// Builds evaluate_assignment's substituted problem and sets up its interior point when the
+  /// last ones are of another pattern (add_candidate: a re-optimization in solve() then
+  /// allocates nothing). The results do not depend on it.
+  void prepare_assignment_solve();
   void try_incumbent(const Eigen::VectorXd& x);
   /// Takes an evaluated feasible point as the incumbent when it improves on it.
   void accept_incumbent(double objective, const Eigen::VectorXd& x);

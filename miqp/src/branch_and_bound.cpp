@@ -252,6 +252,12 @@ void BranchAndBound::add_candidate(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (!x.allFinite()) refuse("x", "finite entries", NAN);
   d.candidate = x;
   d.has_candidate = true;
+  // The storage solve() needs to evaluate the candidate, sized here: the candidate restricted
+  // to the reduced variables and extended by the disaggregation's copies, and the substituted
+  // problem with its interior point.
+  d.cand_r.resize(d.red.reduced.num_vars());
+  d.cand_x.resize(d.disagg.n_before + static_cast<int>(d.disagg.copies.size()));
+  d.prepare_assignment_solve();
 }
 
 const BnbResult& BranchAndBound::result() const { return impl_->res; }
