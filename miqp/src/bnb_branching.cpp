@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <utility>
 #include <vector>
 
@@ -26,9 +25,10 @@ bool BranchAndBound::Impl::make_children(const Eigen::VectorXd& x, const Node& n
   down.lb = up.lb = node.lb;
   down.ub = up.ub = node.ub;
   prefer_up = false;
-  GroupBranch gb;
   double group_score = 0.0, var_score = 0.0;
-  bool by_group = set.sos1_branching && choose_sos1(x, node, node_obj, gb, &group_score);
+  GroupBranch* const chosen =
+      set.sos1_branching ? choose_sos1(x, node, node_obj, &group_score) : nullptr;
+  bool by_group = chosen != nullptr;
   int kvar = -2;  // not chosen yet
   if (by_group && set.sos1_compete && any_outside_groups && set.sos1_pseudocost &&
       set.branching == Branching::pseudocost) {
@@ -38,6 +38,7 @@ bool BranchAndBound::Impl::make_children(const Eigen::VectorXd& x, const Node& n
     if (kvar >= 0 && var_score > group_score) by_group = false;
   }
   if (by_group) {
+    GroupBranch& gb = *chosen;
     gb.close_other_part(0, down.ub);  // left child: only [0, split] may be nonzero
     gb.close_other_part(1, up.ub);    // right child: only (split, end) may be nonzero
     down.branch_group = up.branch_group = gb.g;
@@ -50,16 +51,23 @@ bool BranchAndBound::Impl::make_children(const Eigen::VectorXd& x, const Node& n
     // (+inf when infeasible: the search drops it), its relaxation is not solved again, and its
     // pseudocost is recorded already (fraction 0).
     for (int side = 0; side < 2; ++side) {
-      GroupBranch::Solved& sc = gb.child[side];
-      if (!sc.rel) continue;
+      const GroupBranch::Solved& sc = gb.child[side];
+      if (!sc.kept) continue;
       Node& ch = side == 0 ? down : up;
-      ch.bound = sc.rel->kind == Relaxation::Kind::infeasible
-                     ? kInf
-                     : std::max(ch.bound, sc.rel->objective);
-      ch.lb = std::move(sc.lb);
-      ch.ub = std::move(sc.ub);
-      ch.pre = std::move(sc.rel);
+      ch.lb = sc.lb;
+      ch.ub = sc.ub;
       ch.fraction = 0.0;
+      if (sc.rel.kind == Relaxation::Kind::infeasible) {
+        ch.bound = kInf;  // dropped by the search without reading its relaxation
+        continue;
+      }
+      ch.bound = std::max(ch.bound, sc.rel.objective);
+      // Copied into a slot of the kept pool (the slot and the node keep their storage).
+      ch.pre = take_pre();
+      Relaxation& kept = pre_pool[static_cast<std::size_t>(ch.pre)];
+      kept.kind = sc.rel.kind;
+      kept.objective = sc.rel.objective;
+      kept.x = sc.rel.x;
     }
   } else {
     const int k = kvar >= -1 ? kvar : choose_variable(x, node, node_obj);
@@ -114,72 +122,85 @@ bool BranchAndBound::Impl::sos1_split(int g, const Eigen::VectorXd& x, const Nod
   return true;
 }
 
-bool BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
-                                       GroupBranch& out, double* score) {
-  struct Cand {
-    double spread;  // mass outside the largest member
-    GroupBranch b;
-  };
-  std::vector<Cand> cand;
+detail::GroupBranch* BranchAndBound::Impl::choose_sos1(const Eigen::VectorXd& x, const Node& node,
+                                                       double node_obj, double* score) {
+  // The candidates are written into kept slots (group_cand): one per group, each with room
+  // for the widest group, so that their storage does not grow within a pattern.
+  std::size_t widest = 0;
+  for (const std::vector<int>& g : sos1) widest = std::max(widest, g.size());
+  if (group_cand.size() < sos1.size()) group_cand.resize(sos1.size());
+  std::vector<std::pair<double, int>>& order = group_order;  // (spread, slot)
+  order.clear();
+  order.reserve(sos1.size());
   for (std::size_t g = 0; g < sos1.size(); ++g) {
-    GroupBranch b;
+    const std::size_t slot = order.size();
+    GroupBranch& b = group_cand[slot];
+    b.grp.reserve(widest);
     if (!sos1_split(static_cast<int>(g), x, node, b)) continue;
+    b.child[0].kept = b.child[1].kept = false;
     double maxv = 0.0;
     for (int k : b.grp) maxv = std::max(maxv, x[ints[k]]);
-    cand.push_back({b.left + b.right - maxv, std::move(b)});
+    // spread: the mass outside the largest member
+    order.emplace_back(b.left + b.right - maxv, static_cast<int>(slot));
   }
-  if (cand.empty()) return false;
-  std::stable_sort(cand.begin(), cand.end(),
-                   [](const Cand& a, const Cand& b) { return a.spread > b.spread + 1e-12; });
-  if (!set.sos1_pseudocost) {
-    out = std::move(cand.front().b);
-    return true;
+  if (order.empty()) return nullptr;
+  // Largest spread first (differences up to 1e-12 count as ties), ties in group order: a
+  // stable insertion sort, the order std::stable_sort gives for this comparison without its
+  // temporary buffer.
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    const std::pair<double, int> item = order[i];
+    std::size_t j = i;
+    for (; j > 0 && item.first > order[j - 1].first + 1e-12; --j) order[j] = order[j - 1];
+    order[j] = item;
   }
+  if (!set.sos1_pseudocost) return &group_cand[static_cast<std::size_t>(order.front().second)];
 
   // Reliability branching on groups: strong-branch the widest unreliable candidates.
   // (With one candidate there is nothing to choose: no strong branching.)
-  int strong = cand.size() == 1 ? set.strong_branching_candidates : 0;
-  for (Cand& c : cand) {
+  int strong = order.size() == 1 ? set.strong_branching_candidates : 0;
+  for (const auto& [spread, slot] : order) {
     if (strong >= set.strong_branching_candidates || out_of_time()) break;
-    const int g = c.b.g;
+    GroupBranch& c = group_cand[static_cast<std::size_t>(slot)];
+    const int g = c.g;
     if (gpc.reliable(g, set.sos1_reliability)) continue;
     ++strong;
     for (int side = 0; side < 2; ++side) {
-      std::vector<double> l = node.lb, u = node.ub;
-      c.b.close_other_part(side, u);
-      const Relaxation r = solve_node(l, u);
-      if (r.kind == Relaxation::Kind::solved || r.kind == Relaxation::Kind::infeasible) {
-        GroupBranch::Solved& sc = c.b.child[side];
-        sc.rel = std::make_shared<const Relaxation>(r);
-        sc.lb = std::move(l);
-        sc.ub = std::move(u);
-      }
+      // The child's bounds and relaxation in the slot's storage; kept (for the child node)
+      // when solved or proven infeasible.
+      GroupBranch::Solved& sc = c.child[side];
+      sc.lb.assign(node.lb.begin(), node.lb.end());
+      sc.ub.assign(node.ub.begin(), node.ub.end());
+      c.close_other_part(side, sc.ub);
+      solve_node(sc.lb, sc.ub, kInf, sc.rel);
+      const Relaxation& r = sc.rel;
+      sc.kept = r.kind == Relaxation::Kind::solved || r.kind == Relaxation::Kind::infeasible;
       Node probe;
       probe.branch_group = g;
       probe.direction = side == 0 ? -1 : 1;
-      probe.fraction = side == 0 ? c.b.right : c.b.left;
+      probe.fraction = side == 0 ? c.right : c.left;
       // An infeasible side records nothing (there is no bound to measure its gain by).
       if (r.kind == Relaxation::Kind::solved) record_pseudocost(probe, node_obj, r.objective);
     }
   }
-  Cand* best = &cand.front();
+  GroupBranch* best = &group_cand[static_cast<std::size_t>(order.front().second)];
   double best_score = -1.0;
-  for (Cand& c : cand) {
-    const double sc = product_score(gpc.mean(c.b.g, -1) * c.b.right, gpc.mean(c.b.g, 1) * c.b.left);
+  for (const auto& [spread, slot] : order) {
+    GroupBranch& c = group_cand[static_cast<std::size_t>(slot)];
+    const double sc = product_score(gpc.mean(c.g, -1) * c.right, gpc.mean(c.g, 1) * c.left);
     if (sc > best_score * (1.0 + 1e-12)) {
       best_score = sc;
       best = &c;
     }
   }
-  out = std::move(best->b);
   if (score) *score = best_score;
-  return true;
+  return best;
 }
 
 int BranchAndBound::Impl::choose_variable(const Eigen::VectorXd& x, const Node& node,
                                           double node_obj, double* score_out, bool outside_groups) {
   std::vector<std::pair<double, int>>& cand = var_cand;  // (fractionality, k)
   cand.clear();
+  cand.reserve(ints.size());  // room for every integer: it never grows within a pattern
   for (std::size_t k = 0; k < ints.size(); ++k) {
     if (outside_groups && in_group[k]) continue;
     const double f = fractionality(x[ints[k]]);

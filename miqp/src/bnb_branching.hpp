@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <memory>
 #include <vector>
 
 #include "bnb_node.hpp"
@@ -58,15 +57,17 @@ inline double product_score(double down, double up) {
 
 /// A branching on an SOS1 group: its free members `grp` at the node (positions in the integer
 /// list), split into a left part [0, split] and the rest, the relaxation's mass on each part,
-/// and what strong branching solved of the two children (index 0 left, 1 right): the
-/// relaxation (null when not solved) and the bounds it was solved on.
+/// and what strong branching solved of the two children (index 0 left, 1 right): whether it
+/// kept a relaxation, the relaxation and the bounds it was solved on. The storage is kept by
+/// the search (one GroupBranch per candidate group, reused at every node).
 struct GroupBranch {
   int g = -1;
   std::vector<int> grp;
   std::size_t split = 0;
   double left = 0.0, right = 0.0;
   struct Solved {
-    std::shared_ptr<const Relaxation> rel;
+    bool kept = false;  // rel holds the child's solved or infeasible relaxation
+    Relaxation rel;
     std::vector<double> lb, ub;
   } child[2];
   /// Fixes to zero, in `ub`, the members outside child `side`'s part.

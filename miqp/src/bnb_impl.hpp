@@ -146,12 +146,26 @@ struct BranchAndBound::Impl {
   /// A node with a fresh node's fields, from the pool of spare nodes when it has one (their
   /// bound vectors keep their storage).
   Node take_node();
-  /// Returns a node to the pool; `nd` is left as a default node.
+  /// Returns a node to the pool (and its kept relaxation, if any, to theirs); `nd` is left as
+  /// a default node.
   void recycle_node(Node&& nd);
+  /// Every node of the last search (open, being processed, diving) back to the pool.
+  void recycle_search_nodes();
+  /// A free slot of pre_pool (a new one when none is free).
+  int take_pre();
+  /// Frees slot `i` of pre_pool (nothing when i is -1) and sets i to -1.
+  void release_pre(int& i) {
+    if (i < 0) return;
+    pre_free.push_back(i);
+    i = -1;
+  }
   // Search storage kept across solves (a B&B set up again every MPC tick reuses it).
   std::vector<Node> open_nodes;         // the open nodes, a heap in NodeOrder
   std::vector<Node> spare_nodes;        // the pool
+  std::vector<Relaxation> pre_pool;     // relaxations kept for nodes (Node::pre)
+  std::vector<int> pre_free;            // the free slots of pre_pool
   Node current_node;                    // the node being processed
+  std::optional<Node> dive;             // the child processed next, without the queue
   Relaxation node_rel;                  // its relaxation
   Eigen::VectorXd node_x;               // its point (the relaxation's, or a split point)
   Eigen::VectorXd cand_r, cand_x;       // the caller's candidate restricted and extended
@@ -200,18 +214,22 @@ struct BranchAndBound::Impl {
   std::vector<std::pair<double, int>> var_cand;
   std::vector<double> sb_l, sb_u;
   Relaxation sb_rel;
+  // choose_sos1's scratch: one branching per candidate group (its members, strong-branching
+  // children and their bounds) and the candidates' order.
+  std::vector<GroupBranch> group_cand;
+  std::vector<std::pair<double, int>> group_order;  // (spread, index in group_cand)
   /// Fills the two children of a node whose relaxation (x, node_obj) is not integral: a split
   /// of an SOS1 group or a variable's floor / ceiling, the child to visit first in
   /// `prefer_up`. False when no integer can be branched on (numerical trouble).
   bool make_children(const Eigen::VectorXd& x, const Node& node, double node_obj, Node& down,
                      Node& up, bool& prefer_up);
-  /// The SOS1 group to branch on (false for none), written to `out`. With
-  /// BnbSettings::sos1_pseudocost the group whose two children are predicted to raise the bound
-  /// most (product of group pseudocosts times the mass each child removes; strong branching
-  /// until reliable), else the one with the most relaxation mass outside its largest member.
-  /// `score` (optional) receives the chosen group's pseudocost score.
-  bool choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj, GroupBranch& out,
-                   double* score = nullptr);
+  /// The SOS1 group to branch on (null for none; an entry of group_cand, valid until the next
+  /// call). With BnbSettings::sos1_pseudocost the group whose two children are predicted to
+  /// raise the bound most (product of group pseudocosts times the mass each child removes;
+  /// strong branching until reliable), else the one with the most relaxation mass outside its
+  /// largest member. `score` (optional) receives the chosen group's pseudocost score.
+  GroupBranch* choose_sos1(const Eigen::VectorXd& x, const Node& node, double node_obj,
+                           double* score = nullptr);
   /// Group g as a branching at the node (grp, split, masses); false when it is not a candidate
   /// (fewer than two free or nonzero members).
   bool sos1_split(int g, const Eigen::VectorXd& x, const Node& node, GroupBranch& out) const;

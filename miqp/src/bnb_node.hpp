@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <chrono>
 #include <limits>
-#include <memory>
 #include <vector>
 
 namespace fmpc::miqp::detail {
@@ -38,8 +37,9 @@ struct Node {
   int branch_group = -1;  // SOS1 group of the branching, -1 for a variable / root
   int direction = 0;      // -1 down (left part of a group), +1 up (right part)
   double fraction = 0.0;  // distance the branching moved the variable (group: mass removed)
-  /// The node's relaxation when strong branching solved it already (bounds propagated).
-  std::shared_ptr<const Relaxation> pre;
+  /// The node's relaxation when strong branching solved it already (bounds propagated): its
+  /// index in the search's pool of kept relaxations, -1 when there is none.
+  int pre = -1;
 };
 
 /// Best-bound order of the open nodes; ties go to the oldest node, so the search is

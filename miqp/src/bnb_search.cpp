@@ -29,10 +29,11 @@ const BnbResult& BranchAndBound::Impl::search() {
   const std::size_t ni = ints.size();
   // The open nodes as a binary heap in NodeOrder (what std::priority_queue keeps), in kept
   // storage; nodes come from and return to a pool, so a search repeated on a kept workspace
-  // reuses their bound vectors.
+  // reuses their bound vectors. Every kept relaxation is free again.
+  recycle_search_nodes();
+  pre_free.clear();
+  for (int i = 0; i < static_cast<int>(pre_pool.size()); ++i) pre_free.push_back(i);
   std::vector<Node>& open = open_nodes;
-  for (Node& nd : open) recycle_node(std::move(nd));
-  open.clear();
   const NodeOrder order;
   auto push_open = [&](Node&& nd) {
     open.push_back(std::move(nd));
@@ -50,7 +51,6 @@ const BnbResult& BranchAndBound::Impl::search() {
   double pruned_min = kInf;  // smallest bound among nodes pruned by the gap (not infeasible)
   bool unresolved = false;   // a node whose relaxation failed and could not be branched
   bool first = true;
-  std::optional<Node> dive;  // the child processed next without going back to the queue
   int dive_left = 0;
   push_open(std::move(root));
   Node& node = current_node;
@@ -75,10 +75,16 @@ const BnbResult& BranchAndBound::Impl::search() {
       continue;
     }
     ++res.nodes;
-    if (node.pre)
-      rel = *node.pre;
-    else
+    if (node.pre >= 0) {
+      // Solved by strong branching already (only a solved relaxation's point is read).
+      const Relaxation& kept = pre_pool[static_cast<std::size_t>(node.pre)];
+      rel.kind = kept.kind;
+      rel.objective = kept.objective;
+      if (kept.kind == Relaxation::Kind::solved) rel.x = kept.x;
+      release_pre(node.pre);
+    } else {
       solve_node(node.lb, node.ub, cutoff_value(), rel);
+    }
     if (rel.kind == Relaxation::Kind::cutoff) {
       pruned_min = std::min(pruned_min, std::max(rel.objective, node.bound));
       continue;
@@ -188,9 +194,6 @@ const BnbResult& BranchAndBound::Impl::search() {
   double lower = open.empty() ? kInf : open.front().bound;
   if (dive) lower = std::min(lower, dive->bound);
   const bool exhausted = open.empty() && !dive;
-  // Back to the pool once their bounds are read (the open ones are recycled at the next search).
-  recycle_node(std::move(node));
-  if (dive) recycle_node(std::move(*dive));
   lower = std::min(lower, pruned_min);
   if (exhausted || gap_closed(lower)) {
     if (unresolved) return finish(MipStatus::numerical_error, std::min(lower, inc_obj), t_start);
@@ -206,6 +209,9 @@ const BnbResult& BranchAndBound::Impl::search() {
 
 const BnbResult& BranchAndBound::Impl::finish(MipStatus status, double lower,
                                               Clock::time_point t_start) {
+  // The nodes back to the pool once their bounds are read, so that it holds every node between
+  // searches (a search of the same size then takes all of them from it).
+  recycle_search_nodes();
   has_candidate = false;  // a candidate belongs to one solve
   res.status = status;
   // The point is written into the storage of the last setup's result (res_x_spare).
@@ -238,15 +244,36 @@ detail::Node BranchAndBound::Impl::take_node() {
   nd.branch_group = -1;
   nd.direction = 0;
   nd.fraction = 0.0;
-  nd.pre.reset();
+  nd.pre = -1;
   return nd;
 }
 
 void BranchAndBound::Impl::recycle_node(Node&& nd) {
-  nd.pre.reset();
+  release_pre(nd.pre);
   if (nd.lb.capacity() == 0 && nd.ub.capacity() == 0) return;  // nothing worth keeping
   spare_nodes.push_back(std::move(nd));
   nd = Node{};
+}
+
+void BranchAndBound::Impl::recycle_search_nodes() {
+  for (Node& nd : open_nodes) recycle_node(std::move(nd));
+  open_nodes.clear();
+  recycle_node(std::move(current_node));
+  if (dive) {
+    recycle_node(std::move(*dive));
+    dive.reset();
+  }
+}
+
+int BranchAndBound::Impl::take_pre() {
+  if (!pre_free.empty()) {
+    const int i = pre_free.back();
+    pre_free.pop_back();
+    return i;
+  }
+  pre_pool.emplace_back();
+  pre_free.reserve(pre_pool.size());  // release_pre never grows it
+  return static_cast<int>(pre_pool.size()) - 1;
 }
 
 Relaxation BranchAndBound::Impl::solve_node(std::vector<double>& nlb, std::vector<double>& nub,
