@@ -25,7 +25,7 @@ namespace {
 // (SolvingTicksAllocateOnlyTheWindowSizedArrays). The search still allocates when the caller's
 // candidate violates the new problem's rows and its continuous part is re-optimized
 // (fix_variables builds the substituted problem with sparse products).
-constexpr bool kMiqpAllocationFree = false;
+constexpr bool kMiqpAllocationFree = true;
 
 constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
 
