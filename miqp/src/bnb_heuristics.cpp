@@ -191,6 +191,10 @@ void BranchAndBound::Impl::prepare_assignment_solve() {
   fixed.free_part(ub, p.ub);
   IpmSettings s = set.ipm;
   s.time_limit_s = 0.0;
+  // Only the workspace matters here (evaluate_assignment sets it up again with the real values,
+  // which gives a fresh setup's results): the equilibration's sweeps are skipped, its scalings
+  // still sized.
+  s.equilibrate_iterations = 0;
   try {
     leaf_ipm.setup(p, s);
   } catch (const std::invalid_argument&) {
