@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -72,6 +73,11 @@ TEST(MpcLoopOmegaConstant, ConfigKeyGivesTheConstantOmegaInEveryProblemOfTheStai
   EXPECT_EQ(t.result.summary.omega_mode, "time_varying");
   EXPECT_FALSE(c.result.summary.fell);
   EXPECT_FALSE(t.result.summary.fell);
+  std::printf(
+      "stairs, constant: %ld problems, max |omega_k - omega_0| %.1e, max |omega'_k| %.1e; "
+      "time-varying: %ld problems, max |omega_k/omega_0 - 1| %.2f%%, max |omega'_k| %.3f\n",
+      c.problems, c.max_omega_error, c.max_omega_dot, t.problems, 100.0 * t.max_relative_departure,
+      t.max_omega_dot);
   EXPECT_GT(c.problems, 100);
   // Constant: the very samples of √(g/z_0), no derivative.
   EXPECT_EQ(c.max_omega_error, 0.0);

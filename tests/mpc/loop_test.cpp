@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "fmpc/dynamics/com_height.hpp"
@@ -88,6 +89,8 @@ TEST(MpcLoopOmega, CinderBlockOmegaDiffersFromTheConstantOneByMoreThanFivePercen
     obs.right_foot = c.plan.initial_right;
     ctl.tick(obs);
   }
+  std::printf("cinder blocks, first 4 s: max |omega/omega_0 - 1| over the MPC's samples %.2f%%\n",
+              100.0 * max_rel);
   EXPECT_GT(max_rel, 0.05);
   // omega: constant keeps the constant ω (no trajectory handed to the MPC).
   MpcControllerOptions constant_options = *c.mpc();
@@ -179,6 +182,10 @@ TEST(MpcLoopOmega, DecodedDcmMatchesTheSimulatorsTimeVaryingModel) {
   const MpcSolution cst = solve_at(c.plan, c.robot, t0, nullptr, offset, &p_c);
   ASSERT_EQ(cst.status, miqp::MipStatus::optimal);
   const double err_c = max_dcm_mismatch(heights, omega, cst, p_c.omega_samples(), 1.0);
+  std::printf(
+      "cinder blocks t0 %.2f: decoded DCM against the plant model over 1 s: %.2e with "
+      "omega(t), %.2e with constant omega\n",
+      t0, err_tv, err_c);
   EXPECT_GT(err_c, 1e-3) << "the constant-ω MPC should not match the height-changing plant";
 }
 
@@ -191,8 +198,15 @@ TEST(MpcLoopOmega, FlatGroundTimeVaryingEqualsConstantInTheLoop) {
   EXPECT_EQ(a.summary.omega_mode, "time_varying");
   EXPECT_EQ(b.summary.omega_mode, "constant");
   ASSERT_EQ(a.summary.steps.size(), b.summary.steps.size());
-  for (std::size_t i = 0; i < a.summary.steps.size(); ++i)
-    EXPECT_LT((a.summary.steps[i].achieved - b.summary.steps[i].achieved).norm(), 1e-6) << i;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.summary.steps.size(); ++i) {
+    const double d = (a.summary.steps[i].achieved - b.summary.steps[i].achieved).norm();
+    worst = std::max(worst, d);
+    EXPECT_LT(d, 1e-6) << i;
+  }
+  std::printf(
+      "270 N, flat ground: achieved steps of the two omega modes differ by at most %.2e m\n",
+      worst);
 }
 
 TEST(MpcLoopAngularMomentum, SplitKeepsTheCopOnTheSupportAndTheCmpWithinTheMargin) {
@@ -222,6 +236,11 @@ TEST(MpcLoopAngularMomentum, PushOf270NUsesTheMarginAndNeedsASmallerStepAdjustme
       fe::load_closed_loop_config(sim_config("escher_mpc_push_forward_270n.yaml"));
   const fe::ClosedLoopResult off = fe::run_closed_loop(with_mpc(c, OmegaMode::time_varying, 0.0));
   const fe::ClosedLoopResult on = fe::run_closed_loop(with_mpc(c, OmegaMode::time_varying, -1.0));
+  std::printf(
+      "270 N: largest step adjustment %.2f cm with the CMP margin off, %.2f cm with it "
+      "on (CMP up to %.2f cm outside the support, margin %.2f cm)\n",
+      100.0 * off.summary.max_step_adjustment_m, 100.0 * on.summary.max_step_adjustment_m,
+      100.0 * on.summary.max_cmp_outside_support_m, 100.0 * c.robot.cmp_margin);
   EXPECT_FALSE(off.summary.fell);
   EXPECT_FALSE(on.summary.fell);
   EXPECT_EQ(off.summary.max_cmp_outside_support_m, 0.0);
