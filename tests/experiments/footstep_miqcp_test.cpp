@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -84,6 +85,51 @@ TEST_P(FootstepBnb, BranchAndBoundMatchesSegmentEnumeration) {
 INSTANTIATE_TEST_SUITE_P(Instances, FootstepBnb,
                          ::testing::Combine(::testing::Values(2, 3),
                                             ::testing::Values(1u, 2u, 3u, 4u)));
+
+// The file's residual form (objective τ alone, ½‖w‖² ≤ τ on the weighted residuals, no
+// constant) lets a tight search prove the optimum to about 1e-9 relative: our branch-and-bound
+// on the CBF read back, stopped at a purely relative gap of 1e-10 with its node relaxations
+// solved to 1e-11, against the enumeration of every segment choice on the other formulation
+// (the quadratic cost in P, each assignment a convex solve of our interior point at 1e-9,
+// violations at most 3e-12). Both the objective and the proven bound agree with the enumeration
+// to 1e-9 relative. With the search's default relaxation tolerance (1e-8, what `fmpc solve`
+// runs) the agreement is about 1e-8: the remaining error is the relaxations' tolerance, not the
+// formulation. Printed for contrast, not asserted: the same search on the expanded epigraph
+// (miqp::epigraph_form of the quadratic cost, whose constant Σ w ref² is 90-1200 times the
+// optimum here) lands up to 3e-7 off.
+TEST(FootstepMiqcp, ResidualFormGivesTheOptimumAndItsBoundToOneInABillion) {
+  miqp::BnbSettings s;
+  s.rel_gap = 1e-10;
+  s.abs_gap = 1e-15;
+  s.gap_floor = 0.0;
+  s.ipm.eps_abs = s.ipm.eps_rel = 1e-11;
+  s.ipm.max_refinement_steps = 3;
+  for (int steps : {2, 3}) {
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+      const FootstepMiqcp f = make_footstep_miqcp(spec(steps), seed, "t");
+      const miqp::Problem back = miqp::parse_cbf(miqp::format_cbf(f.conic));
+      EXPECT_EQ(back.P.nonZeros(), 0);
+      EXPECT_EQ(back.r, 0.0);
+      EXPECT_EQ((back.q.array() != 0.0).count(), 1) << "the objective is the epigraph variable";
+      const EnumerationResult ref = enumerate_segments(f, f.qp);
+      ASSERT_TRUE(std::isfinite(ref.objective));
+      const miqp::BnbResult r = miqp::solve_bnb(back, s);
+      ASSERT_EQ(r.status, miqp::MipStatus::optimal) << to_string(r.status);
+      const miqp::BnbResult e = miqp::solve_bnb(miqp::epigraph_form(f.qp), s);
+      const double rel_obj = (r.objective - ref.objective) / ref.objective;
+      const double rel_bound = (r.best_bound - ref.objective) / ref.objective;
+      std::printf(
+          "steps %d seed %d: optimum %.12e; residual form: objective %+.1e, bound %+.1e relative "
+          "to the enumeration (%ld nodes); expanded epigraph (constant %.2f, %.0fx the optimum): "
+          "objective %+.1e\n",
+          steps, static_cast<int>(seed), ref.objective, rel_obj, rel_bound, r.nodes, f.qp.r,
+          f.qp.r / ref.objective, (e.objective - ref.objective) / ref.objective);
+      EXPECT_LE(std::abs(rel_obj), 1e-9) << "steps " << steps << " seed " << seed;
+      EXPECT_LE(std::abs(rel_bound), 1e-9) << "steps " << steps << " seed " << seed;
+      EXPECT_LE(f.qp.constraint_violation(ref.x).scaled, 1e-11);
+    }
+  }
+}
 
 TEST(FootstepMiqcp, SuiteFilesAndReferenceCsv) {
   const auto dir = std::filesystem::temp_directory_path() /
