@@ -10,6 +10,7 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/demo.hpp"
 #include "fmpc/experiments/qp_bench.hpp"
+#include "support/files.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -27,26 +28,7 @@ CliRun run(const std::vector<std::string>& args) {
   return {code, out.str(), err.str()};
 }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("fmpc_cli_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  std::string path() const { return path_.string(); }
-
- private:
-  fs::path path_;
-};
+using fmpc_test::TempDir;
 
 // HS21 from the Maros-Meszaros set, written out here: min 0.01 x1² + x2² - 100 s.t.
 // 10 x1 - x2 >= 10, 2 <= x1 <= 50, -50 <= x2 <= 50. Optimum x = (2, 0), objective -99.96
@@ -120,7 +102,7 @@ TEST(Cli, SolveMalformedFileNamesTheLine) {
 TEST(Cli, SolveJsonHasTheDocumentedKeysAndTheKnownOptimum) {
   TempDir dir;
   const std::string f = dir.file("hs21.qps", kHs21);
-  const std::string sol = dir.path() + "/x.json";
+  const std::string sol = dir.sub("x.json");
   for (const char* solver : {"ipm", "ipopt", "active-set"}) {
     const CliRun r = run({"solve", f, "--json", "--solver", solver, "--solution", sol});
     ASSERT_EQ(r.code, 0) << solver << ": " << r.err;
@@ -202,7 +184,7 @@ TEST(QpBench, SuiteRunCountsSuccessesWithTheSameRuleForEverySolver) {
   dir.file("HS21.QPS", kHs21);
   dir.file("reference.csv", "problem,optimal_objective\nHS21,-99.96\n");
   QpBenchOptions o;
-  o.suite_dir = dir.path();
+  o.suite_dir = dir.path().string();
   o.solvers = {ConvexSolver::ipm, ConvexSolver::ipopt};
   o.time_limit_s = 30.0;
   std::ostringstream log;

@@ -16,6 +16,7 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/files.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -45,20 +46,21 @@ std::string spec_text(const std::string& extra_base) {
          "  fraction_of: capture_bound_push_n\n";
 }
 
-std::string write_spec(const std::string& name, const std::string& text) {
-  // Next to data/sweeps so that the relative robot path resolves as in the shipped specs.
-  const fs::path p = fs::temp_directory_path() / ("fmpc_sweep_cl_" + std::to_string(::getpid()));
-  fs::create_directories(p / "sweeps");
-  fs::create_directories(p / "robots");
-  fs::copy_file(std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.yaml", p / "robots/atlas.yaml",
-                fs::copy_options::overwrite_existing);
-  const fs::path f = p / "sweeps" / name;
-  std::ofstream(f) << text;
-  return f.string();
+using fmpc_test::TempDir;
+
+// Writes the spec `text` to DIR/sweeps/`name` with the robot at DIR/robots/atlas.yaml, as in
+// data/, so that the spec's relative robot path resolves as in the shipped specs.
+std::string write_spec(const TempDir& dir, const std::string& name, const std::string& text) {
+  fs::create_directories(dir.path() / "sweeps");
+  fs::create_directories(dir.path() / "robots");
+  fs::copy_file(std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.yaml",
+                dir.path() / "robots/atlas.yaml", fs::copy_options::overwrite_existing);
+  return dir.file("sweeps/" + name, text);
 }
 
 TEST(SweepClosedLoop, BisectionBracketsTheRunnersMaximumRecoverablePush) {
-  const SweepSpec spec = load_sweep_spec(write_spec("push.yaml", spec_text("")));
+  const TempDir dir;
+  const SweepSpec spec = load_sweep_spec(write_spec(dir, "push.yaml", spec_text("")));
   const SweepCaseKind& kind = *SweepCaseRegistry::builtin().find("closed_loop");
   const SweepRow row = run_sweep_case(spec, kind, 0);
   ASSERT_EQ(find_field(row.fields, "error"), nullptr)
@@ -94,6 +96,7 @@ TEST(SweepClosedLoop, BisectionBracketsTheRunnersMaximumRecoverablePush) {
 // simulator is the LIPM the bound models, with the same CoP/CMP, reach and timing limits), and
 // the fraction column is the maximum push over it.
 TEST(SweepClosedLoop, RecoveredPushesStayWithinTheCaptureBound) {
+  const TempDir dir;
   const std::vector<std::pair<std::string, double>> cases{
       {"  controller: {type: icp, angular_momentum: true}\n", 90.0},
       {"  controller: {type: icp, angular_momentum: true, speed_up: dynamics,\n"
@@ -106,7 +109,7 @@ TEST(SweepClosedLoop, RecoveredPushesStayWithinTheCaptureBound) {
     text.replace(text.find(old_controller), old_controller.size(), controller);
     const std::string old_dir = "direction_deg: 90.0";
     text.replace(text.find(old_dir), old_dir.size(), "direction_deg: " + std::to_string(deg));
-    const SweepSpec spec = load_sweep_spec(write_spec("bound.yaml", text));
+    const SweepSpec spec = load_sweep_spec(write_spec(dir, "bound.yaml", text));
     const SweepCaseKind& kind = *SweepCaseRegistry::builtin().find("closed_loop");
     const SweepRow row = run_sweep_case(spec, kind, 0);
     ASSERT_EQ(find_field(row.fields, "error"), nullptr)
@@ -125,7 +128,8 @@ TEST(SweepClosedLoop, RecoveredPushesStayWithinTheCaptureBound) {
 }
 
 TEST(SweepClosedLoop, ABadScenarioKeyIsReportedAtItsLine) {
-  const std::string p = write_spec("bad.yaml", spec_text("  simulatr: {dt: 0.001}\n"));
+  const TempDir dir;
+  const std::string p = write_spec(dir, "bad.yaml", spec_text("  simulatr: {dt: 0.001}\n"));
   try {
     validate_sweep(load_sweep_spec(p), SweepCaseRegistry::builtin());
     ADD_FAILURE() << "accepted an unknown key";
@@ -139,11 +143,12 @@ TEST(SweepClosedLoop, ABadScenarioKeyIsReportedAtItsLine) {
 // The MPC's options are read with the rest of the case before any case runs: a misspelled MPC
 // key stops `fmpc sweep` with exit code 2 at the key's line in the spec, and no row is written.
 TEST(SweepClosedLoop, AMisspelledMpcKeyStopsTheSweepBeforeAnyCase) {
+  const TempDir dir;
   std::string text = spec_text("");
   const std::string old_controller = "  controller: {type: icp, angular_momentum: true}\n";
   text.replace(text.find(old_controller), old_controller.size(),
                "  controller: {type: mpc, weights: table_2_2, r_ff: 3.0}\n");
-  const std::string p = write_spec("bad_mpc.yaml", text);
+  const std::string p = write_spec(dir, "bad_mpc.yaml", text);
   const fs::path out = fs::path(p).parent_path() / "bad_mpc_out";
   fs::remove_all(out);
   std::ostringstream o, e;

@@ -11,43 +11,18 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/files.hpp"
+#include "support/sweep_runs.hpp"
 
 namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("fmpc_sweep_test_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  std::string sub(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t count_lines(const std::string& text) {
-  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-}
+using fmpc_test::count_lines;
+using fmpc_test::read_text;
+using fmpc_test::run_sweep_file;
+using fmpc_test::TempDir;
 
 // 3 x 2 x 2 parameter values x 2 seeds = 24 cases, each with a seeded Monte Carlo part.
 const char* kGrid =
@@ -63,19 +38,6 @@ const char* kGrid =
     "  max_step_length: [0.4, 0.6]\n"
     "  foot_radius: {from: 0.0, to: 0.05, step: 0.05}\n"
     "seeds: {first: 7, count: 2}\n";
-
-SweepReport run(const std::string& spec_path, const std::string& out, int jobs, int shard = 1,
-                int shards = 1, bool resume = false, int max_cases = -1) {
-  SweepOptions o;
-  o.out_dir = out;
-  o.jobs = jobs;
-  o.shard = shard;
-  o.shards = shards;
-  o.resume = resume;
-  o.max_cases = max_cases;
-  std::ostringstream log;
-  return run_sweep(load_sweep_spec(spec_path), SweepCaseRegistry::builtin(), o, log);
-}
 
 // Closed form of the N-step capture margin: d_N = r + l b (1 - b^N) / (1 - b), b = e^{-w T}.
 double margin(double omega, double step_time, double reach, double radius, int n) {
@@ -324,17 +286,17 @@ TEST(SweepCases, SampledFractionAgreesWithTheClosedFormAndFollowsTheSeed) {
 TEST(SweepEngine, RerunsAndThreadCountsGiveIdenticalResultFiles) {
   TempDir dir;
   const std::string p = dir.file("grid.yaml", kGrid);
-  const SweepReport a = run(p, dir.sub("a"), 1);
-  run(p, dir.sub("b"), 1);
-  run(p, dir.sub("c"), 3);
+  const SweepReport a = run_sweep_file(p, dir.sub("a"), 1);
+  run_sweep_file(p, dir.sub("b"), 1);
+  run_sweep_file(p, dir.sub("c"), 3);
   EXPECT_TRUE(a.complete);
   EXPECT_EQ(a.computed, 24u);
-  const std::string ra = read(dir.sub("a") + "/results.csv");
+  const std::string ra = read_text(dir.sub("a") + "/results.csv");
   EXPECT_EQ(count_lines(ra), 25u);
-  EXPECT_EQ(ra, read(dir.sub("b") + "/results.csv"));
-  EXPECT_EQ(ra, read(dir.sub("c") + "/results.csv"));
-  EXPECT_EQ(read(dir.sub("a") + "/manifest.json"), read(dir.sub("c") + "/manifest.json"));
-  EXPECT_EQ(read(dir.sub("a") + "/spec.yaml"), kGrid);
+  EXPECT_EQ(ra, read_text(dir.sub("b") + "/results.csv"));
+  EXPECT_EQ(ra, read_text(dir.sub("c") + "/results.csv"));
+  EXPECT_EQ(read_text(dir.sub("a") + "/manifest.json"), read_text(dir.sub("c") + "/manifest.json"));
+  EXPECT_EQ(read_text(dir.sub("a") + "/spec.yaml"), kGrid);
   // The table holds what the kind computes (margin closed form) for the case's parameters.
   std::istringstream lines(ra);
   std::string header, first;
@@ -349,10 +311,10 @@ TEST(SweepEngine, RerunsAndThreadCountsGiveIdenticalResultFiles) {
 TEST(SweepEngine, MergedShardsEqualOneRun) {
   TempDir dir;
   const std::string p = dir.file("grid.yaml", kGrid);
-  run(p, dir.sub("one"), 2);
+  run_sweep_file(p, dir.sub("one"), 2);
   std::vector<std::string> shards;
   for (int k = 3; k >= 1; --k) {  // any order
-    const SweepReport r = run(p, dir.sub("s" + std::to_string(k)), 2, k, 3);
+    const SweepReport r = run_sweep_file(p, dir.sub("s" + std::to_string(k)), 2, k, 3);
     EXPECT_EQ(r.shard_cases, 8u);
     shards.push_back(dir.sub("s" + std::to_string(k)));
   }
@@ -361,25 +323,27 @@ TEST(SweepEngine, MergedShardsEqualOneRun) {
   EXPECT_THROW(merge_sweep({shards[0], shards[0], shards[1]}, dir.sub("merged"), log),
                std::invalid_argument);
   merge_sweep(shards, dir.sub("merged"), log);
-  EXPECT_EQ(read(dir.sub("merged") + "/results.csv"), read(dir.sub("one") + "/results.csv"));
+  EXPECT_EQ(read_text(dir.sub("merged") + "/results.csv"),
+            read_text(dir.sub("one") + "/results.csv"));
   // The CLI merge does the same.
   std::ostringstream out, err;
   std::vector<std::string> args{"sweep", "merge", "--out", dir.sub("merged2")};
   args.insert(args.end(), shards.begin(), shards.end());
   EXPECT_EQ(run_cli(args, out, err), 0) << err.str();
-  EXPECT_EQ(read(dir.sub("merged2") + "/results.csv"), read(dir.sub("one") + "/results.csv"));
+  EXPECT_EQ(read_text(dir.sub("merged2") + "/results.csv"),
+            read_text(dir.sub("one") + "/results.csv"));
 }
 
 TEST(SweepEngine, MergeRefusesAnIncompleteShardOrAnotherSpec) {
   TempDir dir;
   const std::string p = dir.file("grid.yaml", kGrid);
-  run(p, dir.sub("s1"), 1, 1, 2);
-  run(p, dir.sub("s2"), 1, 2, 2, false, 3);  // stopped after 3 of 12 cases
+  run_sweep_file(p, dir.sub("s1"), 1, 1, 2);
+  run_sweep_file(p, dir.sub("s2"), 1, 2, 2, false, 3);  // stopped after 3 of 12 cases
   std::ostringstream log;
   EXPECT_THROW(merge_sweep({dir.sub("s1"), dir.sub("s2")}, dir.sub("m"), log),
                std::invalid_argument);
   const std::string q = dir.file("other.yaml", std::string(kGrid) + "# another spec\n");
-  run(q, dir.sub("t2"), 1, 2, 2);
+  run_sweep_file(q, dir.sub("t2"), 1, 2, 2);
   EXPECT_THROW(merge_sweep({dir.sub("s1"), dir.sub("t2")}, dir.sub("m"), log),
                std::invalid_argument);
 }
@@ -387,39 +351,43 @@ TEST(SweepEngine, MergeRefusesAnIncompleteShardOrAnotherSpec) {
 TEST(SweepEngine, ResumeComputesOnlyTheMissingCases) {
   TempDir dir;
   const std::string p = dir.file("grid.yaml", kGrid);
-  run(p, dir.sub("full"), 2);
-  const SweepReport part = run(p, dir.sub("part"), 2, 1, 1, false, 10);
+  run_sweep_file(p, dir.sub("full"), 2);
+  const SweepReport part = run_sweep_file(p, dir.sub("part"), 2, 1, 1, false, 10);
   EXPECT_FALSE(part.complete);
   EXPECT_FALSE(fs::exists(dir.sub("part") + "/results.csv"));
   // Without --resume the folder is refused; with it, 14 cases are computed.
-  EXPECT_THROW(run(p, dir.sub("part"), 2), std::invalid_argument);
-  const SweepReport rest = run(p, dir.sub("part"), 2, 1, 1, true);
+  EXPECT_THROW(run_sweep_file(p, dir.sub("part"), 2), std::invalid_argument);
+  const SweepReport rest = run_sweep_file(p, dir.sub("part"), 2, 1, 1, true);
   EXPECT_EQ(rest.resumed, 10u);
   EXPECT_EQ(rest.computed, 14u);
-  EXPECT_EQ(count_lines(read(dir.sub("part") + "/journal.jsonl")), 24u);
-  EXPECT_EQ(read(dir.sub("part") + "/results.csv"), read(dir.sub("full") + "/results.csv"));
+  EXPECT_EQ(count_lines(read_text(dir.sub("part") + "/journal.jsonl")), 24u);
+  EXPECT_EQ(read_text(dir.sub("part") + "/results.csv"),
+            read_text(dir.sub("full") + "/results.csv"));
   // Resuming a complete run computes nothing and keeps the table.
-  const SweepReport none = run(p, dir.sub("part"), 2, 1, 1, true);
+  const SweepReport none = run_sweep_file(p, dir.sub("part"), 2, 1, 1, true);
   EXPECT_EQ(none.computed, 0u);
-  EXPECT_EQ(read(dir.sub("part") + "/results.csv"), read(dir.sub("full") + "/results.csv"));
+  EXPECT_EQ(read_text(dir.sub("part") + "/results.csv"),
+            read_text(dir.sub("full") + "/results.csv"));
 }
 
 TEST(SweepEngine, ResumeDropsATornLastLineAndRefusesAnotherSpec) {
   TempDir dir;
   const std::string p = dir.file("grid.yaml", kGrid);
-  run(p, dir.sub("full"), 1);
-  run(p, dir.sub("part"), 1, 1, 1, false, 5);
+  run_sweep_file(p, dir.sub("full"), 1);
+  run_sweep_file(p, dir.sub("part"), 1, 1, 1, false, 5);
   {
     std::ofstream j(dir.sub("part") + "/journal.jsonl", std::ios::app | std::ios::binary);
     j << "{\"case\":5,\"fields\":{\"min_step";  // a write cut by a kill
   }
-  const SweepReport rest = run(p, dir.sub("part"), 1, 1, 1, true);
+  const SweepReport rest = run_sweep_file(p, dir.sub("part"), 1, 1, 1, true);
   EXPECT_EQ(rest.resumed, 5u);
   EXPECT_EQ(rest.computed, 19u);
-  EXPECT_EQ(read(dir.sub("part") + "/results.csv"), read(dir.sub("full") + "/results.csv"));
+  EXPECT_EQ(read_text(dir.sub("part") + "/results.csv"),
+            read_text(dir.sub("full") + "/results.csv"));
   const std::string q = dir.file("other.yaml", std::string(kGrid) + "# changed\n");
-  EXPECT_THROW(run(q, dir.sub("part"), 1, 1, 1, true), std::invalid_argument);
-  EXPECT_THROW(run(p, dir.sub("part"), 1, 1, 2, true), std::invalid_argument);  // other shard
+  EXPECT_THROW(run_sweep_file(q, dir.sub("part"), 1, 1, 1, true), std::invalid_argument);
+  EXPECT_THROW(run_sweep_file(p, dir.sub("part"), 1, 1, 2, true),
+               std::invalid_argument);  // other shard
 }
 
 TEST(SweepEngine, AKindErrorBecomesAnErrorRow) {
@@ -440,7 +408,7 @@ TEST(SweepEngine, AKindErrorBecomesAnErrorRow) {
   std::ostringstream log;
   const SweepReport r = run_sweep(load_sweep_spec(p), reg, o, log);
   EXPECT_EQ(r.errors, 1u);
-  const std::string csv = read(dir.sub("out") + "/results.csv");
+  const std::string csv = read_text(dir.sub("out") + "/results.csv");
   EXPECT_NE(csv.find("case,x,seed,case_seed,half,error\n"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",odd x\n"), std::string::npos) << csv;
 }

@@ -5,8 +5,6 @@
 // capturability bound.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,7 +22,8 @@
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/sweep_cases.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
-#include "support/csv_table.hpp"
+#include "support/files.hpp"
+#include "support/sweep_runs.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -34,15 +33,9 @@ namespace fs = std::filesystem;
 const std::string kSweeps = std::string(FMPC_SOURCE_DIR) + "/data/sweeps";
 const std::string kBase = kSweeps + "/fullbody_push_base.yaml";
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path p =
-      fs::temp_directory_path() / ("fmpc_sweep_fb_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
 using fmpc_test::read_text;
+using fmpc_test::TempDir;
+using fmpc_test::with_single_push;
 
 // A closed_loop sweep spec over the shipped base scenario written to dir/name: the kind and
 // the base file, then `body` (its parameters and, where it has one, its bisection).
@@ -50,20 +43,6 @@ fs::path write_spec(const fs::path& dir, const std::string& name, const std::str
   const fs::path spec = dir / name;
   std::ofstream(spec) << "kind: closed_loop\nbase_file: " << kBase << "\n" << body;
   return spec;
-}
-
-// A shipped base scenario's YAML with its `push` set to `force` N toward `deg` and made the
-// only element of `pushes` (a sweep base has one `push`, a `fmpc sim` config a list).
-YAML::Node with_single_push(const std::string& file, double force, double deg) {
-  YAML::Node c = YAML::Clone(YAML::LoadFile(file));
-  YAML::Node push = c["push"];
-  push["magnitude"] = force;
-  push["direction_deg"] = deg;
-  YAML::Node pushes(YAML::NodeType::Sequence);
-  pushes.push_back(push);
-  c.remove("push");
-  c["pushes"] = pushes;
-  return c;
 }
 
 // results.csv as rows of column -> text.
@@ -129,7 +108,8 @@ bool sim_fell(const fs::path& config, const fs::path& out) {
 // fall criteria of a plain run, not the sweep's own record): the found force is recovered and
 // the smallest failing one falls.
 TEST(SweepFullBody, TinyRigidBodySweepBracketIsConfirmedByFmpcSim) {
-  const fs::path dir = temp_dir("bracket");
+  const TempDir tmp;
+  const fs::path dir = tmp.path();
   const fs::path spec =
       write_spec(dir, "tiny.yaml",
                  "parameters:\n"
@@ -172,7 +152,8 @@ TEST(SweepFullBody, TinyRigidBodySweepBracketIsConfirmedByFmpcSim) {
 // A rigid-body sweep killed after its first case (the journal holds that line only) resumes
 // by computing the second case alone, and its table is the uninterrupted run's, byte for byte.
 TEST(SweepFullBody, ARigidBodyCaseResumesWithoutRecomputing) {
-  const fs::path dir = temp_dir("resume");
+  const TempDir tmp;
+  const fs::path dir = tmp.path();
   const fs::path spec =
       write_spec(dir, "two.yaml", "parameters:\n  push.magnitude: [100.0, 150.0]\n");
   const fs::path full = dir / "full";
@@ -204,7 +185,8 @@ TEST(SweepFullBody, ARigidBodyCaseResumesWithoutRecomputing) {
 // any case runs; run on its own, the case becomes a row with that error (the sweep goes on).
 // The refusal leaves the spec intact: the case run after it still sees the base scenario.
 TEST(SweepFullBody, ACaseThatCannotBeBuiltFailsWithItsConfigError) {
-  const fs::path dir = temp_dir("bad");
+  const TempDir tmp;
+  const fs::path dir = tmp.path();
   const fs::path spec =
       write_spec(dir, "reach.yaml", "parameters:\n  plan.step_length: [0.3, 0.9]\n");
   const SweepSpec s = load_sweep_spec(spec.string());
@@ -272,7 +254,8 @@ TEST(SweepFullBody, ShippedSpecsAreValid) {
 // `fmpc sim --max-push` needs a walking controller with a plan: a rigid-body drop (no plan, no
 // steps to push in) is refused with exit code 2 before any simulation.
 TEST(SweepFullBody, MaxPushRefusesARigidBodyRunWithoutAWalkingController) {
-  const fs::path out = temp_dir("drop");
+  const TempDir tmp;
+  const fs::path out = tmp.path();
   std::ostringstream o, e;
   const int rc = run_cli({"sim", std::string(FMPC_SOURCE_DIR) + "/data/sims/drop_atlas.yaml",
                           "--out", out.string(), "--max-push", "90"},

@@ -10,12 +10,11 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "fmpc/experiments/sweep.hpp"
+#include "support/files.hpp"
 
 extern char** environ;
 
@@ -42,17 +41,10 @@ const char* kSpec =
     "  cmp_margin: [0.0, 0.06]\n";
 constexpr std::size_t kCases = 96;
 
-std::string read(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using fmpc_test::count_lines;
+using fmpc_test::read_text;
 
-std::size_t complete_lines(const fs::path& path) {
-  const std::string t = read(path);
-  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
-}
+std::size_t complete_lines(const fs::path& path) { return count_lines(read_text(path)); }
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   std::vector<char*> argv;
@@ -87,29 +79,26 @@ std::size_t run_and_kill(const std::vector<std::string>& args, const fs::path& j
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   kill(pid, SIGKILL);
-  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL) << read(log);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL) << read_text(log);
   return complete_lines(journal);
 }
 
-// Runs `spec_text` once uninterrupted and once killed twice and resumed, in fresh folders under
-// `name`, and checks that the tables are identical and every case is in the journal once.
-void expect_resume_after_kills_matches(const std::string& name, const char* spec_text,
-                                       std::size_t cases) {
+// Runs `spec_text` once uninterrupted and once killed twice and resumed, in fresh folders of
+// the running test, and checks that the tables are identical and every case is in the journal
+// once.
+void expect_resume_after_kills_matches(const char* spec_text, std::size_t cases) {
   ASSERT_TRUE(fs::exists(kFmpc)) << kFmpc;
-  const fs::path dir =
-      fs::temp_directory_path() / ("fmpc_sweep_kill_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const fs::path spec = dir / "spec.yaml";
-  std::ofstream(spec) << spec_text;
+  const fmpc_test::TempDir tmp;
+  const fs::path dir = tmp.path();
+  const fs::path spec = tmp.file("spec.yaml", spec_text);
   const fs::path log = dir / "log.txt";
 
   const fs::path full = dir / "full", killed = dir / "killed";
   ASSERT_EQ(wait_exit(spawn({"sweep", spec.string(), "--out", full.string(), "--jobs", "2"}, log)),
             0)
-      << read(log);
-  const std::string expected = read(full / "results.csv");
-  ASSERT_EQ(std::count(expected.begin(), expected.end(), '\n'), static_cast<long>(cases + 1));
+      << read_text(log);
+  const std::string expected = read_text(full / "results.csv");
+  ASSERT_EQ(count_lines(expected), cases + 1);
 
   const std::vector<std::string> args{"sweep",  spec.string(), "--out",      killed.string(),
                                       "--jobs", "2",           "--progress", "lines"};
@@ -121,20 +110,19 @@ void expect_resume_after_kills_matches(const std::string& name, const char* spec
   const std::size_t second = run_and_kill(resume, killed / "journal.jsonl", first + 20, log);
   EXPECT_LT(second, cases);
   EXPECT_GE(second, first);
-  ASSERT_EQ(wait_exit(spawn(resume, log)), 0) << read(log);
+  ASSERT_EQ(wait_exit(spawn(resume, log)), 0) << read_text(log);
 
-  EXPECT_EQ(read(killed / "results.csv"), expected);
+  EXPECT_EQ(read_text(killed / "results.csv"), expected);
   // Every case once in the journal: nothing finished was computed again.
   const std::vector<SweepRow> rows = read_sweep_journal((killed / "journal.jsonl").string());
   std::set<std::size_t> indices;
   for (const SweepRow& r : rows) indices.insert(r.index);
   EXPECT_EQ(rows.size(), cases);
   EXPECT_EQ(indices.size(), cases);
-  fs::remove_all(dir);
 }
 
 TEST(SweepResume, KilledTwiceAndResumedGivesTheRowsOfAnUninterruptedRun) {
-  expect_resume_after_kills_matches("plain", kSpec, kCases);
+  expect_resume_after_kills_matches(kSpec, kCases);
 }
 
 // The same with a bisection and its check of monotonicity (bisection.verify): 96 cases of 13
@@ -162,7 +150,7 @@ const char* kVerifiedSpec =
     "  verify: {count: 4, spacing: 0.0005}\n";
 
 TEST(SweepResume, KilledTwiceWithVerifiedBisectionsGivesTheRowsOfAnUninterruptedRun) {
-  expect_resume_after_kills_matches("verified", kVerifiedSpec, kCases);
+  expect_resume_after_kills_matches(kVerifiedSpec, kCases);
 }
 
 }  // namespace

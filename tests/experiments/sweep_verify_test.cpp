@@ -6,12 +6,8 @@
 // the reduced-order simulator every force the check evaluated is confirmed by an independent run.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -26,11 +22,11 @@
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/sweep.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/files.hpp"
+#include "support/sweep_runs.hpp"
 
 namespace fmpc::experiments {
 namespace {
-
-namespace fs = std::filesystem;
 
 // Passes below `threshold` except inside the failing band [band_low, band_high).
 struct Outcome {
@@ -207,33 +203,9 @@ TEST(BisectionVerify, FailingAtLowChecksNothing) {
 
 // ---- the sweep engine ------------------------------------------------------------------------
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("fmpc_sweep_verify_" + std::to_string(::getpid()) + "_" +
-             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  std::string sub(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using fmpc_test::read_text;
+using fmpc_test::run_sweep_file;
+using fmpc_test::TempDir;
 
 // A case kind whose outcome is the Outcome above: `x` passes below `threshold` except in
 // [band_low, band_high); the summary repeats x, so a row shows which run it kept.
@@ -272,19 +244,6 @@ const char* kBandSpec =
     "  high: 200.0\n"
     "  tolerance: 1.0\n"
     "  success: {field: passed, equals: true}\n";
-
-SweepReport run(const SweepCaseRegistry& reg, const std::string& spec, const std::string& out,
-                int jobs, int shard = 1, int shards = 1, bool resume = false, int max_cases = -1) {
-  SweepOptions o;
-  o.out_dir = out;
-  o.jobs = jobs;
-  o.shard = shard;
-  o.shards = shards;
-  o.resume = resume;
-  o.max_cases = max_cases;
-  std::ostringstream log;
-  return run_sweep(load_sweep_spec(spec), reg, o, log);
-}
 
 double number(const SweepRow& row, const std::string& name) {
   return sweep_value_number(*find_field(row.fields, name)).value();
@@ -340,26 +299,27 @@ TEST(SweepVerify, RowsReportTheBracketBelowAFailingBandAndKeepTheRunAtIt) {
 TEST(SweepVerify, ASpecWithoutVerifyKeepsThePlainColumns) {
   TempDir dir;
   const SweepCaseRegistry reg = band_registry();
-  run(reg, dir.file("plain.yaml", kBandSpec), dir.sub("plain"), 1);
-  const std::string csv = read(dir.sub("plain") + "/results.csv");
+  run_sweep_file(reg, dir.file("plain.yaml", kBandSpec), dir.sub("plain"), 1);
+  const std::string csv = read_text(dir.sub("plain") + "/results.csv");
   EXPECT_EQ(csv.rfind("case,threshold,band,seed,case_seed,max_x,max_x_fail,max_x_status,"
                       "max_x_evaluations,x,passed\n",
                       0),
             0u)
       << csv;
   EXPECT_EQ(csv.find("monotone"), std::string::npos);
-  const std::string manifest = read(dir.sub("plain") + "/manifest.json");
+  const std::string manifest = read_text(dir.sub("plain") + "/manifest.json");
   EXPECT_EQ(manifest.find("verify"), std::string::npos) << manifest;
   // With verify: the check's columns follow the evaluations, and the manifest names the check.
-  run(reg, dir.file("v.yaml", std::string(kBandSpec) + "  verify: 3\n"), dir.sub("v"), 1);
-  const std::string vcsv = read(dir.sub("v") + "/results.csv");
+  run_sweep_file(reg, dir.file("v.yaml", std::string(kBandSpec) + "  verify: 3\n"), dir.sub("v"),
+                 1);
+  const std::string vcsv = read_text(dir.sub("v") + "/results.csv");
   EXPECT_EQ(vcsv.rfind("case,threshold,band,seed,case_seed,max_x,max_x_fail,max_x_status,"
                        "max_x_evaluations,max_x_monotone,max_x_largest_success,"
                        "max_x_verified_from,max_x_verify_evaluations,x,passed\n",
                        0),
             0u)
       << vcsv;
-  const nlohmann::json m = nlohmann::json::parse(read(dir.sub("v") + "/manifest.json"));
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir.sub("v") + "/manifest.json"));
   EXPECT_EQ(m["bisection"]["verify"]["count"], 3);
   EXPECT_EQ(m["bisection"]["verify"]["spacing"], 1.0);  // the tolerance
 }
@@ -369,29 +329,29 @@ TEST(SweepVerify, ResumedAndShardedRunsWithVerificationGiveTheBytesOfOneRun) {
   const SweepCaseRegistry reg = band_registry();
   const std::string p =
       dir.file("band.yaml", std::string(kBandSpec) + "  verify: {count: 4, spacing: 5.0}\n");
-  const SweepReport one = run(reg, p, dir.sub("one"), 1);
+  const SweepReport one = run_sweep_file(reg, p, dir.sub("one"), 1);
   EXPECT_EQ(one.not_monotone, 2u);  // threshold 100 with the band, 2 seeds
-  const std::string expected = read(dir.sub("one") + "/results.csv");
-  EXPECT_EQ(read(dir.sub("one") + "/results.csv"), expected);
-  run(reg, p, dir.sub("threads"), 3);
-  EXPECT_EQ(read(dir.sub("threads") + "/results.csv"), expected);
+  const std::string expected = read_text(dir.sub("one") + "/results.csv");
+  EXPECT_EQ(read_text(dir.sub("one") + "/results.csv"), expected);
+  run_sweep_file(reg, p, dir.sub("threads"), 3);
+  EXPECT_EQ(read_text(dir.sub("threads") + "/results.csv"), expected);
   // Stopped after 5 cases, then resumed.
-  const SweepReport part = run(reg, p, dir.sub("part"), 2, 1, 1, false, 5);
+  const SweepReport part = run_sweep_file(reg, p, dir.sub("part"), 2, 1, 1, false, 5);
   EXPECT_FALSE(part.complete);
-  const SweepReport rest = run(reg, p, dir.sub("part"), 2, 1, 1, true);
+  const SweepReport rest = run_sweep_file(reg, p, dir.sub("part"), 2, 1, 1, true);
   EXPECT_EQ(rest.resumed, 5u);
   EXPECT_EQ(rest.computed, 7u);
-  EXPECT_EQ(read(dir.sub("part") + "/results.csv"), expected);
+  EXPECT_EQ(read_text(dir.sub("part") + "/results.csv"), expected);
   // Three shards, merged in any order.
   std::vector<std::string> shards;
   const char* names[] = {"", "shard1", "shard2", "shard3"};
   for (int k = 3; k >= 1; --k) {
-    run(reg, p, dir.sub(names[k]), 1, k, 3);
+    run_sweep_file(reg, p, dir.sub(names[k]), 1, k, 3);
     shards.push_back(dir.sub(names[k]));
   }
   std::ostringstream log;
   merge_sweep(shards, dir.sub("merged"), log);
-  EXPECT_EQ(read(dir.sub("merged") + "/results.csv"), expected);
+  EXPECT_EQ(read_text(dir.sub("merged") + "/results.csv"), expected);
 }
 
 struct BadSpec {
@@ -430,15 +390,8 @@ const std::string kSweeps = std::string(FMPC_SOURCE_DIR) + "/data/sweeps";
 // The reduced-order twin of the full-body base with one push of `force` N toward `deg`.
 ClosedLoopConfig reduced_with_push(double force, double deg) {
   const std::string file = kSweeps + "/fullbody_push_base_reduced.yaml";
-  YAML::Node c = YAML::Clone(YAML::LoadFile(file));
+  YAML::Node c = fmpc_test::with_single_push(file, force, deg);
   c["controller"]["step_adjustment"] = "plan_inversion";
-  YAML::Node push = c["push"];
-  push["magnitude"] = force;
-  push["direction_deg"] = deg;
-  YAML::Node pushes(YAML::NodeType::Sequence);
-  pushes.push_back(push);
-  c.remove("push");
-  c["pushes"] = pushes;
   return parse_closed_loop_config(c, file, kSweeps);
 }
 
@@ -509,7 +462,7 @@ TEST(SweepVerify, MaxPushWithVerifyReportsTheCheck) {
                           "1", "--verify", "3", "--verify-spacing", "4"},
                          out, err);
   ASSERT_EQ(rc, 0) << err.str();
-  const nlohmann::json j = nlohmann::json::parse(read(dir.sub("out") + "/max_push.json"));
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir.sub("out") + "/max_push.json"));
   EXPECT_EQ(j["push"]["verify"]["count"], 3);
   const nlohmann::json& r = j["results"][0];
   EXPECT_GE(r["verify_runs"].get<int>(), 3);

@@ -1,8 +1,8 @@
 #pragma once
 /// @file csv_table.hpp
 /// Reading what the figure commands write, for the tests that check figures on their data: a
-/// whole file as text, a CSV as named columns of cells, and whether the plot scripts can run
-/// (Debian's /usr/bin/python3 with matplotlib).
+/// whole file as text (files.hpp), a CSV as named columns of cells, and whether the plot scripts
+/// can run (Debian's /usr/bin/python3 with matplotlib).
 
 #include <cstdlib>
 #include <filesystem>
@@ -12,15 +12,9 @@
 #include <string>
 #include <vector>
 
-namespace fmpc_test {
+#include "support/files.hpp"  // read_text
 
-/// The whole file (empty when it cannot be read).
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+namespace fmpc_test {
 
 /// Whether /usr/bin/python3 imports matplotlib (the figure scripts need it).
 inline bool have_matplotlib() {
