@@ -3,12 +3,9 @@
 
 #include <algorithm>
 #include <charconv>
-#include <chrono>
 #include <cmath>
-#include <deque>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -23,6 +20,7 @@
 #include "fmpc/experiments/rigid_sim_run.hpp"
 #include "fmpc/miqp/refuse.hpp"
 #include "fmpc/mpc/walking_controller.hpp"
+#include "runs/walking_loop.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -298,76 +296,34 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
                              dynamics::WalkingController& controller, const RunOptions& options) {
   sim::ReducedSimulator simulator(config.robot, config.plan, config.sim, config.pushes,
                                   config.terrain);
-  dynamics::ControllerContext ctx;
-  ctx.robot = config.robot;
-  ctx.plan = config.plan;
-  ctx.control_dt = config.control_dt;
-  ctx.latency = config.latency;
-  ctx.initial = simulator.observe();
-  controller.reset(ctx);
+  const dynamics::ControllerContext ctx =
+      reset_walking_controller(config, controller, simulator.observe());
 
   const double dt = config.sim.dt;
   const long per_tick = steps_of(config.control_dt, dt, "control_dt", true);
   const long delay = steps_of(config.latency, dt, "latency", false);
   const long total = steps_of(config.plan.duration() + config.settle_time, dt, "duration", false);
 
-  ClosedLoopResult res;
+  ClosedLoopResult res = start_walking_result(config, controller, options, "reduced", {});
   ClosedLoopSummary& s = res.summary;
-  s.controller = controller.name();
-  s.scenario = config.scenario;
-  s.simulator = "reduced";
-  if (const mpc::MpcControllerOptions* o = config.mpc())
-    s.omega_mode = mpc::to_string(o->omega_mode);
-  const std::vector<std::string> extras = controller.extra_columns();
-  if (options.record_timeseries) {
-    res.timeseries.columns = standard_columns();
-    res.timeseries.columns.insert(res.timeseries.columns.end(), runner_columns().begin(),
-                                  runner_columns().end());
-    res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
-  }
-
-  // Until the first command arrives the robot holds its CoP under the CoM.
-  dynamics::WalkingCommand current;
-  current.cop = ctx.initial.com.head<2>();
-  current.cmp = current.cop;
-  current.dcm_ref = ctx.initial.dcm.head<2>();
-  current.vrp_ref = current.cop;
-  std::deque<std::pair<long, dynamics::WalkingCommand>> pending;
+  const std::size_t extras = controller.extra_columns().size();
+  DelayedCommands commands(ctx.initial);
 
   for (long k = 0; k < total && !simulator.fallen(); ++k) {
     std::size_t row = 0;
     bool ticked = false;
     if (k % per_tick == 0) {
       const dynamics::WalkingObservation obs = simulator.observe();
-      const auto t0 = std::chrono::steady_clock::now();
-      dynamics::WalkingCommand cmd = controller.tick(obs);
-      if (options.measure_timings) {
-        const auto t1 = std::chrono::steady_clock::now();
-        res.timings.tick_seconds.push_back(std::chrono::duration<double>(t1 - t0).count());
-      }
-      if (cmd.solved) ++s.solves;
-      if (cmd.solved && cmd.solve_failed) ++s.failed_solves;
-      if (!cmd.extras.empty() && cmd.extras.size() != extras.size())
-        throw std::logic_error("controller " + s.controller + ": extras has " +
-                               std::to_string(cmd.extras.size()) + " values for " +
-                               std::to_string(extras.size()) + " columns");
+      dynamics::WalkingCommand cmd = tick_walking_controller(controller, obs, options, extras, res);
       if (options.record_timeseries) {
-        auto& v = res.timeseries.values;
-        row = v.size();
-        const Eigen::Vector2d f = simulator.push_force();
         // CoP and CMP are filled in after the simulator step that applies them.
-        append_runner_row(v, obs, cmd, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), f);
-        for (std::size_t e = 0; e < extras.size(); ++e)
-          v.push_back(cmd.extras.empty() ? std::nan("") : cmd.extras[e]);
+        row = append_walking_row(res.timeseries, obs, cmd, Eigen::Vector2d::Zero(),
+                                 Eigen::Vector2d::Zero(), simulator.push_force(), 0, extras);
       }
       ticked = true;
-      pending.emplace_back(k + delay, std::move(cmd));
+      commands.send(k, delay, std::move(cmd));
     }
-    while (!pending.empty() && pending.front().first <= k) {
-      current = std::move(pending.front().second);
-      pending.pop_front();
-    }
-    simulator.step(current);
+    simulator.step(commands.at(k));
     s.max_cmp_outside_support_m =
         std::max(s.max_cmp_outside_support_m, simulator.cmp_outside_support());
     if (ticked && options.record_timeseries) {
@@ -385,21 +341,14 @@ ClosedLoopResult run_reduced(const ClosedLoopConfig& config,
   if (s.fell) s.fall_time_s = simulator.fall_time();
   s.fall_reason = sim::to_string(simulator.fall_reason());
   s.simulated_time_s = simulator.time();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < config.plan.steps.size(); ++i) {
-    const fd::Step& st = config.plan.steps[i];
-    StepRecord r;
-    r.index = i;
-    r.side = st.side;
-    r.nominal = Eigen::Vector3d(st.position.x(), st.position.y(), st.yaw);
-    r.planned = r.achieved = Eigen::Vector3d::Constant(nan);
+    StepRecord r = nominal_step_record(config.plan, i);
     for (const sim::Touchdown& td : simulator.touchdowns()) {
       if (td.index != i) continue;
       r.landed = true;
       r.planned = pose3(td.target);
       r.achieved = pose3(td.pose);
-      s.max_step_adjustment_m =
-          std::max(s.max_step_adjustment_m, (r.achieved.head<2>() - r.nominal.head<2>()).norm());
+      note_step_adjustment(s, r);
     }
     s.steps.push_back(r);
   }
@@ -492,29 +441,16 @@ nlohmann::json summary_to_json(const ClosedLoopSummary& s) {
 
 void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
   fs::create_directories(dir);
-  const auto open = [&](const std::string& name) {
-    std::ofstream f(fs::path(dir) / name);
-    if (!f) throw std::runtime_error("cannot write " + (fs::path(dir) / name).string());
-    return f;
-  };
   {
-    std::ofstream f = open("summary.json");
+    std::ofstream f = open_run_file(dir, "summary.json");
     f << summary_to_json(result.summary).dump(2) << "\n";
   }
   {
-    std::ofstream f = open("timeseries.csv");
-    const TimeSeries& ts = result.timeseries;
-    for (std::size_t c = 0; c < ts.columns.size(); ++c) f << (c ? "," : "") << ts.columns[c];
-    f << "\n";
-    const std::size_t nc = ts.columns.size();
-    for (std::size_t r = 0; r < ts.rows(); ++r) {
-      for (std::size_t c = 0; c < nc; ++c)
-        f << (c ? "," : "") << shortest_number(ts.values[r * nc + c]);
-      f << "\n";
-    }
+    std::ofstream f = open_run_file(dir, "timeseries.csv");
+    write_timeseries_csv(f, result.timeseries, shortest_number);
   }
   {
-    std::ofstream f = open("timings.json");
+    std::ofstream f = open_run_file(dir, "timings.json");
     std::vector<double> t = result.timings.tick_seconds;
     nlohmann::json j;
     j["controller"] = result.summary.controller;
@@ -523,13 +459,9 @@ void write_closed_loop(const ClosedLoopResult& result, const std::string& dir) {
     if (!t.empty()) {
       std::vector<double> sorted = t;
       std::sort(sorted.begin(), sorted.end());
-      const auto q = [&](double p) {
-        return sorted[std::min(sorted.size() - 1,
-                               static_cast<std::size_t>(p * static_cast<double>(sorted.size())))];
-      };
-      j["tick_median_s"] = q(0.5);
-      j["tick_p90_s"] = q(0.9);
-      j["tick_p99_s"] = q(0.99);
+      j["tick_median_s"] = order_statistic(sorted, 0.5);
+      j["tick_p90_s"] = order_statistic(sorted, 0.9);
+      j["tick_p99_s"] = order_statistic(sorted, 0.99);
       j["tick_max_s"] = sorted.back();
     }
     j["tick_seconds"] = t;

@@ -13,6 +13,7 @@
 #include "fmpc/experiments/sim_inputs.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
+#include "runs/walking_loop.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -242,31 +243,19 @@ RigidSimRunResult run_rigid_sim(const ClosedLoopConfig& config, bool record) {
 
 void write_rigid_sim(const RigidSimRunResult& r, const std::string& dir) {
   fs::create_directories(dir);
-  auto open = [&](const std::string& name) {
-    std::ofstream f(fs::path(dir) / name);
-    if (!f) throw std::runtime_error("cannot write " + (fs::path(dir) / name).string());
-    return f;
-  };
   {
-    std::ofstream f = open("summary.json");
+    std::ofstream f = open_run_file(dir, "summary.json");
     f << r.summary.dump(2) << "\n";
   }
   {
-    std::ofstream f = open("timeseries.csv");
-    const TimeSeries& ts = r.timeseries;
-    for (std::size_t j = 0; j < ts.columns.size(); ++j) f << (j ? "," : "") << ts.columns[j];
-    f << "\n";
-    for (std::size_t i = 0; i < ts.rows(); ++i) {
-      for (std::size_t j = 0; j < ts.columns.size(); ++j) {
-        const double x = ts.values[i * ts.columns.size() + j];
-        f << (j ? "," : "");
-        if (std::isfinite(x)) f << exact_number(x);
-      }
-      f << "\n";
-    }
+    // Exact values; a value that is not finite is an empty cell.
+    std::ofstream f = open_run_file(dir, "timeseries.csv");
+    write_timeseries_csv(f, r.timeseries, [](double x) {
+      return std::isfinite(x) ? exact_number(x) : std::string();
+    });
   }
   {
-    std::ofstream f = open("timings.json");
+    std::ofstream f = open_run_file(dir, "timings.json");
     nlohmann::json t;
     t["wall_s"] = r.wall_seconds;
     t["simulated_s"] = r.simulated_seconds;

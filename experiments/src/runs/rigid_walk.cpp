@@ -8,7 +8,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -19,6 +18,7 @@
 #include "fmpc/experiments/rigid_sim_run.hpp"
 #include "fmpc/sim/rigid_sim_humanoid.hpp"
 #include "fmpc/wbc/whole_body_controller.hpp"
+#include "runs/walking_loop.hpp"
 #include "runs/wbc_sensing.hpp"
 
 namespace fmpc::experiments {
@@ -41,7 +41,7 @@ double seconds_since(Clock::time_point t0) {
 double quantile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+  return order_statistic(v, p);
 }
 
 // The whole body's columns after the runner's (runner_columns()). Leg states and contact modes
@@ -169,13 +169,9 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
 
   sim::SensorReading reading = simulator.sense();
   wbc_sensed_from_reading(model, reading, sensed);
-  dynamics::ControllerContext ctx;
-  ctx.robot = config.robot;
-  ctx.plan = config.plan;
-  ctx.control_dt = config.control_dt;
-  ctx.latency = config.latency;
-  ctx.initial = observe(model, est, sensed, reading, gait, omega, init.com.head<2>(), soles);
-  controller.reset(ctx);
+  const dynamics::ControllerContext ctx = reset_walking_controller(
+      config, controller,
+      observe(model, est, sensed, reading, gait, omega, init.com.head<2>(), soles));
   wbc.reset(reading.t);
   const double sole_z0 =
       0.5 * (ctx.initial.left_foot.position.z() + ctx.initial.right_foot.position.z());
@@ -185,26 +181,14 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   const long delay = std::lround(config.latency / dt);
   const long total = std::lround((config.plan.duration() + config.settle_time) / dt);
 
-  ClosedLoopResult res;
+  ClosedLoopResult res =
+      start_walking_result(config, controller, options, "rigid_body", kRigidExtras);
   ClosedLoopSummary& s = res.summary;
-  s.controller = controller.name();
-  s.scenario = config.scenario;
-  s.simulator = "rigid_body";
-  if (const mpc::MpcControllerOptions* m = config.mpc())
-    s.omega_mode = mpc::to_string(m->omega_mode);
   s.max_cmp_outside_support_m = std::numeric_limits<double>::quiet_NaN();  // not measured here
   WbcRunSummary w;
   w.standing_base_height_m = standing;
   w.min_base_height_m = standing;
-  const std::vector<std::string> extras = controller.extra_columns();
-  if (options.record_timeseries) {
-    res.timeseries.columns = standard_columns();
-    res.timeseries.columns.insert(res.timeseries.columns.end(), runner_columns().begin(),
-                                  runner_columns().end());
-    res.timeseries.columns.insert(res.timeseries.columns.end(), kRigidExtras.begin(),
-                                  kRigidExtras.end());
-    res.timeseries.columns.insert(res.timeseries.columns.end(), extras.begin(), extras.end());
-  }
+  const std::size_t extras = controller.extra_columns().size();
   const std::size_t wbc_col = standard_columns().size() + runner_columns().size();
 
   const std::size_t n = config.plan.steps.size();
@@ -217,13 +201,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   std::vector<double> lift_off_touchdown(n, nan), commanded_touchdown(n, nan), touchdown(n, nan),
       stance_knee_at_touchdown(n, nan);
 
-  // Until the first command arrives the robot holds its CMP under the CoM.
-  dynamics::WalkingCommand current;
-  current.cop = ctx.initial.com.head<2>();
-  current.cmp = current.cop;
-  current.dcm_ref = ctx.initial.dcm.head<2>();
-  current.vrp_ref = current.cop;
-  std::deque<std::pair<long, dynamics::WalkingCommand>> pending;
+  DelayedCommands commands(ctx.initial);
   wbc::WbcReference ref;
   ref.omega = omega;
   ref.swing_height = o.swing_height;
@@ -249,16 +227,8 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
     bool recorded = false;
     if (k % per_tick == 0) {
       const fd::WalkingObservation obs =
-          observe(model, est, sensed, reading, gait, omega, current.cmp, soles);
-      const auto t0 = Clock::now();
-      dynamics::WalkingCommand cmd = controller.tick(obs);
-      if (options.measure_timings) res.timings.tick_seconds.push_back(seconds_since(t0));
-      if (cmd.solved) ++s.solves;
-      if (cmd.solved && cmd.solve_failed) ++s.failed_solves;
-      if (!cmd.extras.empty() && cmd.extras.size() != extras.size())
-        throw std::logic_error("controller " + s.controller + ": extras has " +
-                               std::to_string(cmd.extras.size()) + " values for " +
-                               std::to_string(extras.size()) + " columns");
+          observe(model, est, sensed, reading, gait, omega, commands.current().cmp, soles);
+      dynamics::WalkingCommand cmd = tick_walking_controller(controller, obs, options, extras, res);
       // The references that follow the feet: the CoM height over the stance soles (bent legs)
       // and the pelvis yaw between the feet.
       double z_sum = 0.0;
@@ -280,21 +250,15 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
         w.dcm_tracking_max_m = std::max(w.dcm_tracking_max_m, dcm_err);
       }
       if (options.record_timeseries) {
-        auto& v = res.timeseries.values;
-        row = v.size();
         recorded = true;
-        const Eigen::Vector3d push = push_force(o.pushes, obs.time);
-        append_runner_row(v, obs, cmd, obs.cop, obs.cmp, push.head<2>());
-        v.resize(v.size() + kRigidExtras.size(), nan);  // the whole body's, after its tick
-        for (std::size_t e = 0; e < extras.size(); ++e)
-          v.push_back(cmd.extras.empty() ? nan : cmd.extras[e]);
+        // The whole body's columns are filled in after its tick.
+        row = append_walking_row(res.timeseries, obs, cmd, obs.cop, obs.cmp,
+                                 push_force(o.pushes, obs.time).head<2>(), kRigidExtras.size(),
+                                 extras);
       }
-      pending.emplace_back(k + delay, std::move(cmd));
+      commands.send(k, delay, std::move(cmd));
     }
-    while (!pending.empty() && pending.front().first <= k) {
-      current = std::move(pending.front().second);
-      pending.pop_front();
-    }
+    const dynamics::WalkingCommand& current = commands.at(k);
 
     // WalkingCommand -> WbcReference: the CMP of the ICP dynamics, the swing, the references.
     ref.cmp = current.cmp;
@@ -437,11 +401,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
   s.fall_reason = s.fell ? fall_reason : "none";
   s.simulated_time_s = simulator.time();
   for (std::size_t i = 0; i < n; ++i) {
-    const fd::Step& st = config.plan.steps[i];
-    StepRecord r;
-    r.index = i;
-    r.side = st.side;
-    r.nominal = Eigen::Vector3d(st.position.x(), st.position.y(), st.yaw);
+    StepRecord r = nominal_step_record(config.plan, i);
     r.planned = planned[i];
     r.achieved = achieved[i];
     r.landed = landed[i];
@@ -451,9 +411,7 @@ ClosedLoopResult run_rigid_body(const ClosedLoopConfig& config,
       r.touchdown_s = touchdown[i];
       r.stance_knee_at_touchdown_rad = stance_knee_at_touchdown[i];
     }
-    if (r.landed)
-      s.max_step_adjustment_m =
-          std::max(s.max_step_adjustment_m, (r.achieved.head<2>() - r.nominal.head<2>()).norm());
+    if (r.landed) note_step_adjustment(s, r);
     s.steps.push_back(r);
   }
   w.mean_stance_knee_angle_rad = knee_count > 0 ? knee_sum / static_cast<double>(knee_count) : 0.0;
