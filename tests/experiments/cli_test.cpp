@@ -10,6 +10,7 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/demo.hpp"
 #include "fmpc/experiments/qp_bench.hpp"
+#include "support/cli_run.hpp"
 #include "support/files.hpp"
 
 namespace fmpc::experiments {
@@ -17,16 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = run_cli(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using fmpc_test::CliRun;
+using fmpc_test::run_fmpc;
 
 using fmpc_test::TempDir;
 
@@ -55,13 +48,13 @@ const char* kHs21 =
     "ENDATA\n";
 
 TEST(Cli, NoArgumentsIsAUsageError) {
-  const CliRun r = run({});
+  const CliRun r = run_fmpc({});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("usage"), std::string::npos);
 }
 
 TEST(Cli, UnknownCommandIsAUsageError) {
-  const CliRun r = run({"frobnicate"});
+  const CliRun r = run_fmpc({"frobnicate"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown command"), std::string::npos);
 }
@@ -72,20 +65,20 @@ TEST(Cli, EverySubcommandHasHelp) {
                                                {"bench", "--help"},
                                                {"bench", "qp", "--help"},
                                                {"demo", "--help"}}) {
-    const CliRun r = run(args);
+    const CliRun r = run_fmpc(args);
     EXPECT_EQ(r.code, 0) << args[0];
     EXPECT_NE(r.out.find("usage"), std::string::npos) << args[0];
   }
 }
 
 TEST(Cli, SolveUnknownOptionIsAUsageError) {
-  const CliRun r = run({"solve", "x.qps", "--no-such-option"});
+  const CliRun r = run_fmpc({"solve", "x.qps", "--no-such-option"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown option --no-such-option"), std::string::npos);
 }
 
 TEST(Cli, SolveMissingFileExitsWithTwo) {
-  const CliRun r = run({"solve", "/nonexistent/problem.qps"});
+  const CliRun r = run_fmpc({"solve", "/nonexistent/problem.qps"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("/nonexistent/problem.qps"), std::string::npos);
 }
@@ -94,7 +87,7 @@ TEST(Cli, SolveMalformedFileNamesTheLine) {
   TempDir dir;
   const std::string f =
       dir.file("bad.qps", "NAME BAD\nROWS\n N OBJ\nCOLUMNS\n    X1 OBJ notanumber\nENDATA\n");
-  const CliRun r = run({"solve", f});
+  const CliRun r = run_fmpc({"solve", f});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.qps:5"), std::string::npos) << r.err;
 }
@@ -104,7 +97,7 @@ TEST(Cli, SolveJsonHasTheDocumentedKeysAndTheKnownOptimum) {
   const std::string f = dir.file("hs21.qps", kHs21);
   const std::string sol = dir.sub("x.json");
   for (const char* solver : {"ipm", "ipopt", "active-set"}) {
-    const CliRun r = run({"solve", f, "--json", "--solver", solver, "--solution", sol});
+    const CliRun r = run_fmpc({"solve", f, "--json", "--solver", solver, "--solution", sol});
     ASSERT_EQ(r.code, 0) << solver << ": " << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     for (const char* key :
@@ -128,13 +121,13 @@ TEST(Cli, SolveInfeasibleProblemRunsAndReportsTheStatus) {
                "NAME INF\nROWS\n N OBJ\n G C1\n L C2\nCOLUMNS\n"
                "    X1 OBJ 1.0 C1 1.0\n    X1 C2 1.0\nRHS\n    RHS C1 2.0 C2 1.0\n"
                "ENDATA\n");
-  const CliRun r = run({"solve", f, "--json"});
+  const CliRun r = run_fmpc({"solve", f, "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "primal_infeasible");
 }
 
 TEST(Cli, DemoSolversAgree) {
-  const CliRun r = run({"demo", "--solvers-only"});
+  const CliRun r = run_fmpc({"demo", "--solvers-only"});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("all solvers agree"), std::string::npos) << r.out;
 }

@@ -13,22 +13,15 @@
 
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
+#include "support/cli_run.hpp"
 
 namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int code;
-  std::string out, err;
-};
-
-CliResult cli(const std::vector<std::string>& args) {
-  std::ostringstream o, e;
-  const int c = run_cli(args, o, e);
-  return {c, o.str(), e.str()};
-}
+using fmpc_test::CliRun;
+using fmpc_test::run_fmpc;
 
 std::string data(const std::string& rel) { return std::string(FMPC_SOURCE_DIR) + "/data/" + rel; }
 
@@ -58,8 +51,8 @@ TEST(Compare, MaxPushIsRecoveredAndTheBracketEndFalls) {
       << "push_directions_deg: [0]\npush_step: 2\npush_duration_s: 0.1\n"
       << "max_force_n: 2000\ntolerance_n: 50\n";
   }
-  const CliResult r =
-      cli({"compare", (dir / "spec.yaml").string(), "--out", (dir / "out").string()});
+  const CliRun r =
+      run_fmpc({"compare", (dir / "spec.yaml").string(), "--out", (dir / "out").string()});
   ASSERT_LE(r.code, 1) << r.err;  // 1: only the figure is missing
   EXPECT_TRUE(fs::exists(dir / "out/report.md"));
   EXPECT_TRUE(fs::exists(dir / "out/runs/icp/summary.json"));
@@ -131,8 +124,8 @@ TEST(Compare, ReportListsEachControllersLimitsAndPushesAsFractionsOfTheBound) {
       << "push_directions_deg: [0]\npush_step: 2\npush_duration_s: 0.1\n"
       << "max_force_n: 1500\ntolerance_n: 50\n";
   }
-  const CliResult r =
-      cli({"compare", (dir / "spec.yaml").string(), "--out", (dir / "out").string()});
+  const CliRun r =
+      run_fmpc({"compare", (dir / "spec.yaml").string(), "--out", (dir / "out").string()});
   ASSERT_LE(r.code, 1) << r.err;  // 1: only the figure is missing
   const nlohmann::json rep = nlohmann::json::parse(file_text((dir / "out/report.json").string()));
   ASSERT_EQ(rep["controllers"].size(), 4u);
@@ -198,8 +191,8 @@ TEST(Compare, ConfigErrorsNameFileLineAndKey) {
     f << "controllers:\n  - {name: icp, config: x.yaml}\npush_directions_deg: [0]\n"
       << "tolerance_n: -3\n";
   }
-  const CliResult r =
-      cli({"compare", (dir / "bad.yaml").string(), "--out", (dir / "out").string()});
+  const CliRun r =
+      run_fmpc({"compare", (dir / "bad.yaml").string(), "--out", (dir / "out").string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.yaml:4"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("tolerance_n"), std::string::npos) << r.err;
@@ -209,7 +202,7 @@ TEST(Compare, ConfigErrorsNameFileLineAndKey) {
 TEST(Demo, WritesTheComparisonReportAndAFootstepPlan) {
   const fs::path dir = fs::temp_directory_path() / ("fmpc_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const CliResult r = cli({"demo", "--out", dir.string()});
+  const CliRun r = run_fmpc({"demo", "--out", dir.string()});
   ASSERT_LE(r.code, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("all solvers agree"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "compare/report.md"));

@@ -17,6 +17,7 @@
 #include "fmpc/dynamics/icp_planner.hpp"
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/plan_io.hpp"
+#include "support/cli_run.hpp"
 
 namespace fmpc::experiments {
 namespace {
@@ -24,16 +25,8 @@ namespace {
 namespace fd = fmpc::dynamics;
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = run_cli(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using fmpc_test::CliRun;
+using fmpc_test::run_fmpc;
 
 class PlanIcp : public ::testing::Test {
  protected:
@@ -96,18 +89,18 @@ nlohmann::json read_json(const fs::path& path) {
 }
 
 TEST_F(PlanIcp, HelpExitsZero) {
-  const CliRun r = run({"plan-icp", "--help"});
+  const CliRun r = run_fmpc({"plan-icp", "--help"});
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("usage: fmpc plan-icp PLAN.yaml --out DIR"), std::string::npos);
-  EXPECT_NE(run({"--help"}).out.find("plan-icp"), std::string::npos);
+  EXPECT_NE(run_fmpc({"--help"}).out.find("plan-icp"), std::string::npos);
 }
 
 TEST_F(PlanIcp, ReferenceColumnsAreThePlannerSampledDirectly) {
   for (const std::string name : {"straight_4x0.2m.yaml", "turning_8x0.2rad.yaml"}) {
     SCOPED_TRACE(name);
     fs::remove_all(dir_);
-    const CliRun r = run({"plan-icp", plan_file(name), "--out", out(), "--robot", "atlas", "--dt",
-                          "0.02", "--no-plot"});
+    const CliRun r = run_fmpc({"plan-icp", plan_file(name), "--out", out(), "--robot", "atlas",
+                               "--dt", "0.02", "--no-plot"});
     ASSERT_EQ(r.code, 0) << r.err;
     const fd::IcpPlanner planner(load_plan(plan_file(name)),
                                  fd::IcpPlannerSettings::for_robot(fd::atlas_like()));
@@ -158,8 +151,8 @@ TEST_F(PlanIcp, CmpColumnIsIcpMinusIcpRateOverOmega) {
   for (const std::string robot : {"atlas", "escher"}) {
     SCOPED_TRACE(robot);
     fs::remove_all(dir_);
-    const CliRun r = run({"plan-icp", plan_file("turning_8x0.2rad.yaml"), "--out", out(), "--robot",
-                          robot, "--dt", "0.001", "--no-plot"});
+    const CliRun r = run_fmpc({"plan-icp", plan_file("turning_8x0.2rad.yaml"), "--out", out(),
+                               "--robot", robot, "--dt", "0.001", "--no-plot"});
     ASSERT_EQ(r.code, 0) << r.err;
     const Csv csv = read_csv(dir_ / "icp_reference.csv");
     const double omega = read_json(dir_ / "plan_icp.json").at("omega").get<double>();
@@ -193,14 +186,14 @@ TEST_F(PlanIcp, BadPlanFileExitsTwoNamingFileAndLine) {
                                 "initial_right: {position: [0, -0.125, 0]}\n"
                                 "steps:\n"
                                 "  - {side: left, position: [0.2, 0.125, 0], swing: 0.5}\n");
-  const CliRun r = run({"plan-icp", bad, "--out", out()});
+  const CliRun r = run_fmpc({"plan-icp", bad, "--out", out()});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find(bad + ":4: steps[0].swing: unknown key"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "icp_reference.csv"));
 
   const std::string malformed = write("malformed.yaml", "steps: [ {side: left\n");
-  EXPECT_EQ(run({"plan-icp", malformed, "--out", out()}).code, 2);
-  const CliRun missing = run({"plan-icp", "/nonexistent/plan.yaml", "--out", out()});
+  EXPECT_EQ(run_fmpc({"plan-icp", malformed, "--out", out()}).code, 2);
+  const CliRun missing = run_fmpc({"plan-icp", "/nonexistent/plan.yaml", "--out", out()});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("/nonexistent/plan.yaml"), std::string::npos) << missing.err;
 }
@@ -212,19 +205,19 @@ TEST_F(PlanIcp, PlanTheIcpPlannerRefusesExitsTwo) {
                               "initial_right: {position: [0, -0.125, 0]}\n"
                               "steps:\n"
                               "  - {side: left, position: [0.2, 0.125, 0], transfer_time: 0}\n");
-  const CliRun r = run({"plan-icp", p, "--out", out(), "--no-plot"});
+  const CliRun r = run_fmpc({"plan-icp", p, "--out", out(), "--no-plot"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("refused"), std::string::npos) << r.err;
 }
 
 TEST_F(PlanIcp, UsageErrorsExitTwo) {
   const std::string plan = plan_file("straight_4x0.2m.yaml");
-  EXPECT_EQ(run({"plan-icp", plan}).code, 2);            // no --out
-  EXPECT_EQ(run({"plan-icp", "--out", out()}).code, 2);  // no plan
-  EXPECT_EQ(run({"plan-icp", plan, "--out", out(), "--dt", "0"}).code, 2);
-  EXPECT_EQ(run({"plan-icp", plan, "--out", out(), "--dt", "abc"}).code, 2);
-  EXPECT_EQ(run({"plan-icp", plan, "--out", out(), "--frobnicate"}).code, 2);
-  const CliRun robot = run({"plan-icp", plan, "--out", out(), "--robot", "/nonexistent.yaml"});
+  EXPECT_EQ(run_fmpc({"plan-icp", plan}).code, 2);            // no --out
+  EXPECT_EQ(run_fmpc({"plan-icp", "--out", out()}).code, 2);  // no plan
+  EXPECT_EQ(run_fmpc({"plan-icp", plan, "--out", out(), "--dt", "0"}).code, 2);
+  EXPECT_EQ(run_fmpc({"plan-icp", plan, "--out", out(), "--dt", "abc"}).code, 2);
+  EXPECT_EQ(run_fmpc({"plan-icp", plan, "--out", out(), "--frobnicate"}).code, 2);
+  const CliRun robot = run_fmpc({"plan-icp", plan, "--out", out(), "--robot", "/nonexistent.yaml"});
   EXPECT_EQ(robot.code, 2);
   EXPECT_NE(robot.err.find("/nonexistent.yaml"), std::string::npos) << robot.err;
 }
@@ -232,9 +225,11 @@ TEST_F(PlanIcp, UsageErrorsExitTwo) {
 TEST_F(PlanIcp, RobotFileGivesTheSameReferenceAsThePreset) {
   const std::string plan = plan_file("straight_4x0.2m.yaml");
   const fs::path a = dir_ / "a", b = dir_ / "b";
-  ASSERT_EQ(run({"plan-icp", plan, "--out", a.string(), "--robot", "escher", "--no-plot"}).code, 0);
+  ASSERT_EQ(
+      run_fmpc({"plan-icp", plan, "--out", a.string(), "--robot", "escher", "--no-plot"}).code, 0);
   const std::string robot = std::string(FMPC_SOURCE_DIR) + "/data/robots/escher.yaml";
-  ASSERT_EQ(run({"plan-icp", plan, "--out", b.string(), "--robot", robot, "--no-plot"}).code, 0);
+  ASSERT_EQ(run_fmpc({"plan-icp", plan, "--out", b.string(), "--robot", robot, "--no-plot"}).code,
+            0);
   const Csv ca = read_csv(a / "icp_reference.csv"), cb = read_csv(b / "icp_reference.csv");
   ASSERT_EQ(ca.rows(), cb.rows());
   EXPECT_EQ(ca.col.at("icp_x"), cb.col.at("icp_x"));
@@ -242,8 +237,8 @@ TEST_F(PlanIcp, RobotFileGivesTheSameReferenceAsThePreset) {
 }
 
 TEST_F(PlanIcp, MissingPythonIsReportedAndTheCsvIsStillWritten) {
-  const CliRun r = run({"plan-icp", plan_file("straight_4x0.2m.yaml"), "--out", out(), "--python",
-                        "/nonexistent/python3"});
+  const CliRun r = run_fmpc({"plan-icp", plan_file("straight_4x0.2m.yaml"), "--out", out(),
+                             "--python", "/nonexistent/python3"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/python3 not found"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "icp_reference.csv"));
@@ -260,7 +255,7 @@ TEST_F(PlanIcp, FigureIsWrittenAsPngAndSvg) {
   if (!python_has_matplotlib())
     GTEST_SKIP() << "/usr/bin/python3 with matplotlib is not available (python3-matplotlib); "
                     "the figure part is not tested";
-  const CliRun r = run({"plan-icp", plan_file("turning_8x0.2rad.yaml"), "--out", out()});
+  const CliRun r = run_fmpc({"plan-icp", plan_file("turning_8x0.2rad.yaml"), "--out", out()});
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream png(dir_ / "plan_icp.png", std::ios::binary);
   char sig[8] = {};

@@ -19,6 +19,7 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/cli_run.hpp"
 #include "support/closed_loop_runs.hpp"
 
 namespace {
@@ -250,15 +251,10 @@ TEST(RigidWalk, WritesTheWbcSummaryAndTheWholeBodyColumns) {
 
 // ------------------------------------------------------------------ bad input: exit 2, no run
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using fmpc_test::CliRun;
 
 CliRun sim(const std::string& config, const std::string& out) {
-  std::ostringstream o, e;
-  const int code = fe::run_cli({"sim", config, "--out", out, "--no-plot"}, o, e);
-  return {code, o.str(), e.str()};
+  return fmpc_test::run_fmpc({"sim", config, "--out", out, "--no-plot"});
 }
 
 // The walk config with `replace` substituted for `pattern`, in a temporary folder.

@@ -18,22 +18,15 @@
 #include "fmpc/experiments/plan_io.hpp"
 #include "fmpc/mpc/reference_com.hpp"
 #include "fmpc/wbc/step_timing.hpp"
+#include "support/cli_run.hpp"
 
 namespace fmpc::wbc {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = experiments::run_cli(args, out, err);
-  return {code, out.str(), err.str()};
-}
+using fmpc_test::CliRun;
+using fmpc_test::run_fmpc;
 
 std::string plan_file(const std::string& name) {
   return std::string(FMPC_SOURCE_DIR) + "/data/timing/" + name;
@@ -73,8 +66,8 @@ class TimingCli : public ::testing::Test {
 };
 
 TEST_F(TimingCli, CsvHoldsTheLibraryResultPerBound) {
-  const CliRun r = run({"timing", plan_file("slow_0.4m.yaml"), "--max-knee-bend", "0.3,0.9",
-                        "--out", dir_.string(), "--no-plot"});
+  const CliRun r = run_fmpc({"timing", plan_file("slow_0.4m.yaml"), "--max-knee-bend", "0.3,0.9",
+                             "--out", dir_.string(), "--no-plot"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::vector<Row> rows = read_csv(dir_ / "timing.csv");
   ASSERT_EQ(rows.size(), 2u);
@@ -115,8 +108,8 @@ TEST_F(TimingCli, CsvHoldsTheLibraryResultPerBound) {
 }
 
 TEST_F(TimingCli, AllStepsGivesOneRowPerTouchdown) {
-  const CliRun r = run({"timing", plan_file("slow_0.6m.yaml"), "--max-knee-bend", "0.8", "--out",
-                        dir_.string(), "--no-plot", "--step", "all"});
+  const CliRun r = run_fmpc({"timing", plan_file("slow_0.6m.yaml"), "--max-knee-bend", "0.8",
+                             "--out", dir_.string(), "--no-plot", "--step", "all"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::vector<Row> rows = read_csv(dir_ / "timing.csv");
   ASSERT_EQ(rows.size(), 3u);
@@ -135,8 +128,8 @@ std::map<std::string, Row> by_touchdown(const std::vector<Row>& rows) {
 TEST_F(TimingCli, GeometryFilesHoldTheRegionsOfEveryTouchdown) {
   const std::string flat = plan_file("slow_0.6m.yaml"),
                     stairs = plan_file("slow_stairs_0.15m.yaml");
-  const CliRun r = run({"timing", flat, stairs, "--max-knee-bend", "1.0", "--step", "all",
-                        "--geometry", "--out", dir_.string(), "--no-plot"});
+  const CliRun r = run_fmpc({"timing", flat, stairs, "--max-knee-bend", "1.0", "--step", "all",
+                             "--geometry", "--out", dir_.string(), "--no-plot"});
   ASSERT_EQ(r.code, 0) << r.err;
   const LegGeometry leg = LegGeometry::from_robot(dynamics::atlas_like());
   KneeBounds knee{1.0, 0.0};
@@ -215,8 +208,8 @@ TEST_F(TimingCli, GeometryFilesHoldTheRegionsOfEveryTouchdown) {
 
 TEST_F(TimingCli, WrittenPlansReproduceTheAdjustedTiming) {
   const std::string plan = plan_file("slow_stairs_0.15m.yaml");
-  const CliRun r = run({"timing", plan, "--max-knee-bend", "1.0", "--step", "all", "--write-plans",
-                        "--out", dir_.string(), "--no-plot"});
+  const CliRun r = run_fmpc({"timing", plan, "--max-knee-bend", "1.0", "--step", "all",
+                             "--write-plans", "--out", dir_.string(), "--no-plot"});
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path written = dir_ / "plans" / "slow_stairs_0.15m_knee1.yaml";
   ASSERT_TRUE(fs::exists(written)) << r.out;
@@ -244,8 +237,9 @@ TEST_F(TimingCli, WrittenPlansReproduceTheAdjustedTiming) {
 // same durations lands elsewhere; NLopt agrees with the loop.
 TEST_F(TimingCli, MpcReferenceShapesTheMpcsTouchdownCom) {
   const std::string plan = plan_file("slow_0.6m.yaml");
-  const CliRun r = run({"timing", plan, "--max-knee-bend", "0.6", "--step", "all", "--reference",
-                        "mpc", "--write-plans", "--out", dir_.string(), "--no-plot"});
+  const CliRun r =
+      run_fmpc({"timing", plan, "--max-knee-bend", "0.6", "--step", "all", "--reference", "mpc",
+                "--write-plans", "--out", dir_.string(), "--no-plot"});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<Row> rows = read_csv(dir_ / "timing.csv");
   ASSERT_EQ(rows.size(), 3u);
@@ -268,15 +262,15 @@ TEST_F(TimingCli, MpcReferenceShapesTheMpcsTouchdownCom) {
     // The heel/toe plan on these durations moves the CoM much further (0.48 rad).
     EXPECT_GT(std::abs(region.required_knee_bend(leg, touchdown_com(icp, i)) - 0.6), 0.1);
   }
-  EXPECT_EQ(
-      run({"timing", plan, "--max-knee-bend", "0.6", "--reference", "zmp", "--out", dir_.string()})
-          .code,
-      2);
+  EXPECT_EQ(run_fmpc({"timing", plan, "--max-knee-bend", "0.6", "--reference", "zmp", "--out",
+                      dir_.string()})
+                .code,
+            2);
 }
 
 TEST_F(TimingCli, LoopWritesTheClosedLoopKneeBend) {
   const std::string sims = std::string(FMPC_SOURCE_DIR) + "/data/sims/";
-  const CliRun r = run(
+  const CliRun r = run_fmpc(
       {"timing", plan_file("slow_0.6m.yaml"), "--max-knee-bend", "0.6", "--loop",
        sims + "atlas_icp_timing_0.6m_nominal.yaml," + sims + "atlas_icp_timing_0.6m_adjusted.yaml",
        "--out", dir_.string(), "--no-plot"});
@@ -294,8 +288,8 @@ TEST_F(TimingCli, LoopWritesTheClosedLoopKneeBend) {
   const nlohmann::json j = nlohmann::json::parse(jf);
   ASSERT_EQ(j.size(), 2u);
   for (const auto& run : j) EXPECT_FALSE(run["fell"].get<bool>());
-  EXPECT_EQ(run({"timing", plan_file("slow_0.6m.yaml"), "--max-knee-bend", "0.6", "--loop",
-                 "no_such.yaml", "--out", dir_.string(), "--no-plot"})
+  EXPECT_EQ(run_fmpc({"timing", plan_file("slow_0.6m.yaml"), "--max-knee-bend", "0.6", "--loop",
+                      "no_such.yaml", "--out", dir_.string(), "--no-plot"})
                 .code,
             2);
 }
@@ -303,24 +297,26 @@ TEST_F(TimingCli, LoopWritesTheClosedLoopKneeBend) {
 TEST_F(TimingCli, BadInputExitsWithTwo) {
   const std::string plan = plan_file("slow_0.2m.yaml");
   const std::string out = dir_.string();
-  EXPECT_EQ(run({"timing", plan, "--out", out}).code, 2);              // no bound
-  EXPECT_EQ(run({"timing", plan, "--max-knee-bend", "0.3"}).code, 2);  // no --out
-  EXPECT_EQ(run({"timing", plan, "--max-knee-bend", "0.3,abc", "--out", out}).code, 2);
-  EXPECT_EQ(run({"timing", plan, "--max-knee-bend", "3.5", "--out", out}).code, 2);
-  EXPECT_EQ(run({"timing", plan, "--max-knee-bend", "0.3", "--out", out, "--step", "3"}).code, 2);
-  EXPECT_EQ(run({"timing", plan, "--max-knee-bend", "0.3", "--out", out, "--solver", "x"}).code, 2);
+  EXPECT_EQ(run_fmpc({"timing", plan, "--out", out}).code, 2);              // no bound
+  EXPECT_EQ(run_fmpc({"timing", plan, "--max-knee-bend", "0.3"}).code, 2);  // no --out
+  EXPECT_EQ(run_fmpc({"timing", plan, "--max-knee-bend", "0.3,abc", "--out", out}).code, 2);
+  EXPECT_EQ(run_fmpc({"timing", plan, "--max-knee-bend", "3.5", "--out", out}).code, 2);
+  EXPECT_EQ(run_fmpc({"timing", plan, "--max-knee-bend", "0.3", "--out", out, "--step", "3"}).code,
+            2);
+  EXPECT_EQ(
+      run_fmpc({"timing", plan, "--max-knee-bend", "0.3", "--out", out, "--solver", "x"}).code, 2);
   const CliRun missing =
-      run({"timing", "no_such_plan.yaml", "--max-knee-bend", "0.3", "--out", out});
+      run_fmpc({"timing", "no_such_plan.yaml", "--max-knee-bend", "0.3", "--out", out});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("no_such_plan.yaml"), std::string::npos) << missing.err;
-  EXPECT_EQ(run({"timing", "--help"}).code, 0);
+  EXPECT_EQ(run_fmpc({"timing", "--help"}).code, 0);
 }
 
 TEST_F(TimingCli, DrawsTheFigure) {
   if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
-  const CliRun r = run({"timing", plan_file("slow_0.2m.yaml"), plan_file("slow_0.6m.yaml"),
-                        "--max-knee-bend", "0.2,0.6,1.0", "--out", dir_.string()});
+  const CliRun r = run_fmpc({"timing", plan_file("slow_0.2m.yaml"), plan_file("slow_0.6m.yaml"),
+                             "--max-knee-bend", "0.2,0.6,1.0", "--out", dir_.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(fs::file_size(dir_ / "timing.png"), 1000u);
   EXPECT_GT(fs::file_size(dir_ / "timing.svg"), 1000u);
