@@ -132,6 +132,76 @@ TEST(Cli, DemoSolversAgree) {
   EXPECT_NE(r.out.find("all solvers agree"), std::string::npos) << r.out;
 }
 
+// `fmpc bench mpc` reads its options as every bench command does: a usage error exits with 2,
+// and so does a --json file it cannot write (found after the run).
+TEST(Cli, BenchMpcUsageErrorsExitWithTwo) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"bench", "mpc", "extra"},
+                                               {"bench", "mpc", "--steps", "0"},
+                                               {"bench", "mpc", "--node-limit", "0"},
+                                               {"bench", "mpc", "--peer", "gurobi"},
+                                               {"bench", "mpc", "--no-such-option"}}) {
+    const CliRun r = run_fmpc(args);
+    EXPECT_EQ(r.code, 2) << args[2] << ": " << r.err;
+    EXPECT_NE(r.err.find("(see fmpc bench --help)"), std::string::npos) << r.err;
+  }
+  const CliRun r = run_fmpc({"bench", "mpc", "--steps", "1", "--json", "/nonexistent/dir/b.json"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("fmpc bench mpc: cannot write /nonexistent/dir/b.json"), std::string::npos)
+      << r.err;
+}
+
+// The JSON of `fmpc bench mpc` has the keys docs/mpc.md documents, one row per solver over the
+// same problems, and its order statistics in order.
+TEST(Cli, BenchMpcJsonHasTheDocumentedKeys) {
+  TempDir dir;
+  const std::string file = dir.sub("bench.json");
+  const CliRun r = run_fmpc({"bench", "mpc", "--steps", "1", "--json", file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(fmpc_test::read_text(file));
+  EXPECT_EQ(j.at("benchmark"), "mpc");
+  const nlohmann::json& rows = j.at("results");
+  ASSERT_EQ(rows.size(), 3u);
+  const nlohmann::json& bnb = rows[0];
+  EXPECT_EQ(bnb.at("solver"), "bnb");
+  EXPECT_EQ(rows[1].at("solver"), "bnb_cold");
+  EXPECT_EQ(rows[2].at("solver"), "bnb_nominal");
+  for (const char* key : {"steps",
+                          "ticks",
+                          "median_s",
+                          "p90_s",
+                          "max_s",
+                          "max_gap",
+                          "median_nodes",
+                          "optimal",
+                          "median_tick_s",
+                          "max_tick_s",
+                          "tick_median_s",
+                          "tick_p99_s",
+                          "tick_max_s",
+                          "tick_cpu_median_s",
+                          "tick_cpu_p99_s",
+                          "tick_cpu_max_s",
+                          "build_cache_hits",
+                          "build_cache_misses",
+                          "max_step_adjustment_m",
+                          "fell",
+                          "warm_start"})
+    EXPECT_TRUE(bnb.contains(key)) << key;
+  EXPECT_EQ(bnb.at("steps"), 1);
+  EXPECT_GT(bnb.at("ticks").get<long>(), 0);
+  for (const nlohmann::json& row : rows) {
+    EXPECT_EQ(row.at("ticks"), bnb.at("ticks")) << row.at("solver");
+    EXPECT_LE(row.at("optimal").get<long>(), row.at("ticks").get<long>());
+    EXPECT_LE(row.at("median_s").get<double>(), row.at("p90_s").get<double>());
+    EXPECT_LE(row.at("p90_s").get<double>(), row.at("max_s").get<double>());
+  }
+  for (const char* prefix : {"tick_", "tick_cpu_"}) {
+    const std::string p = prefix;
+    EXPECT_LE(bnb.at(p + "median_s").get<double>(), bnb.at(p + "p99_s").get<double>()) << p;
+    EXPECT_LE(bnb.at(p + "p99_s").get<double>(), bnb.at(p + "max_s").get<double>()) << p;
+  }
+}
+
 TEST(QpBench, ShiftedGeomeanMatchesTheClosedForm) {
   // exp(mean(log(t + 10))) - 10 for t = {0, 90}: sqrt(10 * 100) - 10.
   EXPECT_NEAR(shifted_geomean({0.0, 90.0}, 10.0), std::sqrt(1000.0) - 10.0, 1e-12);

@@ -193,19 +193,13 @@ RunOut closed_loop(int m, long node_limit, const std::string& cbf_dir) {
 
 int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err) {
   Args args = bench_args();
-  if (wants_help(argv)) {
-    out << kUsage << "options:\n" << args.describe();
-    return 0;
-  }
-  args.parse(argv);
-  if (!args.positional().empty()) throw UsageError("unexpected argument " + args.positional()[0]);
+  if (!bench::parse_bench_options(args, argv, kUsage, out)) return 0;
   const std::vector<int> steps = parse_steps(args.get("steps", "1,2,4"));
   const std::string peer = args.get("peer", "");
   if (!peer.empty() && peer != "bonmin") {
     throw UsageError("--peer: expected bonmin, got " + peer);
   }
-  const int node_limit = args.get_int("node-limit", 100000);
-  if (node_limit < 1) throw UsageError("--node-limit: expected >= 1");
+  const int node_limit = bench::int_option(args, "node-limit", 100000, 1);
   const std::string cbf = args.get("export-cbf", "");
 
   json results = json::array();
@@ -359,18 +353,14 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
                          {"max_rel_objective_difference", max_rel}});
     }
   }
-  if (args.has("json")) {
-    std::ofstream f(args.get("json", ""));
-    if (!f) {
-      err << "fmpc bench mpc: cannot write " << args.get("json", "") << "\n";
-      return 1;
-    }
-    f << json{{"benchmark", "mpc"},
-              {"scenario", "6 x 0.3 m, 1.5 s steps, 270 N forward push, Table 2.2"},
-              {"results", results}}
-             .dump(1)
-      << "\n";
-  }
+  if (args.has("json") &&
+      !bench::write_json_file(
+          args.get("json", ""),
+          json{{"benchmark", "mpc"},
+               {"scenario", "6 x 0.3 m, 1.5 s steps, 270 N forward push, Table 2.2"},
+               {"results", results}},
+          1, "fmpc bench mpc", err))
+    return 2;
   return rc;
 }
 
