@@ -63,6 +63,57 @@ bool parse_suite_args(Args& args, const std::vector<std::string>& argv, const ch
   return true;
 }
 
+// The table of a suite benchmark: problem, solver and status (left-aligned at these widths),
+// objective, reference, time, the solver's own counts (`counts`: header and width each), ok.
+struct SuiteTable {
+  int problem_width = 12, solver_width = 12, status_width = 19;
+  std::vector<std::pair<const char*, int>> counts;
+};
+
+// A row's count as the table prints it (precision 4).
+template <class T>
+std::string count_cell(T value) {
+  std::ostringstream s;
+  s << std::setprecision(4) << value;
+  return s.str();
+}
+
+// Prints the header and a line per row; `counts_of(row)` gives the row's cells of t.counts.
+template <class Row, class Counts>
+void print_suite_table(std::ostream& out, const SuiteTable& t, const std::vector<Row>& rows,
+                       Counts counts_of) {
+  out << std::left << std::setw(t.problem_width) << "problem" << std::setw(t.solver_width)
+      << "solver" << std::setw(t.status_width) << "status" << std::right << std::setw(18)
+      << "objective" << std::setw(18) << "reference" << std::setw(11) << "time_s";
+  for (const auto& [header, width] : t.counts) out << std::setw(width) << header;
+  out << "  ok\n";
+  for (const Row& r : rows) {
+    out << std::left << std::setw(t.problem_width) << r.name << std::setw(t.solver_width)
+        << r.solver << std::setw(t.status_width) << r.status << std::right << std::setprecision(9)
+        << std::setw(18) << r.objective << std::setw(18);
+    if (r.has_reference)
+      out << r.reference;
+    else
+      out << "-";
+    out << std::setprecision(4) << std::setw(11) << r.time_s;
+    const std::vector<std::string> cells = counts_of(r);
+    for (std::size_t c = 0; c < t.counts.size(); ++c)
+      out << std::setw(t.counts[c].second) << cells[c];
+    out << "  " << (r.success ? "yes" : "no") << "\n";
+  }
+}
+
+// The summary lines, one per solver (its name left-aligned at `solver_width`).
+void print_suite_summary(std::ostream& out,
+                         const std::vector<std::pair<std::string, BenchSummary>>& summary,
+                         int solver_width) {
+  for (const auto& [solver, s] : summary)
+    out << "  " << std::left << std::setw(solver_width) << solver << std::right << "solved "
+        << s.solved << "/" << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
+        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
+        << s.median_time_s << " s\n";
+}
+
 int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   Args args = bench_qp_args();
   if (!parse_suite_args(args, argv, kBenchQpUsage, out)) return 0;
@@ -84,27 +135,13 @@ int cmd_bench_qp(const std::vector<std::string>& argv, std::ostream& out, std::o
     return 2;
   }
 
-  out << std::left << std::setw(12) << "problem" << std::setw(12) << "solver" << std::setw(19)
-      << "status" << std::right << std::setw(18) << "objective" << std::setw(18) << "reference"
-      << std::setw(11) << "time_s" << std::setw(7) << "iters"
-      << "  ok\n";
-  for (const BenchRow& r : report.rows) {
-    out << std::left << std::setw(12) << r.name << std::setw(12) << r.solver << std::setw(19)
-        << r.status << std::right << std::setprecision(9) << std::setw(18) << r.objective
-        << std::setw(18);
-    if (r.has_reference)
-      out << r.reference;
-    else
-      out << "-";
-    out << std::setprecision(4) << std::setw(11) << r.time_s << std::setw(7) << r.iterations << "  "
-        << (r.success ? "yes" : "no") << "\n";
-  }
+  SuiteTable table;
+  table.counts = {{"iters", 7}};
+  print_suite_table(out, table, report.rows, [](const BenchRow& r) {
+    return std::vector<std::string>{count_cell(r.iterations)};
+  });
   out << "\nsummary (time limit " << o.time_limit_s << " s, shifted geometric mean shift 10 s)\n";
-  for (const auto& [solver, s] : report.summary)
-    out << "  " << std::left << std::setw(12) << solver << std::right << "solved " << s.solved
-        << "/" << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
-        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
-        << s.median_time_s << " s\n";
+  print_suite_summary(out, report.summary, table.solver_width);
 
   if (args.has("json") && !bench::write_json_file(args.get("json", ""), qp_report_json(report, o),
                                                   2, "fmpc bench qp", err))
@@ -161,28 +198,17 @@ int cmd_bench_miqp(const std::vector<std::string>& argv, std::ostream& out, std:
     err << "fmpc bench miqp: " << e.what() << "\n";
     return 2;
   }
-  out << std::left << std::setw(34) << "problem" << std::setw(8) << "solver" << std::setw(26)
-      << "status" << std::right << std::setw(18) << "objective" << std::setw(18) << "reference"
-      << std::setw(11) << "time_s" << std::setw(9) << "nodes" << std::setw(10) << "gap"
-      << "  ok\n";
-  for (const MipBenchRow& r : report.rows) {
-    out << std::left << std::setw(34) << r.name << std::setw(8) << r.solver << std::setw(26)
-        << r.status << std::right << std::setprecision(9) << std::setw(18) << r.objective
-        << std::setw(18);
-    if (r.has_reference)
-      out << r.reference;
-    else
-      out << "-";
-    out << std::setprecision(4) << std::setw(11) << r.time_s << std::setw(9) << r.nodes
-        << std::setw(10) << r.gap << "  " << (r.success ? "yes" : "no") << "\n";
-  }
+  SuiteTable table;
+  table.problem_width = 34;
+  table.solver_width = 8;
+  table.status_width = 26;
+  table.counts = {{"nodes", 9}, {"gap", 10}};
+  print_suite_table(out, table, report.rows, [](const MipBenchRow& r) {
+    return std::vector<std::string>{count_cell(r.nodes), count_cell(r.gap)};
+  });
   out << "\nsummary (time limit " << o.time_limit_s
       << " s, shifted geometric mean shift 1 s, failures at the limit)\n";
-  for (const auto& [solver, s] : report.summary)
-    out << "  " << std::left << std::setw(8) << solver << std::right << "solved " << s.solved << "/"
-        << s.total << " (" << std::setprecision(4) << 100.0 * s.success_rate
-        << "%), shifted geomean " << std::setprecision(5) << s.shifted_geomean_s << " s, median "
-        << s.median_time_s << " s\n";
+  print_suite_summary(out, report.summary, table.solver_width);
   if (args.has("json") && !bench::write_json_file(args.get("json", ""), mip_report_json(report, o),
                                                   2, "fmpc bench miqp", err))
     return 2;
