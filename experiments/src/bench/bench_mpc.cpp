@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -90,6 +89,20 @@ Stats stats(const std::vector<double>& v) {
   s.p99 = bench::percentile(v, 0.99);
   s.max = bench::max_of(v);
   return s;
+}
+
+// The keys every row of the JSON has: the window size, the solver, how many problems it solved,
+// its solve times, median nodes and how many solves were proven optimal.
+json result_row(int m, const char* solver, std::size_t ticks, const Stats& times,
+                double median_nodes, long optimal) {
+  return {{"steps", m},
+          {"solver", solver},
+          {"ticks", ticks},
+          {"median_s", times.median},
+          {"p90_s", times.p90},
+          {"max_s", times.max},
+          {"median_nodes", median_nodes},
+          {"optimal", optimal}};
 }
 
 // Forwards to the MPC adapter and records the thread CPU time of every tick, next to the
@@ -234,28 +247,22 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
           << std::setprecision(3) << run.max_adjustment * 100 << " cm; "
           << (run.fell ? "FELL" : "kept walking");
     print("bnb", run.times.size(), t, max_gap, nd.median, notes.str());
-    results.push_back({{"steps", m},
-                       {"solver", "bnb"},
-                       {"ticks", run.times.size()},
-                       {"median_s", t.median},
-                       {"p90_s", t.p90},
-                       {"max_s", t.max},
-                       {"max_gap", json_number(max_gap)},
-                       {"median_nodes", nd.median},
-                       {"optimal", run.optimal},
-                       {"median_tick_s", tick.median},
-                       {"max_tick_s", tick.max},
-                       {"tick_median_s", tick.median},
-                       {"tick_p99_s", tick.p99},
-                       {"tick_max_s", tick.max},
-                       {"tick_cpu_median_s", tick_cpu.median},
-                       {"tick_cpu_p99_s", tick_cpu.p99},
-                       {"tick_cpu_max_s", tick_cpu.max},
-                       {"build_cache_hits", run.cache_hits},
-                       {"build_cache_misses", run.cache_misses},
-                       {"max_step_adjustment_m", run.max_adjustment},
-                       {"fell", run.fell},
-                       {"warm_start", true}});
+    json bnb_row = result_row(m, "bnb", run.times.size(), t, nd.median, run.optimal);
+    bnb_row.update({{"max_gap", json_number(max_gap)},
+                    {"median_tick_s", tick.median},
+                    {"max_tick_s", tick.max},
+                    {"tick_median_s", tick.median},
+                    {"tick_p99_s", tick.p99},
+                    {"tick_max_s", tick.max},
+                    {"tick_cpu_median_s", tick_cpu.median},
+                    {"tick_cpu_p99_s", tick_cpu.p99},
+                    {"tick_cpu_max_s", tick_cpu.max},
+                    {"build_cache_hits", run.cache_hits},
+                    {"build_cache_misses", run.cache_misses},
+                    {"max_step_adjustment_m", run.max_adjustment},
+                    {"fell", run.fell},
+                    {"warm_start", true}});
+    results.push_back(bnb_row);
     if (run.failed > 0) rc = 1;
     {
       // The same MIQCPs re-solved by our B&B without the incumbent (as Bonmin gets them).
@@ -274,16 +281,9 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       const double g = cg.empty() ? 0.0 : *std::max_element(cg.begin(), cg.end());
       print("bnb_cold", ct.size(), st, g, sn.median,
             std::to_string(optimal) + " optimal; no incumbent, same problems");
-      results.push_back({{"steps", m},
-                         {"solver", "bnb_cold"},
-                         {"ticks", ct.size()},
-                         {"median_s", st.median},
-                         {"p90_s", st.p90},
-                         {"max_s", st.max},
-                         {"max_gap", json_number(g)},
-                         {"median_nodes", sn.median},
-                         {"optimal", optimal},
-                         {"warm_start", false}});
+      json cold_row = result_row(m, "bnb_cold", ct.size(), st, sn.median, optimal);
+      cold_row.update({{"max_gap", json_number(g)}, {"warm_start", false}});
+      results.push_back(cold_row);
       cold_median = st.median;
       // Again without the previous solution, but with the nominal point as the first incumbent
       // (what mpc::solve does when the window changed).
@@ -301,15 +301,9 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
       const Stats snt = stats(nt), snn = stats(nn);
       print("bnb_nom", nt.size(), snt, 0.0, snn.median,
             std::to_string(nopt) + " optimal; nominal point as the first incumbent");
-      results.push_back({{"steps", m},
-                         {"solver", "bnb_nominal"},
-                         {"ticks", nt.size()},
-                         {"median_s", snt.median},
-                         {"p90_s", snt.p90},
-                         {"max_s", snt.max},
-                         {"median_nodes", snn.median},
-                         {"optimal", nopt},
-                         {"warm_start", false}});
+      json nominal_row = result_row(m, "bnb_nominal", nt.size(), snt, snn.median, nopt);
+      nominal_row["warm_start"] = false;
+      results.push_back(nominal_row);
     }
     if (peer == "bonmin") {
       std::vector<double> times, nodes, gaps;
@@ -340,17 +334,11 @@ int cmd_bench_mpc(const CommandArgs& argv, std::ostream& out, std::ostream& err)
              << "; max (bonmin - bnb) objective / max(1,|obj|) " << std::setprecision(2) << max_diff
              << ", max |bonmin - bnb| / |bnb| " << max_rel;
       print("bonmin", times.size(), bt, bgap, bn.median, bnotes.str());
-      results.push_back({{"steps", m},
-                         {"solver", "bonmin"},
-                         {"ticks", times.size()},
-                         {"median_s", bt.median},
-                         {"p90_s", bt.p90},
-                         {"max_s", bt.max},
-                         {"max_gap", json_number(bgap)},
-                         {"median_nodes", bn.median},
-                         {"optimal", optimal},
+      json bonmin_row = result_row(m, "bonmin", times.size(), bt, bn.median, optimal);
+      bonmin_row.update({{"max_gap", json_number(bgap)},
                          {"max_rel_objective_above_bnb", max_diff},
                          {"max_rel_objective_difference", max_rel}});
+      results.push_back(bonmin_row);
     }
   }
   if (args.has("json") &&
