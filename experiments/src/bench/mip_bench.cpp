@@ -172,13 +172,7 @@ MipBenchReport run_mip_bench(const MipBenchOptions& o, std::ostream& log) {
       tol = it->second.match_tolerance;
     }
     miqp::Problem problem;
-    std::string read_error;
-    try {
-      problem = miqp::read_problem(file);
-      problem.validate();
-    } catch (const std::exception& e) {
-      read_error = e.what();
-    }
+    const std::string read_error = read_suite_problem(file, problem);
     // Without a reference row the size is only known after reading.
     if (read_error.empty() && o.max_vars >= 0 && problem.num_vars() > o.max_vars) continue;
     for (MipSolver solver : o.solvers) {

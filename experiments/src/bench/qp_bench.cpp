@@ -74,6 +74,16 @@ std::vector<std::string> list_suite_files(const std::string& dir) {
 
 std::string problem_name(const std::string& path) { return miqp::problem_stem(path); }
 
+std::string read_suite_problem(const std::string& path, miqp::Problem& problem) {
+  try {
+    problem = miqp::read_problem(path);
+    problem.validate();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
 double shifted_geomean(const std::vector<double>& times, double shift) {
   if (times.empty()) return 0.0;
   double sum = 0.0;
@@ -155,13 +165,7 @@ QpBenchReport run_qp_bench(const QpBenchOptions& options, std::ostream& log) {
     const auto ref_it = refs.find(name);
     const double* reference = ref_it == refs.end() ? nullptr : &ref_it->second;
     miqp::Problem problem;
-    std::string read_error;
-    try {
-      problem = miqp::read_problem(file);
-      problem.validate();
-    } catch (const std::exception& e) {
-      read_error = e.what();
-    }
+    const std::string read_error = read_suite_problem(file, problem);
     for (ConvexSolver solver : options.solvers) {
       BenchRow row;
       row.name = name;

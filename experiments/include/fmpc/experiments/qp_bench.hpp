@@ -24,6 +24,11 @@ std::vector<std::string> list_suite_files(const std::string& dir);
 /// Name of a problem file: its file name without folders, ".gz" and the extension.
 std::string problem_name(const std::string& path);
 
+/// Reads the problem file `path` into `problem` and validates it; returns the reader's or the
+/// validation's message, empty when the problem is usable (a suite row reports a message as
+/// its `read_error`).
+std::string read_suite_problem(const std::string& path, miqp::Problem& problem);
+
 /// exp(mean(log(t_i + shift))) - shift.
 double shifted_geomean(const std::vector<double>& times, double shift);
 
