@@ -15,15 +15,14 @@
 
 #include "fmpc/experiments/closed_loop.hpp"
 #include "fmpc/experiments/yaml_util.hpp"
+#include "support/closed_loop_runs.hpp"
 
 namespace {
 
 namespace fe = fmpc::experiments;
 namespace fs = std::filesystem;
 
-std::string sims(const std::string& name) {
-  return std::string(FMPC_SOURCE_DIR) + "/data/sims/" + name;
-}
+using fmpc_test::sims;
 
 // Column `name` of a run's time series, row by row.
 std::vector<double> column(const fe::ClosedLoopResult& r, const std::string& name) {
@@ -43,22 +42,8 @@ fe::ClosedLoopResult expect_walks(const std::string& name) {
   const fe::ClosedLoopConfig config = fe::load_closed_loop_config(sims(name));
   fe::ClosedLoopResult r = fe::run_closed_loop(config);
   const fe::ClosedLoopSummary& s = r.summary;
-  EXPECT_TRUE(s.wbc.has_value());
-  if (!s.wbc) return r;
-  std::cout << name << ": fell " << s.fell << " (" << s.fall_reason << "), max foothold error "
-            << s.wbc->max_foothold_error_m << " m, stance slip " << s.wbc->max_stance_slip_m
-            << " m, mean stance knee " << s.wbc->mean_stance_knee_angle_rad << " rad, toe-off "
-            << s.wbc->toe_off_fraction << ", QP failed " << s.wbc->qp_failed
-            << ", torque-clamped ticks " << s.wbc->torque_clamped_ticks << "\n";
-  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
+  fmpc_test::expect_rigid_walk(name, s);
   EXPECT_EQ(s.steps.size(), config.plan.steps.size());
-  for (const fe::StepRecord& st : s.steps) {
-    EXPECT_TRUE(st.landed) << "step " << st.index;
-    if (!st.landed) continue;
-    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
-  }
-  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
-  EXPECT_EQ(s.wbc->qp_failed, 0);
   return r;
 }
 

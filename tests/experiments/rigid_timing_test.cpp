@@ -27,20 +27,12 @@ namespace fd = fmpc::dynamics;
 using fmpc_test::run_once;
 using fmpc_test::sims;
 
-void expect_walks(const fe::ClosedLoopResult& r) {
-  const fe::ClosedLoopSummary& s = r.summary;
+void expect_walks(const std::string& name) {
+  const fe::ClosedLoopSummary& s = run_once(name).summary;
+  fmpc_test::expect_rigid_walk(name, s);
   ASSERT_TRUE(s.wbc.has_value());
-  EXPECT_EQ(s.simulator, "rigid_body");
-  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
-  ASSERT_EQ(s.steps.size(), 3u);
-  for (const fe::StepRecord& st : s.steps) {
-    EXPECT_TRUE(st.landed) << "step " << st.index;
-    if (!st.landed) continue;
-    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
-  }
-  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
+  EXPECT_EQ(s.steps.size(), 3u);
   EXPECT_GT(s.wbc->min_base_height_m, 0.8 * s.wbc->standing_base_height_m);
-  EXPECT_EQ(s.wbc->qp_failed, 0);
 }
 
 std::size_t column(const fe::TimeSeries& ts, const std::string& name) {
@@ -117,11 +109,11 @@ TEST(RigidTiming, SummaryTouchdownsAreTheTimeseriesTouchdowns) {
 constexpr double kBound = 0.4;  // the knee bend the adjusted plan was optimized for [rad]
 
 TEST(RigidTiming, NominalSlowWalkReachesTheEnd) {
-  expect_walks(run_once("atlas_wbc_timing_0.4m_nominal.yaml"));
+  expect_walks("atlas_wbc_timing_0.4m_nominal.yaml");
 }
 
 TEST(RigidTiming, AdjustedSlowWalkReachesTheEnd) {
-  expect_walks(run_once("atlas_wbc_timing_0.4m_adjusted.yaml"));
+  expect_walks("atlas_wbc_timing_0.4m_adjusted.yaml");
 }
 
 // Trailing knees at the touchdowns of a nominal and an adjusted run (and the mean stance knee).
@@ -172,11 +164,11 @@ TEST(RigidTiming, AdjustedTimingStraightensTheTrailingKneeAtTouchdown) {
 // optimized for its own reference CoM (fmpc timing --reference mpc: 0.400, 0.400, 0.615 rad on
 // the reference, against 0.894, 0.894, 0.910 nominal).
 TEST(RigidTiming, MpcNominalSlowWalkReachesTheEnd) {
-  expect_walks(run_once("atlas_mpc_wbc_timing_0.4m_nominal.yaml"));
+  expect_walks("atlas_mpc_wbc_timing_0.4m_nominal.yaml");
 }
 
 TEST(RigidTiming, MpcAdjustedSlowWalkReachesTheEnd) {
-  expect_walks(run_once("atlas_mpc_wbc_timing_0.4m_adjusted.yaml"));
+  expect_walks("atlas_mpc_wbc_timing_0.4m_adjusted.yaml");
 }
 
 TEST(RigidTiming, MpcReferenceTimingStraightensTheMpcsTrailingKneeAtTouchdown) {

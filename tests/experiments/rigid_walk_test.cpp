@@ -41,24 +41,11 @@ nlohmann::json simulated_summary(const fe::ClosedLoopSummary& s) {
 }
 
 void expect_walks(const std::string& name) {
-  const fe::ClosedLoopResult& r = run_once(name);
-  const fe::ClosedLoopSummary& s = r.summary;
+  const fe::ClosedLoopSummary& s = run_once(name).summary;
+  fmpc_test::expect_rigid_walk(name, s);
   ASSERT_TRUE(s.wbc.has_value());
-  std::cout << name << ": fell " << s.fell << " (" << s.fall_reason << "), max foothold error "
-            << s.wbc->max_foothold_error_m << " m, stance slip " << s.wbc->max_stance_slip_m
-            << " m, mean stance knee " << s.wbc->mean_stance_knee_angle_rad << " rad, toe-off "
-            << s.wbc->toe_off_fraction << ", QP failed " << s.wbc->qp_failed << "\n";
-  EXPECT_EQ(s.simulator, "rigid_body");
-  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s.value_or(-1.0);
-  ASSERT_FALSE(s.steps.empty());
-  for (const fe::StepRecord& st : s.steps) {
-    EXPECT_TRUE(st.landed) << "step " << st.index;
-    if (!st.landed) continue;
-    EXPECT_LT((st.achieved.head<2>() - st.planned.head<2>()).norm(), 0.03) << "step " << st.index;
-  }
-  EXPECT_LT(s.wbc->max_stance_slip_m, 0.02);
+  EXPECT_FALSE(s.steps.empty());
   EXPECT_GT(s.wbc->min_base_height_m, 0.8 * s.wbc->standing_base_height_m);
-  EXPECT_EQ(s.wbc->qp_failed, 0);
   EXPECT_GT(s.solves, 0);
 }
 
