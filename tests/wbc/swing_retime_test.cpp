@@ -8,18 +8,14 @@
 #include <stdexcept>
 
 #include "fmpc/wbc/swing_trajectory.hpp"
+#include "wbc/wbc_test_util.hpp"
 
 namespace {
 
 namespace fd = fmpc::dynamics;
 namespace fw = fmpc::wbc;
 
-fd::FootPose pose(double x, double y, double z, double yaw) {
-  fd::FootPose p;
-  p.position = Eigen::Vector3d(x, y, z);
-  p.yaw = yaw;
-  return p;
-}
+using fw::testing::foot_pose;
 
 void expect_same_state(const fw::SwingSample& a, const fw::SwingSample& b, const char* where) {
   EXPECT_LT((a.position - b.position).norm(), 1e-12) << where;
@@ -63,7 +59,7 @@ TEST(SwingRetime, EarlierTouchdownIsContinuousAndReachesTheEndPoseOnTime) {
   fw::SwingSettings s;
   s.height = 0.12;
   s.touchdown_velocity = 0.2;
-  const fd::FootPose start = pose(0, 0.1, 0, 0), end = pose(0.4, 0.12, 0.03, 0.2);
+  const fd::FootPose start = foot_pose(0, 0.1, 0, 0), end = foot_pose(0.4, 0.12, 0.03, 0.2);
   // Re-times before the apex (still rising), at it and after it, earlier and later.
   for (const double at : {1.1, 1.3, 1.45}) {
     for (const double t1 : {1.39, 1.5, 1.75}) {
@@ -89,7 +85,7 @@ TEST(SwingRetime, KeepsTheSwingHeight) {
   s.height = 0.1;
   fw::SwingSettings flat = s;
   flat.height = 0.0;
-  const fd::FootPose start = pose(0, 0, 0, 0), end = pose(0.3, 0, 0, 0);
+  const fd::FootPose start = foot_pose(0, 0, 0, 0), end = foot_pose(0.3, 0, 0, 0);
   fw::SwingTrajectory tr(start, end, 0.0, 0.6, s);
   tr.retime(0.4, 0.0);
   fw::SwingTrajectory reference(start, end, 0.0, 0.4, s);
@@ -105,7 +101,8 @@ TEST(SwingRetime, KeepsTheSwingHeight) {
 TEST(SwingRetime, SameTimeChangesNothing) {
   fw::SwingSettings s;
   s.drop_fraction = 0.3;
-  const fw::SwingTrajectory original(pose(0, 0, 0.1, 0), pose(0.4, 0.05, 0, 0.1), 0.0, 0.7, s);
+  const fw::SwingTrajectory original(foot_pose(0, 0, 0.1, 0), foot_pose(0.4, 0.05, 0, 0.1), 0.0,
+                                     0.7, s);
   fw::SwingTrajectory tr = original;
   tr.retime(0.7, 0.35);
   for (double t = -0.1; t <= 0.9; t += 0.01) {
@@ -129,8 +126,8 @@ TEST(SwingRetime, LiftAndDropPhasesScaleWithTheSwing) {
     fw::SwingSettings s;
     s.height = 0.15;
     (drop ? s.drop_fraction : s.lift_fraction) = 0.4;
-    const fd::FootPose start = pose(0, 0.1, drop ? 0.2 : 0.0, 0);
-    const fd::FootPose end = pose(0.35, 0.1, drop ? 0.0 : 0.2, 0.1);
+    const fd::FootPose start = foot_pose(0, 0.1, drop ? 0.2 : 0.0, 0);
+    const fd::FootPose end = foot_pose(0.35, 0.1, drop ? 0.0 : 0.2, 0.1);
     fw::SwingTrajectory tr(start, end, 0.0, 1.0, s);
     const double at = 0.2;  // fraction 0.2 < 0.4
     const fw::SwingSample before = tr.sample(at);
@@ -152,7 +149,7 @@ TEST(SwingRetime, LiftAndDropPhasesScaleWithTheSwing) {
     tr.retime(0.65, 0.25);
     expect_same_state(b2, tr.sample(0.25), "second re-time");
     const fw::SwingSample b3 = tr.sample(0.5);
-    tr.retarget(pose(0.4, 0.12, end.position.z(), 0.1), 0.5);
+    tr.retarget(foot_pose(0.4, 0.12, end.position.z(), 0.1), 0.5);
     expect_same_state(b3, tr.sample(0.5), "re-target");
     expect_derivatives(tr, 0.255, 0.645, 1e-2);
     EXPECT_LT((tr.sample(0.65).position - Eigen::Vector3d(0.4, 0.12, end.position.z())).norm(),
@@ -161,7 +158,7 @@ TEST(SwingRetime, LiftAndDropPhasesScaleWithTheSwing) {
 }
 
 TEST(SwingRetime, FinalDescentIsNotRetimedAndAPastTimeIsRefused) {
-  fw::SwingTrajectory tr(pose(0, 0, 0, 0), pose(0.3, 0, 0, 0), 0.0, 0.6);
+  fw::SwingTrajectory tr(foot_pose(0, 0, 0, 0), foot_pose(0.3, 0, 0, 0), 0.0, 0.6);
   const fw::SwingTrajectory original = tr;
   tr.retime(0.5, 0.5995);  // within 1 ms of the touchdown: kept
   EXPECT_EQ(tr.end_time(), 0.6);

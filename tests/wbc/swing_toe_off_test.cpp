@@ -14,18 +14,14 @@ namespace {
 namespace fd = fmpc::dynamics;
 namespace fw = fmpc::wbc;
 
-fd::FootPose pose(double x, double y, double z, double yaw) {
-  fd::FootPose p;
-  p.position = Eigen::Vector3d(x, y, z);
-  p.yaw = yaw;
-  return p;
-}
+using fw::testing::foot_pose;
 
 TEST(SwingTrajectory, BoundaryConditionsAndDerivatives) {
   fw::SwingSettings s;
   s.height = 0.12;
   s.touchdown_velocity = 0.2;
-  const fw::SwingTrajectory traj(pose(0, 0.1, 0, 0), pose(0.4, 0.12, 0.05, 0.3), 1.0, 1.6, s);
+  const fw::SwingTrajectory traj(foot_pose(0, 0.1, 0, 0), foot_pose(0.4, 0.12, 0.05, 0.3), 1.0, 1.6,
+                                 s);
   const fw::SwingSample a = traj.sample(1.0);
   EXPECT_LT((a.position - Eigen::Vector3d(0, 0.1, 0)).norm(), 1e-12);
   EXPECT_LT(a.velocity.norm(), 1e-12);
@@ -39,7 +35,8 @@ TEST(SwingTrajectory, BoundaryConditionsAndDerivatives) {
   const fw::SwingSample mid = traj.sample(1.3);
   fw::SwingSettings flat = s;
   flat.height = 0.0;
-  const fw::SwingTrajectory base(pose(0, 0.1, 0, 0), pose(0.4, 0.12, 0.05, 0.3), 1.0, 1.6, flat);
+  const fw::SwingTrajectory base(foot_pose(0, 0.1, 0, 0), foot_pose(0.4, 0.12, 0.05, 0.3), 1.0, 1.6,
+                                 flat);
   EXPECT_NEAR(mid.position.z() - base.sample(1.3).position.z(), 0.12, 1e-12);
   // Velocity and acceleration are the derivatives of the position (central differences).
   for (double t = 1.05; t < 1.6; t += 0.05) {
@@ -56,9 +53,9 @@ TEST(SwingTrajectory, BoundaryConditionsAndDerivatives) {
 }
 
 TEST(SwingTrajectory, RetargetIsContinuousAndReachesTheNewFoothold) {
-  fw::SwingTrajectory traj(pose(0, 0, 0, 0), pose(0.4, 0, 0, 0), 0.0, 0.6);
+  fw::SwingTrajectory traj(foot_pose(0, 0, 0, 0), foot_pose(0.4, 0, 0, 0), 0.0, 0.6);
   const fw::SwingSample before = traj.sample(0.3);
-  traj.retarget(pose(0.5, 0.1, 0.02, 0.1), 0.3);
+  traj.retarget(foot_pose(0.5, 0.1, 0.02, 0.1), 0.3);
   const fw::SwingSample after = traj.sample(0.3);
   EXPECT_LT((after.position - before.position).norm(), 1e-12);
   EXPECT_LT((after.velocity - before.velocity).norm(), 1e-10);
@@ -73,7 +70,7 @@ TEST(SwingTrajectory, LiftFractionHoldsTheFootHorizontallyFirst) {
   fw::SwingSettings s;
   s.height = 0.18;
   s.lift_fraction = 0.3;
-  fw::SwingTrajectory traj(pose(0, 0.1, 0, 0), pose(0.36, 0.1, 0.2, 0.2), 1.0, 1.8, s);
+  fw::SwingTrajectory traj(foot_pose(0, 0.1, 0, 0), foot_pose(0.36, 0.1, 0.2, 0.2), 1.0, 1.8, s);
   const double t_xy = 1.0 + 0.3 * 0.8;
   for (double t = 1.0; t <= t_xy; t += 0.02) {
     const fw::SwingSample a = traj.sample(t);
@@ -99,7 +96,7 @@ TEST(SwingTrajectory, LiftFractionHoldsTheFootHorizontallyFirst) {
   for (const double at : {1.1, 1.5}) {
     fw::SwingTrajectory moved = traj;
     const fw::SwingSample before = moved.sample(at);
-    moved.retarget(pose(0.4, 0.15, 0.2, 0.2), at);
+    moved.retarget(foot_pose(0.4, 0.15, 0.2, 0.2), at);
     const fw::SwingSample after = moved.sample(at);
     EXPECT_LT((after.position - before.position).norm(), 1e-12);
     EXPECT_LT((after.velocity - before.velocity).norm(), 1e-10);
@@ -120,7 +117,7 @@ TEST(SwingTrajectory, DropFractionDelaysTheDescent) {
   plain_settings.drop_fraction = 0.0;
   fw::SwingSettings no_bump = s;
   no_bump.height = 0.0;
-  const fd::FootPose a = pose(0, 0.1, 0.15, 0), b = pose(0.4, 0.1, 0.0, 0);
+  const fd::FootPose a = foot_pose(0, 0.1, 0.15, 0), b = foot_pose(0.4, 0.1, 0.0, 0);
   const fw::SwingTrajectory traj(a, b, 0.0, 0.8, s);
   const fw::SwingTrajectory flat(a, b, 0.0, 0.8, no_bump);
   const fw::SwingTrajectory plain(a, b, 0.0, 0.8, plain_settings);
@@ -141,7 +138,7 @@ TEST(SwingTrajectory, DropFractionDelaysTheDescent) {
   EXPECT_LT((end.velocity - Eigen::Vector3d(0, 0, -s.touchdown_velocity)).norm(), 1e-12);
   fw::SwingTrajectory moved = traj;
   const fw::SwingSample before = moved.sample(0.5);
-  moved.retarget(pose(0.45, 0.12, 0.0, 0), 0.5);
+  moved.retarget(foot_pose(0.45, 0.12, 0.0, 0), 0.5);
   const fw::SwingSample after = moved.sample(0.5);
   EXPECT_LT((after.position - before.position).norm(), 1e-12);
   EXPECT_LT((after.velocity - before.velocity).norm(), 1e-10);
@@ -181,8 +178,8 @@ class ToeOffTest : public ::testing::Test {
     const fd::Model m = fd::load_urdf(fw::testing::atlas_urdf());
     foot_ = fw::foot_geometry(m, fd::Side::left);
     // Trailing right foot at the origin, leading left foot 0.4 m ahead.
-    in_.trailing = pose(0.0, -0.11, 0.0, 0.0);
-    in_.leading = pose(0.4, 0.11, 0.0, 0.0);
+    in_.trailing = foot_pose(0.0, -0.11, 0.0, 0.0);
+    in_.leading = foot_pose(0.4, 0.11, 0.0, 0.0);
     in_.desired_icp = Eigen::Vector2d(0.35, 0.05);
     in_.icp = Eigen::Vector2d(0.34, 0.04);
     in_.trailing_cop = Eigen::Vector2d(0.16, -0.11);
@@ -242,7 +239,7 @@ TEST_F(ToeOffTest, ToeLinePointsAreTheFrontEdgeInTheSoleFrame) {
   EXPECT_DOUBLE_EQ(offsets[1].y(), foot_.corners[1].y());
   // World points follow the foot's yaw.
   const std::vector<Eigen::Vector2d> w =
-      fw::support_points(pose(1.0, 2.0, 0.0, M_PI / 2), foot_, fw::ContactMode::toe_off);
+      fw::support_points(foot_pose(1.0, 2.0, 0.0, M_PI / 2), foot_, fw::ContactMode::toe_off);
   ASSERT_EQ(w.size(), 2u);
   EXPECT_LT((w[0] - Eigen::Vector2d(1.0 - foot_.corners[0].y(), 2.0 + foot_.toe_x)).norm(), 1e-12);
 }

@@ -31,6 +31,19 @@ namespace fd = fmpc::dynamics;
 namespace fs = fmpc::sim;
 namespace fw = fmpc::wbc;
 
+// The controller's input from the sensor reading alone: q and v from the base pose and twist
+// and the encoders, the time, and per foot (left, right) the normal force and CoP.
+void sensed_from_reading(const fd::Model& m, const fs::SensorReading& r, fw::WbcSensed& s) {
+  fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
+                                           r.base_linear_velocity, r.base_angular_velocity,
+                                           r.joint_position, r.joint_velocity, s.q, s.v);
+  s.time = r.t;
+  for (std::size_t f = 0; f < 2; ++f) {
+    s.foot_normal_force[f] = r.group_wrench[f].force.z();
+    s.foot_cop[f] = r.group_cop[f];
+  }
+}
+
 struct StandResult {
   bool fell = false;
   double min_base_height = 1e9;
@@ -86,15 +99,7 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
   const int ticks = static_cast<int>(std::lround(duration / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
-    fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
-                                             r.base_linear_velocity, r.base_angular_velocity,
-                                             r.joint_position, r.joint_velocity, s.q, s.v);
-    s.time = r.t;
-    for (int f = 0; f < 2; ++f) {
-      s.foot_normal_force[static_cast<std::size_t>(f)] =
-          r.group_wrench[static_cast<std::size_t>(f)].force.z();
-      s.foot_cop[static_cast<std::size_t>(f)] = r.group_cop[static_cast<std::size_t>(f)];
-    }
+    sensed_from_reading(m, r, s);
     // The ICP from the controller's own estimate of the CoM (previous tick's kinematics).
     const fw::WbcTickInfo& info = wbc.info();
     const Eigen::Vector2d xi = t == 0 ? xi_d : info.icp;
@@ -251,15 +256,7 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   const int ticks = static_cast<int>(std::lround((plan.duration() + setup.settle) / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
-    fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
-                                             r.base_linear_velocity, r.base_angular_velocity,
-                                             r.joint_position, r.joint_velocity, s.q, s.v);
-    s.time = r.t;
-    for (int f = 0; f < 2; ++f) {
-      s.foot_normal_force[static_cast<std::size_t>(f)] =
-          r.group_wrench[static_cast<std::size_t>(f)].force.z();
-      s.foot_cop[static_cast<std::size_t>(f)] = r.group_cop[static_cast<std::size_t>(f)];
-    }
+    sensed_from_reading(m, r, s);
     const fd::IcpSample ir = planner.sample(s.time);
     const Eigen::Vector2d xi = t == 0 ? ir.dcm : wbc.info().icp;
     fd::forward_kinematics(m, dd, s.q);
@@ -444,16 +441,7 @@ WalkResult walk(const fd::Model& m, const fd::FootstepPlan& plan, bool straight_
   return walk(m, setup);
 }
 
-class WbcSimTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { model_ = new fd::Model(fd::load_urdf(fw::testing::atlas_urdf())); }
-  static void TearDownTestSuite() {
-    delete model_;
-    model_ = nullptr;
-  }
-  static fd::Model* model_;
-};
-fd::Model* WbcSimTest::model_ = nullptr;
+class WbcSimTest : public fw::testing::AtlasModelTest {};
 
 TEST_F(WbcSimTest, StandsStill) {
   const StandResult r = stand(*model_, 1.5, nullptr, false);

@@ -1,6 +1,9 @@
 #pragma once
-// Shared helpers for the whole-body QP tests: the Atlas-like robot standing on flat ground and
-// a standard set of tasks for one tick.
+// Shared helpers for the whole-body QP tests: the Atlas-like robot (loaded once per test suite)
+// standing on flat ground, a standard set of tasks for one tick, and foot poses.
+#include <gtest/gtest.h>
+
+#include <memory>
 #include <random>
 #include <string>
 
@@ -12,6 +15,24 @@
 namespace fmpc::wbc::testing {
 
 inline std::string atlas_urdf() { return std::string(FMPC_SOURCE_DIR) + "/data/robots/atlas.urdf"; }
+
+/// A fixture whose tests share the Atlas-like model, loaded once for the suite (`model_`).
+class AtlasModelTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    model_ = std::make_unique<dynamics::Model>(dynamics::load_urdf(atlas_urdf()));
+  }
+  static void TearDownTestSuite() { model_.reset(); }
+  static inline std::unique_ptr<dynamics::Model> model_;
+};
+
+/// A foot pose: sole position and yaw.
+inline dynamics::FootPose foot_pose(double x, double y, double z, double yaw) {
+  dynamics::FootPose p;
+  p.position = Eigen::Vector3d(x, y, z);
+  p.yaw = yaw;
+  return p;
+}
 
 /// Bent-knee standing posture (the stand_atlas.yaml one): flat soles, the base lifted so that
 /// both soles touch z = 0.

@@ -23,16 +23,7 @@ namespace fw = fmpc::wbc;
 using fw::ContactMode;
 using fw::testing::TickSpec;
 
-class WholeBodyQpTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { model_ = new fd::Model(fd::load_urdf(fw::testing::atlas_urdf())); }
-  static void TearDownTestSuite() {
-    delete model_;
-    model_ = nullptr;
-  }
-  static fd::Model* model_;
-};
-fd::Model* WholeBodyQpTest::model_ = nullptr;
+class WholeBodyQpTest : public fw::testing::AtlasModelTest {};
 
 // Generalized contact force Σ J_pᵀ f_p with the Jacobians of the named sole-corner frames
 // (flat contact only), independent of the QP's contact map.
