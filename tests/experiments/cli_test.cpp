@@ -10,43 +10,18 @@
 #include "fmpc/experiments/cli.hpp"
 #include "fmpc/experiments/demo.hpp"
 #include "fmpc/experiments/qp_bench.hpp"
+#include "support/cli_run.hpp"
+#include "support/files.hpp"
 
 namespace fmpc::experiments {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using fmpc_test::CliRun;
+using fmpc_test::run_fmpc;
 
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = run_cli(args, out, err);
-  return {code, out.str(), err.str()};
-}
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("fmpc_cli_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name, const std::string& text) const {
-    const fs::path p = path_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  std::string path() const { return path_.string(); }
-
- private:
-  fs::path path_;
-};
+using fmpc_test::TempDir;
 
 // HS21 from the Maros-Meszaros set, written out here: min 0.01 x1² + x2² - 100 s.t.
 // 10 x1 - x2 >= 10, 2 <= x1 <= 50, -50 <= x2 <= 50. Optimum x = (2, 0), objective -99.96
@@ -73,13 +48,13 @@ const char* kHs21 =
     "ENDATA\n";
 
 TEST(Cli, NoArgumentsIsAUsageError) {
-  const CliRun r = run({});
+  const CliRun r = run_fmpc({});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("usage"), std::string::npos);
 }
 
 TEST(Cli, UnknownCommandIsAUsageError) {
-  const CliRun r = run({"frobnicate"});
+  const CliRun r = run_fmpc({"frobnicate"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown command"), std::string::npos);
 }
@@ -90,20 +65,20 @@ TEST(Cli, EverySubcommandHasHelp) {
                                                {"bench", "--help"},
                                                {"bench", "qp", "--help"},
                                                {"demo", "--help"}}) {
-    const CliRun r = run(args);
+    const CliRun r = run_fmpc(args);
     EXPECT_EQ(r.code, 0) << args[0];
     EXPECT_NE(r.out.find("usage"), std::string::npos) << args[0];
   }
 }
 
 TEST(Cli, SolveUnknownOptionIsAUsageError) {
-  const CliRun r = run({"solve", "x.qps", "--no-such-option"});
+  const CliRun r = run_fmpc({"solve", "x.qps", "--no-such-option"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown option --no-such-option"), std::string::npos);
 }
 
 TEST(Cli, SolveMissingFileExitsWithTwo) {
-  const CliRun r = run({"solve", "/nonexistent/problem.qps"});
+  const CliRun r = run_fmpc({"solve", "/nonexistent/problem.qps"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("/nonexistent/problem.qps"), std::string::npos);
 }
@@ -112,7 +87,7 @@ TEST(Cli, SolveMalformedFileNamesTheLine) {
   TempDir dir;
   const std::string f =
       dir.file("bad.qps", "NAME BAD\nROWS\n N OBJ\nCOLUMNS\n    X1 OBJ notanumber\nENDATA\n");
-  const CliRun r = run({"solve", f});
+  const CliRun r = run_fmpc({"solve", f});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.qps:5"), std::string::npos) << r.err;
 }
@@ -120,9 +95,9 @@ TEST(Cli, SolveMalformedFileNamesTheLine) {
 TEST(Cli, SolveJsonHasTheDocumentedKeysAndTheKnownOptimum) {
   TempDir dir;
   const std::string f = dir.file("hs21.qps", kHs21);
-  const std::string sol = dir.path() + "/x.json";
+  const std::string sol = dir.sub("x.json");
   for (const char* solver : {"ipm", "ipopt", "active-set"}) {
-    const CliRun r = run({"solve", f, "--json", "--solver", solver, "--solution", sol});
+    const CliRun r = run_fmpc({"solve", f, "--json", "--solver", solver, "--solution", sol});
     ASSERT_EQ(r.code, 0) << solver << ": " << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     for (const char* key :
@@ -146,15 +121,85 @@ TEST(Cli, SolveInfeasibleProblemRunsAndReportsTheStatus) {
                "NAME INF\nROWS\n N OBJ\n G C1\n L C2\nCOLUMNS\n"
                "    X1 OBJ 1.0 C1 1.0\n    X1 C2 1.0\nRHS\n    RHS C1 2.0 C2 1.0\n"
                "ENDATA\n");
-  const CliRun r = run({"solve", f, "--json"});
+  const CliRun r = run_fmpc({"solve", f, "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "primal_infeasible");
 }
 
 TEST(Cli, DemoSolversAgree) {
-  const CliRun r = run({"demo", "--solvers-only"});
+  const CliRun r = run_fmpc({"demo", "--solvers-only"});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("all solvers agree"), std::string::npos) << r.out;
+}
+
+// `fmpc bench mpc` reads its options as every bench command does: a usage error exits with 2,
+// and so does a --json file it cannot write (found after the run).
+TEST(Cli, BenchMpcUsageErrorsExitWithTwo) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"bench", "mpc", "extra"},
+                                               {"bench", "mpc", "--steps", "0"},
+                                               {"bench", "mpc", "--node-limit", "0"},
+                                               {"bench", "mpc", "--peer", "gurobi"},
+                                               {"bench", "mpc", "--no-such-option"}}) {
+    const CliRun r = run_fmpc(args);
+    EXPECT_EQ(r.code, 2) << args[2] << ": " << r.err;
+    EXPECT_NE(r.err.find("(see fmpc bench --help)"), std::string::npos) << r.err;
+  }
+  const CliRun r = run_fmpc({"bench", "mpc", "--steps", "1", "--json", "/nonexistent/dir/b.json"});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("fmpc bench mpc: cannot write /nonexistent/dir/b.json"), std::string::npos)
+      << r.err;
+}
+
+// The JSON of `fmpc bench mpc` has the keys docs/mpc.md documents, one row per solver over the
+// same problems, and its order statistics in order.
+TEST(Cli, BenchMpcJsonHasTheDocumentedKeys) {
+  TempDir dir;
+  const std::string file = dir.sub("bench.json");
+  const CliRun r = run_fmpc({"bench", "mpc", "--steps", "1", "--json", file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(fmpc_test::read_text(file));
+  EXPECT_EQ(j.at("benchmark"), "mpc");
+  const nlohmann::json& rows = j.at("results");
+  ASSERT_EQ(rows.size(), 3u);
+  const nlohmann::json& bnb = rows[0];
+  EXPECT_EQ(bnb.at("solver"), "bnb");
+  EXPECT_EQ(rows[1].at("solver"), "bnb_cold");
+  EXPECT_EQ(rows[2].at("solver"), "bnb_nominal");
+  for (const char* key : {"steps",
+                          "ticks",
+                          "median_s",
+                          "p90_s",
+                          "max_s",
+                          "max_gap",
+                          "median_nodes",
+                          "optimal",
+                          "median_tick_s",
+                          "max_tick_s",
+                          "tick_median_s",
+                          "tick_p99_s",
+                          "tick_max_s",
+                          "tick_cpu_median_s",
+                          "tick_cpu_p99_s",
+                          "tick_cpu_max_s",
+                          "build_cache_hits",
+                          "build_cache_misses",
+                          "max_step_adjustment_m",
+                          "fell",
+                          "warm_start"})
+    EXPECT_TRUE(bnb.contains(key)) << key;
+  EXPECT_EQ(bnb.at("steps"), 1);
+  EXPECT_GT(bnb.at("ticks").get<long>(), 0);
+  for (const nlohmann::json& row : rows) {
+    EXPECT_EQ(row.at("ticks"), bnb.at("ticks")) << row.at("solver");
+    EXPECT_LE(row.at("optimal").get<long>(), row.at("ticks").get<long>());
+    EXPECT_LE(row.at("median_s").get<double>(), row.at("p90_s").get<double>());
+    EXPECT_LE(row.at("p90_s").get<double>(), row.at("max_s").get<double>());
+  }
+  for (const char* prefix : {"tick_", "tick_cpu_"}) {
+    const std::string p = prefix;
+    EXPECT_LE(bnb.at(p + "median_s").get<double>(), bnb.at(p + "p99_s").get<double>()) << p;
+    EXPECT_LE(bnb.at(p + "p99_s").get<double>(), bnb.at(p + "max_s").get<double>()) << p;
+  }
 }
 
 TEST(QpBench, ShiftedGeomeanMatchesTheClosedForm) {
@@ -202,7 +247,7 @@ TEST(QpBench, SuiteRunCountsSuccessesWithTheSameRuleForEverySolver) {
   dir.file("HS21.QPS", kHs21);
   dir.file("reference.csv", "problem,optimal_objective\nHS21,-99.96\n");
   QpBenchOptions o;
-  o.suite_dir = dir.path();
+  o.suite_dir = dir.path().string();
   o.solvers = {ConvexSolver::ipm, ConvexSolver::ipopt};
   o.time_limit_s = 30.0;
   std::ostringstream log;
