@@ -262,7 +262,7 @@ TEST(SweepFullBody, TheReducedOrderTwinSharesTheFullBodysBound) {
 }
 
 // The shipped full-body spec and its twin are valid: every case builds (frames, reach, terrain)
-// and both have 56 cases (7 variants x 8 directions).
+// and both have 56 cases (7 variants x 8 directions); so is the checked search over directions.
 TEST(SweepFullBody, ShippedSpecsAreValid) {
   for (const char* name : {"fullbody_push_variants.yaml", "fullbody_push_variants_reduced.yaml"}) {
     const std::string path = kSweeps + "/" + name;
@@ -270,6 +270,12 @@ TEST(SweepFullBody, ShippedSpecsAreValid) {
     EXPECT_EQ(spec.case_count(), 56u) << path;
     EXPECT_NO_THROW(validate_sweep(spec, SweepCaseRegistry::builtin())) << path;
   }
+  // The checked search of the step adjustment variant in the 8 directions.
+  const SweepSpec verify = load_sweep_spec(kSweeps + "/fullbody_push_verify_directions.yaml");
+  EXPECT_EQ(verify.case_count(), 8u);
+  ASSERT_TRUE(verify.bisection.has_value());
+  EXPECT_EQ(verify.bisection->verify_count, 5);
+  EXPECT_NO_THROW(validate_sweep(verify, SweepCaseRegistry::builtin()));
 }
 
 // Case `index` of a shipped spec as the closed_loop kind reads it: the case's scenario (with the
