@@ -123,8 +123,14 @@ double FootstepPlan::duration() const {
 }
 
 std::vector<Phase> timeline(const FootstepPlan& plan) {
-  plan.validate();
   std::vector<Phase> phases;
+  timeline(plan, phases);
+  return phases;
+}
+
+void timeline(const FootstepPlan& plan, std::vector<Phase>& phases) {
+  plan.validate();
+  phases.clear();
   double t = 0.0;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const Step& s = plan.steps[i];
@@ -139,7 +145,6 @@ std::vector<Phase> timeline(const FootstepPlan& plan) {
   const Side last = n > 0 ? plan.steps.back().side : Side::left;
   phases.push_back({PhaseKind::final_transfer, n, t, t + plan.final_transfer_time, last,
                     plan.foot_before(last, n)});
-  return phases;
 }
 
 FootstepPlan standing_stance(double width, const Eigen::Vector3d& midpoint, double yaw) {

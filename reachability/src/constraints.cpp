@@ -75,6 +75,28 @@ void add_position_term(Block& blk, int row, const PositionRef& p, const Eigen::V
 
 }  // namespace
 
+Eigen::Vector3d two_circle_reach_rhs(const TwoCircleReach& reach, const Eigen::Vector2d& centre,
+                                     const PositionRef& prev, const RotationRef& prev_rotation,
+                                     const PositionRef& next) {
+  // Each constant term is added to the rows' zero start in the order the coefficients of the
+  // variables are written (next, prev, rotation), so the sums are always the same numbers.
+  double ux = 0.0, uy = 0.0;
+  if (!next.is_variable()) {
+    ux += next.value.x();
+    uy += next.value.y();
+  }
+  if (!prev.is_variable()) {
+    ux += -prev.value.x();
+    uy += -prev.value.y();
+  }
+  if (!prev_rotation.is_variable()) {
+    const Eigen::Vector2d rc = rotation(prev_rotation.yaw) * centre;
+    ux += -rc.x();
+    uy += -rc.y();
+  }
+  return {reach.radius, ux, uy};
+}
+
 int add_two_circle_reach(miqp::ProblemBuilder& builder, int num_vars, const TwoCircleReach& reach,
                          const PositionRef& prev, const RotationRef& prev_rotation,
                          const PositionRef& next) {
@@ -87,23 +109,19 @@ int add_two_circle_reach(miqp::ProblemBuilder& builder, int num_vars, const TwoC
   for (const Eigen::Vector2d& centre : reach.centres) {
     // Cone (t, u) = b − A x with t = r and u = p_next − p_prev − R(c, s) centre (2.29); the
     // builder's s = b − A x means A = −∂u/∂x and b holds u's constant part.
+    // The constants (a constant position, a fixed yaw's R centre) are in the right-hand side.
+    const Eigen::Vector3d rhs = two_circle_reach_rhs(reach, centre, prev, prev_rotation, next);
     Block blk(num_vars);
-    blk.new_row(reach.radius);
-    const int ux = blk.new_row(0.0);
-    const int uy = blk.new_row(0.0);
+    blk.new_row(rhs[0]);
+    const int ux = blk.new_row(rhs[1]);
+    const int uy = blk.new_row(rhs[2]);
     if (next.is_variable()) {
       blk.add(ux, next.x, -1.0);
       blk.add(uy, next.y, -1.0);
-    } else {
-      blk.add_rhs(ux, next.value.x());
-      blk.add_rhs(uy, next.value.y());
     }
     if (prev.is_variable()) {
       blk.add(ux, prev.x, 1.0);
       blk.add(uy, prev.y, 1.0);
-    } else {
-      blk.add_rhs(ux, -prev.value.x());
-      blk.add_rhs(uy, -prev.value.y());
     }
     // R(c, s) centre = [c·cx − s·cy, s·cx + c·cy]: linear in (c, s) since the centre is constant.
     if (prev_rotation.is_variable()) {
@@ -111,10 +129,6 @@ int add_two_circle_reach(miqp::ProblemBuilder& builder, int num_vars, const TwoC
       blk.add(ux, prev_rotation.s, -centre.y());
       blk.add(uy, prev_rotation.c, centre.y());
       blk.add(uy, prev_rotation.s, centre.x());
-    } else {
-      const Eigen::Vector2d rc = rotation(prev_rotation.yaw) * centre;
-      blk.add_rhs(ux, -rc.x());
-      blk.add_rhs(uy, -rc.y());
     }
     written += blk.emit(builder, miqp::ConeType::second_order);
   }

@@ -80,6 +80,9 @@ struct Phase {
 
 /// The phases of a plan in time order: transfer_0, swing_0, transfer_1, ..., final transfer.
 std::vector<Phase> timeline(const FootstepPlan& plan);
+/// The same written into `phases` (cleared first; no allocation when its capacity holds the
+/// plan's 2 n + 1 phases, e.g. an MPC recomputing the timeline of a plan whose steps landed).
+void timeline(const FootstepPlan& plan, std::vector<Phase>& phases);
 
 /// Timing and first foot shared by the generators.
 struct GaitTiming {

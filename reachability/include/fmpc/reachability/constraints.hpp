@@ -63,6 +63,15 @@ int add_two_circle_reach(miqp::ProblemBuilder& builder, int num_vars, const TwoC
                          const PositionRef& prev, const RotationRef& prev_rotation,
                          const PositionRef& next);
 
+/// The right-hand sides b of the three rows (t, u_x, u_y) that add_two_circle_reach writes for
+/// the circle with this centre, with the same arithmetic: the radius, and the constant part of
+/// p_next − p_prev − R centre (nonzero only for a constant position or a fixed yaw). The rows'
+/// coefficients do not depend on a constant stance foot, so a caller keeping the built rows
+/// updates them for a stance foot that moved (a landed step) by writing these three values.
+Eigen::Vector3d two_circle_reach_rhs(const TwoCircleReach& reach, const Eigen::Vector2d& centre,
+                                     const PositionRef& prev, const RotationRef& prev_rotation,
+                                     const PositionRef& next);
+
 /// A convex reach polygon given in the previous foot's frame (rectangle of 3.46, or any polygon):
 /// A R(ψ)ᵀ (p_next − p_prev) ≤ b, linear because the previous yaw ψ is fixed (a variable yaw
 /// would make it bilinear). Returns the number of rows written.
