@@ -550,7 +550,8 @@ double rate_gain_at(const dynamics::OmegaTrajectory* omega, double omega0, doubl
 
 // The residual rows' entries of A (w − residual_map x = residual_offset): for every nonzero of
 // residual_map (row-major), its position in A's CSC value array.
-void record_residual_slots(const MpcProblem& mp, std::vector<MpcBuildCache::ResidualSlot>& slots) {
+void record_residual_slots(const MpcProblem& mp,
+                           std::vector<MpcProblem::Layout::ResidualSlot>& slots) {
   slots.clear();
   const miqp::SparseMatrix& a = mp.problem.A;
   for (int i = 0; i < mp.residuals; ++i) {
@@ -569,7 +570,7 @@ void record_residual_slots(const MpcProblem& mp, std::vector<MpcBuildCache::Resi
 // True when residual_map has exactly the recorded nonzero pattern (then the problem's A keeps
 // its sparsity and only the values move).
 bool same_residual_pattern(const MpcProblem& mp,
-                           const std::vector<MpcBuildCache::ResidualSlot>& slots) {
+                           const std::vector<MpcProblem::Layout::ResidualSlot>& slots) {
   std::size_t s = 0;
   for (int i = 0; i < mp.residuals; ++i) {
     for (int j = 0; j < mp.first_residual; ++j) {
@@ -579,6 +580,53 @@ bool same_residual_pattern(const MpcProblem& mp,
     }
   }
   return s == slots.size();
+}
+
+// True when the kept problem's rows were built for this window: the same first step, m,
+// options, reach limits and regions, and window steps of the same side, nominal position and
+// yaw with the same stance feet (the rows and the nominal point read nothing else of the plan
+// but the poses of fixed stance feet, which refresh_fixed_stances writes).
+bool same_layout(const MpcProblem::Layout& lay, const dynamics::FootstepPlan& plan,
+                 std::size_t first, std::size_t m, const MpcOptions& options,
+                 const MpcInput& input) {
+  if (!lay.valid || lay.first != first || lay.m != m || lay.window.size() != m ||
+      !same_layout_options(lay.options, options) || lay.reach != reach_key(input.robot) ||
+      !same_regions(lay.regions, input.step_regions))
+    return false;
+  for (std::size_t i = 0; i < m; ++i) {
+    const dynamics::Step& st = plan.steps[first + i];
+    const MpcProblem::Layout::WindowStep& w = lay.window[i];
+    if (st.side != w.side || st.position != w.position || st.yaw != w.yaw ||
+        stance_id(plan, first + i) != w.stance)
+      return false;
+  }
+  return true;
+}
+
+// The reach rows (2.38) of a window step whose stance is a fixed foot carry that foot's pose
+// in their right-hand side only: where the foot moved (a landed step's adjusted pose), the six
+// values are written again with the arithmetic add_two_circle_reach uses.
+void refresh_fixed_stances(const dynamics::FootstepPlan& plan,
+                           const dynamics::RobotDescription& robot, MpcProblem& mp) {
+  for (MpcProblem::Layout::FixedStance& fs : mp.layout.fixed_stances) {
+    const MpcProblem::Layout::WindowStep& w = mp.layout.window[fs.window_step];
+    const FootInfo f = foot_info(plan, w.stance);
+    if (f.ankle == fs.ankle && f.yaw == fs.yaw) continue;
+    const reachability::TwoCircleReach reach =
+        reachability::two_circle_reach(reach_limits(robot, w.side));
+    const StepVars& v = mp.steps[fs.window_step];
+    int row = fs.row;
+    for (const Eigen::Vector2d& centre : reach.centres) {
+      const Eigen::Vector3d rhs = reachability::two_circle_reach_rhs(
+          reach, centre, reachability::PositionRef::constant(f.ankle),
+          reachability::RotationRef::fixed(f.yaw),
+          reachability::PositionRef::variables(v.px, v.py));
+      mp.problem.b.segment<3>(row) = rhs;
+      row += 3;
+    }
+    fs.ankle = f.ankle;
+    fs.yaw = f.yaw;
+  }
 }
 
 void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptions& options,
@@ -598,21 +646,22 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
   if (plan_cached) {
     plan.validate();  // what timeline() validates; the rest equals a plan already validated
     ++cache->plan_hits;
+  } else if (cache != nullptr) {
+    // Recomputed into the cache's own storage (a plan of the same step count, e.g. one whose
+    // step landed, allocates nothing); invalid until complete.
+    cache->valid = false;
+    cache->final_valid = false;
+    dynamics::timeline(plan, cache->phases);  // validates the plan
+    fill_vrp_table(plan, input.robot, options.cop_inward_offset, cache->vrp);
+    cache->offset = options.cop_inward_offset;
+    cache->sole_x = input.robot.sole_center_x();
+    cache->sole_y = input.robot.sole_center_y();
+    cache->plan = plan;
+    cache->valid = true;
+    ++cache->plan_misses;
   } else {
     local_phases = dynamics::timeline(plan);  // validates the plan
     fill_vrp_table(plan, input.robot, options.cop_inward_offset, local_table);
-    if (cache != nullptr) {
-      cache->valid = true;
-      cache->final_valid = false;
-      cache->offset = options.cop_inward_offset;
-      cache->sole_x = input.robot.sole_center_x();
-      cache->sole_y = input.robot.sole_center_y();
-      cache->plan = plan;
-      cache->layout_valid = false;
-      cache->phases.swap(local_phases);
-      std::swap(cache->vrp, local_table);
-      ++cache->plan_misses;
-    }
   }
   const std::vector<dynamics::Phase>& phases = cache != nullptr ? cache->phases : local_phases;
   const PlanVrpTable& vrp_table = cache != nullptr ? cache->vrp : local_table;
@@ -650,16 +699,13 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
   }
 
   // The kept problem's layout is reused when everything that shapes its rows is unchanged
-  // (the plan part was a hit, so the plan and the CoP geometry are the same).
-  const bool reuse = in_place && cache != nullptr && plan_cached && !sliding &&
-                     options.eliminate_accelerations && options.residual_cost &&
-                     cache->layout_valid && cache->layout_problem == &mp &&
-                     cache->layout_first == first && cache->layout_m == m &&
-                     same_layout_options(cache->layout_options, options) &&
-                     cache->layout_reach == reach_key(input.robot) &&
-                     same_regions(cache->layout_regions, input.step_regions);
-  if (cache != nullptr && in_place) cache->layout_valid = false;  // until this build completes
+  // (the plan may differ in what only the values read: a fixed stance foot's pose, the timing).
+  const bool reuse = in_place && cache != nullptr && !sliding && options.eliminate_accelerations &&
+                     options.residual_cost &&
+                     same_layout(mp.layout, plan, first, m, options, input);
+  if (in_place) mp.layout.valid = false;  // until this build completes
   if (!reuse) mp = MpcProblem{};
+  if (reuse) refresh_fixed_stances(plan, input.robot, mp);
   mp.weights = weights;
   mp.weights.steps = static_cast<int>(m);
   mp.t0 = input.time;
@@ -809,24 +855,28 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
   Eigen::VectorXd q;
   double r = 0.0;
   if (mp.residual_form) {
-    Eigen::MatrixXd stage, value0, block;
-    const ResidualWorkspace ws =
-        cache != nullptr
-            ? ResidualWorkspace{&cache->sweep_stage, &cache->sweep_value0, &cache->residual_block}
-            : ResidualWorkspace{&stage, &value0, &block};
-    residual_cost(mp, sum_scale, n, ws);
-    if (reuse && same_residual_pattern(mp, cache->residual_slots)) {
+    MpcBuildCache::SweepWorkspace local;
+    MpcBuildCache::SweepWorkspace* sw = &local;
+    if (cache != nullptr) {
+      if (cache->sweep.size() < m) cache->sweep.resize(m);
+      sw = &cache->sweep[m - 1];
+    }
+    residual_cost(mp, sum_scale, n,
+                  ResidualWorkspace{&sw->stage, &sw->value0, &sw->residual_block});
+    if (reuse && same_residual_pattern(mp, mp.layout.residual_slots)) {
       // The same rows: write the moved values (the residual rows come first in A and b, and
       // each of their entries is one triplet, so the values are what a fresh build stores).
       double* values = mp.problem.A.valuePtr();
-      for (const MpcBuildCache::ResidualSlot& slot : cache->residual_slots) {
+      for (const MpcProblem::Layout::ResidualSlot& slot : mp.layout.residual_slots) {
         values[slot.index] = -mp.residual_map(slot.row, slot.col);
       }
       mp.problem.b.head(mp.residuals) = mp.residual_offset;
       ++cache->layout_hits;
-      cache->layout_valid = true;
+      mp.layout.valid = true;
       return;
     }
+    // Another residual pattern (an entry became exactly zero): the rows are built anew below
+    // on the kept variable layout.
     P = Eigen::MatrixXd::Zero(n, n);
     P.diagonal().segment(mp.first_residual, mp.residuals).setOnes();
     q = Eigen::VectorXd::Zero(n);
@@ -923,6 +973,8 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
 
   miqp::ProblemBuilder builder(n);
   builder.set_objective(P.sparseView(0.0, 0.0), q, r);
+  int rows = 0;  // rows written so far (the reach rows of a fixed stance are recorded by index)
+  mp.layout.fixed_stances.clear();
   if (mp.residual_form) {
     // w − (residual_map x) = residual_offset, as zero-cone rows A x + s = b, s = 0.
     std::vector<miqp::Triplet> t;
@@ -935,6 +987,7 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
     miqp::SparseMatrix a(mp.residuals, n);
     a.setFromTriplets(t.begin(), t.end());
     builder.add_rows(miqp::ConeType::zero, a, mp.residual_offset);
+    rows += mp.residuals;
   }
 
   // Bounds: yaws inside their piecewise range, c, s in [-1, 1], binaries in [0, 1].
@@ -965,7 +1018,7 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
     vi.c = v.c;
     vi.s = v.s;
     vi.first_binary = v.first_binary;
-    reachability::add_piecewise_sin_cos(builder, n, mp.sin_cos[i], vi, sc);
+    rows += reachability::add_piecewise_sin_cos(builder, n, mp.sin_cos[i], vi, sc);
   }
 
   // Two-circle reachability with rotation (2.38): each step from its stance foot, which is a
@@ -988,9 +1041,10 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
         const FootInfo f = foot_info(plan, stance);
         prev = reachability::PositionRef::constant(f.ankle);
         prev_rot = reachability::RotationRef::fixed(f.yaw);
+        mp.layout.fixed_stances.push_back({i, f.ankle, f.yaw, rows});
       }
-      reachability::add_two_circle_reach(builder, n, reach, prev, prev_rot,
-                                         reachability::PositionRef::variables(v.px, v.py));
+      rows += reachability::add_two_circle_reach(builder, n, reach, prev, prev_rot,
+                                                 reachability::PositionRef::variables(v.px, v.py));
     }
   }
   // Optional terrain regions: the step's ankle inside its convex region (linear rows).
@@ -1007,14 +1061,19 @@ void build_into(const MpcInput& input, const MpcWeights& weights, const MpcOptio
   mp.problem = builder.build();
   mp.problem.name = "dcm_mpc";
   if (in_place && cache != nullptr && mp.residual_form && !sliding) {
-    record_residual_slots(mp, cache->residual_slots);
-    cache->layout_problem = &mp;
-    cache->layout_first = first;
-    cache->layout_m = m;
-    cache->layout_options = options;
-    cache->layout_reach = reach_key(input.robot);
-    cache->layout_regions = input.step_regions;
-    cache->layout_valid = true;
+    MpcProblem::Layout& lay = mp.layout;
+    record_residual_slots(mp, lay.residual_slots);
+    lay.first = first;
+    lay.m = m;
+    lay.options = options;
+    lay.reach = reach_key(input.robot);
+    lay.regions = input.step_regions;
+    lay.window.clear();
+    for (std::size_t i = 0; i < m; ++i) {
+      const dynamics::Step& st = plan.steps[first + i];
+      lay.window.push_back({st.side, st.position, st.yaw, stance_id(plan, first + i)});
+    }
+    lay.valid = true;
     ++cache->layout_misses;
   }
 }
@@ -1133,10 +1192,29 @@ void decode(const MpcProblem& mp, const Eigen::Ref<const Eigen::VectorXd>& x, Mp
   }
   // mp.problem.objective(x) = ½xᵀPx + qᵀx + r, with P x written into a per-thread scratch
   // vector instead of a temporary (the same products and sums).
+  // The scratch keeps the storage of the largest problem decoded on this thread (a resized
+  // Eigen vector reallocates), and its head is the live P x.
   thread_local Eigen::VectorXd px;
-  px.resize(x.size());
-  px.noalias() = mp.problem.P * x;
-  sol.objective = 0.5 * x.dot(px) + mp.problem.q.dot(x) + mp.problem.r;
+  if (px.size() < x.size()) px.resize(x.size());
+  auto px_live = px.head(x.size());
+  px_live.noalias() = mp.problem.P * x;
+  sol.objective = 0.5 * x.dot(px_live) + mp.problem.q.dot(x) + mp.problem.r;
+}
+
+void MpcSolution::reserve(int max_samples, std::size_t max_steps) {
+  if (max_samples < 0) refuse("samples", "a sample count >= 0", max_samples);
+  const Eigen::Index cols = max_samples + 1;
+  for (Eigen::Matrix2Xd* a : {&dcm_storage, &dcm_velocity_storage, &vrp_storage,
+                              &vrp_reference_storage, &dcm_reference_storage}) {
+    if (a->cols() < cols) a->conservativeResize(2, cols);
+  }
+  if (accelerations_storage.rows() < max_samples) {
+    accelerations_storage.conservativeResize(max_samples, 2);
+  }
+  times.reserve(static_cast<std::size_t>(cols));
+  steps.reserve(max_steps);
+  yaws.reserve(max_steps);
+  yaw_segments.reserve(max_steps);
 }
 
 miqp::BnbSettings default_bnb_settings() {

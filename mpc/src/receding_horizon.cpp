@@ -98,6 +98,8 @@ RecedingHorizonController::RecedingHorizonController(dynamics::FootstepPlan nomi
       static_cast<std::size_t>(std::ceil(settings_.solve_latency / settings_.solve_period)) + 2;
   pending_.reserve(in_flight);
   spare_solutions_.reserve(in_flight + 2);
+  layouts_.resize(nominal_.steps.size());
+  prepare_layouts();
 }
 
 MpcSolution RecedingHorizonController::take_spare() {
@@ -105,6 +107,79 @@ MpcSolution RecedingHorizonController::take_spare() {
   MpcSolution s = std::move(spare_solutions_.back());
   spare_solutions_.pop_back();
   return s;
+}
+
+void RecedingHorizonController::take_x(Eigen::VectorXd& x, Eigen::Index n) {
+  if (x.size() == n) return;
+  for (Eigen::VectorXd& v : x_pool_) {
+    if (v.size() == n) {
+      v.swap(x);  // the storage pointers change hands
+      return;
+    }
+  }
+}
+
+void RecedingHorizonController::prepare_layouts() {
+  const std::size_t n_steps = nominal_.steps.size();
+  const std::size_t m_max = static_cast<std::size_t>(settings_.weights.steps);
+  int max_samples = 0;
+  std::vector<Eigen::Index> sizes;
+  MpcInput& in = input_;
+  for (std::size_t first = 0; first < n_steps; ++first) {
+    // The start of the step's transfer (the touchdown before it): the earliest time whose
+    // window starts at this step, so the layout's longest window.
+    double t_rep = 0.0;
+    for (const dynamics::Phase& ph : phases_) {
+      if (ph.kind == dynamics::PhaseKind::transfer && ph.step_index == first) t_rep = ph.t_begin;
+    }
+    // The nominal plan (a solve's plan differs in the poses of the landed steps, which the
+    // layout's kept rows take in place), from the nominal VRP at rest.
+    in.plan = nominal_;
+    in.robot = robot_;
+    in.time = t_rep;
+    in.dcm = plan_vrp(in.plan, robot_, settings_.options.cop_inward_offset, t_rep);
+    in.dcm_velocity.setZero();
+    in.omega = omega_;
+    in.step_regions = settings_.step_regions;
+    const std::size_t m = std::min(m_max, n_steps - first);
+    in.previous_steps.clear();
+    for (std::size_t i = 0; i < m; ++i)
+      in.previous_steps.push_back(in.plan.steps[first + i].position.head<2>());
+    LayoutWorkspace& ws = layouts_[first];
+    try {
+      build_problem_in_place(in, settings_.weights, settings_.options, build_cache_, ws.problem);
+      const MpcProblem& mp = ws.problem;
+      mp.nominal_point(ws.candidate);
+      ws.last_x.resize(mp.problem.num_vars());
+      // One search on this layout's pattern, as a solve runs it (its result is not used).
+      ws.bnb.setup(mp.problem, settings_.bnb);
+      ws.bnb.add_candidate(ws.candidate);
+      ws.bnb.solve();
+      max_samples = std::max(max_samples, mp.samples);
+      sizes.push_back(mp.problem.num_vars());
+    } catch (const std::exception&) {
+      // Left to the layout's first solve, which builds it again and records the error.
+    }
+  }
+  // The preparation's builds are not solves: the cache's counters count the solves' builds.
+  build_cache_.hits = build_cache_.misses = 0;
+  build_cache_.plan_hits = build_cache_.plan_misses = 0;
+  build_cache_.layout_hits = build_cache_.layout_misses = 0;
+  // Every solution buffer a run needs (the active one, those in flight and the one being
+  // decoded), sized for the longest window; for each of them a decision vector of every
+  // layout's size in the pool, so that a decode always finds one of its size.
+  const std::size_t buffers = pending_.capacity() + 2;
+  while (spare_solutions_.size() + pending_.size() + (active_ ? 1 : 0) < buffers)
+    spare_solutions_.emplace_back();
+  for (MpcSolution& s : spare_solutions_) s.reserve(max_samples, m_max);
+  for (Pending& p : pending_) p.solution.reserve(max_samples, m_max);
+  if (active_) active_->reserve(max_samples, m_max);
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  x_pool_.reserve(sizes.size() * buffers);
+  for (Eigen::Index n : sizes) {
+    for (std::size_t k = 0; k < buffers; ++k) x_pool_.emplace_back(n);
+  }
 }
 
 bool RecedingHorizonController::replanning_allowed(double t) const {
@@ -213,35 +288,38 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
   for (std::size_t i = 0; i < m; ++i)
     in.previous_steps.push_back(plan_.steps[first + i].position.head<2>());
 
-  // Decoded into a recycled buffer; the problem is updated in place within a window layout.
+  // Decoded into a recycled buffer; the layout's kept problem is updated in place.
   MpcSolution sol = take_spare();
+  LayoutWorkspace& ws = layouts_[first];
   probe(SolveStage::input);
   try {
-    build_problem_in_place(in, settings_.weights, settings_.options, build_cache_, problem_);
-    const MpcProblem& mp = problem_;
+    build_problem_in_place(in, settings_.weights, settings_.options, build_cache_, ws.problem);
+    const MpcProblem& mp = ws.problem;
     probe(SolveStage::build);
     rec.variables = mp.problem.num_vars();
     // The last accepted solution (in effect or still in flight) as the first incumbent, when it
     // has the same window (same layout); feasible, since the constraints depend only on it.
     const Eigen::VectorXd* warm = nullptr;
-    if (settings_.warm_start && last_x_.size() == mp.problem.num_vars() && last_first_ == first &&
-        last_m_ == m) {
-      warm = &last_x_;
+    if (settings_.warm_start && last_first_ == first && last_m_ == m &&
+        ws.last_x.size() == mp.problem.num_vars()) {
+      warm = &ws.last_x;
     }
-    // mpc::solve(mp, bnb_, settings_.bnb, warm, sol), stage by stage.
-    bnb_.setup(mp.problem, settings_.bnb);
+    // mpc::solve(mp, ws.bnb, settings_.bnb, warm, sol), stage by stage.
+    ws.bnb.setup(mp.problem, settings_.bnb);
     probe(SolveStage::bnb_setup);
     if (warm == nullptr) {
-      mp.nominal_point(candidate_);
-      warm = &candidate_;
+      mp.nominal_point(ws.candidate);
+      warm = &ws.candidate;
     }
-    bnb_.add_candidate(*warm);
+    ws.bnb.add_candidate(*warm);
     probe(SolveStage::candidate);
-    const miqp::BnbResult& res = bnb_.solve();
+    const miqp::BnbResult& res = ws.bnb.solve();
     probe(SolveStage::bnb_search);
     if (res.x.size() == mp.problem.num_vars()) {
+      take_x(sol.x, res.x.size());
       decode(mp, res.x, sol);
     } else {
+      take_x(sol.x, 0);  // no point: an empty decision vector (its storage kept in the pool)
       sol.x.resize(0);
     }
     sol.status = res.status;
@@ -285,7 +363,7 @@ void RecedingHorizonController::request_solve(double t, const Eigen::Vector2d& d
     probe(SolveStage::record);
     return;
   }
-  last_x_ = sol.x;
+  ws.last_x = sol.x;
   last_first_ = first;
   last_m_ = m;
   if (settings_.solve_latency == 0.0 || !active_) {

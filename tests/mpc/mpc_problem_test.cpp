@@ -722,6 +722,76 @@ TEST(MpcProblem, BuildCacheGivesTheSameProblemAndIsReusedWithinAWindow) {
   EXPECT_GT((moved.dcm_final - later.dcm_final).norm(), 1e-6);
 }
 
+// Every entry of two problems' data and of the per-solve data decode reads, exactly.
+void expect_same_problem(const MpcProblem& a, const MpcProblem& b) {
+  EXPECT_EQ(Eigen::MatrixXd(a.problem.A), Eigen::MatrixXd(b.problem.A));
+  EXPECT_EQ(a.problem.b, b.problem.b);
+  EXPECT_EQ(Eigen::MatrixXd(a.problem.P), Eigen::MatrixXd(b.problem.P));
+  EXPECT_EQ(a.problem.q, b.problem.q);
+  EXPECT_EQ(a.problem.r, b.problem.r);
+  EXPECT_EQ(a.problem.cones, b.problem.cones);
+  EXPECT_EQ(a.problem.lb, b.problem.lb);
+  EXPECT_EQ(a.problem.ub, b.problem.ub);
+  EXPECT_EQ(a.problem.integer_vars, b.problem.integer_vars);
+  ASSERT_EQ(a.samples, b.samples);
+  EXPECT_EQ(a.t0, b.t0);
+  EXPECT_EQ(a.dcm_final, b.dcm_final);
+  EXPECT_EQ(a.vrp_const(), b.vrp_const());
+  EXPECT_EQ(a.vrp_steps(), b.vrp_steps());
+  EXPECT_EQ(a.omega(), b.omega());
+  EXPECT_EQ(a.feedback(), b.feedback());
+  EXPECT_EQ(a.nominal_point(), b.nominal_point());
+}
+
+// The receding-horizon controller prepares the problem of a later window layout before the
+// stance foot of its first step has landed (docs/mpc.md). Updated in place once that step
+// lands elsewhere (moved and turned by the solves before its touchdown), at a later time and
+// from another DCM, the kept problem equals the one built from scratch for that input, entry
+// for entry, and its solve gives the same optimum, bit for bit; its fixed stance foot's reach
+// rows did move. A window step whose nominal yaw changed is another layout: built anew.
+TEST(MpcProblem, KeptLayoutUpdatedForALandedStanceFootEqualsAFreshBuild) {
+  for (int steps : {1, 2}) {
+    Scenario s = nominal_scenario(steps);
+    double touchdown = 0.0;
+    for (const dynamics::Phase& ph : dynamics::timeline(s.input.plan)) {
+      if (ph.kind == dynamics::PhaseKind::swing && ph.step_index == 0) touchdown = ph.t_end;
+    }
+    s.input.time = touchdown;  // the window starts at step 1, whose stance is step 0
+    MpcBuildCache cache;
+    MpcProblem kept;
+    build_problem_in_place(s.input, s.weights, s.options, cache, kept);
+    ASSERT_EQ(kept.steps.front().plan_index, 1u);
+    EXPECT_EQ(cache.layout_misses, 1);
+    const Eigen::VectorXd b_before = kept.problem.b;
+
+    s.input.plan.steps[0].position += Eigen::Vector3d(0.04, 0.03, 0.0);
+    s.input.plan.steps[0].yaw += 0.05;
+    s.input.time += 0.13;
+    s.input.dcm += Eigen::Vector2d(0.02, -0.01);
+    build_problem_in_place(s.input, s.weights, s.options, cache, kept);
+    EXPECT_EQ(cache.layout_hits, 1) << "m = " << steps;
+    EXPECT_EQ(cache.layout_misses, 1) << "m = " << steps;
+    EXPECT_EQ(cache.plan_misses, 2) << "m = " << steps;
+    const MpcProblem fresh = build_problem(s.input, s.weights, s.options);
+    expect_same_problem(kept, fresh);
+    ASSERT_EQ(b_before.size(), kept.problem.b.size());
+    // The residual rows (first) move with the DCM; the stance foot's reach rows with the pose.
+    const int from = kept.residuals;
+    EXPECT_GT((kept.problem.b - b_before).tail(b_before.size() - from).cwiseAbs().maxCoeff(), 0.01)
+        << "m = " << steps;
+    const MpcSolution a = solve(kept);
+    const MpcSolution b = solve(fresh);
+    ASSERT_EQ(a.status, miqp::MipStatus::optimal);
+    EXPECT_EQ(a.objective, b.objective);
+    EXPECT_EQ(a.x, b.x);
+
+    s.input.plan.steps[1].yaw += 0.1;
+    build_problem_in_place(s.input, s.weights, s.options, cache, kept);
+    EXPECT_EQ(cache.layout_misses, 2) << "m = " << steps;
+    expect_same_problem(kept, build_problem(s.input, s.weights, s.options));
+  }
+}
+
 // The preview window of 2.4.7 (Figure 2.7): midway through step 0's swing with one adjustable
 // step (step 0), initial DCM offsets of 0-9 cm to the left move step 0 by 0 to several cm.
 // With the window ending after the double support of step m + 1 (the default) the terminal

@@ -20,11 +20,11 @@ namespace fmpc::mpc {
 namespace {
 
 // Set to true once the branch-and-bound's search (miqp/) allocates nothing after the first
-// solve, as its setup and the candidate already do (asserted below): the whole in-place solving
-// tick is then asserted to allocate only the window-sized arrays
-// (SolvingTicksAllocateOnlyTheWindowSizedArrays). The search still allocates when the caller's
-// candidate violates the new problem's rows and its continuous part is re-optimized
-// (fix_variables builds the substituted problem with sparse products).
+// solve, as its setup and the candidate already do (asserted below): every whole solving tick
+// after the first is then asserted to allocate nothing (SolvingTicksAfterTheFirstAllocate-
+// NothingOnTheMpcSide). The search still allocates when the caller's candidate violates the
+// new problem's rows and its continuous part is re-optimized (fix_variables builds the
+// substituted problem with sparse products).
 constexpr bool kMiqpAllocationFree = false;
 
 constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
@@ -58,11 +58,13 @@ struct LoopCounts {
   TickCounts tracking;  ///< ticks that neither solve nor install a solution
   TickCounts install;   ///< ticks that install a solution computed earlier, without solving
   TickCounts solving;   ///< ticks that build and solve an MPC problem (after the first)
-  /// Solving ticks whose problem was updated in place (the same window layout as the previous
-  /// solve) and those that rebuilt it (a new layout: once per touchdown).
-  TickCounts in_place, rebuilt;
-  StageCounts in_place_stages, rebuilt_stages;
-  TickCounts split;  ///< the adapter's support polygon and CoP/CMP split, every tick
+  /// Solving ticks of the same window layout as the previous solve and those of a new one
+  /// (another first window step: once per touchdown).
+  TickCounts same_layout, new_layout;
+  StageCounts same_layout_stages, new_layout_stages;
+  long rebuilds = 0;       ///< solving ticks that built their problem anew (MpcBuildCache)
+  StageCounts first_tick;  ///< the start-up solve (the first tick)
+  TickCounts split;        ///< the adapter's support polygon and CoP/CMP split, every tick
   long failed = 0;
 };
 
@@ -99,7 +101,8 @@ LoopCounts run_counted(int m) {
     const Eigen::Vector3d com(x.x(), x.y(), robot.com_height);
     const Eigen::Vector3d com_velocity(v.x(), v.y(), 0.0);
     const std::size_t records = ctrl.records().size();
-    const long hits = ctrl.build_cache().layout_hits;
+    const std::size_t last_first = records > 0 ? ctrl.records().back().first_step : 0;
+    const long misses = ctrl.build_cache().layout_misses;
     stages = StageCounts{};
     const long before = g_allocations.load();
     stages.mark = before;
@@ -122,12 +125,14 @@ LoopCounts run_counted(int m) {
     const CopCmpSplit split = split_vrp(cmd.vrp, support, 0.10);
     if (i > 0) out.split.add(g_allocations.load() - split_before);
     (void)split;
+    if (i == 0) out.first_tick = stages;
     if (i > 0) {
       if (solved) {
         out.solving.add(n);
-        const bool in_place = ctrl.build_cache().layout_hits > hits;
-        (in_place ? out.in_place : out.rebuilt).add(n);
-        StageCounts& acc = in_place ? out.in_place_stages : out.rebuilt_stages;
+        if (ctrl.build_cache().layout_misses > misses) ++out.rebuilds;
+        const bool same = ctrl.records().back().first_step == last_first;
+        (same ? out.same_layout : out.new_layout).add(n);
+        StageCounts& acc = same ? out.same_layout_stages : out.new_layout_stages;
         for (int k = 0; k < kStages; ++k) {
           const std::size_t s = static_cast<std::size_t>(k);
           acc.total[s] += stages.total[s];
@@ -156,11 +161,11 @@ LoopCounts run_counted(int m) {
       out.solving.ticks > 0 ? static_cast<double>(out.solving.allocations) / out.solving.ticks
                             : 0.0,
       out.solving.max_in_one_tick);
-  for (int in_place = 1; in_place >= 0; --in_place) {
-    const TickCounts& tc = in_place ? out.in_place : out.rebuilt;
-    const StageCounts& sc = in_place ? out.in_place_stages : out.rebuilt_stages;
-    std::printf("  %s: %ld ticks, %ld allocations;", in_place ? "updated in place" : "rebuilt",
-                tc.ticks, tc.allocations);
+  for (int same = 1; same >= 0; --same) {
+    const TickCounts& tc = same ? out.same_layout : out.new_layout;
+    const StageCounts& sc = same ? out.same_layout_stages : out.new_layout_stages;
+    std::printf("  %s: %ld ticks, %ld allocations;", same ? "same layout" : "new layout", tc.ticks,
+                tc.allocations);
     for (int k = 0; k < kStages; ++k) {
       std::printf(" %s %ld (max %ld)", std::string(to_string(static_cast<SolveStage>(k))).c_str(),
                   sc.total[static_cast<std::size_t>(k)],
@@ -168,6 +173,12 @@ LoopCounts run_counted(int m) {
     }
     std::printf("\n");
   }
+  std::printf("  problems built anew after the first tick: %ld\n  first tick:", out.rebuilds);
+  for (int k = 0; k < kStages; ++k) {
+    std::printf(" %s %ld", std::string(to_string(static_cast<SolveStage>(k))).c_str(),
+                out.first_tick.total[static_cast<std::size_t>(k)]);
+  }
+  std::printf("\n");
   std::printf("  split_vrp: %ld ticks, %ld allocations\n", out.split.ticks, out.split.allocations);
   return out;
 }
@@ -252,45 +263,41 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
   }
 }
 
-// The solving ticks, stage by stage (the controller's stage probe). Every stage of the MPC's
-// own (input, build, candidate, decode, record) and the adapter's support polygon and CoP/CMP
-// split allocate nothing on a tick whose problem is updated in place: the arrays sized by the
-// window's sample count N (which shrinks by about one per solve within a layout) keep the
-// storage of the largest window they held and expose the live part. The only decode
-// allocations left are those into a solution buffer that is new (the first solves) or still
-// sized for another layout: it sizes the decision vector, the sample times, the three per-step
-// vectors and, for a longer window, the six trajectories. The ticks whose problem is updated in
-// place are most of them; the others (a new window layout, once per touchdown) rebuild the
-// problem. The branch-and-bound's setup and the candidate allocate nothing; its search is
-// counted and printed, and with kMiqpAllocationFree it must allocate nothing too and a whole
-// in-place solving tick at most what a decode into such a buffer needs.
-TEST(RecedingHorizonAlloc, SolvingTicksAllocateOnlyTheWindowSizedArrays) {
+// The solving ticks after the first, stage by stage (the controller's stage probe), on ticks
+// of the same window layout as the previous solve and on those of a new one (once per
+// touchdown, and near the plan's end with fewer window steps). At the first solve the
+// controller builds the problem of every later layout, runs its branch-and-bound once and
+// sizes the solution buffers for the longest window (docs/mpc.md), so no later problem is
+// built anew: a new layout's tick writes the landed stance foot's pose into the kept rows
+// and recomputes the plan's timeline and VRP table in place. Every stage of the MPC's own
+// (input, build, candidate, decode, record) and the adapter's support polygon and CoP/CMP split
+// then allocate nothing on every tick, and so do the branch-and-bound's setup and the
+// candidate (miqp/); its search is counted and printed, and with kMiqpAllocationFree it must
+// allocate nothing too, and with it every whole solving tick after the first.
+TEST(RecedingHorizonAlloc, SolvingTicksAfterTheFirstAllocateNothingOnTheMpcSide) {
   if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
-  // A decode into a new buffer or one of another layout: x, the times, the steps, yaws and yaw
-  // segments, and the six trajectories.
-  constexpr long kForeignBufferDecode = 11;
   for (int m : {1, 2, 4}) {
     const LoopCounts c = run_counted(m);
     ASSERT_EQ(c.failed, 0) << "m = " << m;
-    const StageCounts& s = c.in_place_stages;
-    EXPECT_GT(c.in_place.ticks, 4 * c.rebuilt.ticks) << "m = " << m;
+    // Five touchdowns of six steps: five new layouts, the rest of the same layout.
+    EXPECT_EQ(c.new_layout.ticks, 5) << "m = " << m;
+    EXPECT_GT(c.same_layout.ticks, 100) << "m = " << m;
+    EXPECT_EQ(c.rebuilds, 0) << "m = " << m;
     EXPECT_EQ(c.split.allocations, 0) << "m = " << m;
-    EXPECT_EQ(s.at(SolveStage::input), 0) << "m = " << m;
-    EXPECT_EQ(s.at(SolveStage::record), 0) << "m = " << m;
-    EXPECT_EQ(s.at(SolveStage::build), 0) << "m = " << m;
-    EXPECT_LE(s.max_in_one[static_cast<std::size_t>(SolveStage::decode)], kForeignBufferDecode)
-        << "m = " << m;
-    // Only the first in-place ticks of a layout can meet a buffer of another layout (the
-    // recycled buffers rotate through a handful of solves): far fewer than one such decode per
-    // in-place tick (measured: 29, 31, 35 allocations over 162 in-place ticks for m = 1, 2, 4).
-    EXPECT_LE(s.at(SolveStage::decode), kForeignBufferDecode * (c.rebuilt.ticks + 1))
-        << "m = " << m;
-    // The B&B's setup on the kept Impl and add_candidate's copy allocate nothing.
-    EXPECT_EQ(s.at(SolveStage::bnb_setup), 0) << "m = " << m;
-    EXPECT_EQ(s.at(SolveStage::candidate), 0) << "m = " << m;
+    for (const StageCounts* s : {&c.same_layout_stages, &c.new_layout_stages}) {
+      const char* what = s == &c.same_layout_stages ? "same layout" : "new layout";
+      EXPECT_EQ(s->at(SolveStage::input), 0) << "m = " << m << ", " << what;
+      EXPECT_EQ(s->at(SolveStage::build), 0) << "m = " << m << ", " << what;
+      EXPECT_EQ(s->at(SolveStage::bnb_setup), 0) << "m = " << m << ", " << what;
+      EXPECT_EQ(s->at(SolveStage::candidate), 0) << "m = " << m << ", " << what;
+      EXPECT_EQ(s->at(SolveStage::decode), 0) << "m = " << m << ", " << what;
+      EXPECT_EQ(s->at(SolveStage::record), 0) << "m = " << m << ", " << what;
+      if (kMiqpAllocationFree) {
+        EXPECT_EQ(s->at(SolveStage::bnb_search), 0) << "m = " << m << ", " << what;
+      }
+    }
     if (kMiqpAllocationFree) {
-      EXPECT_EQ(s.at(SolveStage::bnb_search), 0) << "m = " << m;
-      EXPECT_LE(c.in_place.max_in_one_tick, kForeignBufferDecode) << "m = " << m;
+      EXPECT_EQ(c.solving.allocations, 0) << "m = " << m;
     }
   }
 }

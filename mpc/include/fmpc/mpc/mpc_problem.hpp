@@ -186,6 +186,41 @@ struct MpcProblem {
   std::vector<Eigen::Vector2d> nominal_steps, previous_steps;
   std::vector<double> nominal_yaws;
   MpcWeights weights;
+  /// What build_problem_in_place built the rows from (the window layout), so that a later
+  /// build of the same layout writes only the values that move into this problem's storage.
+  struct Layout {
+    /// A window step as the rows read it: its side (reach lens), nominal position and yaw
+    /// (piecewise sin/cos, nominal point) and the foot id of its stance (2.38).
+    struct WindowStep {
+      dynamics::Side side = dynamics::Side::left;
+      Eigen::Vector3d position = Eigen::Vector3d::Zero();
+      double yaw = 0.0;
+      int stance = 0;
+    };
+    /// A window step whose stance is a fixed foot (landed or initial): its reach rows (six,
+    /// from `row`) hold the foot's pose in their right-hand side only
+    /// (reachability::two_circle_reach_rhs), rewritten when the foot moved.
+    struct FixedStance {
+      std::size_t window_step = 0;
+      Eigen::Vector2d ankle = Eigen::Vector2d::Zero();
+      double yaw = 0.0;
+      int row = 0;
+    };
+    /// Entry (row, col) of residual_map and its position in A's value array.
+    struct ResidualSlot {
+      int row = 0, col = 0;
+      int index = 0;
+    };
+    bool valid = false;
+    std::size_t first = 0, m = 0;
+    MpcOptions options;
+    Eigen::Vector4d reach = Eigen::Vector4d::Zero();
+    std::vector<StepRegion> regions;
+    std::vector<WindowStep> window;
+    std::vector<FixedStance> fixed_stances;
+    std::vector<ResidualSlot> residual_slots;
+  };
+  Layout layout;
   /// Decision vector of the nominal steps and yaws with zero accelerations (for tests and as a
   /// feasible starting point: binaries on the nominal yaw's segment).
   Eigen::VectorXd nominal_point() const;
@@ -233,11 +268,13 @@ struct PlanVrpTable {
 
 /// What build_problem may carry from one tick to the next (owned by the caller, e.g. the
 /// receding-horizon controller). Per plan (the nominal plan with its landed steps, the CoP
-/// geometry; compared exactly): the plan's timeline and its PlanVrpTable. Per window end (the
-/// same plan, window end, Δt and ω(t)): the window-end DCM ξ_f, a backward integration over the
-/// rest of the plan. Everything is reused only while its inputs are exactly unchanged, so the
-/// result is the same as without the cache, bit for bit; in a receding horizon the plan part is
-/// recomputed once per touchdown and ξ_f once per window end.
+/// geometry; compared exactly): the plan's timeline and its PlanVrpTable, recomputed into the
+/// same storage when the plan changes. Per window end (the same plan, window end, Δt and ω(t)):
+/// the window-end DCM ξ_f, a backward integration over the rest of the plan. Everything is
+/// reused only while its inputs are exactly unchanged, so the result is the same as without the
+/// cache, bit for bit; in a receding horizon the plan part is recomputed once per touchdown and
+/// ξ_f once per window end. The window layout is recorded in each kept problem
+/// (MpcProblem::layout), so a caller may keep one problem per layout with one cache.
 struct MpcBuildCache {
   // Per plan.
   bool valid = false;
@@ -252,23 +289,15 @@ struct MpcBuildCache {
   Eigen::Vector2d dcm_final = Eigen::Vector2d::Zero();
   long hits = 0, misses = 0;            ///< ξ_f reused / recomputed (for tests and benchmarks)
   long plan_hits = 0, plan_misses = 0;  ///< the plan part reused / recomputed
-  // Per window layout (build_problem_in_place; valid only with the plan part): the first window
-  // step, m and the options, reach limits and terrain regions the rows were built from, and
-  // where each nonzero of the residual rows (w = R p + g) lives in the kept problem's A.
-  struct ResidualSlot {
-    int row = 0, col = 0;  ///< entry (row, col) of residual_map
-    int index = 0;         ///< its position in A's value array
+  /// build_problem_in_place: the kept problem's layout reused (values written in place) /
+  /// the problem built anew.
+  long layout_hits = 0, layout_misses = 0;
+  /// Workspaces of the square-root sweep and of the residual rows, one set per window step
+  /// count m (entry m − 1), so that windows of different m never resize each other's.
+  struct SweepWorkspace {
+    Eigen::MatrixXd stage, value0, residual_block;
   };
-  bool layout_valid = false;
-  const MpcProblem* layout_problem = nullptr;  ///< the problem the layout belongs to
-  std::size_t layout_first = 0, layout_m = 0;
-  MpcOptions layout_options;
-  Eigen::Vector4d layout_reach = Eigen::Vector4d::Zero();
-  std::vector<StepRegion> layout_regions;
-  std::vector<ResidualSlot> residual_slots;
-  long layout_hits = 0, layout_misses = 0;  ///< problem updated in place / built anew
-  // Workspaces of the square-root sweep and of the residual rows (sized once per m).
-  Eigen::MatrixXd sweep_stage, sweep_value0, residual_block;
+  std::vector<SweepWorkspace> sweep;
 };
 
 /// Builds the MIQCP of one tick. Throws std::invalid_argument for invalid input or when no step
@@ -278,13 +307,17 @@ MpcProblem build_problem(const MpcInput& input, const MpcWeights& weights,
                          const MpcOptions& options = {}, MpcBuildCache* cache = nullptr);
 
 /// The same problem as build_problem() written into `out`, a problem kept by the caller with
-/// `cache` across ticks. Within one window layout (the same plan, first window step, m,
-/// options, reach limits and terrain regions, and the same nonzero pattern of the residual
+/// `cache` across ticks. Within one window layout (`out.layout`: the same first window step,
+/// m, options, reach limits and terrain regions, the same sides, nominal positions and yaws of
+/// the window steps and the same stance feet, and the same nonzero pattern of the residual
 /// rows; residual form with the fixed window end only) the miqp::Problem's shapes and sparsity
 /// are unchanged: only the values that move are written (the residual rows' entries and
-/// right-hand side, the constant ½ρ², the window's ω samples, VRP maps, initial state, ξ_f and
-/// the sweep's feedback rows); any other change rebuilds `out` from scratch. Bit-identical to
-/// build_problem(). On an exception `out` is unspecified and its layout is rebuilt next time.
+/// right-hand side, the constant ½ρ², the reach rows' right-hand side of a fixed stance foot
+/// that moved, the window's ω samples, VRP maps, initial state, ξ_f and the sweep's feedback
+/// rows), without allocating once `out` has held a window at least as long. The plan itself
+/// may differ (a landed step's adjusted pose, the timing): only those values depend on it.
+/// Any other change rebuilds `out` from scratch. Bit-identical to build_problem(). On an
+/// exception `out` is unspecified and its layout is rebuilt next time.
 void build_problem_in_place(const MpcInput& input, const MpcWeights& weights,
                             const MpcOptions& options, MpcBuildCache& cache, MpcProblem& out);
 
@@ -320,6 +353,11 @@ struct MpcSolution {
   long nodes = 0;
   double solve_time_s = 0.0;
   Eigen::VectorXd x;  ///< the raw decision vector
+  /// Grows the storage to hold a decoded window of up to `samples` samples and `steps` window
+  /// steps (the trajectories' columns, the times and the per-step vectors), keeping what is
+  /// decoded, so that a later decode() of such a window allocates nothing for them (x is sized
+  /// by the problem's variables and is not reserved here).
+  void reserve(int samples, std::size_t steps);
 };
 
 /// Reads the decision vector x back into steps, yaws and trajectories.

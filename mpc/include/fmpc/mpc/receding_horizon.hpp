@@ -169,6 +169,15 @@ class RecedingHorizonController {
   void install(MpcSolution&& solution);
   /// A solution buffer to decode into: a spare one (its storage reused) or a new one.
   MpcSolution take_spare();
+  /// At construction: builds the problem of every window layout of the plan (one per first
+  /// window step) at the start of its first step's transfer, sets up and runs its
+  /// branch-and-bound once, and sizes the solution buffers and decision vectors for the
+  /// largest of them, so that the solving ticks allocate nothing on the MPC's side
+  /// (docs/mpc.md).
+  void prepare_layouts();
+  /// Gives `x` a vector of n entries from x_pool_ (swapped, not allocated) when it has another
+  /// size and the pool holds one.
+  void take_x(Eigen::VectorXd& x, Eigen::Index n);
   bool replanning_allowed(double t) const;
   void reference_at(double t, Eigen::Vector2d& dcm, Eigen::Vector2d& dcm_velocity,
                     Eigen::Vector2d& vrp) const;
@@ -189,9 +198,8 @@ class RecedingHorizonController {
   /// plan of this duration requests (a record takes one pair and copies the steps into it).
   std::vector<std::vector<Eigen::Vector2d>> record_steps_pool_;
   std::vector<std::vector<double>> record_yaws_pool_;
-  Eigen::VectorXd last_x_;  ///< last accepted solution vector (the next incumbent)
-  std::size_t last_first_ = 0;
-  std::size_t last_m_ = 0;
+  std::size_t last_first_ = 0;  ///< window layout of the last accepted solution
+  std::size_t last_m_ = 0;      ///< (0: none), whose x is its layout's last_x
   std::vector<SolveRecord> records_;
   SolveObserver observer_;
   StageProbe probe_ = nullptr;
@@ -199,10 +207,20 @@ class RecedingHorizonController {
   void probe(SolveStage s) {
     if (probe_ != nullptr) probe_(s, probe_context_);
   }
-  Eigen::VectorXd candidate_;  ///< the nominal point of a new layout (kept storage)
-  MpcBuildCache build_cache_;  ///< ξ_f of the current window, the problem's layout
-  MpcProblem problem_;         ///< kept across ticks and updated in place (build_problem_in_place)
-  miqp::BranchAndBound bnb_;   ///< kept across ticks: its symbolic analysis is reused
+  /// What one window layout (its first window step) keeps across ticks: its problem, updated
+  /// in place by build_problem_in_place; its branch-and-bound, whose setup on the same pattern
+  /// reuses its buffers and symbolic analysis; the nominal point (the candidate of the layout's
+  /// first solve) and the last accepted decision vector (the next incumbent).
+  struct LayoutWorkspace {
+    MpcProblem problem;
+    miqp::BranchAndBound bnb;
+    Eigen::VectorXd candidate, last_x;
+  };
+  std::vector<LayoutWorkspace> layouts_;  ///< by first window step (plan index)
+  /// Decision vectors handed to the solution buffers by size (a decode into a buffer of
+  /// another layout swaps its x for one of the right size here instead of resizing it).
+  std::vector<Eigen::VectorXd> x_pool_;
+  MpcBuildCache build_cache_;  ///< the plan's timeline and VRP table, ξ_f, sweep workspaces
   /// The solve's input, kept across ticks so that refilling it reuses the plan's and the
   /// window's storage instead of allocating them anew at every solve.
   MpcInput input_;
