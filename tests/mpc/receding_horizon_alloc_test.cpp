@@ -19,14 +19,6 @@
 namespace fmpc::mpc {
 namespace {
 
-// Set to true once the branch-and-bound's search (miqp/) allocates nothing after the first
-// solve, as its setup and the candidate already do (asserted below): every whole solving tick
-// after the first is then asserted to allocate nothing (SolvingTicksAfterTheFirstAllocate-
-// NothingOnTheMpcSide). The search still allocates when the caller's candidate violates the
-// new problem's rows and its continuous part is re-optimized (fix_variables builds the
-// substituted problem with sparse products).
-constexpr bool kMiqpAllocationFree = true;
-
 constexpr int kStages = 7;  // SolveStage::input .. SolveStage::record
 
 // Allocations per stage of the solving ticks, read by the controller's stage probe.
@@ -271,10 +263,10 @@ TEST(RecedingHorizonAlloc, TicksBetweenSolvesDoNotAllocate) {
 // built anew: a new layout's tick writes the landed stance foot's pose into the kept rows
 // and recomputes the plan's timeline and VRP table in place. Every stage of the MPC's own
 // (input, build, candidate, decode, record) and the adapter's support polygon and CoP/CMP split
-// then allocate nothing on every tick, and so do the branch-and-bound's setup and the
-// candidate (miqp/); its search is counted and printed, and with kMiqpAllocationFree it must
-// allocate nothing too, and with it every whole solving tick after the first.
-TEST(RecedingHorizonAlloc, SolvingTicksAfterTheFirstAllocateNothingOnTheMpcSide) {
+// then allocate nothing on every tick, and so do the branch-and-bound's setup, the candidate and
+// the search (miqp/: its node pool, relaxations and the re-optimized candidate's substituted
+// problem are kept), so every whole solving tick after the first allocates nothing.
+TEST(RecedingHorizonAlloc, SolvingTicksAfterTheFirstAllocateNothing) {
   if (!FMPC_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counter disabled under ASan";
   for (int m : {1, 2, 4}) {
     const LoopCounts c = run_counted(m);
@@ -292,13 +284,9 @@ TEST(RecedingHorizonAlloc, SolvingTicksAfterTheFirstAllocateNothingOnTheMpcSide)
       EXPECT_EQ(s->at(SolveStage::candidate), 0) << "m = " << m << ", " << what;
       EXPECT_EQ(s->at(SolveStage::decode), 0) << "m = " << m << ", " << what;
       EXPECT_EQ(s->at(SolveStage::record), 0) << "m = " << m << ", " << what;
-      if (kMiqpAllocationFree) {
-        EXPECT_EQ(s->at(SolveStage::bnb_search), 0) << "m = " << m << ", " << what;
-      }
+      EXPECT_EQ(s->at(SolveStage::bnb_search), 0) << "m = " << m << ", " << what;
     }
-    if (kMiqpAllocationFree) {
-      EXPECT_EQ(c.solving.allocations, 0) << "m = " << m;
-    }
+    EXPECT_EQ(c.solving.allocations, 0) << "m = " << m;
   }
 }
 
