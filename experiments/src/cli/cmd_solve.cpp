@@ -1,9 +1,13 @@
 /// @file cmd_solve.cpp
 /// `fmpc solve FILE`.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -21,6 +25,35 @@ namespace fmpc::experiments {
 namespace {
 
 using json = nlohmann::json;
+
+// While alive, the process's standard output goes to its standard error: Bonmin's libraries
+// (Cbc, Clp, the Osi interface) print messages such as "Very small infeasibility" with printf
+// whatever their log levels, which would otherwise land in front of `--json`'s object. When a
+// descriptor cannot be duplicated nothing is redirected.
+class StdoutToStderr {
+ public:
+  StdoutToStderr() {
+    std::cout.flush();
+    std::fflush(stdout);
+    saved_ = ::dup(STDOUT_FILENO);
+    if (saved_ >= 0 && ::dup2(STDERR_FILENO, STDOUT_FILENO) < 0) {
+      ::close(saved_);
+      saved_ = -1;
+    }
+  }
+  ~StdoutToStderr() {
+    if (saved_ < 0) return;
+    std::cout.flush();
+    std::fflush(stdout);
+    ::dup2(saved_, STDOUT_FILENO);
+    ::close(saved_);
+  }
+  StdoutToStderr(const StdoutToStderr&) = delete;
+  StdoutToStderr& operator=(const StdoutToStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
 
 // ---------------------------------------------------------------------------------- solve
 Args solve_args() {
@@ -74,6 +107,7 @@ int solve_mip(const miqp::Problem& problem, const std::string& file, MipSolver s
       miqp::BonminSettings s;
       s.time_limit_s = opts.time_limit_s;
       s.verbose = opts.verbose;
+      const StdoutToStderr quiet;
       r = miqp::solve_bonmin(problem, s);
     }
   } catch (const std::invalid_argument& e) {
