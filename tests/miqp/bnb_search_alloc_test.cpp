@@ -18,6 +18,7 @@
 #include "fmpc/miqp/fix_variables.hpp"
 #include "fmpc/mpc/mpc_problem.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/mpc_ticks.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -282,23 +283,8 @@ TEST(BnbSearchAlloc, BranchingTreesWithAReoptimizedCandidateAllocateNothingTheSe
 // solution, which violates the new dynamics rows, and both trees branch (7, 13 and 19 nodes
 // for m = 2, 3, 4).
 std::array<mpc::MpcProblem, 2> two_ticks(int m) {
-  dynamics::GaitTiming timing;
-  timing.swing_time = 1.125;
-  timing.transfer_time = 0.375;
-  timing.final_transfer_time = 0.5;
-  mpc::MpcInput in;
-  in.plan = dynamics::straight_walking(6, 0.3, 0.25, timing);
-  in.robot = dynamics::escher_like();
-  mpc::MpcWeights weights = mpc::table_2_2();
-  weights.steps = m;
-  in.time = 3.95;
-  in.dcm = 0.5 * (in.plan.initial_left.position + in.plan.initial_right.position).head<2>();
-  in.dcm += Eigen::Vector2d(0.32, -0.01);
-  mpc::MpcProblem first = mpc::build_problem(in, weights);
-  in.time = 4.0;
-  in.dcm += Eigen::Vector2d(0.12, 0.045);
-  mpc::MpcProblem second = mpc::build_problem(in, weights);
-  return {std::move(first), std::move(second)};
+  return fmpc_test::two_mpc_ticks(m, 3.95, Eigen::Vector2d(0.32, -0.01),
+                                  Eigen::Vector2d(0.12, 0.045));
 }
 
 TEST(BnbSearchAlloc, MpcTickWithThePreviousSolutionAsCandidateAllocatesNothing) {

@@ -16,6 +16,7 @@
 #include "fmpc/miqp/branch_and_bound.hpp"
 #include "fmpc/mpc/mpc_problem.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/mpc_ticks.hpp"
 
 namespace fmpc::miqp {
 namespace {
@@ -80,23 +81,8 @@ void expect_identical(const BnbResult& a, const BnbResult& b) {
 // Two solving ticks of one window layout: the MPC problem 0.05 s apart with a different DCM
 // (Table 2.2 weights, m window steps, 6 steps of 0.3 m, ESCHER-like robot).
 std::array<mpc::MpcProblem, 2> two_ticks(int m) {
-  dynamics::GaitTiming timing;
-  timing.swing_time = 1.125;
-  timing.transfer_time = 0.375;
-  timing.final_transfer_time = 0.5;
-  mpc::MpcInput in;
-  in.plan = dynamics::straight_walking(6, 0.3, 0.25, timing);
-  in.robot = dynamics::escher_like();
-  mpc::MpcWeights weights = mpc::table_2_2();
-  weights.steps = m;
-  in.time = 0.1;
-  in.dcm = 0.5 * (in.plan.initial_left.position + in.plan.initial_right.position).head<2>();
-  in.dcm += Eigen::Vector2d(0.02, -0.01);
-  mpc::MpcProblem first = mpc::build_problem(in, weights);
-  in.time = 0.15;
-  in.dcm += Eigen::Vector2d(0.03, 0.015);
-  mpc::MpcProblem second = mpc::build_problem(in, weights);
-  return {std::move(first), std::move(second)};
+  return fmpc_test::two_mpc_ticks(m, 0.1, Eigen::Vector2d(0.02, -0.01),
+                                  Eigen::Vector2d(0.03, 0.015));
 }
 
 BnbSettings loop_settings() {
