@@ -13,26 +13,6 @@
 
 namespace fmpc::mpc {
 
-Eigen::Vector2d nearest_point(const reachability::ConvexPolygon& polygon,
-                              const Eigen::Vector2d& p) {
-  if (polygon.contains(p)) return p;
-  const std::vector<Eigen::Vector2d>& v = polygon.vertices();
-  Eigen::Vector2d best = v.front();
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const Eigen::Vector2d& a = v[k];
-    const Eigen::Vector2d ab = v[(k + 1) % v.size()] - a;
-    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    const Eigen::Vector2d q = a + u * ab;
-    const double d = (p - q).squaredNorm();
-    if (d < best_d) {
-      best_d = d;
-      best = q;
-    }
-  }
-  return best;
-}
-
 CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const reachability::ConvexPolygon& support,
                       double cmp_margin) {
   if (!(cmp_margin >= 0.0) || !std::isfinite(cmp_margin)) {
@@ -41,10 +21,10 @@ CopCmpSplit split_vrp(const Eigen::Vector2d& vrp, const reachability::ConvexPoly
   }
   if (!vrp.allFinite()) throw std::invalid_argument("vrp: expected a finite point, got NaN/Inf");
   CopCmpSplit s;
-  s.cop = nearest_point(support, vrp);
+  s.cop = support.nearest_point(vrp);
   // The CMP follows the VRP as far as the margin allows (2.9: in x-y the VRP is the CMP); the
   // offset cmp - cop is the centroidal moment of 2.15's angular part.
-  s.cmp = cmp_margin > 0.0 ? nearest_point(support.expand(cmp_margin), vrp) : s.cop;
+  s.cmp = cmp_margin > 0.0 ? support.expand(cmp_margin).nearest_point(vrp) : s.cop;
   s.cmp_outside_support = std::max(0.0, support.signed_distance(s.cmp));
   return s;
 }

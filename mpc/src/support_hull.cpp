@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -50,13 +51,6 @@ int exact_sign(const double* terms, int count) {
     if (e[static_cast<std::size_t>(i)] < 0.0) return -1;
   }
   return 0;
-}
-
-double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                              const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
 }
 
 }  // namespace
@@ -206,28 +200,17 @@ double FixedPolygon::signed_distance(const Eigen::Vector2d& p) const {
   if (inside) return largest;
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_; ++k) {
-    best = std::min(best, point_segment_distance(p, v_[static_cast<std::size_t>(k)],
-                                                 v_[static_cast<std::size_t>((k + 1) % n_)]));
+    best = std::min(
+        best, reachability::point_segment_distance(p, v_[static_cast<std::size_t>(k)],
+                                                   v_[static_cast<std::size_t>((k + 1) % n_)]));
   }
   return best;
 }
 
 Eigen::Vector2d FixedPolygon::nearest_point(const Eigen::Vector2d& p) const {
   if (contains(p)) return p;
-  Eigen::Vector2d best = v_[0];
-  double best_d = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < n_; ++k) {
-    const Eigen::Vector2d& a = v_[static_cast<std::size_t>(k)];
-    const Eigen::Vector2d ab = v_[static_cast<std::size_t>((k + 1) % n_)] - a;
-    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    const Eigen::Vector2d q = a + u * ab;
-    const double dq = (p - q).squaredNorm();
-    if (dq < best_d) {
-      best_d = dq;
-      best = q;
-    }
-  }
-  return best;
+  return reachability::nearest_boundary_point(
+      std::span<const Eigen::Vector2d>(v_.data(), static_cast<std::size_t>(n_)), p);
 }
 
 reachability::ConvexPolygon FixedPolygon::to_polygon() const {

@@ -27,6 +27,8 @@ double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
+}  // namespace
+
 double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
                               const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
@@ -34,7 +36,24 @@ double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a
   return (p - (a + t * ab)).norm();
 }
 
-}  // namespace
+Eigen::Vector2d nearest_boundary_point(std::span<const Eigen::Vector2d> vertices,
+                                       const Eigen::Vector2d& p) {
+  const std::size_t n = vertices.size();
+  Eigen::Vector2d best = vertices.front();
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d& a = vertices[k];
+    const Eigen::Vector2d ab = vertices[(k + 1) % n] - a;
+    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector2d q = a + u * ab;
+    const double d = (p - q).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = q;
+    }
+  }
+  return best;
+}
 
 Eigen::Matrix2d rotation(double yaw) {
   Eigen::Matrix2d R;
@@ -147,6 +166,10 @@ double ConvexPolygon::signed_distance(const Eigen::Vector2d& p) const {
   for (int k = 0; k < n; ++k)
     best = std::min(best, point_segment_distance(p, vertices_[k], vertices_[(k + 1) % n]));
   return best;
+}
+
+Eigen::Vector2d ConvexPolygon::nearest_point(const Eigen::Vector2d& p) const {
+  return contains(p) ? p : nearest_boundary_point(vertices_, p);
 }
 
 double ConvexPolygon::area() const {

@@ -112,27 +112,6 @@ void ReducedSimSettings::validate() const {
   if (!std::isfinite(cmp_margin)) refuse("sim.cmp_margin", "a finite distance", cmp_margin);
 }
 
-Eigen::Vector2d project_onto_polygon(const reachability::ConvexPolygon& polygon,
-                                     const Eigen::Vector2d& p) {
-  if (polygon.contains(p)) return p;
-  const auto& v = polygon.vertices();
-  Eigen::Vector2d best = v[0];
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const Eigen::Vector2d& a = v[k];
-    const Eigen::Vector2d& b = v[(k + 1) % v.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double u = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    const Eigen::Vector2d q = a + u * ab;
-    const double d = (p - q).squaredNorm();
-    if (d < best_d) {
-      best_d = d;
-      best = q;
-    }
-  }
-  return best;
-}
-
 ReducedSimulator::ReducedSimulator(const dynamics::RobotDescription& robot,
                                    const dynamics::FootstepPlan& plan,
                                    const ReducedSimSettings& settings, std::vector<Push> pushes,
@@ -226,8 +205,8 @@ void ReducedSimulator::step(const dynamics::WalkingCommand& command) {
 
   // CoP clipped to the support polygon; the moment offset keeps the CMP within the polygon
   // expanded by the CMP margin (angular momentum bound).
-  cop_ = project_onto_polygon(support_, command.cop);
-  cmp_ = project_onto_polygon(support_expanded_, cop_ + (command.cmp - command.cop));
+  cop_ = support_.nearest_point(command.cop);
+  cmp_ = support_expanded_.nearest_point(cop_ + (command.cmp - command.cop));
   cmp_outside_ = std::max(0.0, support_.signed_distance(cmp_));
   push_ = push_at(t0);
 

@@ -111,7 +111,7 @@ TEST(ReducedSim, ProjectionOntoPolygonIsTheNearestPointOnADenseBoundarySampling)
   const auto& v = poly.vertices();
   for (int i = 0; i < 40; ++i) {
     const Eigen::Vector2d p(std::cos(0.7 * i) * (0.2 + 0.02 * i), std::sin(1.3 * i) * 0.5 + 0.1);
-    const Eigen::Vector2d q = fs::project_onto_polygon(poly, p);
+    const Eigen::Vector2d q = poly.nearest_point(p);
     double best = poly.contains(p) ? 0.0 : 1e9;
     if (!poly.contains(p)) {
       for (std::size_t k = 0; k < v.size(); ++k) {

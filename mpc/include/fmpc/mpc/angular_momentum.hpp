@@ -21,9 +21,6 @@ struct CopCmpSplit {
   double cmp_outside_support = 0.0;               ///< distance of the CMP outside the support [m]
 };
 
-/// Nearest point of a convex polygon to p (p itself when inside).
-Eigen::Vector2d nearest_point(const reachability::ConvexPolygon& polygon, const Eigen::Vector2d& p);
-
 /// Splits the requested VRP into a CoP inside `support` and a CMP inside `support` expanded by
 /// `cmp_margin` (>= 0): both equal the VRP when it is inside the support; with a margin of 0 the
 /// CMP equals the CoP (no angular momentum). Throws std::invalid_argument for a negative or

@@ -5,9 +5,20 @@
 /// polygons (dissertation 3.46), support polygons (3.42-3.45) and terrain footprints.
 
 #include <Eigen/Dense>
+#include <span>
 #include <vector>
 
 namespace fmpc::reachability {
+
+/// Distance from p to the segment from a to b (a != b).
+double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                              const Eigen::Vector2d& b);
+
+/// Nearest point to p on the closed boundary through `vertices` (edge k from vertex k to vertex
+/// k + 1, the last back to the first; at least one vertex); of equally near edges the first
+/// one's point. Allocates nothing.
+Eigen::Vector2d nearest_boundary_point(std::span<const Eigen::Vector2d> vertices,
+                                       const Eigen::Vector2d& p);
 
 /// A bounded convex polygon with nonempty interior.
 class ConvexPolygon {
@@ -34,6 +45,9 @@ class ConvexPolygon {
   bool contains(const Eigen::Vector2d& p, double tol = 0.0) const;
   /// Euclidean signed distance to the boundary: negative inside, positive outside.
   double signed_distance(const Eigen::Vector2d& p) const;
+  /// Nearest point of the polygon to p: p itself when contains(p), else
+  /// nearest_boundary_point(vertices(), p).
+  Eigen::Vector2d nearest_point(const Eigen::Vector2d& p) const;
   double area() const;
   Eigen::Vector2d centroid() const;
   /// Radius of the largest inscribed disc (a small LP solved by enumeration of edge triples).

@@ -164,8 +164,4 @@ class ReducedSimulator {
   std::vector<Touchdown> touchdowns_;
 };
 
-/// Closest point of a convex polygon to p (p itself when inside).
-Eigen::Vector2d project_onto_polygon(const reachability::ConvexPolygon& polygon,
-                                     const Eigen::Vector2d& p);
-
 }  // namespace fmpc::sim
