@@ -25,24 +25,15 @@
 #include "fmpc/wbc/whole_body_controller.hpp"
 #include "wbc/wbc_test_util.hpp"
 
+// The sensor reading as the controller's input, the same conversion the full-stack run uses
+// (internal to experiments/, header-only).
+#include "../../experiments/src/runs/wbc_sensing.hpp"
+
 namespace {
 
 namespace fd = fmpc::dynamics;
 namespace fs = fmpc::sim;
 namespace fw = fmpc::wbc;
-
-// The controller's input from the sensor reading alone: q and v from the base pose and twist
-// and the encoders, the time, and per foot (left, right) the normal force and CoP.
-void sensed_from_reading(const fd::Model& m, const fs::SensorReading& r, fw::WbcSensed& s) {
-  fw::WholeBodyController::state_from_base(m, r.base_position, r.base_orientation,
-                                           r.base_linear_velocity, r.base_angular_velocity,
-                                           r.joint_position, r.joint_velocity, s.q, s.v);
-  s.time = r.t;
-  for (std::size_t f = 0; f < 2; ++f) {
-    s.foot_normal_force[f] = r.group_wrench[f].force.z();
-    s.foot_cop[f] = r.group_cop[f];
-  }
-}
 
 struct StandResult {
   bool fell = false;
@@ -99,7 +90,7 @@ StandResult stand(const fd::Model& m, double duration, const fs::WrenchPush* pus
   const int ticks = static_cast<int>(std::lround(duration / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
-    sensed_from_reading(m, r, s);
+    fmpc::experiments::wbc_sensed_from_reading(m, r, s);
     // The ICP from the controller's own estimate of the CoM (previous tick's kinematics).
     const fw::WbcTickInfo& info = wbc.info();
     const Eigen::Vector2d xi = t == 0 ? xi_d : info.icp;
@@ -256,7 +247,7 @@ WalkResult walk(const fd::Model& m, const WalkSetup& setup) {
   const int ticks = static_cast<int>(std::lround((plan.duration() + setup.settle) / dt));
   for (int t = 0; t < ticks; ++t) {
     const fs::SensorReading r = sim.sense();
-    sensed_from_reading(m, r, s);
+    fmpc::experiments::wbc_sensed_from_reading(m, r, s);
     const fd::IcpSample ir = planner.sample(s.time);
     const Eigen::Vector2d xi = t == 0 ? ir.dcm : wbc.info().icp;
     fd::forward_kinematics(m, dd, s.q);

@@ -1,10 +1,10 @@
 #pragma once
 /// @file wbc_sensing.hpp
 /// The simulator's sensor reading as the whole-body controller's input, shared by the full-stack
-/// run (rigid_walk.cpp) and the recorded walk of the whole-body benchmarks (bench/wbc_walk.cpp),
-/// so that both feed the controller the same numbers. It lives here, not in wbc/, because it
-/// reads sim::SensorReading and wbc/ may not use sim/ (docs/architecture.md). Internal to
-/// experiments/ (not installed).
+/// run (rigid_walk.cpp), the recorded walk of the whole-body benchmarks (bench/wbc_walk.cpp) and
+/// tests/wbc/wbc_sim_test.cpp, so that all feed the controller the same numbers. It lives here,
+/// not in wbc/, because it reads sim::SensorReading and wbc/ may not use sim/
+/// (docs/architecture.md). Internal to experiments/ (not installed).
 #include <cstddef>
 
 #include "fmpc/dynamics/rigid_body.hpp"
